@@ -1,0 +1,102 @@
+//! Jacobi elliptic functions sn, cn, dn and the amplitude am for every parameter m ≥ 0.
+//!
+//! Conventions follow DLMF §22 with the *parameter* m = k². For 0 ≤ m < 1 the functions come
+//! from the arithmetic–geometric mean (A&S 16.4); m = 1 uses the hyperbolic limits; m > 1 uses
+//! the reciprocal-modulus transformation (DLMF 22.17.4):
+//! sn(u|m) = sn(√m u | 1/m)/√m, cn(u|m) = dn(√m u | 1/m), dn(u|m) = cn(√m u | 1/m).
+//! For m > 1 the amplitude am(u|m) = atan2(sn, cn) stays in (−π/2, π/2) (cn > 0 there) and is
+//! the continuous solution of am' = dn, am(0) = 0. The incomplete integral F(φ|m) and K(m)
+//! come from the `ellip` crate (Boost-Math port), valid for m sin²φ ≤ 1.
+
+/// Values of the three Jacobi functions and the amplitude at one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Jacobi {
+    /// sn(u|m)
+    pub sn: f64,
+    /// cn(u|m)
+    pub cn: f64,
+    /// dn(u|m)
+    pub dn: f64,
+    /// am(u|m), continuous in u
+    pub am: f64,
+}
+
+/// Jacobi elliptic functions at argument `u` and parameter `m` (m ≥ 0, finite).
+///
+/// Returns NaNs for a negative or non-finite `m`.
+pub fn jacobi(u: f64, m: f64) -> Jacobi {
+    if !(m >= 0.0) || !m.is_finite() || !u.is_finite() {
+        return Jacobi { sn: f64::NAN, cn: f64::NAN, dn: f64::NAN, am: f64::NAN };
+    }
+    if m > 1.0 {
+        let r = m.sqrt();
+        let inner = jacobi_unit(r * u, 1.0 / m);
+        let sn = inner.sn / r;
+        Jacobi { sn, cn: inner.dn, dn: inner.cn, am: sn.atan2(inner.dn) }
+    } else {
+        jacobi_unit(u, m)
+    }
+}
+
+/// 0 ≤ m ≤ 1 by the AGM (descending Landen) scheme, with m = 1 handled in closed form.
+fn jacobi_unit(u: f64, m: f64) -> Jacobi {
+    if m == 0.0 {
+        return Jacobi { sn: u.sin(), cn: u.cos(), dn: 1.0, am: u };
+    }
+    let mc = 1.0 - m;
+    if mc < 1e-16 {
+        // m = 1: sn = tanh, cn = dn = sech, am = gd(u).
+        let sech = 1.0 / u.cosh();
+        return Jacobi { sn: u.tanh(), cn: sech, dn: sech, am: u.sinh().atan() };
+    }
+    const N: usize = 16;
+    let mut a = [0.0_f64; N + 1];
+    let mut c = [0.0_f64; N + 1];
+    a[0] = 1.0;
+    let mut b = mc.sqrt();
+    c[0] = m.sqrt();
+    let mut n = 0;
+    while n < N && c[n].abs() > 1e-17 * a[n] {
+        let an = a[n];
+        a[n + 1] = 0.5 * (an + b);
+        c[n + 1] = 0.5 * (an - b);
+        b = (an * b).sqrt();
+        n += 1;
+    }
+    let mut phi = (1u64 << n) as f64 * a[n] * u;
+    let mut phi_prev = phi;
+    for j in (1..=n).rev() {
+        phi_prev = phi;
+        phi = 0.5 * (phi + (c[j] / a[j] * phi.sin()).asin());
+    }
+    let (sn, cn) = phi.sin_cos();
+    // dn > 0 for m < 1; 1 − m sn² = m_c + m cn² avoids cancellation near m = 1.
+    let _ = phi_prev;
+    let dn = (mc + m * cn * cn).sqrt();
+    Jacobi { sn, cn, dn, am: phi }
+}
+
+/// Complete elliptic integral of the first kind K(m), 0 ≤ m < 1.
+pub fn complete_k(m: f64) -> f64 {
+    ellip::ellipk(m).unwrap_or(f64::NAN)
+}
+
+/// Incomplete elliptic integral of the first kind F(φ|m) for any m ≥ 0 with m sin²φ ≤ 1.
+///
+/// For m ≤ 1 any real φ is accepted (quasi-periodic continuation F(φ + jπ) = F(φ) + 2jK).
+/// For m > 1 this is the principal branch |φ| ≤ asin(1/√m), the inverse of am on
+/// |u| ≤ K(1/m)/√m. Returns NaN outside the domain.
+pub fn incomplete_f(phi: f64, m: f64) -> f64 {
+    if !(m >= 0.0) || !phi.is_finite() {
+        return f64::NAN;
+    }
+    if m < 1.0 && phi.abs() > std::f64::consts::FRAC_PI_2 {
+        let j = (phi / std::f64::consts::PI).round();
+        let r = phi - j * std::f64::consts::PI;
+        return incomplete_f(r, m) + 2.0 * j * complete_k(m);
+    }
+    if m == 1.0 {
+        return if phi.abs() < std::f64::consts::FRAC_PI_2 { phi.tan().asinh() } else { f64::NAN };
+    }
+    ellip::ellipf(phi, m).unwrap_or(f64::NAN)
+}

@@ -1,0 +1,91 @@
+//! One entry point for the three models on one configuration.
+
+use super::config::Configuration;
+use super::equilibrium::{Equilibrium, ModelKind};
+use super::torsion::{Problem, SearchRange, TorsionSolver};
+use super::tube::Robot;
+use super::two_tube::TwoTube;
+use super::{bending, transmission};
+use crate::error::Result;
+
+/// Options shared by the models.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveOptions {
+    /// Shape sampling / RK4 step [m].
+    pub max_step: f64,
+    /// Numerical BVP solver (its `max_step` is overridden by `max_step`).
+    pub solver: TorsionSolver,
+    /// Equilibrium search range of the numerical solver.
+    pub search: SearchRange,
+    /// For two tubes, use the closed form for the bending-and-torsion model.
+    pub closed_form: bool,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions { max_step: 2.5e-4, solver: TorsionSolver::default(), search: SearchRange::default(), closed_form: true }
+    }
+}
+
+/// All equilibria of one model for one configuration, and the one the robot is taken to be in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelSolution {
+    /// The model.
+    pub model: ModelKind,
+    /// Every equilibrium found, sorted by energy.
+    pub equilibria: Vec<Equilibrium>,
+    /// Index of the selected equilibrium (see [`solve`]).
+    pub selected: usize,
+    /// Starts of the search that did not converge (numerical solver only).
+    pub failed_starts: usize,
+}
+
+impl ModelSolution {
+    /// The selected equilibrium.
+    pub fn selected(&self) -> &Equilibrium {
+        &self.equilibria[self.selected]
+    }
+}
+
+/// Solves `model` for `cfg`. The selected equilibrium is the stable one nearest to `previous`
+/// tip angles when given (branch following along a list of configurations), otherwise the
+/// stable one of lowest energy (the lowest-energy one if none is stable: check its stability).
+pub fn solve(
+    robot: &Robot,
+    cfg: &Configuration,
+    model: ModelKind,
+    opts: &SolveOptions,
+    previous: Option<&[f64]>,
+) -> Result<ModelSolution> {
+    let mut failed_starts = 0;
+    let equilibria = match model {
+        ModelKind::BendingOnly => vec![bending::solve(robot, cfg, opts.max_step)?],
+        ModelKind::TransmissionTorsion => transmission::solve(robot, cfg, opts.max_step, 12)?,
+        ModelKind::BendingTorsion if robot.len() == 2 && opts.closed_form => TwoTube::new(robot, cfg)?.equilibria(opts.max_step),
+        ModelKind::BendingTorsion => {
+            let solver = TorsionSolver { max_step: opts.max_step, ..opts.solver };
+            let prob = Problem::new(robot, cfg)?;
+            let (eqs, failed) = solver.equilibria(&prob, &opts.search);
+            failed_starts = failed;
+            if eqs.is_empty() {
+                // Report the unconverged attempt rather than nothing.
+                vec![solver.solve_from(&prob, &TorsionSolver::rigid_guess(cfg))]
+            } else {
+                eqs
+            }
+        }
+    };
+    let stable: Vec<usize> = (0..equilibria.len()).filter(|&i| equilibria[i].stability.stable).collect();
+    let selected = match (previous, stable.is_empty()) {
+        (_, true) => 0,
+        (Some(p), false) => *stable
+            .iter()
+            .min_by(|&&a, &&b| {
+                let d = |e: &Equilibrium| e.tip_angles.iter().zip(p).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+                d(&equilibria[a]).partial_cmp(&d(&equilibria[b])).unwrap()
+            })
+            .unwrap(),
+        (None, false) => stable[0],
+    };
+    Ok(ModelSolution { model, equilibria, selected, failed_starts })
+}

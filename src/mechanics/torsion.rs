@@ -1,0 +1,381 @@
+//! The paper's bending-and-torsion model for any number of tubes, solved numerically.
+//!
+//! Method (`model.md`, "integrate from the tips"): guess every tube's angle at its own tip
+//! (ψ_i' = 0 there: no torque at a free end), integrate the torsion equations towards the plate
+//! with RK4 on a grid that has a node at every section boundary, read the actuator angles
+//! α_i = ψ_i(0) + β_i ψ_i'(0) off the straight transmissions, and Newton on the tip angles.
+//! The variational equations are integrated alongside, so the Jacobian ∂α/∂ψ_tip is exact for
+//! the discretisation. The same pass integrates R' = R û, p' = R e_z from R(L) = I; the shape is
+//! then re-based so that R(0) = I, p(0) = 0 (the equations are left-invariant).
+//!
+//! Stability: the Jacobi field matrix V(s) = ∂ψ(s)/∂ψ_tip starts at I at the tips; an
+//! equilibrium is a strict energy minimum iff det V stays positive all the way to the actuators
+//! (no conjugate point), which ends at det ∂α/∂ψ_tip. Both are reported.
+
+use super::config::{Configuration, Layout};
+use super::equilibrium::{Convergence, Equilibrium, Method, ModelKind, Stability};
+use super::kinematics::{section_mechanics, steps_for, transmission_energy, SectionMech, Shape};
+use super::tube::Robot;
+use crate::error::Result;
+use crate::math::rotation::hat;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+/// Tuning of the numerical boundary-value solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorsionSolver {
+    /// Largest RK4 step along the backbone [m].
+    pub max_step: f64,
+    /// Newton stops when max |α(ψ_tip) − α| < `tolerance` [rad].
+    pub tolerance: f64,
+    /// Newton iteration limit.
+    pub max_iterations: usize,
+}
+
+impl Default for TorsionSolver {
+    fn default() -> Self {
+        TorsionSolver { max_step: 2.5e-4, tolerance: 1e-12, max_iterations: 60 }
+    }
+}
+
+/// Where to look for equilibria: a grid of relative tip-angle offsets.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchRange {
+    /// Grid points per 2π of relative tip angle.
+    pub per_turn: usize,
+    /// Half-width of the window around ψ_tip,i − ψ_tip,1 = α_i − α_1 [rad]; `None` uses the
+    /// twist bound of [`twist_bound`] plus π.
+    pub half_width: Option<f64>,
+    /// Cap on the number of Newton starts (the grid is thinned to respect it).
+    pub max_starts: usize,
+}
+
+impl Default for SearchRange {
+    fn default() -> Self {
+        SearchRange { per_turn: 12, half_width: None, max_starts: 4096 }
+    }
+}
+
+/// An unloaded problem ready to shoot: robot, configuration, layout, segment constants.
+pub struct Problem<'a> {
+    /// The robot.
+    pub robot: &'a Robot,
+    /// The configuration.
+    pub cfg: &'a Configuration,
+    /// Its layout.
+    pub layout: Layout,
+    mech: Vec<SectionMech>,
+}
+
+impl<'a> Problem<'a> {
+    /// Validates and lays out a configuration.
+    pub fn new(robot: &'a Robot, cfg: &'a Configuration) -> Result<Problem<'a>> {
+        cfg.validate(robot)?;
+        let layout = cfg.layout(robot);
+        let mech = section_mechanics(robot, &layout);
+        Ok(Problem { robot, cfg, layout, mech })
+    }
+}
+
+/// Result of one integration from the tips.
+#[derive(Debug, Clone)]
+pub struct Shot {
+    /// Actuator angles implied by the tip angles [rad].
+    pub alpha: Vec<f64>,
+    /// ∂α/∂ψ_tip.
+    pub jacobian: DMatrix<f64>,
+    /// ψ_i(0) [rad].
+    pub psi0: Vec<f64>,
+    /// ψ_i'(0) [rad/m].
+    pub dpsi0: Vec<f64>,
+    /// Stored energy [J].
+    pub energy: f64,
+    /// Smallest det V(s) on the way (only with `with_shape`).
+    pub min_det: f64,
+    /// Shape (only with `with_shape`).
+    pub shape: Option<Shape>,
+}
+
+/// Bound on how far a tube's tip angle can lie from its actuator angle [rad]: torque at s is at
+/// most EI_i κ_i κ_max times the curved length beyond s, so the twist is bounded by
+/// (EI/GJ)_i κ_i κ_max (ℓ_i²/2 + ℓ_i D_i), ℓ_i the curved length in the robot, D_i its
+/// straight length up to the curve.
+pub fn twist_bound(robot: &Robot, layout: &Layout, cfg: &Configuration, i: usize) -> f64 {
+    let t = &robot.tubes()[i];
+    let kmax = robot.tubes().iter().map(|x| x.precurvature.abs()).fold(0.0, f64::max);
+    let start = layout.curve_starts[i].max(0.0);
+    let ell = (layout.tips[i] - start).max(0.0);
+    let d = start - cfg.beta[i];
+    t.bending_stiffness / t.torsional_stiffness * t.precurvature.abs() * kmax * (0.5 * ell * ell + ell * d)
+}
+
+impl TorsionSolver {
+    /// Integrates from the tips for given tip angles.
+    pub fn shoot(&self, prob: &Problem, tips: &[f64], with_shape: bool) -> Shot {
+        let n = prob.robot.len();
+        let nv = n * n;
+        let (ip, idp, iv, idv, ie, ir, ipos) = (0, n, 2 * n, 2 * n + nv, 2 * n + 2 * nv, 2 * n + 2 * nv + 1, 2 * n + 2 * nv + 10);
+        let dim = if with_shape { ipos + 3 } else { ie + 1 };
+        let mut y = vec![0.0; dim];
+        y[ip..ip + n].copy_from_slice(tips);
+        for i in 0..n {
+            y[iv + i * n + i] = 1.0;
+        }
+        if with_shape {
+            y[ir] = 1.0;
+            y[ir + 4] = 1.0;
+            y[ir + 8] = 1.0;
+        }
+        let mut jac = vec![0.0; nv];
+        let mut acc = vec![0.0; n];
+        let rhs = |m: &SectionMech, y: &[f64], dy: &mut [f64], jac: &mut [f64], acc: &mut [f64]| {
+            let psi = &y[ip..ip + n];
+            let dpsi = &y[idp..idp + n];
+            let u = m.curvature(psi);
+            m.twist_acceleration(psi, &u, acc);
+            m.twist_jacobian(psi, &u, jac);
+            dy[ip..ip + n].copy_from_slice(dpsi);
+            dy[idp..idp + n].copy_from_slice(acc);
+            dy[iv..iv + nv].copy_from_slice(&y[idv..idv + nv]);
+            for i in 0..n {
+                for j in 0..n {
+                    let mut s = 0.0;
+                    for k in 0..n {
+                        s += jac[i * n + k] * y[iv + k * n + j];
+                    }
+                    dy[idv + i * n + j] = s;
+                }
+            }
+            dy[ie] = m.energy_density(psi, dpsi, &u);
+            if dy.len() > ie + 1 {
+                let r = Matrix3::from_column_slice(&y[ir..ir + 9]);
+                let dr = r * hat(Vector3::new(u.x, u.y, 0.0));
+                dy[ir..ir + 9].copy_from_slice(dr.as_slice());
+                dy[ipos..ipos + 3].copy_from_slice(r.column(2).as_slice());
+            }
+        };
+        let mut k1 = vec![0.0; dim];
+        let mut k2 = vec![0.0; dim];
+        let mut k3 = vec![0.0; dim];
+        let mut k4 = vec![0.0; dim];
+        let mut tmp = vec![0.0; dim];
+        // Recorded nodes (tip → base) when with_shape.
+        let mut nodes: Vec<(f64, Vec<f64>, usize)> = Vec::new();
+        let mut min_det = f64::INFINITY;
+        let det_v = |y: &[f64]| DMatrix::from_row_slice(n, n, &y[iv..iv + nv]).determinant();
+        if with_shape {
+            nodes.push((prob.layout.length(), y.clone(), prob.layout.segments.len() - 1));
+            min_det = det_v(&y);
+        }
+        for (k, seg) in prob.layout.segments.iter().enumerate().rev() {
+            let m = &prob.mech[k];
+            let steps = steps_for(seg.s0, seg.s1, self.max_step);
+            let h = -(seg.s1 - seg.s0) / steps as f64;
+            for j in 0..steps {
+                rhs(m, &y, &mut k1, &mut jac, &mut acc);
+                for q in 0..dim {
+                    tmp[q] = y[q] + 0.5 * h * k1[q];
+                }
+                rhs(m, &tmp, &mut k2, &mut jac, &mut acc);
+                for q in 0..dim {
+                    tmp[q] = y[q] + 0.5 * h * k2[q];
+                }
+                rhs(m, &tmp, &mut k3, &mut jac, &mut acc);
+                for q in 0..dim {
+                    tmp[q] = y[q] + h * k3[q];
+                }
+                rhs(m, &tmp, &mut k4, &mut jac, &mut acc);
+                for q in 0..dim {
+                    y[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q]);
+                }
+                if with_shape {
+                    // A node belongs to the stretch that ends at it (segment 0 for s = 0).
+                    let (s, owner) =
+                        if j + 1 == steps { (seg.s0, k.saturating_sub(1)) } else { (seg.s1 + (j + 1) as f64 * h, k) };
+                    min_det = min_det.min(det_v(&y));
+                    nodes.push((s, y.clone(), owner));
+                }
+            }
+        }
+        let cfg = prob.cfg;
+        let alpha: Vec<f64> = (0..n).map(|i| y[ip + i] + cfg.beta[i] * y[idp + i]).collect();
+        let jacobian = DMatrix::from_fn(n, n, |i, j| y[iv + i * n + j] + cfg.beta[i] * y[idv + i * n + j]);
+        let psi0 = y[ip..ip + n].to_vec();
+        let dpsi0 = y[idp..idp + n].to_vec();
+        let energy = -y[ie] + transmission_energy(prob.robot, cfg, &dpsi0);
+        let shape = with_shape.then(|| {
+            // Behind the plate: tube i's Jacobi field continues linearly until its actuator.
+            let mut betas: Vec<f64> = cfg.beta.clone();
+            betas.sort_by(|a, b| b.partial_cmp(a).unwrap());
+            let lowest = *betas.last().unwrap();
+            for q in 1..=16 {
+                let t = lowest * q as f64 / 16.0;
+                let mm = DMatrix::from_fn(n, n, |i, j| {
+                    y[iv + i * n + j] + t.max(cfg.beta[i]) * y[idv + i * n + j]
+                });
+                min_det = min_det.min(mm.determinant());
+            }
+            nodes.reverse();
+            let r0 = Matrix3::from_column_slice(&y[ir..ir + 9]).transpose();
+            let p0 = Vector3::from_column_slice(&y[ipos..ipos + 3]);
+            let mut sh = Shape {
+                s: Vec::with_capacity(nodes.len()),
+                position: Vec::with_capacity(nodes.len()),
+                frame: Vec::with_capacity(nodes.len()),
+                psi: vec![Vec::with_capacity(nodes.len()); n],
+                dpsi: vec![Vec::with_capacity(nodes.len()); n],
+                curvature: Vec::with_capacity(nodes.len()),
+                outermost: Vec::with_capacity(nodes.len()),
+                tube_tips: prob.layout.tips.clone(),
+            };
+            for (s, yy, seg) in nodes.iter() {
+                let r = Matrix3::from_column_slice(&yy[ir..ir + 9]);
+                let p = Vector3::from_column_slice(&yy[ipos..ipos + 3]);
+                sh.s.push(*s);
+                sh.frame.push(r0 * r);
+                sh.position.push(r0 * (p - p0));
+                for i in 0..n {
+                    sh.psi[i].push(yy[ip + i]);
+                    sh.dpsi[i].push(yy[idp + i]);
+                }
+                sh.curvature.push(prob.mech[*seg].curvature(&yy[ip..ip + n]));
+                sh.outermost.push(prob.layout.outermost(*seg));
+            }
+            sh
+        });
+        Shot { alpha, jacobian, psi0, dpsi0, energy, min_det, shape }
+    }
+
+    /// Newton from a guess of the tip angles. Always returns an equilibrium; check
+    /// `convergence.converged` (the caller decides what to do with an unconverged one).
+    pub fn solve_from(&self, prob: &Problem, guess: &[f64]) -> Equilibrium {
+        let (x, convergence) = self.newton(prob, guess);
+        self.finish(prob, &x, convergence)
+    }
+
+    /// Damped Newton on α(ψ_tip) = α; returns the last iterate and its convergence report.
+    pub fn newton(&self, prob: &Problem, guess: &[f64]) -> (Vec<f64>, Convergence) {
+        let target = DVector::from_column_slice(&prob.cfg.alpha);
+        let mut x = DVector::from_column_slice(guess);
+        let mut shot = self.shoot(prob, x.as_slice(), false);
+        let mut f = DVector::from_column_slice(&shot.alpha) - &target;
+        let mut res = f.amax();
+        let mut iterations = 0;
+        while res >= self.tolerance && iterations < self.max_iterations && res.is_finite() {
+            iterations += 1;
+            let Some(step) = shot.jacobian.clone().lu().solve(&f) else { break };
+            let mut lambda = 1.0;
+            let mut accepted = false;
+            for _ in 0..12 {
+                let xn = &x - &step * lambda;
+                let sn = self.shoot(prob, xn.as_slice(), false);
+                let fnew = DVector::from_column_slice(&sn.alpha) - &target;
+                let rn = fnew.amax();
+                if rn.is_finite() && rn < res {
+                    x = xn;
+                    shot = sn;
+                    f = fnew;
+                    res = rn;
+                    accepted = true;
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            if !accepted {
+                break;
+            }
+        }
+        (x.as_slice().to_vec(), Convergence { converged: res < self.tolerance, residual: res, iterations })
+    }
+
+    fn finish(&self, prob: &Problem, x: &[f64], convergence: Convergence) -> Equilibrium {
+        let full = self.shoot(prob, x, true);
+        let det = full.jacobian.determinant();
+        let stable = det > 0.0 && full.min_det > 0.0;
+        Equilibrium {
+            model: ModelKind::BendingTorsion,
+            method: Method::Shooting,
+            shape: full.shape.unwrap(),
+            energy: full.energy,
+            tip_angles: x.to_vec(),
+            base_twist_rate: full.dpsi0,
+            stability: Stability { stable, measure: det, min_measure: full.min_det.min(det) },
+            convergence,
+        }
+    }
+
+    /// Every equilibrium found from a grid of starts (see [`SearchRange`]); converged ones only,
+    /// deduplicated, sorted by energy. Unconverged starts are counted in the second value.
+    pub fn equilibria(&self, prob: &Problem, range: &SearchRange) -> (Vec<Equilibrium>, usize) {
+        let n = prob.robot.len();
+        let cfg = prob.cfg;
+        let mut axes: Vec<Vec<f64>> = Vec::new();
+        let step = 2.0 * std::f64::consts::PI / range.per_turn.max(1) as f64;
+        for i in 1..n {
+            let w = range.half_width.unwrap_or_else(|| {
+                twist_bound(prob.robot, &prob.layout, cfg, i) + twist_bound(prob.robot, &prob.layout, cfg, 0) + std::f64::consts::PI
+            });
+            let count = ((2.0 * w / step).ceil() as usize).max(1);
+            axes.push((0..=count).map(|k| -w + 2.0 * w * k as f64 / count as f64).collect());
+        }
+        // Thin the grid to respect max_starts.
+        let total: usize = axes.iter().map(|a| a.len()).product();
+        if total > range.max_starts && n > 1 {
+            let per = (range.max_starts as f64).powf(1.0 / (n - 1) as f64).floor().max(2.0) as usize;
+            for a in axes.iter_mut() {
+                if a.len() > per {
+                    let (lo, hi) = (a[0], *a.last().unwrap());
+                    *a = (0..per).map(|k| lo + (hi - lo) * k as f64 / (per - 1) as f64).collect();
+                }
+            }
+        }
+        let mut found: Vec<Equilibrium> = Vec::new();
+        let mut failed = 0;
+        let mut idx = vec![0usize; n.saturating_sub(1)];
+        loop {
+            let mut guess = vec![cfg.alpha[0]; n];
+            for i in 1..n {
+                guess[i] = cfg.alpha[0] + (cfg.alpha[i] - cfg.alpha[0]) + axes[i - 1][idx[i - 1]];
+            }
+            let (x, conv) = self.newton(prob, &guess);
+            if !conv.converged {
+                failed += 1;
+            } else if !found.iter().any(|e| max_diff(&e.tip_angles, &x) < 1e-7) {
+                found.push(self.finish(prob, &x, conv));
+            }
+            // Next grid point.
+            let mut d = 0;
+            loop {
+                if d == idx.len() {
+                    found.sort_by(|a, b| a.energy.partial_cmp(&b.energy).unwrap());
+                    return (found, failed);
+                }
+                idx[d] += 1;
+                if idx[d] < axes[d].len() {
+                    break;
+                }
+                idx[d] = 0;
+                d += 1;
+            }
+        }
+    }
+
+    /// Tip-angle guess for a configuration from the torsionally rigid limit (ψ_tip = α).
+    pub fn rigid_guess(cfg: &Configuration) -> Vec<f64> {
+        cfg.alpha.clone()
+    }
+
+    /// Warm start: predicts the tip angles for `new` from an equilibrium of `old` with the
+    /// Jacobian (δψ_tip = J⁻¹ δα); falls back to shifting by δα.
+    pub fn predict(&self, prob_old: &Problem, tips: &[f64], new: &Configuration) -> Vec<f64> {
+        let shot = self.shoot(prob_old, tips, false);
+        let da = DVector::from_iterator(new.alpha.len(), new.alpha.iter().zip(&shot.alpha).map(|(a, b)| a - b));
+        match shot.jacobian.lu().solve(&da) {
+            Some(d) => tips.iter().zip(d.iter()).map(|(t, d)| t + d).collect(),
+            None => tips.iter().zip(da.iter()).map(|(t, d)| t + d).collect(),
+        }
+    }
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}

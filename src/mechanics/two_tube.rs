@@ -1,0 +1,256 @@
+//! The paper's closed form for two tubes (Sections II–III, `model.md`).
+//!
+//! On the doubly curved link (local coordinate t ∈ [0, L] from its start s_a) the relative angle
+//! θ̃ = ψ_2 − ψ_1 + δ_2 − δ_1 (δ_i: precurvature direction in tube i's material frame) obeys
+//! θ̃'' = (A/2) sin θ̃ with θ̃'(L) = 0. Parametrised by its tip value θ_L, the solution is the
+//! Jacobi amplitude with parameter m = 2/(1 + cos θ_L) ≥ 1 (the paper's eq. 18):
+//!
+//! θ̃(t) = π + 2πj + 2 am(u_L − ωk(L − t) | m),  θ̃'(t) = 2ωk dn(u_L − ωk(L − t) | m),
+//!
+//! with ω = √(A/2), k = 1/√m = |cos(θ_L/2)|, u_L = ±k K(k²) (the turning point of am) and j the
+//! winding number of θ_L about π. The straight transmissions impose
+//! h(θ_L) := θ̃(0) − L_eff θ̃'(0) = Δα̃, L_eff = (GJ_1 D_2 + GJ_2 D_1)/(GJ_1 + GJ_2); every root of
+//! that scalar equation is an equilibrium, and dh/dθ_L > 0 (with the Jacobi field ∂θ̃(t)/∂θ_L
+//! positive along the link) marks a stable one.
+
+use super::config::{Configuration, Layout};
+use super::equilibrium::{Convergence, Equilibrium, Method, ModelKind, Stability};
+use super::kinematics::integrate_shape;
+use super::tube::Robot;
+use crate::error::{Error, Result};
+use crate::math::elliptic::{complete_k, jacobi};
+use crate::math::roots::{all_roots, brent};
+use std::f64::consts::PI;
+
+/// Closed-form two-tube problem for one configuration.
+#[derive(Debug, Clone)]
+pub struct TwoTube {
+    /// A of eq. 14 [1/m²] (with |κ_i|).
+    pub a: f64,
+    /// Start of the doubly curved link [m].
+    pub link_start: f64,
+    /// Length L of the doubly curved link [m] (0 if the curves do not overlap).
+    pub link_length: f64,
+    /// Transmission lengths D_i from each actuator to the link start [m].
+    pub transmission: [f64; 2],
+    /// Effective transmission length L_eff [m].
+    pub l_eff: f64,
+    /// δ_2 − δ_1 [rad].
+    pub delta: f64,
+    /// Δα̃ = α_2 − α_1 + δ [rad].
+    pub delta_alpha: f64,
+    gj: [f64; 2],
+    robot: Robot,
+    cfg: Configuration,
+    layout: Layout,
+}
+
+/// Derivative step for dh/dθ_L and the Jacobi field [rad].
+const FD: f64 = 1e-6;
+
+impl TwoTube {
+    /// Sets up the closed form; needs exactly two tubes.
+    pub fn new(robot: &Robot, cfg: &Configuration) -> Result<TwoTube> {
+        if robot.len() != 2 {
+            return Err(Error::NotApplicable {
+                model: "closed form",
+                reason: format!("needs exactly two tubes, robot has {}", robot.len()),
+            });
+        }
+        cfg.validate(robot)?;
+        let layout = cfg.layout(robot);
+        let t = robot.tubes();
+        let (ei, gj) = ([t[0].bending_stiffness, t[1].bending_stiffness], [t[0].torsional_stiffness, t[1].torsional_stiffness]);
+        let (k1, k2) = (t[0].precurvature.abs(), t[1].precurvature.abs());
+        let a = 2.0 * k1 * k2 * ei[0] * ei[1] * (gj[0] + gj[1]) / (gj[0] * gj[1] * (ei[0] + ei[1]));
+        let start = layout.curve_starts[0].max(layout.curve_starts[1]).max(0.0);
+        let end = layout.tips[0].min(layout.tips[1]);
+        let link_length = if a > 0.0 { (end - start).max(0.0) } else { 0.0 };
+        let transmission = [start - cfg.beta[0], start - cfg.beta[1]];
+        let l_eff = (gj[0] * transmission[1] + gj[1] * transmission[0]) / (gj[0] + gj[1]);
+        let sgn = |k: f64| if k < 0.0 { PI } else { 0.0 };
+        let delta = (t[1].precurvature_angle + sgn(t[1].precurvature)) - (t[0].precurvature_angle + sgn(t[0].precurvature));
+        Ok(TwoTube {
+            a,
+            link_start: start,
+            link_length,
+            transmission,
+            l_eff,
+            delta,
+            delta_alpha: cfg.alpha[1] - cfg.alpha[0] + delta,
+            gj,
+            robot: robot.clone(),
+            cfg: cfg.clone(),
+            layout,
+        })
+    }
+
+    /// λ = (A/2) L² of the snap-free test.
+    pub fn lambda(&self) -> f64 {
+        0.5 * self.a * self.link_length * self.link_length
+    }
+
+    /// b = L_eff / L of the snap-free test (∞ for an empty link).
+    pub fn b(&self) -> f64 {
+        self.l_eff / self.link_length
+    }
+
+    /// Snap-free margin cos √λ − b √λ sin √λ (> 0 with √λ < π/2 ⇔ no snap for any Δα).
+    pub fn snap_free_margin(&self) -> f64 {
+        let r = self.lambda().sqrt();
+        if r >= PI / 2.0 {
+            return (PI / 2.0 - r).min(r.cos() - self.b() * r * r.sin());
+        }
+        r.cos() - self.l_eff / self.link_length * r * r.sin()
+    }
+
+    /// The design test of `model.md`: √λ tan √λ < 1/b with √λ < π/2.
+    pub fn is_snap_free(&self) -> bool {
+        self.link_length == 0.0 || self.snap_free_margin() > 0.0
+    }
+
+    /// θ̃(t) and θ̃'(t) on the link for tip value θ_L (t from the link start) [rad, rad/m].
+    pub fn theta_at(&self, theta_l: f64, t: f64) -> (f64, f64) {
+        if self.link_length == 0.0 {
+            return (theta_l, 0.0);
+        }
+        let j = ((theta_l - PI) / (2.0 * PI)).round();
+        let phi_l = theta_l - PI - 2.0 * PI * j;
+        let k = (0.5 * phi_l).sin().abs();
+        if k < 1e-300 || 1.0 - k < 1e-16 {
+            return (theta_l, 0.0); // resting at the bottom (θ = π) or at the top (θ = 0)
+        }
+        let m = 1.0 / (k * k);
+        let omega = (0.5 * self.a).sqrt();
+        let u_l = phi_l.signum() * k * complete_k(k * k);
+        let u = u_l - omega * k * (self.link_length - t);
+        let jf = jacobi(u, m);
+        (PI + 2.0 * PI * j + 2.0 * jf.am, 2.0 * omega * k * jf.dn)
+    }
+
+    /// h(θ_L) − δ: the input difference α_2 − α_1 that holds tip value θ_L in equilibrium.
+    pub fn input_for(&self, theta_l: f64) -> f64 {
+        let (th0, dth0) = self.theta_at(theta_l, 0.0);
+        th0 - self.l_eff * dth0 - self.delta
+    }
+
+    fn jacobi_field_min(&self, theta_l: f64) -> f64 {
+        let samples = 64;
+        let mut min = f64::INFINITY;
+        for q in 0..=samples {
+            let t = self.link_length * q as f64 / samples as f64;
+            let d = (self.theta_at(theta_l + FD, t).0 - self.theta_at(theta_l - FD, t).0) / (2.0 * FD);
+            min = min.min(d);
+        }
+        min
+    }
+
+    /// dh/dθ_L: > 0 on the stable branch [–].
+    pub fn slope(&self, theta_l: f64) -> f64 {
+        (self.input_for(theta_l + FD) - self.input_for(theta_l - FD)) / (2.0 * FD)
+    }
+
+    /// Every tip value θ_L with h(θ_L) = Δα̃ (sorted), found by scanning the window where roots
+    /// can lie (h(x) − x is 2π-periodic: its range over one period bounds the window) with
+    /// `per_turn` samples per 2π, then Brent to 1e-14 rad.
+    pub fn tip_roots(&self, per_turn: usize) -> Vec<f64> {
+        if self.link_length == 0.0 {
+            return vec![self.delta_alpha];
+        }
+        let target = self.cfg.alpha[1] - self.cfg.alpha[0];
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for q in 0..per_turn {
+            let x = 2.0 * PI * q as f64 / per_turn as f64;
+            let p = self.input_for(x) - x;
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        let (a, b) = (target - hi - 0.1, target - lo + 0.1);
+        let samples = ((b - a) / (2.0 * PI) * per_turn as f64).ceil() as usize;
+        let mut roots: Vec<f64> = all_roots(|x| self.input_for(x) - target, a, b, samples.max(8), 1e-14)
+            .into_iter()
+            .map(|r| r.x)
+            .collect();
+        roots.dedup_by(|x, y| (*x - *y).abs() < 1e-9);
+        roots
+    }
+
+    /// Fold points of the branch diagram: (θ_L, α_2 − α_1) where dh/dθ_L = 0, over one period
+    /// of θ_L starting at `from`.
+    pub fn folds(&self, from: f64, per_turn: usize) -> Vec<(f64, f64)> {
+        if self.link_length == 0.0 {
+            return Vec::new();
+        }
+        all_roots(|x| self.slope(x), from, from + 2.0 * PI, per_turn, 1e-12)
+            .into_iter()
+            .map(|r| (r.x, self.input_for(r.x)))
+            .collect()
+    }
+
+    /// Every equilibrium, with shapes integrated at `max_step` [m], sorted by energy.
+    pub fn equilibria(&self, max_step: f64) -> Vec<Equilibrium> {
+        let mut out: Vec<Equilibrium> =
+            self.tip_roots(4000).into_iter().map(|x| self.equilibrium(x, max_step)).collect();
+        out.sort_by(|a, b| a.energy.partial_cmp(&b.energy).unwrap());
+        out
+    }
+
+    /// Polishes a root with Brent near `theta_l` (used by continuation) and builds the shape.
+    pub fn equilibrium_near(&self, theta_l: f64, max_step: f64) -> Option<Equilibrium> {
+        let target = self.cfg.alpha[1] - self.cfg.alpha[0];
+        let f = |x: f64| self.input_for(x) - target;
+        let w = 0.05;
+        brent(f, theta_l - w, theta_l + w, 1e-14, 200).map(|r| self.equilibrium(r.x, max_step))
+    }
+
+    /// The equilibrium with tip value θ_L (assumed a root), shape included.
+    pub fn equilibrium(&self, theta_l: f64, max_step: f64) -> Equilibrium {
+        let (gj1, gj2) = (self.gj[0], self.gj[1]);
+        let sum = gj1 + gj2;
+        let (th_a, dth_a) = self.theta_at(theta_l, 0.0);
+        let dpsi_a = [-gj2 / sum * dth_a, gj1 / sum * dth_a];
+        let psi_a = [
+            self.cfg.alpha[0] + dpsi_a[0] * self.transmission[0],
+            self.cfg.alpha[1] + dpsi_a[1] * self.transmission[1],
+        ];
+        let (sa, l) = (self.link_start, self.link_length);
+        let cfg = &self.cfg;
+        let twist = |_seg: usize, s: f64, psi: &mut [f64], dpsi: &mut [f64]| {
+            if s <= sa || l == 0.0 {
+                for i in 0..2 {
+                    psi[i] = cfg.alpha[i] + dpsi_a[i] * (s - cfg.beta[i]);
+                    dpsi[i] = dpsi_a[i];
+                }
+            } else {
+                let t = (s - sa).min(l);
+                let (th, dth) = self.theta_at(theta_l, t);
+                let inside = s < sa + l;
+                psi[0] = psi_a[0] - gj2 / sum * (th - th_a);
+                psi[1] = psi_a[1] + gj1 / sum * (th - th_a);
+                dpsi[0] = if inside { -gj2 / sum * dth } else { 0.0 };
+                dpsi[1] = if inside { gj1 / sum * dth } else { 0.0 };
+            }
+        };
+        let (shape, energy) = integrate_shape(&self.robot, cfg, &self.layout, max_step, &twist);
+        let slope = self.slope(theta_l);
+        let min_field = if l > 0.0 { self.jacobi_field_min(theta_l) } else { 1.0 };
+        let residual = self.theta_at(theta_l, l).1.abs()
+            + (self.input_for(theta_l) - (cfg.alpha[1] - cfg.alpha[0])).abs();
+        let tip_angles = (0..2).map(|i| shape.tube_tip_angle(i)).collect();
+        Equilibrium {
+            model: ModelKind::BendingTorsion,
+            method: Method::ClosedForm,
+            base_twist_rate: vec![dpsi_a[0], dpsi_a[1]],
+            tip_angles,
+            energy,
+            stability: Stability { stable: slope > 0.0 && min_field > 0.0, measure: slope, min_measure: slope.min(min_field) },
+            convergence: Convergence { converged: residual < 1e-9, residual, iterations: 0 },
+            shape,
+        }
+    }
+
+    /// The robot this problem was built for.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+}

@@ -1,0 +1,159 @@
+//! Measured markers (CSV): per row the actuator inputs and the measured tip position, optionally
+//! the measured tip tangent. A [`ColumnMap`] in the scene names the columns, so files such as the
+//! Dupont-lab EM data load as they are. A column name may start with `-` to negate it.
+//!
+//! Native default columns: `alpha_deg_<tube name>`, `beta_mm_<tube name>`, `tip_x_mm`,
+//! `tip_y_mm`, `tip_z_mm` (optional `tangent_x`, `tangent_y`, `tangent_z`).
+
+use crate::error::{Error, Result};
+use crate::mechanics::{Configuration, Robot};
+use nalgebra::Vector3;
+use serde::Deserialize;
+
+/// Which CSV columns hold what. Every list has one entry per tube (outermost first) or per axis.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColumnMap {
+    /// Rotation columns in degrees.
+    pub alpha_deg: Option<Vec<String>>,
+    /// Rotation columns in radians.
+    pub alpha_rad: Option<Vec<String>>,
+    /// Translation columns in millimetres (β_i, ≤ 0).
+    pub beta_mm: Option<Vec<String>>,
+    /// Measured tip position columns in millimetres (x, y, z).
+    pub tip_mm: Option<Vec<String>>,
+    /// Measured tip tangent columns (unit vector; `-col` negates).
+    pub tangent: Option<Vec<String>>,
+    /// Time column [s] (used for direction of motion).
+    pub time_s: Option<String>,
+}
+
+/// One measured row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    /// 0-based data row in the file.
+    pub row: usize,
+    /// Time [s] if the file has one.
+    pub time: Option<f64>,
+    /// Actuator inputs (SI).
+    pub config: Configuration,
+    /// Measured tip [m].
+    pub tip: Vector3<f64>,
+    /// Measured unit tip tangent, if given.
+    pub tangent: Option<Vector3<f64>>,
+}
+
+/// Parses rows `rows` (all if `None`; syntax `a..b` or `i,j,k`) of a marker CSV.
+pub fn parse(text: &str, file: &str, map: &ColumnMap, robot: &Robot, rows: Option<&str>) -> Result<Vec<Marker>> {
+    let err = |reason: String| Error::Data { file: file.to_string(), reason };
+    let names: Vec<String> = robot.tubes().iter().map(|t| t.name.clone()).collect();
+    let default = |prefix: &str| names.iter().map(|n| format!("{prefix}{n}")).collect::<Vec<_>>();
+    let (alpha_cols, alpha_scale) = match (&map.alpha_rad, &map.alpha_deg) {
+        (Some(c), _) => (c.clone(), 1.0),
+        (None, Some(c)) => (c.clone(), std::f64::consts::PI / 180.0),
+        (None, None) => (default("alpha_deg_"), std::f64::consts::PI / 180.0),
+    };
+    let beta_cols = map.beta_mm.clone().unwrap_or_else(|| default("beta_mm_"));
+    let tip_cols = map.tip_mm.clone().unwrap_or_else(|| vec!["tip_x_mm".into(), "tip_y_mm".into(), "tip_z_mm".into()]);
+    for (what, cols, want) in [("alpha", &alpha_cols, names.len()), ("beta_mm", &beta_cols, names.len()), ("tip_mm", &tip_cols, 3)] {
+        if cols.len() != want {
+            return Err(err(format!("column map {what} has {} entries, need {want}", cols.len())));
+        }
+    }
+    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
+    let header: Vec<String> = rdr.headers().map_err(|e| err(format!("header: {e}")))?.iter().map(|s| s.to_string()).collect();
+    let col = |name: &str| -> Result<(usize, f64)> {
+        let (neg, bare) = match name.strip_prefix('-') {
+            Some(b) => (-1.0, b),
+            None => (1.0, name),
+        };
+        header
+            .iter()
+            .position(|h| h == bare)
+            .map(|i| (i, neg))
+            .ok_or_else(|| err(format!("no column {bare:?} (columns: {})", header.join(", "))))
+    };
+    let idx = |cols: &[String]| cols.iter().map(|c| col(c)).collect::<Result<Vec<_>>>();
+    let (ia, ib, it) = (idx(&alpha_cols)?, idx(&beta_cols)?, idx(&tip_cols)?);
+    let itan = match &map.tangent {
+        Some(c) if c.len() == 3 => Some(idx(c)?),
+        Some(c) => return Err(err(format!("column map tangent has {} entries, need 3", c.len()))),
+        None => None,
+    };
+    let itime = map.time_s.as_deref().map(col).transpose()?;
+    let wanted = parse_rows(rows).map_err(|r| err(format!("rows: {r}")))?;
+    let mut out = Vec::new();
+    for (r, rec) in rdr.records().enumerate() {
+        if let Some(w) = &wanted {
+            if !w(r) {
+                continue;
+            }
+        }
+        let rec = rec.map_err(|e| err(format!("row {r}: {e}")))?;
+        let get = |(i, s): (usize, f64)| -> Result<f64> {
+            let v: f64 = rec
+                .get(i)
+                .ok_or_else(|| err(format!("row {r}: missing column {}", header[i])))?
+                .parse()
+                .map_err(|_| err(format!("row {r}, column {}: not a number: {:?}", header[i], rec.get(i).unwrap_or(""))))?;
+            if !v.is_finite() {
+                return Err(err(format!("row {r}, column {}: not finite", header[i])));
+            }
+            Ok(s * v)
+        };
+        let alpha = ia.iter().map(|&c| get(c).map(|v| v * alpha_scale)).collect::<Result<Vec<_>>>()?;
+        let beta = ib.iter().map(|&c| get(c).map(|v| v * 1e-3)).collect::<Result<Vec<_>>>()?;
+        let config = Configuration { alpha, beta };
+        config.validate(robot).map_err(|e| err(format!("row {r}: {e}")))?;
+        let tip = Vector3::new(get(it[0])?, get(it[1])?, get(it[2])?) * 1e-3;
+        let tangent = match &itan {
+            Some(c) => {
+                let v = Vector3::new(get(c[0])?, get(c[1])?, get(c[2])?);
+                Some(v.normalize())
+            }
+            None => None,
+        };
+        let time = itime.map(get).transpose()?;
+        out.push(Marker { row: r, time, config, tip, tangent });
+    }
+    if out.is_empty() {
+        return Err(err("no rows selected".into()));
+    }
+    Ok(out)
+}
+
+type RowFilter = Box<dyn Fn(usize) -> bool>;
+
+fn parse_rows(rows: Option<&str>) -> std::result::Result<Option<RowFilter>, String> {
+    let Some(r) = rows else { return Ok(None) };
+    if let Some((a, b)) = r.split_once("..") {
+        let a: usize = a.trim().parse().map_err(|_| format!("bad start in {r:?}"))?;
+        let b: usize = b.trim().parse().map_err(|_| format!("bad end in {r:?}"))?;
+        return Ok(Some(Box::new(move |i| i >= a && i < b)));
+    }
+    let list: Vec<usize> = r.split(',').map(|x| x.trim().parse().map_err(|_| format!("bad row {x:?}"))).collect::<std::result::Result<_, _>>()?;
+    Ok(Some(Box::new(move |i| list.contains(&i))))
+}
+
+/// Summary statistics of a list of errors.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Stats {
+    /// Mean.
+    pub mean: f64,
+    /// Median.
+    pub median: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+/// Mean / median / max of `v` (NaN for an empty list).
+pub fn stats(v: &[f64]) -> Stats {
+    if v.is_empty() {
+        return Stats { mean: f64::NAN, median: f64::NAN, max: f64::NAN };
+    }
+    let mut s = v.to_vec();
+    s.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let n = s.len();
+    let median = if n % 2 == 1 { s[n / 2] } else { 0.5 * (s[n / 2 - 1] + s[n / 2]) };
+    Stats { mean: s.iter().sum::<f64>() / n as f64, median, max: s[n - 1] }
+}

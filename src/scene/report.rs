@@ -1,0 +1,310 @@
+//! Machine-readable results of a run (the JSON of `cannula solve --format json`, documented in
+//! README.md) and their table / CSV renderings.
+
+use super::markers::{stats, Stats};
+use super::run::Run;
+use crate::mechanics::{Equilibrium, ModelKind};
+use serde::Serialize;
+
+/// Format version of the JSON; bumped on any incompatible change.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Top-level report.
+#[derive(Debug, Serialize)]
+pub struct Report {
+    /// [`SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Scene name.
+    pub scene: String,
+    /// Step timeline name.
+    pub timeline: String,
+    /// Display unit of the swept input (sweeps only).
+    pub input_unit: Option<String>,
+    /// One entry per configuration.
+    pub steps: Vec<StepReport>,
+    /// Snaps of the bending-torsion model (sweeps only).
+    pub snaps: Vec<SnapJson>,
+    /// Tip-error statistics per model (scenes with markers only).
+    pub marker_summary: Vec<MarkerSummary>,
+}
+
+/// One configuration.
+#[derive(Debug, Serialize)]
+pub struct StepReport {
+    /// 0-based index.
+    pub index: usize,
+    /// Swept input value (SI) or null.
+    pub input_value: Option<f64>,
+    /// α [rad].
+    pub alpha_rad: Vec<f64>,
+    /// β [m].
+    pub beta_m: Vec<f64>,
+    /// Per model.
+    pub models: Vec<ModelReport>,
+    /// Measured tip [m] if markers are given.
+    pub measured_tip_m: Option<[f64; 3]>,
+    /// Source row of the marker.
+    pub marker_row: Option<usize>,
+}
+
+/// One model at one configuration.
+#[derive(Debug, Serialize)]
+pub struct ModelReport {
+    /// Model name.
+    pub model: ModelKind,
+    /// Index of the selected equilibrium in `equilibria`.
+    pub selected: usize,
+    /// Search starts that did not converge.
+    pub failed_starts: usize,
+    /// Every equilibrium found.
+    pub equilibria: Vec<EquilibriumJson>,
+    /// |model tip − measured tip| [mm] of the selected equilibrium.
+    pub tip_error_mm: Option<f64>,
+    /// Angle between model and measured tip tangent [deg].
+    pub tangent_error_deg: Option<f64>,
+}
+
+/// One equilibrium.
+#[derive(Debug, Serialize)]
+pub struct EquilibriumJson {
+    /// How it was computed.
+    pub method: crate::mechanics::Method,
+    /// Tip position [m].
+    pub tip_m: [f64; 3],
+    /// Tip tangent (unit).
+    pub tip_tangent: [f64; 3],
+    /// θ(0) = ψ_2(0) − ψ_1(0) at the plate for two tubes [rad].
+    pub theta0_rad: Option<f64>,
+    /// ψ_i at each tube tip [rad].
+    pub tip_angles_rad: Vec<f64>,
+    /// Stored energy [J].
+    pub energy_j: f64,
+    /// Stable (local energy minimum).
+    pub stable: bool,
+    /// Stability measure (see `Stability`).
+    pub stability_measure: f64,
+    /// Smallest stability measure along the backbone.
+    pub min_stability_measure: f64,
+    /// Converged.
+    pub converged: bool,
+    /// Final residual.
+    pub residual: f64,
+    /// Iterations.
+    pub iterations: usize,
+}
+
+/// A snap.
+#[derive(Debug, Serialize)]
+pub struct SnapJson {
+    /// Step index where it happened.
+    pub step: usize,
+    /// Input value at the fold (SI).
+    pub at: f64,
+    /// Bracket of the fold (SI).
+    pub bracket: f64,
+    /// θ(0) before [rad] (two tubes).
+    pub theta0_before_rad: Option<f64>,
+    /// θ(0) after [rad] (two tubes).
+    pub theta0_after_rad: Option<f64>,
+    /// Tip angles before [rad].
+    pub tip_angles_before_rad: Vec<f64>,
+    /// Tip angles after [rad].
+    pub tip_angles_after_rad: Vec<f64>,
+    /// Energy released [J].
+    pub energy_released_j: f64,
+}
+
+/// Tip-error statistics of one model.
+#[derive(Debug, Serialize)]
+pub struct MarkerSummary {
+    /// Model.
+    pub model: ModelKind,
+    /// Rows compared.
+    pub rows: usize,
+    /// Tip position error [mm].
+    pub tip_error_mm: Stats,
+    /// Tip error in % of each row's robot length.
+    pub tip_error_percent_length: Stats,
+    /// Tip tangent error [deg] (rows with a tangent).
+    pub tangent_error_deg: Option<Stats>,
+}
+
+fn eq_json(e: &Equilibrium) -> EquilibriumJson {
+    let t = e.shape.tip_position();
+    let z = e.shape.tip_frame().column(2).into_owned();
+    EquilibriumJson {
+        method: e.method,
+        tip_m: [t.x, t.y, t.z],
+        tip_tangent: [z.x, z.y, z.z],
+        theta0_rad: e.theta0(),
+        tip_angles_rad: e.tip_angles.clone(),
+        energy_j: e.energy,
+        stable: e.stability.stable,
+        stability_measure: e.stability.measure,
+        min_stability_measure: e.stability.min_measure,
+        converged: e.convergence.converged,
+        residual: e.convergence.residual,
+        iterations: e.convergence.iterations,
+    }
+}
+
+/// Builds the report of a run.
+pub fn report(scene_name: &str, run: &Run) -> Report {
+    let mut steps = Vec::new();
+    let nmodels = run.steps.first().map(|s| s.models.len()).unwrap_or(0);
+    let mut errs: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = vec![(vec![], vec![], vec![]); nmodels];
+    for st in &run.steps {
+        let mut models = Vec::new();
+        for (mi, sol) in st.models.iter().enumerate() {
+            let e = sol.selected();
+            let (tip_error_mm, tangent_error_deg) = match &st.marker {
+                Some(m) => {
+                    let err = (e.shape.tip_position() - m.tip).norm() * 1e3;
+                    let length = *e.shape.s.last().unwrap();
+                    errs[mi].0.push(err);
+                    errs[mi].1.push(err / (length * 1e3) * 100.0);
+                    let ang = m.tangent.map(|t| {
+                        let z = e.shape.tip_frame().column(2).into_owned();
+                        z.dot(&t).clamp(-1.0, 1.0).acos().to_degrees()
+                    });
+                    if let Some(a) = ang {
+                        errs[mi].2.push(a);
+                    }
+                    (Some(err), ang)
+                }
+                None => (None, None),
+            };
+            models.push(ModelReport {
+                model: sol.model,
+                selected: sol.selected,
+                failed_starts: sol.failed_starts,
+                equilibria: sol.equilibria.iter().map(eq_json).collect(),
+                tip_error_mm,
+                tangent_error_deg,
+            });
+        }
+        steps.push(StepReport {
+            index: st.index,
+            input_value: st.input_value,
+            alpha_rad: st.config.alpha.clone(),
+            beta_m: st.config.beta.clone(),
+            models,
+            measured_tip_m: st.marker.as_ref().map(|m| [m.tip.x, m.tip.y, m.tip.z]),
+            marker_row: st.marker.as_ref().map(|m| m.row),
+        });
+    }
+    let marker_summary = if run.steps.iter().any(|s| s.marker.is_some()) {
+        run.steps[0]
+            .models
+            .iter()
+            .zip(&errs)
+            .map(|(sol, (e, p, a))| MarkerSummary {
+                model: sol.model,
+                rows: e.len(),
+                tip_error_mm: stats(e),
+                tip_error_percent_length: stats(p),
+                tangent_error_deg: (!a.is_empty()).then(|| stats(a)),
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    Report {
+        schema_version: SCHEMA_VERSION,
+        scene: scene_name.to_string(),
+        timeline: run.timeline.clone(),
+        input_unit: run.input_unit.clone(),
+        steps,
+        snaps: run
+            .snaps
+            .iter()
+            .map(|s| SnapJson {
+                step: s.step,
+                at: s.at,
+                bracket: s.bracket,
+                theta0_before_rad: s.before.theta0(),
+                theta0_after_rad: s.after.theta0(),
+                tip_angles_before_rad: s.before.tip_angles.clone(),
+                tip_angles_after_rad: s.after.tip_angles.clone(),
+                energy_released_j: s.energy_released,
+            })
+            .collect(),
+        marker_summary,
+    }
+}
+
+/// One CSV/table row per (step, model, equilibrium).
+fn rows(r: &Report) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    for st in &r.steps {
+        for m in &st.models {
+            for (k, e) in m.equilibria.iter().enumerate() {
+                out.push(vec![
+                    st.index.to_string(),
+                    m.model.name().to_string(),
+                    k.to_string(),
+                    (k == m.selected).to_string(),
+                    format!("{:.9}", e.tip_m[0]),
+                    format!("{:.9}", e.tip_m[1]),
+                    format!("{:.9}", e.tip_m[2]),
+                    e.theta0_rad.map(|t| format!("{t:.9}")).unwrap_or_default(),
+                    format!("{:.6e}", e.energy_j),
+                    e.stable.to_string(),
+                    e.converged.to_string(),
+                    format!("{:.2e}", e.residual),
+                    e.iterations.to_string(),
+                    if k == m.selected { m.tip_error_mm.map(|x| format!("{x:.4}")).unwrap_or_default() } else { String::new() },
+                ]);
+            }
+        }
+    }
+    out
+}
+
+const HEADER: [&str; 14] = [
+    "step", "model", "eq", "selected", "tip_x_m", "tip_y_m", "tip_z_m", "theta0_rad", "energy_j", "stable", "converged", "residual",
+    "iterations", "tip_error_mm",
+];
+
+/// CSV rendering (one row per equilibrium).
+pub fn csv(r: &Report) -> String {
+    let mut s = HEADER.join(",") + "\n";
+    for row in rows(r) {
+        s.push_str(&row.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+/// Human-readable table.
+pub fn table(r: &Report) -> String {
+    let all: Vec<Vec<String>> = std::iter::once(HEADER.iter().map(|s| s.to_string()).collect()).chain(rows(r)).collect();
+    let widths: Vec<usize> = (0..HEADER.len()).map(|c| all.iter().map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
+    let mut s = format!("scene {} ({} steps)\n", r.scene, r.steps.len());
+    for row in &all {
+        let line: Vec<String> = row.iter().zip(&widths).map(|(v, w)| format!("{v:>w$}")).collect();
+        s.push_str(line.join("  ").trim_end());
+        s.push('\n');
+    }
+    for sn in &r.snaps {
+        s.push_str(&format!(
+            "snap at step {}: fold at {:.9} (±{:.1e}), θ(0) {:?} → {:?}, energy released {:.4e} J\n",
+            sn.step, sn.at, sn.bracket, sn.theta0_before_rad, sn.theta0_after_rad, sn.energy_released_j
+        ));
+    }
+    for m in &r.marker_summary {
+        s.push_str(&format!(
+            "{}: tip error mean/median/max {:.2}/{:.2}/{:.2} mm ({:.2}/{:.2}/{:.2} % of length) over {} rows{}\n",
+            m.model.name(),
+            m.tip_error_mm.mean,
+            m.tip_error_mm.median,
+            m.tip_error_mm.max,
+            m.tip_error_percent_length.mean,
+            m.tip_error_percent_length.median,
+            m.tip_error_percent_length.max,
+            m.rows,
+            m.tangent_error_deg.map(|t| format!(", tangent {:.1}/{:.1}/{:.1}°", t.mean, t.median, t.max)).unwrap_or_default()
+        ));
+    }
+    s
+}

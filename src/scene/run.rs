@@ -1,0 +1,134 @@
+//! Runs a scene through the solver core: every configuration, every model, sweeps with
+//! continuation and snaps. Pure computation: no files, no Rerun.
+
+use super::file::{Actuation, Scene};
+use super::markers::Marker;
+use crate::error::Result;
+use crate::mechanics::model::{solve, ModelSolution};
+use crate::mechanics::sweep::Continuation;
+use crate::mechanics::torsion::{Problem, TorsionSolver};
+use crate::mechanics::{Configuration, Equilibrium, ModelKind};
+
+/// Results for one configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepResult {
+    /// Position along the scene's actuation (0-based).
+    pub index: usize,
+    /// Swept input value (SI) for sweeps.
+    pub input_value: Option<f64>,
+    /// The configuration.
+    pub config: Configuration,
+    /// One solution per model, in the scene's order.
+    pub models: Vec<ModelSolution>,
+    /// The measured marker of this configuration, if any.
+    pub marker: Option<Marker>,
+    /// Index into [`Run::snaps`] if the bending-torsion model snapped on the way here.
+    pub snap: Option<usize>,
+}
+
+/// A snap of the bending-and-torsion model during a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SnapReport {
+    /// Step at which it happened.
+    pub step: usize,
+    /// Input value at the fold (SI).
+    pub at: f64,
+    /// Bracket of the fold location (SI).
+    pub bracket: f64,
+    /// Equilibrium at the fold, before the jump.
+    pub before: Equilibrium,
+    /// Equilibrium right after.
+    pub after: Equilibrium,
+    /// Energy released [J].
+    pub energy_released: f64,
+}
+
+/// All results of a scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Per configuration.
+    pub steps: Vec<StepResult>,
+    /// Snaps (sweeps only).
+    pub snaps: Vec<SnapReport>,
+    /// Name of the step timeline (`config`, or the swept input such as `alpha_inner`).
+    pub timeline: String,
+    /// Display unit of the swept input.
+    pub input_unit: Option<String>,
+}
+
+/// Solves `model` at `cfg`, continuing from the previous equilibrium when there is one
+/// (a converged, stable warm start is accepted; otherwise the full search runs).
+fn solve_following(scene: &Scene, cfg: &Configuration, model: ModelKind, prev: Option<(&Configuration, &Equilibrium)>) -> Result<ModelSolution> {
+    let opts = &scene.options;
+    let numeric = model == ModelKind::BendingTorsion && !(scene.robot.len() == 2 && opts.closed_form);
+    if let (true, Some((pcfg, peq))) = (numeric, prev) {
+        let solver = TorsionSolver { max_step: opts.max_step, ..opts.solver };
+        let p_old = Problem::new(&scene.robot, pcfg)?;
+        let p_new = Problem::new(&scene.robot, cfg)?;
+        let guess = solver.predict(&p_old, &peq.tip_angles, cfg);
+        let eq = solver.solve_from(&p_new, &guess);
+        if eq.convergence.converged && eq.stability.stable {
+            return Ok(ModelSolution { model, equilibria: vec![eq], selected: 0, failed_starts: 0 });
+        }
+    }
+    solve(&scene.robot, cfg, model, opts, prev.map(|p| p.1.tip_angles.as_slice()))
+}
+
+/// Runs every configuration of the scene (the marker rows' configurations when markers are
+/// given) through every model. `progress(done, total)` is called after each step.
+pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize, usize)) -> Result<Run> {
+    let (configs, values, timeline, unit) = match (&markers, &scene.actuation) {
+        (Some(m), _) => (m.iter().map(|m| m.config.clone()).collect::<Vec<_>>(), None, "config".to_string(), None),
+        (None, Actuation::Sweep { values, name, unit, .. }) => {
+            (scene.actuation.configurations(), Some(values.clone()), name.clone(), Some(unit.clone()))
+        }
+        (None, a) => (a.configurations(), None, "config".to_string(), None),
+    };
+    let total = configs.len();
+    let mut per_model: Vec<Vec<ModelSolution>> = Vec::new();
+    let mut snaps = Vec::new();
+    let mut snap_at: Vec<Option<usize>> = vec![None; total];
+    for (mi, &model) in scene.models.iter().enumerate() {
+        let mut sols: Vec<ModelSolution> = Vec::with_capacity(total);
+        if let (ModelKind::BendingTorsion, Actuation::Sweep { base, input, values, .. }, None) = (model, &scene.actuation, &markers) {
+            let c = Continuation { solver: TorsionSolver { max_step: scene.options.max_step, ..scene.options.solver }, ..Continuation::default() };
+            let start = c.start(&scene.robot, &configs[0])?;
+            let sw = c.sweep(&scene.robot, base, *input, values, start)?;
+            for (k, st) in sw.steps.into_iter().enumerate() {
+                if let Some(si) = st.snap {
+                    let s = &sw.snaps[si];
+                    snaps.push(SnapReport {
+                        step: k,
+                        at: s.at,
+                        bracket: s.bracket,
+                        before: s.before.clone(),
+                        after: s.after.clone(),
+                        energy_released: s.energy_released,
+                    });
+                    snap_at[k] = Some(snaps.len() - 1);
+                }
+                sols.push(ModelSolution { model, equilibria: vec![st.equilibrium], selected: 0, failed_starts: 0 });
+            }
+        } else {
+            for (k, cfg) in configs.iter().enumerate() {
+                let prev = (k > 0).then(|| (&configs[k - 1], sols[k - 1].selected()));
+                let sol = solve_following(scene, cfg, model, prev)?;
+                sols.push(sol);
+                progress(mi * total + k + 1, total * scene.models.len());
+            }
+        }
+        per_model.push(sols);
+    }
+    let mut markers = markers.map(|m| m.into_iter().map(Some).collect::<Vec<_>>());
+    let steps = (0..total)
+        .map(|k| StepResult {
+            index: k,
+            input_value: values.as_ref().map(|v| v[k]),
+            config: configs[k].clone(),
+            models: per_model.iter().map(|s| s[k].clone()).collect(),
+            marker: markers.as_mut().and_then(|m| m[k].take()),
+            snap: snap_at[k],
+        })
+        .collect();
+    Ok(Run { steps, snaps, timeline, input_unit: unit })
+}
