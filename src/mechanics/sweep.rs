@@ -117,7 +117,7 @@ impl Continuation {
         if !conv.converged || jump > self.branch_jump {
             return None;
         }
-        let eq = self.solver.solve_from(&p_to, &x);
+        let eq = self.solver.equilibrium(&p_to, &x, conv);
         eq.stability.stable.then_some(eq)
     }
 

@@ -249,7 +249,7 @@ impl TorsionSolver {
     /// `convergence.converged` (the caller decides what to do with an unconverged one).
     pub fn solve_from(&self, prob: &Problem, guess: &[f64]) -> Equilibrium {
         let (x, convergence) = self.newton(prob, guess);
-        self.finish(prob, &x, convergence)
+        self.equilibrium(prob, &x, convergence)
     }
 
     /// Damped Newton on α(ψ_tip) = α; returns the last iterate and its convergence report.
@@ -287,7 +287,9 @@ impl TorsionSolver {
         (x.as_slice().to_vec(), Convergence { converged: res < self.tolerance, residual: res, iterations })
     }
 
-    fn finish(&self, prob: &Problem, x: &[f64], convergence: Convergence) -> Equilibrium {
+    /// The full equilibrium (shape, energy, stability) at tip angles `x`, with the convergence
+    /// report of the Newton run that produced them.
+    pub fn equilibrium(&self, prob: &Problem, x: &[f64], convergence: Convergence) -> Equilibrium {
         let full = self.shoot(prob, x, true);
         let det = full.jacobian.determinant();
         let stable = det > 0.0 && full.min_det > 0.0;
@@ -340,7 +342,7 @@ impl TorsionSolver {
             if !conv.converged {
                 failed += 1;
             } else if !found.iter().any(|e| max_diff(&e.tip_angles, &x) < 1e-7) {
-                found.push(self.finish(prob, &x, conv));
+                found.push(self.equilibrium(prob, &x, conv));
             }
             // Next grid point.
             let mut d = 0;

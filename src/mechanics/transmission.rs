@@ -16,7 +16,9 @@ use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 
 /// All stationary points of the transmission model found from `starts` starts per relative
-/// angle (2π window), sorted by energy; shapes at `max_step` [m].
+/// angle (2π window), sorted by energy; shapes at `max_step` [m]. Only converged stationary
+/// points are returned (|∇U| < 1e-9 (1 + |U|) J/rad); if none converges the bending-only
+/// angles are returned with `converged = false`.
 pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -> Result<Vec<Equilibrium>> {
     cfg.validate(robot)?;
     let layout = cfg.layout(robot);
@@ -79,11 +81,10 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
                 break;
             }
             it += 1;
-            // Newton step; gradient descent direction if the Hessian is not positive definite.
-            let step = match hr.clone().cholesky() {
-                Some(ch) => ch.solve(&gr),
-                None => hr.clone().lu().solve(&gr).unwrap_or_else(|| gr.clone() * 1e-3),
-            };
+            // Newton on ∇U = 0 (finds minima and saddles alike); a scaled gradient step where the
+            // Hessian is singular.
+            let scale = hr.diagonal().amax().max(1e-300);
+            let step = hr.clone().lu().solve(&gr).unwrap_or_else(|| gr.clone() / scale);
             let mut lambda = 1.0;
             let g0 = gr.norm();
             for _ in 0..30 {
@@ -102,8 +103,8 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
         let (e, _, h) = grad_hess(&x);
         let (_, hr) = reduce(&DVector::zeros(n), &h);
         let min_eig = if free.is_empty() { 1.0 } else { hr.symmetric_eigenvalues().min() };
-        if gnorm.is_finite() && !found.iter().any(|f| f.0.iter().zip(&x).all(|(a, b)| (a - b).abs() < 1e-7)) {
-            let _ = e;
+        let converged = gnorm < 1e-9 * (1.0 + e.abs());
+        if converged && !found.iter().any(|f| f.0.iter().zip(&x).all(|(a, b)| (a - b).abs() < 1e-7)) {
             found.push((x, gnorm, it, min_eig));
         }
     }
@@ -123,7 +124,6 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
             }
         };
         let (shape, energy) = integrate_shape(robot, cfg, &layout, max_step, &twist);
-        let converged = gnorm < 1e-9;
         out.push(Equilibrium {
             model: ModelKind::TransmissionTorsion,
             method: Method::Minimization,
@@ -132,9 +132,16 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
             shape,
             energy,
             stability: Stability { stable: min_eig > 0.0, measure: min_eig, min_measure: min_eig },
-            convergence: Convergence { converged, residual: gnorm, iterations: it },
+            convergence: Convergence { converged: true, residual: gnorm, iterations: it },
         });
     }
     out.sort_by(|a, b| a.energy.partial_cmp(&b.energy).unwrap());
+    if out.is_empty() {
+        let mut e = super::bending::solve(robot, cfg, max_step)?;
+        e.model = ModelKind::TransmissionTorsion;
+        e.convergence = Convergence { converged: false, residual: f64::NAN, iterations: 100 };
+        e.stability = Stability { stable: false, measure: f64::NAN, min_measure: f64::NAN };
+        out.push(e);
+    }
     Ok(out)
 }

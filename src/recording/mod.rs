@@ -46,7 +46,12 @@ pub fn blueprint(run: &Run) -> rerun::blueprint::Blueprint {
         ])
         .with_column_shares([2.0, 1.0]),
     )
-    .with_time_panel(TimePanel::new().with_timeline(run.timeline.clone()).with_play_state(PlayState::Following))
+    .with_time_panel(
+        TimePanel::new()
+            .with_timeline(run.timeline.clone())
+            .with_play_state(PlayState::Following)
+            .with_state(PanelState::Collapsed),
+    )
     .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
     .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
 }
@@ -237,7 +242,6 @@ fn log_equilibrium(rec: &RecordingStream, scene: &Scene, model: ModelKind, eq: &
     let mut strips: Vec<Vec<[f32; 3]>> = Vec::new();
     let mut radii = Vec::new();
     let mut colors = Vec::new();
-    let mut labels = Vec::new();
     let mut current = usize::MAX;
     for k in 1..sh.s.len() {
         let o = sh.outermost[k];
@@ -246,13 +250,12 @@ fn log_equilibrium(rec: &RecordingStream, scene: &Scene, model: ModelKind, eq: &
             strips.push(vec![f32v(&sh.position[k - 1])]);
             radii.push(rerun::Radius::from(0.5 * tubes[o].outer_diameter as f32));
             colors.push(rerun::Color::from(tube_shade(c, o)));
-            labels.push(format!("{} / {}", model.name(), tubes[o].name));
         }
         strips.last_mut().unwrap().push(f32v(&sh.position[k]));
     }
     rec.log(
         format!("{base}/backbone"),
-        &rerun::LineStrips3D::new(strips).with_radii(radii).with_colors(colors).with_labels(labels),
+        &rerun::LineStrips3D::new(strips).with_radii(radii).with_colors(colors),
     )?;
     let tip = sh.tip_position();
     rec.log(
@@ -276,7 +279,7 @@ fn log_equilibrium(rec: &RecordingStream, scene: &Scene, model: ModelKind, eq: &
             let (sn, cs) = sh.psi[i][k].sin_cos();
             let x = sh.frame[k] * nalgebra::Vector3::new(cs, sn, 0.0);
             origins.push(f32v(&sh.position[k]));
-            vectors.push(f32v(&(x * (0.6 * len + 0.002 * i as f64))));
+            vectors.push(f32v(&(x * (0.4 * len + 0.001 * i as f64))));
         }
         rec.log(
             format!("{base}/frames/{}", t.name),

@@ -198,6 +198,25 @@ pub struct Scene {
     pub recording_id: Option<String>,
 }
 
+/// Maps a domain field name (`tubes[0] (outer).inner_diameter`) to the scene key that sets it.
+fn scene_key(field: &str) -> String {
+    const KEYS: [(&str, &str); 7] = [
+        (".outer_diameter", ".outer_diameter_mm"),
+        (".inner_diameter", ".inner_diameter_mm"),
+        (".straight_length", ".straight_length_mm"),
+        (".curved_length", ".curved_length_mm"),
+        (".precurvature_angle", ".precurvature_angle_deg"),
+        (".precurvature", ".curvature_per_mm"),
+        (".length", ".straight_length_mm + curved_length_mm"),
+    ];
+    for (from, to) in KEYS {
+        if let Some(stem) = field.strip_suffix(from) {
+            return format!("{stem}{to}");
+        }
+    }
+    field.to_string()
+}
+
 const MM: f64 = 1e-3;
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -245,7 +264,10 @@ pub fn parse(text: &str) -> Result<Scene> {
         }
         tubes.push(tube);
     }
-    let robot = Robot::new(tubes)?;
+    let robot = Robot::new(tubes).map_err(|e| match e {
+        Error::Invalid { field, reason } => Error::invalid(scene_key(&field), format!("{reason} (values in SI units)")),
+        other => other,
+    })?;
     let n = robot.len();
     let names: Vec<&str> = robot.tubes().iter().map(|t| t.name.as_str()).collect();
     let to_cfg = |alpha: &[f64], beta: &[f64], field: &str| -> Result<Configuration> {

@@ -94,6 +94,7 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
             let c = Continuation { solver: TorsionSolver { max_step: scene.options.max_step, ..scene.options.solver }, ..Continuation::default() };
             let start = c.start(&scene.robot, &configs[0])?;
             let sw = c.sweep(&scene.robot, base, *input, values, start)?;
+            let last = sw.steps.len() - 1;
             for (k, st) in sw.steps.into_iter().enumerate() {
                 if let Some(si) = st.snap {
                     let s = &sw.snaps[si];
@@ -107,7 +108,18 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
                     });
                     snap_at[k] = Some(snaps.len() - 1);
                 }
-                sols.push(ModelSolution { model, equilibria: vec![st.equilibrium], selected: 0, failed_starts: 0 });
+                // At the ends of the sweep, also show every other equilibrium of that configuration.
+                let mut sol = ModelSolution { model, equilibria: vec![st.equilibrium], selected: 0, failed_starts: 0 };
+                if k == 0 || k == last {
+                    let all = solve(&scene.robot, &configs[k], model, &scene.options, None)?;
+                    let branch = sol.equilibria[0].tip_angles.clone();
+                    sol.failed_starts = all.failed_starts;
+                    sol.equilibria.extend(all.equilibria.into_iter().filter(|e| {
+                        e.tip_angles.iter().zip(&branch).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) > 1e-6
+                    }));
+                }
+                sols.push(sol);
+                progress(mi * total + k + 1, total * scene.models.len());
             }
         } else {
             for (k, cfg) in configs.iter().enumerate() {

@@ -1,0 +1,226 @@
+//! End-to-end: the built binary renders every shipped scene; the .rrd is read back with Rerun's
+//! own decoder and holds the expected entities and values; bad input fails cleanly.
+
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+use rerun::StoreKind;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_cannula"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cannula-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+/// Every chunk of the recording store (the blueprint store is skipped), and the store ids seen.
+fn read_chunks(path: &Path) -> (Vec<Chunk>, Vec<String>) {
+    let file = std::fs::File::open(path).unwrap();
+    let decoder = DecoderApp::decode_eager(BufReader::new(file)).unwrap();
+    let mut chunks = Vec::new();
+    let mut ids = Vec::new();
+    for msg in decoder {
+        match msg.unwrap() {
+            LogMsg::ArrowMsg(store_id, arrow_msg) if store_id.kind() == StoreKind::Recording => {
+                let id = format!("{store_id:?}");
+                if !ids.contains(&id) {
+                    ids.push(id);
+                }
+                chunks.push(Chunk::from_arrow_msg(&arrow_msg).unwrap());
+            }
+            _ => {}
+        }
+    }
+    (chunks, ids)
+}
+
+fn entity<'a>(chunks: &'a [Chunk], path: &'a str) -> impl Iterator<Item = &'a Chunk> + 'a {
+    let p = rerun::EntityPath::from(path);
+    chunks.iter().filter(move |c| c.entity_path() == &p)
+}
+
+/// (time on `timeline`, positions) of every Points3D row at `path`, sorted by time.
+fn points(chunks: &[Chunk], path: &str, timeline: &str) -> Vec<(i64, Vec<[f32; 3]>)> {
+    let id = rerun::Points3D::descriptor_positions().component;
+    let tl = rerun::TimelineName::try_new(timeline).unwrap();
+    let mut out = Vec::new();
+    for c in entity(chunks, path) {
+        let times: Vec<i64> = c.iter_component_indices(tl, id).map(|(t, _)| t.as_i64()).collect();
+        let vals: Vec<Vec<[f32; 3]>> =
+            c.iter_component::<rerun::components::Position3D>(id).map(|b| b.iter().map(|p| p.0.into()).collect()).collect();
+        out.extend(times.into_iter().zip(vals));
+    }
+    out.sort_by_key(|(t, _)| *t);
+    out
+}
+
+fn render(scene: Option<&Path>, out: &Path) -> std::process::Output {
+    let mut cmd = bin();
+    cmd.arg("render");
+    if let Some(s) = scene {
+        cmd.arg(s);
+    }
+    cmd.arg("-o").arg(out).output().unwrap()
+}
+
+#[test]
+fn every_shipped_scene_renders_and_reads_back() {
+    let dir = scratch("scenes");
+    for entry in std::fs::read_dir(repo("scenes")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let scene = cannula::scene::parse(&text).unwrap();
+        if scene.markers.is_some() && !repo("../shared/data").exists() {
+            eprintln!("skipping {}: it needs ../shared/data, which is absent", path.display());
+            continue;
+        }
+        let out = dir.join(format!("{}.rrd", scene.name));
+        let o = render(Some(&path), &out);
+        assert!(o.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&o.stderr));
+        let (chunks, ids) = read_chunks(&out);
+        assert_eq!(ids.len(), 1, "one recording store");
+        assert!(ids[0].contains(&format!("cannula-{}", scene.name)), "reproducible recording id, got {}", ids[0]);
+        for m in &scene.models {
+            for what in ["backbone", "tip"] {
+                let p = format!("world/{}/{what}", m.name());
+                assert!(entity(&chunks, &p).next().is_some(), "{}: missing {p}", scene.name);
+            }
+            assert!(entity(&chunks, &format!("plots/step/tip_mm/{}", m.name())).next().is_some());
+            assert!(entity(&chunks, &format!("profiles/{}/phi", m.name())).next().is_some());
+        }
+        assert!(entity(&chunks, "summary").next().is_some());
+        assert!(entity(&chunks, "world").all(|c| c.is_static()));
+    }
+}
+
+#[test]
+fn logged_tip_equals_the_solvers_tip() {
+    let dir = scratch("tip");
+    let out = dir.join("default.rrd");
+    let o = render(None, &out); // the embedded default scene
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (chunks, _) = read_chunks(&out);
+    let scene = cannula::scene::parse(cannula::scene::EMBEDDED.iter().find(|(n, _)| *n == cannula::scene::DEFAULT).unwrap().1).unwrap();
+    let run = cannula::scene::run(&scene, None, &|_, _| {}).unwrap();
+    for (mi, m) in scene.models.iter().enumerate() {
+        let logged = points(&chunks, &format!("world/{}/tip", m.name()), "config");
+        assert_eq!(logged.len(), run.steps.len(), "one tip per configuration");
+        for (k, (t, p)) in logged.iter().enumerate() {
+            assert_eq!(*t, k as i64);
+            let want = run.steps[k].models[mi].selected().shape.tip_position();
+            for a in 0..3 {
+                assert!((p[0][a] as f64 - want[a]).abs() < 1e-6, "{} step {k}: logged {:?} vs solver {want:?}", m.name(), p[0]);
+            }
+        }
+    }
+}
+
+#[test]
+fn same_scene_gives_the_same_recording_content() {
+    let dir = scratch("determinism");
+    let (a, b) = (dir.join("a.rrd"), dir.join("b.rrd"));
+    let scene = repo("scenes/snap-sweep.toml");
+    assert!(render(Some(&scene), &a).status.success());
+    assert!(render(Some(&scene), &b).status.success());
+    let (ca, _) = read_chunks(&a);
+    let (cb, _) = read_chunks(&b);
+    for path in ["world/bending_torsion/tip", "world/bending_only/tip", "world/snaps"] {
+        let (pa, pb) = (points(&ca, path, "alpha_inner"), points(&cb, path, "alpha_inner"));
+        assert!(!pa.is_empty(), "{path} is empty");
+        assert_eq!(pa, pb, "{path} differs between two runs");
+    }
+}
+
+fn expect_failure(name: &str, scene_text: &str, needle: &str) {
+    let dir = scratch(name);
+    let scene = dir.join("bad.toml");
+    std::fs::write(&scene, scene_text).unwrap();
+    let out = dir.join("out.rrd");
+    let o = render(Some(&scene), &out);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{name}: must fail");
+    assert!(err.contains("bad.toml"), "{name}: error must name the file: {err}");
+    assert!(err.contains(needle), "{name}: error must mention {needle:?}: {err}");
+    assert!(!out.exists(), "{name}: no output on failure");
+    let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(leftovers.len(), 1, "{name}: stray files {leftovers:?}");
+}
+
+#[test]
+fn bad_scenes_fail_with_file_field_and_reason_and_no_output() {
+    let good = std::fs::read_to_string(repo("scenes/full-overlap.toml")).unwrap();
+    expect_failure("unknown-key", &good.replace("poisson_ratio = 0.33\n\n[[tubes]]", "poisson_ratio = 0.33\ncolour = 3\n\n[[tubes]]"), "unknown field `colour`");
+    expect_failure("id-ge-od", &good.replace("inner_diameter_mm = 2.01", "inner_diameter_mm = 2.50"), "inner_diameter");
+    expect_failure("nan", &good.replace("curvature_per_mm = 0.0099", "curvature_per_mm = nan"), "precurvature");
+    expect_failure("not-nested", &good.replace("outer_diameter_mm = 1.60", "outer_diameter_mm = 2.2"), "does not fit inside");
+    expect_failure("tip-behind-plate", &good.replace("beta_mm = [-93.5, -208.5]", "beta_mm = [-93.5, -400.0]"), "behind the constraint plate");
+    expect_failure("actuator-in-front", &good.replace("beta_mm = [-93.5, -208.5]", "beta_mm = [5.0, -208.5]"), "beta_mm[0]");
+    expect_failure("bad-toml", "name = \"x\"\n[[tubes]\n", "invalid scene");
+    expect_failure(
+        "missing-markers",
+        &good.replace("[models]", "[markers]\nfile = \"no-such-file.csv\"\n\n[models]"),
+        "no-such-file.csv",
+    );
+}
+
+#[test]
+fn missing_scene_file_is_an_error() {
+    let dir = scratch("missing");
+    let out = dir.join("x.rrd");
+    let o = render(Some(&dir.join("nope.toml")), &out);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nope.toml"));
+    assert!(!out.exists());
+}
+
+#[test]
+fn solve_json_is_documented_shape() {
+    let o = bin().args(["solve", repo("scenes/snap-sweep.toml").to_str().unwrap(), "--format", "json"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["timeline"], "alpha_inner");
+    let steps = v["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 361);
+    let m = &steps[10]["models"][1];
+    assert_eq!(m["model"], "bending_torsion");
+    let e = &m["equilibria"][m["selected"].as_u64().unwrap() as usize];
+    for key in ["tip_m", "theta0_rad", "energy_j", "stable", "residual", "iterations", "converged", "stability_measure"] {
+        assert!(!e[key].is_null(), "missing {key}");
+    }
+    let snaps = v["snaps"].as_array().unwrap();
+    assert!(snaps.len() >= 2, "the snap-sweep scene snaps going up and coming back");
+    for s in snaps {
+        assert!(s["energy_released_j"].as_f64().unwrap() > 0.0);
+        assert!(s["bracket"].as_f64().unwrap() <= 1e-6);
+    }
+    // CSV and table formats work too.
+    for f in ["csv", "table"] {
+        let o = bin().args(["solve", repo("scenes/three-tube.toml").to_str().unwrap(), "--format", f]).output().unwrap();
+        assert!(o.status.success() && !o.stdout.is_empty());
+    }
+}
+
+#[test]
+fn scenes_lists_the_embedded_scenes() {
+    let o = bin().arg("scenes").output().unwrap();
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success());
+    for (name, _) in cannula::scene::EMBEDDED {
+        assert!(s.contains(name));
+    }
+    assert!(s.contains("[default]"));
+}
