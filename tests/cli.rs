@@ -163,8 +163,8 @@ fn expect_failure(name: &str, scene_text: &str, needle: &str) {
 fn bad_scenes_fail_with_file_field_and_reason_and_no_output() {
     let good = std::fs::read_to_string(repo("scenes/full-overlap.toml")).unwrap();
     expect_failure("unknown-key", &good.replace("poisson_ratio = 0.33\n\n[[tubes]]", "poisson_ratio = 0.33\ncolour = 3\n\n[[tubes]]"), "unknown field `colour`");
-    expect_failure("id-ge-od", &good.replace("inner_diameter_mm = 2.01", "inner_diameter_mm = 2.50"), "inner_diameter");
-    expect_failure("nan", &good.replace("curvature_per_mm = 0.0099", "curvature_per_mm = nan"), "precurvature");
+    expect_failure("id-ge-od", &good.replace("inner_diameter_mm = 2.01", "inner_diameter_mm = 2.50"), "tubes[0] (outer).inner_diameter_mm");
+    expect_failure("nan", &good.replace("curvature_per_mm = 0.0099", "curvature_per_mm = nan"), "tubes[0] (outer).curvature_per_mm: must be a finite number");
     expect_failure("not-nested", &good.replace("outer_diameter_mm = 1.60", "outer_diameter_mm = 2.2"), "does not fit inside");
     expect_failure("tip-behind-plate", &good.replace("beta_mm = [-93.5, -208.5]", "beta_mm = [-93.5, -400.0]"), "behind the constraint plate");
     expect_failure("actuator-in-front", &good.replace("beta_mm = [-93.5, -208.5]", "beta_mm = [5.0, -208.5]"), "beta_mm[0]");
