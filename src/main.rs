@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
   cannula render scenes/long-cannula.toml -o long.rrd
   cannula solve scenes/snap-sweep.toml --format json > sweep.json
   cannula scenes                                # list the embedded scenes
+  cannula fit scenes/dupont-em.toml --params nu,stiffness:tube3,kappa:tube3,offset:tube2,offset:tube3,lag:tube2,lag:tube3 --register -o calibrated.toml
   rerun cannula.rrd                             # replay (pip install rerun-sdk==0.36.3)")]
 struct Cli {
     #[command(subcommand)]
@@ -39,6 +40,24 @@ enum Command {
         /// Scene file (TOML) or the name of an embedded scene.
         scene: String,
         /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Table)]
+        format: Format,
+    },
+    /// Calibrate robot and input parameters on the scene's measured markers (Levenberg–Marquardt):
+    /// fit on a training subset, report a disjoint test subset, write the calibrated scene.
+    Fit {
+        /// Scene file with a [markers] section.
+        scene: String,
+        /// Comma-separated parameters: nu, kappa:<tube>, stiffness:<tube>, offset:<tube>, lag:<tube>, beta_lag:<tube>.
+        #[arg(long, value_delimiter = ',', required = true)]
+        params: Vec<String>,
+        /// Fit a rigid registration inside the loop (test errors use the training registration).
+        #[arg(long)]
+        register: bool,
+        /// Calibrated scene to write.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Output format of the report.
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
@@ -82,19 +101,81 @@ fn embedded(name: &str) -> Result<&'static str> {
     }
 }
 
-fn solve(l: &Loaded) -> Result<scene::Run> {
-    let markers = match &l.scene.markers {
-        None => None,
-        Some(m) => {
-            let path = match &l.dir {
-                Some(d) => d.join(&m.file),
-                None => PathBuf::from(&m.file),
-            };
-            let text = std::fs::read_to_string(&path)
-                .with_context(|| format!("{}: markers.file {}: cannot read", l.origin, path.display()))?;
-            Some(markers::parse(&text, &path.display().to_string(), &m.columns, &l.scene.robot, m.rows.as_deref())?)
-        }
+fn read_markers(l: &Loaded) -> Result<Option<Vec<markers::Marker>>> {
+    let Some(m) = &l.scene.markers else { return Ok(None) };
+    let path = match &l.dir {
+        Some(d) => d.join(&m.file),
+        None => PathBuf::from(&m.file),
     };
+    let text = std::fs::read_to_string(&path).with_context(|| format!("{}: markers.file {}: cannot read", l.origin, path.display()))?;
+    Ok(Some(markers::parse(&text, &path.display().to_string(), &m.columns, &l.scene.robot, m.rows.as_deref())?))
+}
+
+fn fit(l: &Loaded, params: &[String], register: bool, output: Option<&Path>, format: Format) -> Result<()> {
+    use cannula::scene::fit;
+    let markers = read_markers(l)?.with_context(|| format!("{}: the scene has no [markers] section", l.origin))?;
+    let params = params.iter().map(|p| fit::Param::parse(p.trim(), &l.scene.robot)).collect::<cannula::Result<Vec<_>>>()?;
+    let (train, test) = fit::default_split(markers.len());
+    let spec = fit::FitSpec { params, train, test, register, max_step: l.scene.options.max_step };
+    let input = l.scene.markers.as_ref().map(|m| m.input.clone()).unwrap();
+    let out = fit::fit(&l.scene.robot, &input, &markers, &spec).with_context(|| format!("{}: fit failed", l.origin))?;
+    let text = fit_report(&out, &spec);
+    match format {
+        Format::Json => println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "parameters": out.names, "nominal": out.nominal, "fitted": out.fitted, "std_error": out.std_error,
+                "train_rows": spec.train.len(), "test_rows": spec.test.len(), "register": register,
+                "before": out.before, "after": out.after, "termination": out.termination, "evaluations": out.evaluations,
+                "input_model": out.input,
+            }))?
+        ),
+        _ => print!("{text}"),
+    }
+    if let Some(path) = output {
+        let original = std::fs::read_to_string(&l.origin).with_context(|| format!("{}: cannot re-read", l.origin))?;
+        // The marker path is made absolute: the calibrated scene may live elsewhere.
+        let markers_path = l.scene.markers.as_ref().map(|m| l.dir.clone().unwrap_or_default().join(&m.file));
+        let markers_path = markers_path.and_then(|p| p.canonicalize().ok()).map(|p| p.display().to_string());
+        let toml = scene::file::calibrated_toml(&original, &out.robot, &out.input, markers_path.as_deref(), &text)?;
+        let tmp = path.with_extension("toml.tmp");
+        std::fs::write(&tmp, toml).with_context(|| format!("{}: cannot write", tmp.display()))?;
+        std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn fit_report(out: &cannula::scene::fit::FitOutcome, spec: &cannula::scene::fit::FitSpec) -> String {
+    let mut s = format!(
+        "cannula fit: {} training rows, {} test rows, registration inside the loop: {}\n",
+        spec.train.len(),
+        spec.test.len(),
+        spec.register
+    );
+    for k in 0..out.names.len() {
+        s.push_str(&format!("  {:28} {:>14.6e} → {:>14.6e} ± {:.2e}\n", out.names[k], out.nominal[k], out.fitted[k], out.std_error[k]));
+    }
+    for (label, e) in [("before", &out.before), ("after", &out.after)] {
+        s.push_str(&format!(
+            "{label}: train raw {:.2} mm, registered {:.2} mm | test raw {:.2}/{:.2}/{:.2} mm, test with training registration {:.2}/{:.2}/{:.2} mm ({:.2} % L mean)\n",
+            e.train_raw.tip_mm.mean,
+            e.train_registered.tip_mm.mean,
+            e.test_raw.tip_mm.mean,
+            e.test_raw.tip_mm.median,
+            e.test_raw.tip_mm.max,
+            e.test_registered.tip_mm.mean,
+            e.test_registered.tip_mm.median,
+            e.test_registered.tip_mm.max,
+            e.test_registered.tip_percent_length.mean
+        ));
+    }
+    s.push_str(&format!("LM: {}, {} residual evaluations\n", out.termination, out.evaluations));
+    s
+}
+
+fn solve(l: &Loaded) -> Result<scene::Run> {
+    let markers = read_markers(l)?;
     let bar = indicatif::ProgressBar::new(0);
     if !std::io::stderr().is_terminal() {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
@@ -148,6 +229,9 @@ fn main() -> std::process::ExitCode {
             }
             Ok(())
         }),
+        Command::Fit { scene, params, register, output, format } => {
+            load(Some(&scene)).and_then(|l| fit(&l, &params, register, output.as_deref(), format))
+        }
         Command::Scenes => {
             for (name, text) in scene::EMBEDDED {
                 let desc = scene::parse(text).map(|s| s.description).unwrap_or_else(|e| format!("(invalid: {e})"));

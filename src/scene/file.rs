@@ -108,6 +108,12 @@ struct MarkersFile {
     columns: super::markers::ColumnMap,
     #[serde(default)]
     rows: Option<String>,
+    /// Rows (indices into the selected rows) on which the reported registration is fitted.
+    #[serde(default)]
+    registration_rows: Option<String>,
+    alpha_offset_deg: Option<Vec<f64>>,
+    alpha_lag_deg: Option<Vec<f64>>,
+    beta_lag_mm: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -171,6 +177,10 @@ pub struct MarkerSource {
     pub columns: super::markers::ColumnMap,
     /// Optional row selection, e.g. `"0..870"` or `"0,5,10"`.
     pub rows: Option<String>,
+    /// Rows (of the selection) to fit the reported registration on; default: every ~10th.
+    pub registration_rows: Option<String>,
+    /// Input model applied to the marker rows (offsets, direction-dependent lag).
+    pub input: super::compare::InputModel,
 }
 
 /// A validated scene.
@@ -324,7 +334,6 @@ pub fn parse(text: &str) -> Result<Scene> {
     }
     let step = positive("models.max_step_mm".into(), f.models.max_step_mm)? * MM;
     let options = SolveOptions { max_step: step, closed_form: f.models.closed_form, ..SolveOptions::default() };
-    let _ = n;
     Ok(Scene {
         name: f.name,
         description: f.description,
@@ -333,8 +342,59 @@ pub fn parse(text: &str) -> Result<Scene> {
         models: f.models.run,
         options,
         actuation,
-        markers: f.markers.map(|m| MarkerSource { file: m.file, columns: m.columns, rows: m.rows }),
+        markers: match f.markers {
+            None => None,
+            Some(m) => {
+                let per_tube = |v: &Option<Vec<f64>>, key: &str, scale: f64| -> Result<Vec<f64>> {
+                    match v {
+                        None => Ok(vec![0.0; n]),
+                        Some(v) if v.len() == n && v.iter().all(|x| x.is_finite()) => Ok(v.iter().map(|x| x * scale).collect()),
+                        Some(v) => Err(Error::invalid(format!("markers.{key}"), format!("needs {n} finite values, got {v:?}"))),
+                    }
+                };
+                let input = super::compare::InputModel {
+                    alpha_offset: per_tube(&m.alpha_offset_deg, "alpha_offset_deg", DEG)?,
+                    alpha_lag: per_tube(&m.alpha_lag_deg, "alpha_lag_deg", DEG)?,
+                    beta_lag: per_tube(&m.beta_lag_mm, "beta_lag_mm", MM)?,
+                };
+                Some(MarkerSource { file: m.file, columns: m.columns, rows: m.rows, registration_rows: m.registration_rows, input })
+            }
+        },
         frame_spacing: positive("recording.frame_spacing_mm".into(), f.recording.frame_spacing_mm)? * MM,
         recording_id: f.recording.recording_id,
     })
+}
+
+/// The scene text with calibrated tubes and input model written in (for `cannula fit`).
+/// Comments of the original are not kept; `header` is prepended as comment lines.
+pub fn calibrated_toml(
+    original: &str,
+    robot: &Robot,
+    input: &super::compare::InputModel,
+    markers_file: Option<&str>,
+    header: &str,
+) -> Result<String> {
+    let mut doc: toml::Table = original.parse().map_err(|e: toml::de::Error| Error::Scene { reason: e.to_string() })?;
+    let tubes = doc.get_mut("tubes").and_then(|t| t.as_array_mut()).ok_or_else(|| Error::invalid("tubes", "missing"))?;
+    for (t, tube) in tubes.iter_mut().zip(robot.tubes()) {
+        let t = t.as_table_mut().ok_or_else(|| Error::invalid("tubes", "not a table"))?;
+        t.insert("curvature_per_mm".into(), toml::Value::Float(tube.precurvature * MM));
+        t.insert("bending_stiffness_nm2".into(), toml::Value::Float(tube.bending_stiffness));
+        t.insert("torsional_stiffness_nm2".into(), toml::Value::Float(tube.torsional_stiffness));
+    }
+    if let Some(m) = doc.get_mut("markers").and_then(|m| m.as_table_mut()) {
+        let arr = |v: &[f64], s: f64| toml::Value::Array(v.iter().map(|x| toml::Value::Float(x / s)).collect());
+        m.insert("alpha_offset_deg".into(), arr(&input.alpha_offset, DEG));
+        m.insert("alpha_lag_deg".into(), arr(&input.alpha_lag, DEG));
+        m.insert("beta_lag_mm".into(), arr(&input.beta_lag, MM));
+        if let Some(f) = markers_file {
+            m.insert("file".into(), toml::Value::String(f.to_string()));
+        }
+    }
+    if let Some(name) = doc.get_mut("name") {
+        *name = toml::Value::String(format!("{}-calibrated", name.as_str().unwrap_or("scene")));
+    }
+    let body = toml::to_string(&doc).map_err(|e| Error::Scene { reason: e.to_string() })?;
+    let head: String = header.lines().map(|l| format!("# {l}\n")).collect();
+    Ok(head + &body)
 }

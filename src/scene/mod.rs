@@ -2,7 +2,9 @@
 //! solver core ([`run`]), and measured markers ([`markers`]). No file-system access here: the
 //! caller reads files and passes their text.
 
+pub mod compare;
 pub mod file;
+pub mod fit;
 pub mod markers;
 pub mod report;
 pub mod run;

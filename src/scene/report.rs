@@ -1,7 +1,9 @@
 //! Machine-readable results of a run (the JSON of `cannula solve --format json`, documented in
 //! README.md) and their table / CSV renderings.
 
-use super::markers::{stats, Stats};
+use super::compare::{errors, kabsch, ErrorStats, Prediction, Rigid};
+use super::fit::default_split;
+use super::markers::{stats, Marker, Stats};
 use super::run::Run;
 use crate::mechanics::{Equilibrium, ModelKind};
 use serde::Serialize;
@@ -127,6 +129,27 @@ pub struct MarkerSummary {
     pub tip_error_percent_length: Stats,
     /// Tip tangent error [deg] (rows with a tangent).
     pub tangent_error_deg: Option<Stats>,
+    /// Rigid registration fitted (Kabsch) on the training rows of [`default_split`].
+    pub registration: Option<RegistrationSummary>,
+}
+
+/// Errors before and after a rigid registration fitted on a training subset.
+#[derive(Debug, Serialize)]
+pub struct RegistrationSummary {
+    /// Training rows (indices into the steps).
+    pub train_rows: usize,
+    /// Test rows (disjoint).
+    pub test_rows: usize,
+    /// Rotation angle [deg].
+    pub angle_deg: f64,
+    /// Translation [mm].
+    pub translation_mm: [f64; 3],
+    /// Training rows after registration.
+    pub train_registered: ErrorStats,
+    /// Test rows without registration.
+    pub test_raw: ErrorStats,
+    /// Test rows after the training registration.
+    pub test_registered: ErrorStats,
 }
 
 fn eq_json(e: &Equilibrium) -> EquilibriumJson {
@@ -197,13 +220,15 @@ pub fn report(scene_name: &str, run: &Run) -> Report {
         run.steps[0]
             .models
             .iter()
+            .enumerate()
             .zip(&errs)
-            .map(|(sol, (e, p, a))| MarkerSummary {
+            .map(|((mi, sol), (e, p, a))| MarkerSummary {
                 model: sol.model,
                 rows: e.len(),
                 tip_error_mm: stats(e),
                 tip_error_percent_length: stats(p),
                 tangent_error_deg: (!a.is_empty()).then(|| stats(a)),
+                registration: registration_summary(run, mi),
             })
             .collect()
     } else {
@@ -231,6 +256,39 @@ pub fn report(scene_name: &str, run: &Run) -> Report {
             .collect(),
         marker_summary,
     }
+}
+
+fn registration_summary(run: &Run, mi: usize) -> Option<RegistrationSummary> {
+    let pairs: Vec<(Prediction, &Marker)> = run
+        .steps
+        .iter()
+        .filter_map(|st| {
+            let e = st.models[mi].selected();
+            st.marker.as_ref().map(|m| {
+                (
+                    Prediction { tip: e.shape.tip_position(), tangent: e.shape.tip_frame().column(2).into_owned(), length: *e.shape.s.last().unwrap() },
+                    m,
+                )
+            })
+        })
+        .collect();
+    if pairs.len() < 10 {
+        return None;
+    }
+    let (train, test) = default_split(pairs.len());
+    let pick = |rows: &[usize]| -> (Vec<Prediction>, Vec<&Marker>) { rows.iter().map(|&r| (pairs[r].0, pairs[r].1)).unzip() };
+    let (ptr, mtr) = pick(&train);
+    let (pte, mte) = pick(&test);
+    let reg = kabsch(&ptr.iter().map(|p| p.tip).collect::<Vec<_>>(), &mtr.iter().map(|m| m.tip).collect::<Vec<_>>());
+    Some(RegistrationSummary {
+        train_rows: train.len(),
+        test_rows: test.len(),
+        angle_deg: reg.angle_deg(),
+        translation_mm: [reg.translation.x * 1e3, reg.translation.y * 1e3, reg.translation.z * 1e3],
+        train_registered: errors(&ptr, &mtr, &reg),
+        test_raw: errors(&pte, &mte, &Rigid::identity()),
+        test_registered: errors(&pte, &mte, &reg),
+    })
 }
 
 /// One CSV/table row per (step, model, equilibrium).
@@ -305,6 +363,20 @@ pub fn table(r: &Report) -> String {
             m.rows,
             m.tangent_error_deg.map(|t| format!(", tangent {:.1}/{:.1}/{:.1}°", t.mean, t.median, t.max)).unwrap_or_default()
         ));
+        if let Some(r) = &m.registration {
+            s.push_str(&format!(
+                "  registration fitted on {} training rows ({:.2}°, t = [{:.2}, {:.2}, {:.2}] mm): train {:.2} mm; test raw {:.2} mm → registered {:.2} mm mean ({} rows)\n",
+                r.train_rows,
+                r.angle_deg,
+                r.translation_mm[0],
+                r.translation_mm[1],
+                r.translation_mm[2],
+                r.train_registered.tip_mm.mean,
+                r.test_raw.tip_mm.mean,
+                r.test_registered.tip_mm.mean,
+                r.test_rows
+            ));
+        }
     }
     s
 }

@@ -2,6 +2,7 @@
 //! continuation and snaps. Pure computation: no files, no Rerun.
 
 use super::file::{Actuation, Scene};
+use super::compare::{motion_signs, InputModel};
 use super::markers::Marker;
 use crate::error::Result;
 use crate::mechanics::model::{solve, ModelSolution};
@@ -78,7 +79,12 @@ fn solve_following(scene: &Scene, cfg: &Configuration, model: ModelKind, prev: O
 /// given) through every model. `progress(done, total)` is called after each step.
 pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize, usize)) -> Result<Run> {
     let (configs, values, timeline, unit) = match (&markers, &scene.actuation) {
-        (Some(m), _) => (m.iter().map(|m| m.config.clone()).collect::<Vec<_>>(), None, "config".to_string(), None),
+        (Some(m), _) => {
+            // Effective inputs: the scene's input model (offsets, direction-dependent lag).
+            let input = scene.markers.as_ref().map(|s| s.input.clone()).unwrap_or_else(|| InputModel::none(scene.robot.len()));
+            let signs = motion_signs(m);
+            (m.iter().zip(&signs).map(|(m, s)| input.apply(&m.config, s)).collect::<Vec<_>>(), None, "config".to_string(), None)
+        }
         (None, Actuation::Sweep { values, name, unit, .. }) => {
             (scene.actuation.configurations(), Some(values.clone()), name.clone(), Some(unit.clone()))
         }

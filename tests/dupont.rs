@@ -1,0 +1,121 @@
+//! The measured three-tube data set in ../shared/data/dupont-ctr-em (not part of the repository).
+//! Every test skips with a message when the folder is absent.
+
+use cannula::mechanics::torsion::{Problem, TorsionSolver};
+use cannula::mechanics::ModelKind;
+use cannula::scene::{self, compare::InputModel, fit, markers::Marker, Scene};
+use std::path::PathBuf;
+
+fn data_dir() -> Option<PathBuf> {
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/dupont-ctr-em");
+    if d.join("measured.csv").exists() {
+        Some(d)
+    } else {
+        eprintln!("SKIPPED: {} is absent (the measured data set is not shipped with the repository)", d.display());
+        None
+    }
+}
+
+fn load(dir: &std::path::Path) -> (Scene, Vec<Marker>) {
+    let sc = scene::parse(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dupont-em.toml")).unwrap()).unwrap();
+    let m = sc.markers.as_ref().unwrap();
+    let text = std::fs::read_to_string(dir.join("measured.csv")).unwrap();
+    let markers = scene::markers::parse(&text, "measured.csv", &m.columns, &sc.robot, m.rows.as_deref()).unwrap();
+    (sc, markers)
+}
+
+#[test]
+fn reproduces_the_reference_solver_on_every_row() {
+    let Some(dir) = data_dir() else { return };
+    let (sc, markers) = load(&dir);
+    let reference = std::fs::read_to_string(dir.join("reference_nominal.csv")).unwrap();
+    let mut rdr = csv::Reader::from_reader(reference.as_bytes());
+    let h: Vec<String> = rdr.headers().unwrap().iter().map(|s| s.to_string()).collect();
+    let col = |n: &str| h.iter().position(|x| x == n).unwrap();
+    let rows: Vec<Vec<f64>> = rdr.records().map(|r| r.unwrap().iter().map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), markers.len());
+    let solver = TorsionSolver { max_step: 1e-3, ..Default::default() };
+    let mut prev: Option<Vec<f64>> = None;
+    let (mut worst_tip, mut worst_tan, mut worst_ang, mut worst_tau) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (k, (m, r)) in markers.iter().zip(&rows).enumerate() {
+        assert_eq!(r[col("row")] as usize, m.row);
+        let prob = Problem::new(&sc.robot, &m.config).unwrap();
+        let guess = prev.clone().unwrap_or_else(|| m.config.alpha.clone());
+        let mut e = solver.solve_from(&prob, &guess);
+        if !(e.convergence.converged && e.stability.stable) {
+            e = solver.solve_from(&prob, &m.config.alpha);
+        }
+        assert!(e.convergence.converged && e.stability.stable, "row {k}: {:?}", e.convergence);
+        prev = Some(e.tip_angles.clone());
+        let tip = e.shape.tip_position() * 1e3;
+        let d = (tip - nalgebra::Vector3::new(r[col("px")], r[col("py")], r[col("pz")])).norm();
+        let t = e.shape.tip_frame().column(2).into_owned();
+        let dt = (t - nalgebra::Vector3::new(r[col("tx")], r[col("ty")], r[col("tz")])).amax();
+        worst_tip = worst_tip.max(d);
+        worst_tan = worst_tan.max(dt);
+        for i in 0..3 {
+            let da = e.tip_angles[i] - r[col(&format!("theta{}_tip", i + 1))];
+            let da = da - (da / std::f64::consts::TAU).round() * std::f64::consts::TAU;
+            worst_ang = worst_ang.max(da.abs());
+            worst_tau = worst_tau.max((e.base_twist_rate[i] * 1e-3 - r[col(&format!("tau{}_0", i + 1))]).abs());
+        }
+    }
+    eprintln!("reference: worst tip {worst_tip:.2e} mm, tangent {worst_tan:.2e}, tip angle {worst_ang:.2e} rad, τ(0) {worst_tau:.2e} /mm");
+    assert!(worst_tip < 1e-5, "tip differs by {worst_tip} mm");
+    assert!(worst_tan < 1e-6, "tangent differs by {worst_tan}");
+    assert!(worst_ang < 1e-6, "tube tip angle differs by {worst_ang} rad");
+    assert!(worst_tau < 1e-8, "τ(0) differs by {worst_tau} /mm");
+}
+
+#[test]
+fn nominal_errors_match_the_data_readme_and_models_rank_as_in_the_seed() {
+    let Some(dir) = data_dir() else { return };
+    let (sc, markers) = load(&dir);
+    let run = scene::run(&sc, Some(markers), &|_, _| {}).unwrap();
+    let rep = scene::report::report(&sc.name, &run);
+    let by = |m: ModelKind| rep.marker_summary.iter().find(|s| s.model == m).unwrap();
+    let bt = by(ModelKind::BendingTorsion);
+    let bo = by(ModelKind::BendingOnly);
+    let tt = by(ModelKind::TransmissionTorsion);
+    eprintln!(
+        "mean raw tip error: bending-only {:.2} mm, transmission {:.2} mm, bending+torsion {:.2} mm",
+        bo.tip_error_mm.mean, tt.tip_error_mm.mean, bt.tip_error_mm.mean
+    );
+    assert_eq!(bt.rows, 870);
+    // README section 8: 5.32–5.40 mm mean raw for the converged nominal model.
+    assert!(bt.tip_error_mm.mean > 5.3 && bt.tip_error_mm.mean < 5.45, "{}", bt.tip_error_mm.mean);
+    let reg = bt.registration.as_ref().unwrap();
+    assert!(reg.angle_deg > 2.0 && reg.angle_deg < 4.5, "registration {}°", reg.angle_deg);
+    assert!(reg.test_registered.tip_mm.mean < reg.test_raw.tip_mm.mean);
+    // The seed's qualitative claim: torsion-aware models beat the torsionally rigid one.
+    assert!(bo.tip_error_mm.mean > bt.tip_error_mm.mean && bo.tip_error_mm.mean > tt.tip_error_mm.mean);
+}
+
+#[test]
+fn a_fit_on_training_rows_improves_the_test_rows() {
+    let Some(dir) = data_dir() else { return };
+    let (sc, markers) = load(&dir);
+    let (train, test) = fit::default_split(markers.len());
+    assert!(train.iter().all(|t| !test.contains(t)));
+    let params = ["nu", "stiffness:tube3", "kappa:tube3"].iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
+    let spec = fit::FitSpec { params, train, test, register: false, max_step: 1e-3 };
+    let out = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
+    eprintln!("test raw mean {:.3} → {:.3} mm; fitted {:?} ± {:?}", out.before.test_raw.tip_mm.mean, out.after.test_raw.tip_mm.mean, out.fitted, out.std_error);
+    assert!(out.after.test_raw.tip_mm.mean < out.before.test_raw.tip_mm.mean - 0.3);
+    assert!(out.std_error.iter().all(|s| s.is_finite() && *s > 0.0));
+    // The data README's F1 fit wants a torsionally stiffer robot (ν < 0) and a softer tube 3.
+    assert!(out.fitted[0] < 0.0 && out.fitted[1] < 0.2857);
+}
+
+#[test]
+fn the_direction_dependent_lag_helps_on_the_test_rows() {
+    let Some(dir) = data_dir() else { return };
+    let (sc, markers) = load(&dir);
+    let (train, test) = fit::default_split(markers.len());
+    let params = vec![fit::Param::parse("lag:tube2", &sc.robot).unwrap()];
+    let spec = fit::FitSpec { params, train, test, register: true, max_step: 1e-3 };
+    let out = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
+    eprintln!("lag h2 = {:.4} rad; test (training registration) {:.3} → {:.3} mm", out.fitted[0], out.before.test_registered.tip_mm.mean, out.after.test_registered.tip_mm.mean);
+    assert!(out.fitted[0] > 0.03 && out.fitted[0] < 0.2, "h2 = {}", out.fitted[0]);
+    assert!(out.after.test_registered.tip_mm.mean < out.before.test_registered.tip_mm.mean - 0.3);
+}

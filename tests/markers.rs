@@ -1,0 +1,76 @@
+//! Marker CSV parsing, rigid registration and motion signs on small synthetic data.
+
+use cannula::mechanics::{Configuration, Material, Robot, Tube};
+use cannula::scene::compare::{kabsch, motion_signs, InputModel};
+use cannula::scene::markers::{parse, ColumnMap};
+use nalgebra::{Rotation3, Vector3};
+
+fn robot() -> Robot {
+    let m = Material { youngs_modulus: 50e9, poisson_ratio: 0.3, shear_modulus: None };
+    Robot::new(vec![
+        Tube::from_material("a", 2e-3, 1.6e-3, 0.05, 0.05, 10.0, m),
+        Tube::from_material("b", 1.4e-3, 1.0e-3, 0.10, 0.05, 10.0, m),
+    ])
+    .unwrap()
+}
+
+const NATIVE: &str = "alpha_deg_a,alpha_deg_b,beta_mm_a,beta_mm_b,tip_x_mm,tip_y_mm,tip_z_mm
+0,10,-50,-80,1,2,90
+0,20,-50,-80,1.5,2.5,91
+0,30,-50,-79,2,3,92
+";
+
+#[test]
+fn native_columns_load_in_si_units() {
+    let m = parse(NATIVE, "m.csv", &ColumnMap::default(), &robot(), None).unwrap();
+    assert_eq!(m.len(), 3);
+    assert!((m[1].config.alpha[1] - 20f64.to_radians()).abs() < 1e-15);
+    assert!((m[2].config.beta[1] + 0.079).abs() < 1e-15);
+    assert!((m[0].tip - Vector3::new(1e-3, 2e-3, 0.09)).norm() < 1e-15);
+    let sel = parse(NATIVE, "m.csv", &ColumnMap::default(), &robot(), Some("1..3")).unwrap();
+    assert_eq!(sel.iter().map(|x| x.row).collect::<Vec<_>>(), vec![1, 2]);
+}
+
+#[test]
+fn malformed_marker_files_name_file_row_and_column() {
+    let bad = NATIVE.replace("1.5,2.5", "1.5,oops");
+    let e = parse(&bad, "m.csv", &ColumnMap::default(), &robot(), None).unwrap_err().to_string();
+    assert!(e.contains("m.csv") && e.contains("row 1") && e.contains("tip_y_mm"), "{e}");
+    let missing = NATIVE.replace("tip_z_mm", "z");
+    let e = parse(&missing, "m.csv", &ColumnMap::default(), &robot(), None).unwrap_err().to_string();
+    assert!(e.contains("no column \"tip_z_mm\""), "{e}");
+    let behind = NATIVE.replace("-50,-80,1,2", "-50,-160,1,2");
+    let e = parse(&behind, "m.csv", &ColumnMap::default(), &robot(), None).unwrap_err().to_string();
+    assert!(e.contains("row 0") && e.contains("behind"), "{e}");
+}
+
+#[test]
+fn kabsch_recovers_a_known_rigid_transform() {
+    let r = Rotation3::from_euler_angles(0.03, -0.02, 0.05);
+    let t = Vector3::new(-0.007, 0.002, 0.003);
+    let pts: Vec<Vector3<f64>> = (0..20).map(|k| Vector3::new((k as f64).sin() * 0.05, (k as f64 * 0.7).cos() * 0.04, 0.1 + 0.005 * k as f64)).collect();
+    let moved: Vec<Vector3<f64>> = pts.iter().map(|p| r * p + t).collect();
+    let fit = kabsch(&pts, &moved);
+    assert!((fit.rotation - r.matrix()).amax() < 1e-12);
+    assert!((fit.translation - t).amax() < 1e-12);
+}
+
+#[test]
+fn motion_signs_follow_unwrapped_rotation() {
+    // α_b goes 170°, 179°, −172° (wrapped), −160°: increasing throughout.
+    let text = "alpha_deg_a,alpha_deg_b,beta_mm_a,beta_mm_b,tip_x_mm,tip_y_mm,tip_z_mm
+0,170,-50,-80,0,0,90
+0,179,-50,-81,0,0,90
+0,-172,-50,-82,0,0,90
+0,-160,-50,-82,0,0,90
+";
+    let m = parse(text, "m.csv", &ColumnMap::default(), &robot(), None).unwrap();
+    let s = motion_signs(&m);
+    assert!(s.iter().all(|x| x.alpha[1] == 1.0 && x.alpha[0] == 0.0));
+    assert_eq!(s[1].beta[1], -1.0);
+    assert_eq!(s[3].beta[1], 0.0);
+    let model = InputModel { alpha_offset: vec![0.0, 0.1], alpha_lag: vec![0.0, 0.05], beta_lag: vec![0.0, 0.001] };
+    let c: Configuration = model.apply(&m[1].config, &s[1]);
+    assert!((c.alpha[1] - (179f64.to_radians() + 0.1 - 0.05)).abs() < 1e-15);
+    assert!((c.beta[1] - (-0.081 + 0.001)).abs() < 1e-15);
+}
