@@ -105,3 +105,17 @@ fn rejects_negative_parameter() {
     assert!(jacobi(0.3, -1.0).sn.is_nan());
     assert!(incomplete_f(1.0, 4.0).is_nan(), "outside m sin²φ ≤ 1");
 }
+
+#[test]
+fn addition_theorem_sequence_matches_direct_evaluation() {
+    use cannula::math::elliptic::jacobi_sequence;
+    for &m in &[0.0, 0.5, 0.999, 1.0, 1.7, 9.0, 25.0] {
+        let (u0, delta) = (-0.8, 0.0137);
+        let seq = jacobi_sequence(u0, delta, 400, m);
+        for (j, s) in seq.iter().enumerate() {
+            let d = jacobi(u0 + j as f64 * delta, m);
+            assert!((s.sn - d.sn).abs() < 1e-13 && (s.cn - d.cn).abs() < 1e-13 && (s.dn - d.dn).abs() < 1e-13, "m = {m}, j = {j}");
+            assert!((s.am - d.am).abs() < 1e-12, "am: m = {m}, j = {j}: {} vs {}", s.am, d.am);
+        }
+    }
+}

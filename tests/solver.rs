@@ -408,3 +408,20 @@ fn long_cannula_leaves_its_plane() {
     let pb = b.shape.phi();
     assert!(pb.iter().all(|p| (p - pb[0]).abs() < 1e-12));
 }
+
+#[test]
+fn closed_form_finds_root_pairs_closer_than_its_sample_spacing() {
+    // Just before a fold the two merging equilibria are ~1e-3 rad apart in θ_L, well inside one
+    // sample interval (2π/256); just after it they are gone.
+    let (robot, cfg) = paper(10.0);
+    let tt = TwoTube::new(&robot, &cfg).unwrap();
+    let (theta_fold, da_fold) = tt.folds(-PI, 2000)[0];
+    let at = |da: f64| TwoTube::new(&robot, &Configuration { alpha: vec![0.0, da], ..cfg.clone() }).unwrap();
+    let eps = 1e-7;
+    let (before, after) = (at(da_fold - eps).tip_roots(256), at(da_fold + eps).tip_roots(256));
+    let near = |r: &[f64]| r.iter().filter(|x| (**x - theta_fold).abs() < 0.01).count();
+    // The pair exists on one side of the fold only (which side depends on its orientation).
+    let (nb, na) = (near(&before), near(&after));
+    assert!((nb, na) == (2, 0) || (nb, na) == (0, 2), "roots near the fold: before {before:?}, after {after:?}");
+    assert_eq!(before.len().abs_diff(after.len()), 2);
+}

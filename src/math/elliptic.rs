@@ -100,3 +100,29 @@ pub fn incomplete_f(phi: f64, m: f64) -> f64 {
     }
     ellip::ellipf(phi, m).unwrap_or(f64::NAN)
 }
+
+/// sn, cn, dn and am at equally spaced arguments u_0 + jδ, j = 0..=n, by the addition theorems
+/// (DLMF 22.8.1–3, valid for every m), re-anchored with a direct evaluation every
+/// `REANCHOR` points to keep the rounding error at the level of a direct evaluation.
+pub fn jacobi_sequence(u0: f64, delta: f64, n: usize, m: f64) -> Vec<Jacobi> {
+    const REANCHOR: usize = 16;
+    let d = jacobi(delta, m);
+    let mut out = Vec::with_capacity(n + 1);
+    let mut cur = jacobi(u0, m);
+    out.push(cur);
+    for j in 1..=n {
+        cur = if j % REANCHOR == 0 {
+            jacobi(u0 + j as f64 * delta, m)
+        } else {
+            let den = 1.0 - m * cur.sn * cur.sn * d.sn * d.sn;
+            let sn = (cur.sn * d.cn * d.dn + d.sn * cur.cn * cur.dn) / den;
+            let cn = (cur.cn * d.cn - cur.sn * d.sn * cur.dn * d.dn) / den;
+            let dn = (cur.dn * d.dn - m * cur.sn * d.sn * cur.cn * d.cn) / den;
+            // am is continuous: add the principal increment of the angle.
+            let step = (sn * cur.cn - cn * cur.sn).atan2(cn * cur.cn + sn * cur.sn);
+            Jacobi { sn, cn, dn, am: cur.am + step }
+        };
+        out.push(cur);
+    }
+    out
+}

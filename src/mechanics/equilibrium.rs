@@ -88,6 +88,8 @@ pub struct Equilibrium {
     pub stability: Stability,
     /// Convergence.
     pub convergence: Convergence,
+    /// ∂α/∂ψ_tip row-major (numerical solver only; empty otherwise), for warm starts.
+    pub jacobian: Vec<f64>,
 }
 
 impl Equilibrium {

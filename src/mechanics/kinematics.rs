@@ -24,7 +24,12 @@ pub struct SectionMech {
     pub ei: Vec<f64>,
     /// GJ_i [N·m²].
     pub gj: Vec<f64>,
+    /// EI_i/GJ_i where tube i is present and curved, else 0.
+    pub ratio: Vec<f64>,
 }
+
+/// Largest number of tubes a robot may have (fixed-size scratch in the hot loops).
+pub const MAX_TUBES: usize = 16;
 
 impl SectionMech {
     /// Constants of one segment.
@@ -41,63 +46,77 @@ impl SectionMech {
                 .collect(),
             ei: t.iter().map(|x| x.bending_stiffness).collect(),
             gj: t.iter().map(|x| x.torsional_stiffness).collect(),
+            ratio: (0..t.len())
+                .map(|i| if seg.curved[i] { t[i].bending_stiffness / t[i].torsional_stiffness } else { 0.0 })
+                .collect(),
         }
     }
 
-    /// Backbone curvature ū in B [1/m] for tube angles ψ.
+    /// z_i = R_z(ψ_i) u*_i for every tube (0 where straight or absent) into `z`.
     #[inline]
-    pub fn curvature(&self, psi: &[f64]) -> Vector2<f64> {
-        let mut u = Vector2::zeros();
+    pub fn rotated(&self, psi: &[f64], z: &mut [Vector2<f64>]) {
         for i in 0..psi.len() {
-            if self.weight[i] != 0.0 && self.kappa[i] != Vector2::zeros() {
-                u += self.weight[i] * rot2(psi[i], self.kappa[i]);
-            }
+            z[i] = if self.weight[i] != 0.0 && self.kappa[i] != Vector2::zeros() { rot2(psi[i], self.kappa[i]) } else { Vector2::zeros() };
+        }
+    }
+
+    /// Backbone curvature ū = Σ w_i z_i in B [1/m].
+    #[inline]
+    pub fn curvature_of(&self, z: &[Vector2<f64>]) -> Vector2<f64> {
+        let mut u = Vector2::zeros();
+        for (w, zi) in self.weight.iter().zip(z) {
+            u += *w * zi;
         }
         u
+    }
+
+    /// Backbone curvature ū in B [1/m] for tube angles ψ.
+    pub fn curvature(&self, psi: &[f64]) -> Vector2<f64> {
+        let mut z = [Vector2::zeros(); MAX_TUBES];
+        self.rotated(psi, &mut z);
+        self.curvature_of(&z[..psi.len()])
     }
 
     /// Torsion law ψ_i'' = (EI_i/GJ_i) (ū_x z_iy − ū_y z_ix) (`model.md`: GJ ψ'' = EI (u*_y u_x − u*_x u_y)
     /// in the tube frame); zero for absent or straight tubes. Σ GJ_i ψ_i'' = 0 by construction.
     #[inline]
-    pub fn twist_acceleration(&self, psi: &[f64], u: &Vector2<f64>, out: &mut [f64]) {
-        for i in 0..psi.len() {
-            out[i] = if self.present[i] && self.kappa[i] != Vector2::zeros() {
-                let z = rot2(psi[i], self.kappa[i]);
-                self.ei[i] / self.gj[i] * (u.x * z.y - u.y * z.x)
-            } else {
-                0.0
-            };
+    pub fn twist_acceleration(&self, z: &[Vector2<f64>], u: &Vector2<f64>, out: &mut [f64]) {
+        for i in 0..z.len() {
+            out[i] = self.ratio[i] * (u.x * z[i].y - u.y * z[i].x);
         }
     }
 
     /// ∂ψ_i''/∂ψ_k (row-major n×n into `out`), for the variational equations.
-    pub fn twist_jacobian(&self, psi: &[f64], u: &Vector2<f64>, out: &mut [f64]) {
-        let n = psi.len();
-        let z: Vec<Vector2<f64>> = (0..n).map(|i| rot2(psi[i], self.kappa[i])).collect();
+    #[inline]
+    pub fn twist_jacobian(&self, z: &[Vector2<f64>], u: &Vector2<f64>, out: &mut [f64]) {
+        let n = z.len();
         for i in 0..n {
-            let c = if self.present[i] { self.ei[i] / self.gj[i] } else { 0.0 };
+            let c = self.ratio[i];
             for k in 0..n {
-                let mut v = -self.weight[k] * z[k].dot(&z[i]);
-                if i == k {
-                    v += u.dot(&z[i]);
-                }
-                out[i * n + k] = c * v;
+                out[i * n + k] = -c * self.weight[k] * z[k].dot(&z[i]);
             }
+            out[i * n + i] += c * u.dot(&z[i]);
         }
     }
 
     /// Stored elastic energy per unit length [J/m]:
     /// ½ Σ EI_i |ū − z_i|² + ½ Σ GJ_i ψ_i'² over the present tubes.
     #[inline]
-    pub fn energy_density(&self, psi: &[f64], dpsi: &[f64], u: &Vector2<f64>) -> f64 {
+    pub fn energy_of(&self, z: &[Vector2<f64>], dpsi: &[f64], u: &Vector2<f64>) -> f64 {
         let mut e = 0.0;
-        for i in 0..psi.len() {
+        for i in 0..z.len() {
             if self.present[i] {
-                let z = rot2(psi[i], self.kappa[i]);
-                e += 0.5 * self.ei[i] * (u - z).norm_squared() + 0.5 * self.gj[i] * dpsi[i] * dpsi[i];
+                e += 0.5 * self.ei[i] * (u - z[i]).norm_squared() + 0.5 * self.gj[i] * dpsi[i] * dpsi[i];
             }
         }
         e
+    }
+
+    /// [`Self::energy_of`] from tube angles.
+    pub fn energy_density(&self, psi: &[f64], dpsi: &[f64], u: &Vector2<f64>) -> f64 {
+        let mut z = [Vector2::zeros(); MAX_TUBES];
+        self.rotated(psi, &mut z);
+        self.energy_of(&z[..psi.len()], dpsi, u)
     }
 }
 
@@ -238,8 +257,11 @@ pub fn integrate_shape(
         let h = (seg.s1 - seg.s0) / steps as f64;
         let eval = |s: f64, psi: &mut [f64], dpsi: &mut [f64]| -> (Matrix3<f64>, f64, Vector2<f64>) {
             twist(k, s, psi, dpsi);
-            let u = m.curvature(psi);
-            (hat(Vector3::new(u.x, u.y, 0.0)), m.energy_density(psi, dpsi, &u), u)
+            let mut zbuf = [Vector2::zeros(); MAX_TUBES];
+            let z = &mut zbuf[..n];
+            m.rotated(psi, z);
+            let u = m.curvature_of(z);
+            (hat(Vector3::new(u.x, u.y, 0.0)), m.energy_of(z, dpsi, &u), u)
         };
         for j in 0..steps {
             let s = seg.s0 + j as f64 * h;

@@ -103,14 +103,13 @@ impl Default for Continuation {
 impl Continuation {
     /// Continues the branch from equilibrium tip angles `x` at `from` to `to`; `Some` only if
     /// the result is converged, stable and on the same branch.
-    fn step(&self, robot: &Robot, base: &Configuration, input: Input, from: (f64, &[f64]), to: f64) -> Option<Equilibrium> {
+    fn step(&self, robot: &Robot, base: &Configuration, input: Input, from: (f64, &Equilibrium), to: f64) -> Option<Equilibrium> {
         let cfg_from = input.apply(base, from.0);
         let cfg_to = input.apply(base, to);
-        let p_from = Problem::new(robot, &cfg_from).ok()?;
         let p_to = Problem::new(robot, &cfg_to).ok()?;
         let guess = match input {
-            Input::Alpha(_) => self.solver.predict(&p_from, from.1, &cfg_to),
-            Input::Beta(_) => from.1.to_vec(),
+            Input::Alpha(_) => TorsionSolver::predict_from(from.1, &cfg_from.alpha, &cfg_to),
+            Input::Beta(_) => from.1.tip_angles.clone(),
         };
         let (x, conv) = self.solver.newton(&p_to, &guess);
         let jump = x.iter().zip(&guess).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
@@ -128,13 +127,13 @@ impl Continuation {
         let mut snaps = Vec::new();
         for &v in &values[1..] {
             let prev = steps.last().unwrap();
-            let (mut v0, mut x0, mut eq0) = (prev.value, prev.equilibrium.tip_angles.clone(), prev.equilibrium.clone());
+            let (mut v0, mut eq0) = (prev.value, prev.equilibrium.clone());
             let mut snap_idx = None;
             // Usually one iteration; more only if several folds lie within one step.
             let mut guard = 0;
             let eq = loop {
                 guard += 1;
-                if let Some(eq) = self.step(robot, base, input, (v0, &x0), v) {
+                if let Some(eq) = self.step(robot, base, input, (v0, &eq0), v) {
                     break eq;
                 }
                 if guard > 8 {
@@ -145,19 +144,18 @@ impl Continuation {
                 }
                 // Bisect the fold on [lo, hi].
                 let (mut lo, mut hi) = (v0, v);
-                let (mut xlo, mut eqlo) = (x0.clone(), eq0.clone());
+                let mut eqlo = eq0.clone();
                 while (hi - lo).abs() > self.fold_tolerance {
                     let mid = 0.5 * (lo + hi);
-                    match self.step(robot, base, input, (lo, &xlo), mid) {
+                    match self.step(robot, base, input, (lo, &eqlo), mid) {
                         Some(e) => {
                             lo = mid;
-                            xlo = e.tip_angles.clone();
                             eqlo = e;
                         }
                         None => hi = mid,
                     }
                 }
-                let after = self.snap_target(robot, base, input, hi, &xlo)?;
+                let after = self.snap_target(robot, base, input, hi, &eqlo.tip_angles)?;
                 let snap = Snap {
                     at: lo,
                     bracket: (hi - lo).abs(),
@@ -168,7 +166,6 @@ impl Continuation {
                 snaps.push(snap);
                 snap_idx = Some(snaps.len() - 1);
                 v0 = hi;
-                x0 = after.tip_angles.clone();
                 eq0 = after;
                 if v0 == v {
                     break eq0.clone();

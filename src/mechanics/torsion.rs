@@ -14,11 +14,11 @@
 
 use super::config::{Configuration, Layout};
 use super::equilibrium::{Convergence, Equilibrium, Method, ModelKind, Stability};
-use super::kinematics::{section_mechanics, steps_for, transmission_energy, SectionMech, Shape};
+use super::kinematics::{section_mechanics, steps_for, transmission_energy, SectionMech, Shape, MAX_TUBES};
 use super::tube::Robot;
 use crate::error::Result;
 use crate::math::rotation::hat;
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
 
 /// Tuning of the numerical boundary-value solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -130,9 +130,12 @@ impl TorsionSolver {
         let rhs = |m: &SectionMech, y: &[f64], dy: &mut [f64], jac: &mut [f64], acc: &mut [f64]| {
             let psi = &y[ip..ip + n];
             let dpsi = &y[idp..idp + n];
-            let u = m.curvature(psi);
-            m.twist_acceleration(psi, &u, acc);
-            m.twist_jacobian(psi, &u, jac);
+            let mut zbuf = [Vector2::zeros(); MAX_TUBES];
+            let z = &mut zbuf[..n];
+            m.rotated(psi, z);
+            let u = m.curvature_of(z);
+            m.twist_acceleration(z, &u, acc);
+            m.twist_jacobian(z, &u, jac);
             dy[ip..ip + n].copy_from_slice(dpsi);
             dy[idp..idp + n].copy_from_slice(acc);
             dy[iv..iv + nv].copy_from_slice(&y[idv..idv + nv]);
@@ -145,7 +148,7 @@ impl TorsionSolver {
                     dy[idv + i * n + j] = s;
                 }
             }
-            dy[ie] = m.energy_density(psi, dpsi, &u);
+            dy[ie] = m.energy_of(z, dpsi, &u);
             if dy.len() > ie + 1 {
                 let r = Matrix3::from_column_slice(&y[ir..ir + 9]);
                 let dr = r * hat(Vector3::new(u.x, u.y, 0.0));
@@ -302,6 +305,7 @@ impl TorsionSolver {
             base_twist_rate: full.dpsi0,
             stability: Stability { stable, measure: det, min_measure: full.min_det.min(det) },
             convergence,
+            jacobian: full.jacobian.transpose().as_slice().to_vec(),
         }
     }
 
@@ -364,6 +368,16 @@ impl TorsionSolver {
     /// Tip-angle guess for a configuration from the torsionally rigid limit (ψ_tip = α).
     pub fn rigid_guess(cfg: &Configuration) -> Vec<f64> {
         cfg.alpha.clone()
+    }
+
+    /// Warm start from a previous equilibrium `eq` at actuator angles `old_alpha`, using its
+    /// stored Jacobian (δψ_tip = J⁻¹ δα, no integration); shifts by δα if it has none.
+    pub fn predict_from(eq: &Equilibrium, old_alpha: &[f64], new: &Configuration) -> Vec<f64> {
+        let n = eq.tip_angles.len();
+        let da = DVector::from_iterator(n, new.alpha.iter().zip(old_alpha).map(|(a, b)| a - b));
+        let step = if eq.jacobian.len() == n * n { DMatrix::from_row_slice(n, n, &eq.jacobian).lu().solve(&da) } else { None };
+        let step = step.unwrap_or(da);
+        eq.tip_angles.iter().zip(step.iter()).map(|(t, d)| t + d).collect()
     }
 
     /// Warm start: predicts the tip angles for `new` from an equilibrium of `old` with the

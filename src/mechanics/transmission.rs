@@ -38,10 +38,12 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
         for (k, seg) in layout.segments.iter().enumerate() {
             let len = seg.s1 - seg.s0;
             let m = &mech[k];
-            let u = m.curvature(x);
-            e += len * m.energy_density(x, &zeros, &u);
-            m.twist_acceleration(x, &u, &mut acc);
-            m.twist_jacobian(x, &u, &mut jac);
+            let mut z = vec![nalgebra::Vector2::zeros(); n];
+            m.rotated(x, &mut z);
+            let u = m.curvature_of(&z);
+            e += len * m.energy_of(&z, &zeros, &u);
+            m.twist_acceleration(&z, &u, &mut acc);
+            m.twist_jacobian(&z, &u, &mut jac);
             for i in 0..n {
                 g[i] += len * gj[i] * acc[i];
                 for q in 0..n {
@@ -133,6 +135,7 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
             energy,
             stability: Stability { stable: min_eig > 0.0, measure: min_eig, min_measure: min_eig },
             convergence: Convergence { converged: true, residual: gnorm, iterations: it },
+            jacobian: Vec::new(),
         });
     }
     out.sort_by(|a, b| a.energy.partial_cmp(&b.energy).unwrap());

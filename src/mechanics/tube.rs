@@ -144,6 +144,9 @@ impl Robot {
         if tubes.is_empty() {
             return Err(Error::invalid("tubes", "at least one tube is needed"));
         }
+        if tubes.len() > super::kinematics::MAX_TUBES {
+            return Err(Error::invalid("tubes", format!("at most {} tubes are supported", super::kinematics::MAX_TUBES)));
+        }
         for (i, t) in tubes.iter().enumerate() {
             t.validate(i)?;
         }

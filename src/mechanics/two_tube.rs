@@ -18,8 +18,9 @@ use super::equilibrium::{Convergence, Equilibrium, Method, ModelKind, Stability}
 use super::kinematics::integrate_shape;
 use super::tube::Robot;
 use crate::error::{Error, Result};
-use crate::math::elliptic::{complete_k, jacobi};
+use crate::math::elliptic::{complete_k, jacobi, jacobi_sequence};
 use crate::math::roots::{all_roots, brent};
+
 use std::f64::consts::PI;
 
 /// Closed-form two-tube problem for one configuration.
@@ -44,6 +45,9 @@ pub struct TwoTube {
     cfg: Configuration,
     layout: Layout,
 }
+
+/// Samples per 2π of θ_L in the root scan.
+pub const ROOT_SAMPLES: usize = 256;
 
 /// Derivative step for dh/dθ_L and the Jacobi field [rad].
 const FD: f64 = 1e-6;
@@ -128,21 +132,35 @@ impl TwoTube {
         (PI + 2.0 * PI * j + 2.0 * jf.am, 2.0 * omega * k * jf.dn)
     }
 
+    /// θ̃ and θ̃' at t = 0, δ, 2δ, … up to the link length (inclusive), via [`jacobi_sequence`].
+    pub fn theta_grid(&self, theta_l: f64, delta: f64) -> Vec<(f64, f64)> {
+        let n = (self.link_length / delta).round() as usize;
+        let j = ((theta_l - PI) / (2.0 * PI)).round();
+        let phi_l = theta_l - PI - 2.0 * PI * j;
+        let k = (0.5 * phi_l).sin().abs();
+        if k < 1e-300 || 1.0 - k < 1e-16 {
+            return vec![(theta_l, 0.0); n + 1];
+        }
+        let m = 1.0 / (k * k);
+        let omega = (0.5 * self.a).sqrt();
+        let u0 = phi_l.signum() * k * complete_k(k * k) - omega * k * self.link_length;
+        jacobi_sequence(u0, omega * k * delta, n, m)
+            .into_iter()
+            .map(|jf| (PI + 2.0 * PI * j + 2.0 * jf.am, 2.0 * omega * k * jf.dn))
+            .collect()
+    }
+
     /// h(θ_L) − δ: the input difference α_2 − α_1 that holds tip value θ_L in equilibrium.
     pub fn input_for(&self, theta_l: f64) -> f64 {
         let (th0, dth0) = self.theta_at(theta_l, 0.0);
         th0 - self.l_eff * dth0 - self.delta
     }
 
+    /// Smallest Jacobi field ∂θ̃(t)/∂θ_L on the link (64 intervals).
     fn jacobi_field_min(&self, theta_l: f64) -> f64 {
-        let samples = 64;
-        let mut min = f64::INFINITY;
-        for q in 0..=samples {
-            let t = self.link_length * q as f64 / samples as f64;
-            let d = (self.theta_at(theta_l + FD, t).0 - self.theta_at(theta_l - FD, t).0) / (2.0 * FD);
-            min = min.min(d);
-        }
-        min
+        let delta = self.link_length / 64.0;
+        let (a, b) = (self.theta_grid(theta_l + FD, delta), self.theta_grid(theta_l - FD, delta));
+        a.iter().zip(&b).map(|(p, q)| (p.0 - q.0) / (2.0 * FD)).fold(f64::INFINITY, f64::min)
     }
 
     /// dh/dθ_L: > 0 on the stable branch [–].
@@ -152,25 +170,55 @@ impl TwoTube {
 
     /// Every tip value θ_L with h(θ_L) = Δα̃ (sorted), found by scanning the window where roots
     /// can lie (h(x) − x is 2π-periodic: its range over one period bounds the window) with
-    /// `per_turn` samples per 2π, then Brent to 1e-14 rad.
+    /// `per_turn` samples per 2π, then Brent to 1e-14 rad. Root pairs closer than the sample
+    /// spacing are caught too: at every local extremum of the samples the extremum of h is
+    /// located (Brent on dh/dθ_L) and, if h crosses the target there, both roots are polished.
     pub fn tip_roots(&self, per_turn: usize) -> Vec<f64> {
         if self.link_length == 0.0 {
             return vec![self.delta_alpha];
         }
         let target = self.cfg.alpha[1] - self.cfg.alpha[0];
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for q in 0..per_turn {
-            let x = 2.0 * PI * q as f64 / per_turn as f64;
-            let p = self.input_for(x) - x;
-            lo = lo.min(p);
-            hi = hi.max(p);
-        }
+        let g = |x: f64| self.input_for(x) - target;
+        // Range of the periodic part p = h − x from a coarse pass, widened by the largest change
+        // between neighbouring samples (what p can do between them) and a fixed margin.
+        let coarse = (per_turn / 4).max(16);
+        let p: Vec<f64> = (0..=coarse).map(|q| 2.0 * PI * q as f64 / coarse as f64).map(|x| self.input_for(x) - x).collect();
+        let jump = p.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
+        let lo = p.iter().cloned().fold(f64::INFINITY, f64::min) - jump;
+        let hi = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + jump;
         let (a, b) = (target - hi - 0.1, target - lo + 0.1);
-        let samples = ((b - a) / (2.0 * PI) * per_turn as f64).ceil() as usize;
-        let mut roots: Vec<f64> = all_roots(|x| self.input_for(x) - target, a, b, samples.max(8), 1e-14)
-            .into_iter()
-            .map(|r| r.x)
-            .collect();
+        let n = (((b - a) / (2.0 * PI) * per_turn as f64).ceil() as usize).max(8);
+        let xs: Vec<f64> = (0..=n).map(|k| a + (b - a) * k as f64 / n as f64).collect();
+        let gs: Vec<f64> = xs.iter().map(|&x| g(x)).collect();
+        let mut roots: Vec<f64> = Vec::new();
+        let polish = |l: f64, r: f64, roots: &mut Vec<f64>| {
+            if let Some(z) = brent(g, l, r, 1e-14, 200) {
+                roots.push(z.x);
+            }
+        };
+        for k in 0..n {
+            if gs[k] == 0.0 {
+                roots.push(xs[k]);
+            } else if gs[k] * gs[k + 1] < 0.0 {
+                polish(xs[k], xs[k + 1], &mut roots);
+            }
+        }
+        for k in 1..n {
+            let extremum = (gs[k] - gs[k - 1]) * (gs[k + 1] - gs[k]) < 0.0;
+            let no_crossing = gs[k - 1] * gs[k] > 0.0 && gs[k] * gs[k + 1] > 0.0;
+            if !(extremum && no_crossing) {
+                continue;
+            }
+            // A local extremum near xs[k] with no sign change around it: two hidden roots?
+            if let Some(ex) = brent(|x| self.slope(x), xs[k - 1], xs[k + 1], 1e-13, 200) {
+                let ge = g(ex.x);
+                if ge * gs[k] < 0.0 {
+                    polish(xs[k - 1], ex.x, &mut roots);
+                    polish(ex.x, xs[k + 1], &mut roots);
+                }
+            }
+        }
+        roots.sort_by(|x, y| x.partial_cmp(y).unwrap());
         roots.dedup_by(|x, y| (*x - *y).abs() < 1e-9);
         roots
     }
@@ -190,7 +238,7 @@ impl TwoTube {
     /// Every equilibrium, with shapes integrated at `max_step` [m], sorted by energy.
     pub fn equilibria(&self, max_step: f64) -> Vec<Equilibrium> {
         let mut out: Vec<Equilibrium> =
-            self.tip_roots(4000).into_iter().map(|x| self.equilibrium(x, max_step)).collect();
+            self.tip_roots(ROOT_SAMPLES).into_iter().map(|x| self.equilibrium(x, max_step)).collect();
         out.sort_by(|a, b| a.energy.partial_cmp(&b.energy).unwrap());
         out
     }
@@ -215,6 +263,18 @@ impl TwoTube {
         ];
         let (sa, l) = (self.link_start, self.link_length);
         let cfg = &self.cfg;
+        // θ̃ on the RK4 half-step grid of the link (the link is one segment of the layout), by
+        // the addition theorems; other arguments fall back to a direct evaluation.
+        let half = 0.5 * l / super::kinematics::steps_for(sa, sa + l, max_step) as f64;
+        let table = if l > 0.0 { self.theta_grid(theta_l, half) } else { Vec::new() };
+        let theta = |t: f64| -> (f64, f64) {
+            let j = (t / half).round();
+            if (t - j * half).abs() < 1e-12 * l.max(1e-3) && (j as usize) < table.len() {
+                table[j as usize]
+            } else {
+                self.theta_at(theta_l, t)
+            }
+        };
         let twist = |_seg: usize, s: f64, psi: &mut [f64], dpsi: &mut [f64]| {
             if s <= sa || l == 0.0 {
                 for i in 0..2 {
@@ -223,7 +283,7 @@ impl TwoTube {
                 }
             } else {
                 let t = (s - sa).min(l);
-                let (th, dth) = self.theta_at(theta_l, t);
+                let (th, dth) = theta(t);
                 let inside = s < sa + l;
                 psi[0] = psi_a[0] - gj2 / sum * (th - th_a);
                 psi[1] = psi_a[1] + gj1 / sum * (th - th_a);
@@ -245,6 +305,7 @@ impl TwoTube {
             energy,
             stability: Stability { stable: slope > 0.0 && min_field > 0.0, measure: slope, min_measure: slope.min(min_field) },
             convergence: Convergence { converged: residual < 1e-9, residual, iterations: 0 },
+            jacobian: Vec::new(),
             shape,
         }
     }

@@ -194,7 +194,7 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
             }
         }
         if let Some(si) = step.snap {
-            let s = &run.snaps[si];
+            let s = &run.snaps[si].snap;
             let (scale, unit) = display_scale(run.input_unit.as_deref());
             let msg = format!(
                 "snap at {} = {:.6} {unit}: energy released {:.4e} J; tip moved {:.2} mm",
@@ -339,8 +339,8 @@ fn summary_markdown(scene: &Scene, run: &Run) -> String {
     }
     if !run.snaps.is_empty() {
         md.push_str("\n## snaps\n\n| step | at | energy released [J] |\n|---|---|---|\n");
-        for s in &run.snaps {
-            md.push_str(&format!("| {} | {:.7} | {:.4e} |\n", s.step, s.at, s.energy_released));
+        for r in &run.snaps {
+            md.push_str(&format!("| {} | {:.7} | {:.4e} |\n", r.step, r.snap.at, r.snap.energy_released));
         }
     }
     md

@@ -243,8 +243,9 @@ pub fn report(scene_name: &str, run: &Run) -> Report {
         snaps: run
             .snaps
             .iter()
-            .map(|s| SnapJson {
-                step: s.step,
+            .map(|r| (r.step, &r.snap))
+            .map(|(step, s)| SnapJson {
+                step,
                 at: s.at,
                 bracket: s.bracket,
                 theta0_before_rad: s.before.theta0(),

@@ -6,7 +6,7 @@ use super::compare::{motion_signs, InputModel};
 use super::markers::Marker;
 use crate::error::Result;
 use crate::mechanics::model::{solve, ModelSolution};
-use crate::mechanics::sweep::Continuation;
+use crate::mechanics::sweep::{Continuation, Snap};
 use crate::mechanics::torsion::{Problem, TorsionSolver};
 use crate::mechanics::{Configuration, Equilibrium, ModelKind};
 
@@ -27,21 +27,13 @@ pub struct StepResult {
     pub snap: Option<usize>,
 }
 
-/// A snap of the bending-and-torsion model during a sweep.
+/// A snap of the bending-and-torsion model during a sweep, with the step it happened on.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SnapReport {
     /// Step at which it happened.
     pub step: usize,
-    /// Input value at the fold (SI).
-    pub at: f64,
-    /// Bracket of the fold location (SI).
-    pub bracket: f64,
-    /// Equilibrium at the fold, before the jump.
-    pub before: Equilibrium,
-    /// Equilibrium right after.
-    pub after: Equilibrium,
-    /// Energy released [J].
-    pub energy_released: f64,
+    /// The snap.
+    pub snap: Snap,
 }
 
 /// All results of a scene.
@@ -64,9 +56,8 @@ fn solve_following(scene: &Scene, cfg: &Configuration, model: ModelKind, prev: O
     let numeric = model == ModelKind::BendingTorsion && !(scene.robot.len() == 2 && opts.closed_form);
     if let (true, Some((pcfg, peq))) = (numeric, prev) {
         let solver = TorsionSolver { max_step: opts.max_step, ..opts.solver };
-        let p_old = Problem::new(&scene.robot, pcfg)?;
         let p_new = Problem::new(&scene.robot, cfg)?;
-        let guess = solver.predict(&p_old, &peq.tip_angles, cfg);
+        let guess = TorsionSolver::predict_from(peq, &pcfg.alpha, cfg);
         let eq = solver.solve_from(&p_new, &guess);
         if eq.convergence.converged && eq.stability.stable {
             return Ok(ModelSolution { model, equilibria: vec![eq], selected: 0, failed_starts: 0 });
@@ -103,15 +94,7 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
             let last = sw.steps.len() - 1;
             for (k, st) in sw.steps.into_iter().enumerate() {
                 if let Some(si) = st.snap {
-                    let s = &sw.snaps[si];
-                    snaps.push(SnapReport {
-                        step: k,
-                        at: s.at,
-                        bracket: s.bracket,
-                        before: s.before.clone(),
-                        after: s.after.clone(),
-                        energy_released: s.energy_released,
-                    });
+                    snaps.push(SnapReport { step: k, snap: sw.snaps[si].clone() });
                     snap_at[k] = Some(snaps.len() - 1);
                 }
                 // At the ends of the sweep, also show every other equilibrium of that configuration.

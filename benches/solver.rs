@@ -1,0 +1,147 @@
+//! Solver benchmarks (issue 5). `cargo bench --bench solver`; medians go to BENCHMARKS.md.
+
+use cannula::mechanics::sweep::Input;
+use cannula::mechanics::torsion::{Problem, SearchRange, TorsionSolver};
+use cannula::mechanics::two_tube::TwoTube;
+use cannula::mechanics::{Configuration, Material, Robot, Tube};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use rayon::prelude::*;
+use std::hint::black_box;
+
+fn nitinol() -> Material {
+    Material { youngs_modulus: 60e9, poisson_ratio: 0.3, shear_modulus: None }
+}
+
+/// `model.md`'s cross-check robot.
+fn two_tube() -> (Robot, Configuration) {
+    let outer = Tube::from_material("outer", 1.6e-3, 1.2e-3, 0.020, 0.125, 5.0, nitinol());
+    let inner = Tube::from_material("inner", 1.1e-3, 0.8e-3, 0.050, 0.150, 5.0, nitinol());
+    (Robot::new(vec![outer, inner]).unwrap(), Configuration { alpha: vec![2.0, 0.0], beta: vec![-0.020, -0.050] })
+}
+
+/// n nested tubes, each protruding 30 mm beyond the one around it.
+fn n_tubes(n: usize) -> (Robot, Configuration) {
+    let mut tubes = Vec::new();
+    let mut beta = Vec::new();
+    let mut alpha = Vec::new();
+    for i in 0..n {
+        let od = 2.4e-3 - 0.5e-3 * i as f64;
+        let t = Tube::from_material(format!("t{i}"), od, od - 0.3e-3, 0.10 + 0.03 * i as f64, 0.05, 8.0 + 3.0 * i as f64, nitinol());
+        beta.push(-0.10 - 0.0 * i as f64);
+        alpha.push(0.9 * i as f64);
+        tubes.push(t);
+    }
+    (Robot::new(tubes).unwrap(), Configuration { alpha, beta })
+}
+
+/// The coarsest RK4 step whose tip is within `tol` of a 20 µm-step reference.
+pub fn step_for_accuracy(robot: &Robot, cfg: &Configuration, tol: f64) -> f64 {
+    let prob = Problem::new(robot, cfg).unwrap();
+    let reference = TorsionSolver { max_step: 2e-5, ..Default::default() };
+    let x = reference.solve_from(&prob, &cfg.alpha);
+    let want = x.shape.tip_position();
+    let mut h = 1e-2;
+    loop {
+        let s = TorsionSolver { max_step: h, ..Default::default() };
+        let e = s.solve_from(&prob, &x.tip_angles);
+        if (e.shape.tip_position() - want).norm() < tol || h < 3e-5 {
+            return h;
+        }
+        h /= 1.25;
+    }
+}
+
+fn bench_two_tube(c: &mut Criterion) {
+    let (robot, cfg) = two_tube();
+    let mut g = c.benchmark_group("two_tube");
+    g.bench_function("closed_form_all_equilibria_shape_1mm", |b| {
+        b.iter(|| black_box(TwoTube::new(&robot, &cfg).unwrap().equilibria(1e-3)))
+    });
+    let h = step_for_accuracy(&robot, &cfg, 1e-9);
+    eprintln!("two_tube: RK4 step for 1e-9 m tip accuracy: {:.3} mm", h * 1e3);
+    let solver = TorsionSolver { max_step: h, ..Default::default() };
+    let prob = Problem::new(&robot, &cfg).unwrap();
+    g.bench_function("numeric_all_equilibria_1e-9m", |b| b.iter(|| black_box(solver.equilibria(&prob, &SearchRange::default()))));
+    g.bench_function("numeric_single_solve_1e-9m", |b| b.iter(|| black_box(solver.solve_from(&prob, &cfg.alpha))));
+    g.finish();
+}
+
+fn bench_n_tube(c: &mut Criterion) {
+    let mut g = c.benchmark_group("n_tube");
+    for n in [2usize, 3, 4] {
+        let (robot, cfg) = n_tubes(n);
+        let h = step_for_accuracy(&robot, &cfg, 1e-9);
+        let prob = Problem::new(&robot, &cfg).unwrap();
+        let solver = TorsionSolver { max_step: h, ..Default::default() };
+        let len = cfg.layout(&robot).length();
+        eprintln!("n_tube n={n}: RK4 step {:.3} mm ({} steps over {:.1} mm) reaches 1e-9 m", h * 1e3, (len / h).ceil(), len * 1e3);
+        let sol = solver.solve_from(&prob, &cfg.alpha);
+        assert!(sol.convergence.converged);
+        g.bench_with_input(BenchmarkId::new("cold_solve_1e-9m", n), &n, |b, _| b.iter(|| black_box(solver.solve_from(&prob, &cfg.alpha))));
+        // Warm start: the previous sweep point 1° away.
+        let mut prev = cfg.clone();
+        prev.alpha[n - 1] -= 1f64.to_radians();
+        let pprev = Problem::new(&robot, &prev).unwrap();
+        let eprev = solver.solve_from(&pprev, &prev.alpha);
+        g.bench_with_input(BenchmarkId::new("warm_solve_1e-9m", n), &n, |b, _| {
+            b.iter(|| {
+                let guess = TorsionSolver::predict_from(&eprev, &prev.alpha, &cfg);
+                black_box(solver.solve_from(&prob, &guess))
+            })
+        });
+        g.bench_with_input(BenchmarkId::new("one_integration_1e-9m", n), &n, |b, _| b.iter(|| black_box(solver.shoot(&prob, &sol.tip_angles, false))));
+    }
+    g.finish();
+}
+
+/// 10,000 configurations: rotate the inner tube through 10,000 values (warm-started chain per
+/// thread chunk).
+fn sweep_chunk(robot: &Robot, base: &Configuration, values: &[f64], solver: &TorsionSolver) -> f64 {
+    let input = Input::Alpha(1);
+    let mut cfg = input.apply(base, values[0]);
+    let mut x = solver.solve_from(&Problem::new(robot, &cfg).unwrap(), &cfg.alpha).tip_angles;
+    let mut acc = 0.0;
+    for &v in &values[1..] {
+        let next = input.apply(base, v);
+        let guess = solver.predict(&Problem::new(robot, &cfg).unwrap(), &x, &next);
+        let (xn, conv) = solver.newton(&Problem::new(robot, &next).unwrap(), &guess);
+        assert!(conv.converged);
+        x = xn;
+        acc += x[1];
+        cfg = next;
+    }
+    acc
+}
+
+fn bench_sweep(c: &mut Criterion) {
+    let (robot, cfg) = two_tube();
+    let solver = TorsionSolver { max_step: 1e-3, ..Default::default() };
+    let values: Vec<f64> = (0..10_000).map(|k| 1.5 * (k as f64 / 10_000.0)).collect();
+    let mut g = c.benchmark_group("sweep_10k");
+    g.sample_size(10);
+    g.bench_function("single_thread", |b| b.iter(|| black_box(sweep_chunk(&robot, &cfg, &values, &solver))));
+    let threads = rayon::current_num_threads();
+    g.bench_function(format!("rayon_{threads}_threads"), |b| {
+        b.iter(|| {
+            let per = values.len().div_ceil(threads);
+            let s: f64 = values.par_chunks(per).map(|ch| sweep_chunk(&robot, &cfg, ch, &solver)).sum();
+            black_box(s)
+        })
+    });
+    g.finish();
+}
+
+fn bench_resolution(c: &mut Criterion) {
+    let (robot, cfg) = n_tubes(3);
+    let prob = Problem::new(&robot, &cfg).unwrap();
+    let mut g = c.benchmark_group("shape_resolution_3_tubes");
+    for h_mm in [4.0, 2.0, 1.0, 0.5, 0.25] {
+        let solver = TorsionSolver { max_step: h_mm * 1e-3, ..Default::default() };
+        let x = solver.solve_from(&prob, &cfg.alpha).tip_angles;
+        g.bench_with_input(BenchmarkId::new("integration_with_shape_step_mm", h_mm), &h_mm, |b, _| b.iter(|| black_box(solver.shoot(&prob, &x, true))));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_two_tube, bench_n_tube, bench_sweep, bench_resolution);
+criterion_main!(benches);
