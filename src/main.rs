@@ -186,7 +186,32 @@ fn solve(l: &Loaded) -> Result<scene::Run> {
     })
     .with_context(|| format!("{}: solving failed", l.origin))?;
     bar.finish_and_clear();
+    warn_about(&run);
     Ok(run)
+}
+
+/// Says on stderr when a selected equilibrium is unconverged or unstable (the numbers are still
+/// written: the caller decides).
+fn warn_about(run: &scene::Run) {
+    let mut bad: Vec<String> = Vec::new();
+    for st in &run.steps {
+        for sol in &st.models {
+            let e = sol.selected();
+            if !e.convergence.converged || !e.stability.stable {
+                bad.push(format!(
+                    "step {} {}: converged {}, residual {:.1e}, stable {}",
+                    st.index,
+                    sol.model.name(),
+                    e.convergence.converged,
+                    e.convergence.residual,
+                    e.stability.stable
+                ));
+            }
+        }
+    }
+    if !bad.is_empty() {
+        eprintln!("warning: {} selected equilibria are unconverged or unstable; first: {}", bad.len(), bad[0]);
+    }
 }
 
 fn render(l: &Loaded, output: &Path, id: Option<String>) -> Result<()> {

@@ -29,7 +29,7 @@ pub struct SectionMech {
 }
 
 /// Largest number of tubes a robot may have (fixed-size scratch in the hot loops).
-pub const MAX_TUBES: usize = 16;
+pub const MAX_TUBES: usize = 8;
 
 impl SectionMech {
     /// Constants of one segment.

@@ -111,13 +111,9 @@ impl Continuation {
             Input::Alpha(_) => TorsionSolver::predict_from(from.1, &cfg_from.alpha, &cfg_to),
             Input::Beta(_) => from.1.tip_angles.clone(),
         };
-        let (x, conv) = self.solver.newton(&p_to, &guess);
-        let jump = x.iter().zip(&guess).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-        if !conv.converged || jump > self.branch_jump {
-            return None;
-        }
-        let eq = self.solver.equilibrium(&p_to, &x, conv);
-        eq.stability.stable.then_some(eq)
+        let eq = self.solver.solve_from(&p_to, &guess);
+        let jump = eq.tip_angles.iter().zip(&guess).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        (eq.convergence.converged && jump <= self.branch_jump && eq.stability.stable).then_some(eq)
     }
 
     /// Sweeps `input` through `values` starting from the stable equilibrium `start` at

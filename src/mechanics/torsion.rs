@@ -15,9 +15,11 @@
 use super::config::{Configuration, Layout};
 use super::equilibrium::{Convergence, Equilibrium, Method, ModelKind, Stability};
 use super::kinematics::{section_mechanics, steps_for, transmission_energy, SectionMech, Shape, MAX_TUBES};
+
+/// Largest state vector of [`TorsionSolver::shoot`]: 2n + 2n² + 13 for n = MAX_TUBES.
+const STATE_MAX: usize = 2 * MAX_TUBES + 2 * MAX_TUBES * MAX_TUBES + 13;
 use super::tube::Robot;
 use crate::error::Result;
-use crate::math::rotation::hat;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
 
 /// Tuning of the numerical boundary-value solver.
@@ -114,91 +116,26 @@ impl TorsionSolver {
         let n = prob.robot.len();
         let nv = n * n;
         let (ip, idp, iv, idv, ie, ir, ipos) = (0, n, 2 * n, 2 * n + nv, 2 * n + 2 * nv, 2 * n + 2 * nv + 1, 2 * n + 2 * nv + 10);
-        let dim = if with_shape { ipos + 3 } else { ie + 1 };
-        let mut y = vec![0.0; dim];
+        let mut y = [0.0; STATE_MAX];
         y[ip..ip + n].copy_from_slice(tips);
         for i in 0..n {
             y[iv + i * n + i] = 1.0;
         }
-        if with_shape {
-            y[ir] = 1.0;
-            y[ir + 4] = 1.0;
-            y[ir + 8] = 1.0;
-        }
-        let mut jac = vec![0.0; nv];
-        let mut acc = vec![0.0; n];
-        let rhs = |m: &SectionMech, y: &[f64], dy: &mut [f64], jac: &mut [f64], acc: &mut [f64]| {
-            let psi = &y[ip..ip + n];
-            let dpsi = &y[idp..idp + n];
-            let mut zbuf = [Vector2::zeros(); MAX_TUBES];
-            let z = &mut zbuf[..n];
-            m.rotated(psi, z);
-            let u = m.curvature_of(z);
-            m.twist_acceleration(z, &u, acc);
-            m.twist_jacobian(z, &u, jac);
-            dy[ip..ip + n].copy_from_slice(dpsi);
-            dy[idp..idp + n].copy_from_slice(acc);
-            dy[iv..iv + nv].copy_from_slice(&y[idv..idv + nv]);
-            for i in 0..n {
-                for j in 0..n {
-                    let mut s = 0.0;
-                    for k in 0..n {
-                        s += jac[i * n + k] * y[iv + k * n + j];
-                    }
-                    dy[idv + i * n + j] = s;
-                }
-            }
-            dy[ie] = m.energy_of(z, dpsi, &u);
-            if dy.len() > ie + 1 {
-                let r = Matrix3::from_column_slice(&y[ir..ir + 9]);
-                let dr = r * hat(Vector3::new(u.x, u.y, 0.0));
-                dy[ir..ir + 9].copy_from_slice(dr.as_slice());
-                dy[ipos..ipos + 3].copy_from_slice(r.column(2).as_slice());
-            }
-        };
-        let mut k1 = vec![0.0; dim];
-        let mut k2 = vec![0.0; dim];
-        let mut k3 = vec![0.0; dim];
-        let mut k4 = vec![0.0; dim];
-        let mut tmp = vec![0.0; dim];
-        // Recorded nodes (tip → base) when with_shape.
+        y[ir] = 1.0;
+        y[ir + 4] = 1.0;
+        y[ir + 8] = 1.0;
+        // Recorded nodes (tip → base) when with_shape: (s, state, segment owning the node).
         let mut nodes: Vec<(f64, Vec<f64>, usize)> = Vec::new();
         let mut min_det = f64::INFINITY;
-        let det_v = |y: &[f64]| DMatrix::from_row_slice(n, n, &y[iv..iv + nv]).determinant();
-        if with_shape {
-            nodes.push((prob.layout.length(), y.clone(), prob.layout.segments.len() - 1));
-            min_det = det_v(&y);
+        macro_rules! run {
+            ($($k:literal),*) => {
+                match n {
+                    $($k => self.integrate::<$k>(prob, &mut y, with_shape, &mut nodes, &mut min_det),)*
+                    _ => unreachable!("Robot::new caps the number of tubes at MAX_TUBES"),
+                }
+            };
         }
-        for (k, seg) in prob.layout.segments.iter().enumerate().rev() {
-            let m = &prob.mech[k];
-            let steps = steps_for(seg.s0, seg.s1, self.max_step);
-            let h = -(seg.s1 - seg.s0) / steps as f64;
-            for j in 0..steps {
-                rhs(m, &y, &mut k1, &mut jac, &mut acc);
-                for q in 0..dim {
-                    tmp[q] = y[q] + 0.5 * h * k1[q];
-                }
-                rhs(m, &tmp, &mut k2, &mut jac, &mut acc);
-                for q in 0..dim {
-                    tmp[q] = y[q] + 0.5 * h * k2[q];
-                }
-                rhs(m, &tmp, &mut k3, &mut jac, &mut acc);
-                for q in 0..dim {
-                    tmp[q] = y[q] + h * k3[q];
-                }
-                rhs(m, &tmp, &mut k4, &mut jac, &mut acc);
-                for q in 0..dim {
-                    y[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q]);
-                }
-                if with_shape {
-                    // A node belongs to the stretch that ends at it (segment 0 for s = 0).
-                    let (s, owner) =
-                        if j + 1 == steps { (seg.s0, k.saturating_sub(1)) } else { (seg.s1 + (j + 1) as f64 * h, k) };
-                    min_det = min_det.min(det_v(&y));
-                    nodes.push((s, y.clone(), owner));
-                }
-            }
-        }
+        run!(1, 2, 3, 4, 5, 6, 7, 8);
         let cfg = prob.cfg;
         let alpha: Vec<f64> = (0..n).map(|i| y[ip + i] + cfg.beta[i] * y[idp + i]).collect();
         let jacobian = DMatrix::from_fn(n, n, |i, j| y[iv + i * n + j] + cfg.beta[i] * y[idv + i * n + j]);
@@ -248,15 +185,135 @@ impl TorsionSolver {
         Shot { alpha, jacobian, psi0, dpsi0, energy, min_det, shape }
     }
 
+    /// RK4 from the tips to the plate for a robot of `N` tubes (fixed sizes let the compiler
+    /// unroll the state updates). Layout of `y`: ψ (N), ψ' (N), V (N×N, row-major), V' (N×N),
+    /// energy (1), then R (9, column-major) and p (3), the last two only integrated `with_shape`.
+    fn integrate<const N: usize>(
+        &self,
+        prob: &Problem,
+        y: &mut [f64; STATE_MAX],
+        with_shape: bool,
+        nodes: &mut Vec<(f64, Vec<f64>, usize)>,
+        min_det: &mut f64,
+    ) {
+        let nv = N * N;
+        let (idp, iv, idv, ie, ir, ipos) = (N, 2 * N, 2 * N + nv, 2 * N + 2 * nv, 2 * N + 2 * nv + 1, 2 * N + 2 * nv + 10);
+        let dim = if with_shape { ipos + 3 } else { ie + 1 };
+        let (mut k1, mut k2, mut k3, mut k4, mut tmp) = ([0.0; STATE_MAX], [0.0; STATE_MAX], [0.0; STATE_MAX], [0.0; STATE_MAX], [0.0; STATE_MAX]);
+        if with_shape {
+            nodes.push((prob.layout.length(), y[..dim].to_vec(), prob.layout.segments.len() - 1));
+            *min_det = det_small(N, &y[iv..iv + nv]);
+        }
+        for (k, seg) in prob.layout.segments.iter().enumerate().rev() {
+            let m = &prob.mech[k];
+            let mut w = [0.0; N];
+            let mut kap = [Vector2::zeros(); N];
+            let mut ratio = [0.0; N];
+            let mut ei = [0.0; N];
+            let mut gj = [0.0; N];
+            let mut present = [false; N];
+            for i in 0..N {
+                w[i] = m.weight[i];
+                kap[i] = if m.weight[i] != 0.0 { m.kappa[i] } else { Vector2::zeros() };
+                ratio[i] = m.ratio[i];
+                ei[i] = m.ei[i];
+                gj[i] = m.gj[i];
+                present[i] = m.present[i];
+            }
+            let rhs = |y: &[f64; STATE_MAX], dy: &mut [f64; STATE_MAX]| {
+                let mut z = [Vector2::zeros(); N];
+                let mut u = Vector2::zeros();
+                for i in 0..N {
+                    if kap[i].x != 0.0 || kap[i].y != 0.0 {
+                        let (sn, cs) = y[i].sin_cos();
+                        z[i] = Vector2::new(cs * kap[i].x - sn * kap[i].y, sn * kap[i].x + cs * kap[i].y);
+                        u += w[i] * z[i];
+                    }
+                }
+                let mut jac = [[0.0; N]; N];
+                let mut energy = 0.0;
+                for i in 0..N {
+                    dy[i] = y[idp + i];
+                    dy[idp + i] = ratio[i] * (u.x * z[i].y - u.y * z[i].x);
+                    for q in 0..N {
+                        jac[i][q] = -ratio[i] * w[q] * z[q].dot(&z[i]);
+                    }
+                    jac[i][i] += ratio[i] * u.dot(&z[i]);
+                    if present[i] {
+                        energy += 0.5 * ei[i] * (u - z[i]).norm_squared() + 0.5 * gj[i] * y[idp + i] * y[idp + i];
+                    }
+                }
+                for q in 0..nv {
+                    dy[iv + q] = y[idv + q];
+                }
+                for i in 0..N {
+                    for j in 0..N {
+                        let mut acc = 0.0;
+                        for q in 0..N {
+                            acc += jac[i][q] * y[iv + q * N + j];
+                        }
+                        dy[idv + i * N + j] = acc;
+                    }
+                }
+                dy[ie] = energy;
+                if with_shape {
+                    // R' = R û with û = hat(u_x, u_y, 0); p' = R e_z. R is column-major in y.
+                    let r = |row: usize, col: usize| y[ir + col * 3 + row];
+                    for row in 0..3 {
+                        // û columns: (0, 0, -u_y), (0, 0, u_x), (u_y, -u_x, 0).
+                        dy[ir + row] = -u.y * r(row, 2);
+                        dy[ir + 3 + row] = u.x * r(row, 2);
+                        dy[ir + 6 + row] = u.y * r(row, 0) - u.x * r(row, 1);
+                        dy[ipos + row] = r(row, 2);
+                    }
+                }
+            };
+            let steps = steps_for(seg.s0, seg.s1, self.max_step);
+            let h = -(seg.s1 - seg.s0) / steps as f64;
+            for j in 0..steps {
+                rhs(y, &mut k1);
+                for q in 0..dim {
+                    tmp[q] = y[q] + 0.5 * h * k1[q];
+                }
+                rhs(&tmp, &mut k2);
+                for q in 0..dim {
+                    tmp[q] = y[q] + 0.5 * h * k2[q];
+                }
+                rhs(&tmp, &mut k3);
+                for q in 0..dim {
+                    tmp[q] = y[q] + h * k3[q];
+                }
+                rhs(&tmp, &mut k4);
+                for q in 0..dim {
+                    y[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q]);
+                }
+                if with_shape {
+                    // A node belongs to the stretch that ends at it (segment 0 for s = 0).
+                    let (s, owner) = if j + 1 == steps { (seg.s0, k.saturating_sub(1)) } else { (seg.s1 + (j + 1) as f64 * h, k) };
+                    *min_det = min_det.min(det_small(N, &y[iv..iv + nv]));
+                    nodes.push((s, y[..dim].to_vec(), owner));
+                }
+            }
+        }
+    }
+
     /// Newton from a guess of the tip angles. Always returns an equilibrium; check
     /// `convergence.converged` (the caller decides what to do with an unconverged one).
     pub fn solve_from(&self, prob: &Problem, guess: &[f64]) -> Equilibrium {
-        let (x, convergence) = self.newton(prob, guess);
-        self.equilibrium(prob, &x, convergence)
+        let (x, convergence, shot) = self.newton_shots(prob, guess, true);
+        self.equilibrium_from(prob, &x, convergence, shot)
     }
 
     /// Damped Newton on α(ψ_tip) = α; returns the last iterate and its convergence report.
     pub fn newton(&self, prob: &Problem, guess: &[f64]) -> (Vec<f64>, Convergence) {
+        let (x, c, _) = self.newton_shots(prob, guess, false);
+        (x, c)
+    }
+
+    /// Newton with line search. With `want_shape`, steps taken inside the quadratic region
+    /// (residual below 1e-5 rad) integrate the shape too, so the converging shot doubles as the
+    /// shape/stability pass. Returns the iterate, the report and the shot at the iterate.
+    fn newton_shots(&self, prob: &Problem, guess: &[f64], want_shape: bool) -> (Vec<f64>, Convergence, Shot) {
         let target = DVector::from_column_slice(&prob.cfg.alpha);
         let mut x = DVector::from_column_slice(guess);
         let mut shot = self.shoot(prob, x.as_slice(), false);
@@ -270,7 +327,7 @@ impl TorsionSolver {
             let mut accepted = false;
             for _ in 0..12 {
                 let xn = &x - &step * lambda;
-                let sn = self.shoot(prob, xn.as_slice(), false);
+                let sn = self.shoot(prob, xn.as_slice(), want_shape && res < 1e-5 && lambda == 1.0);
                 let fnew = DVector::from_column_slice(&sn.alpha) - &target;
                 let rn = fnew.amax();
                 if rn.is_finite() && rn < res {
@@ -287,13 +344,18 @@ impl TorsionSolver {
                 break;
             }
         }
-        (x.as_slice().to_vec(), Convergence { converged: res < self.tolerance, residual: res, iterations })
+        (x.as_slice().to_vec(), Convergence { converged: res < self.tolerance, residual: res, iterations }, shot)
     }
 
     /// The full equilibrium (shape, energy, stability) at tip angles `x`, with the convergence
     /// report of the Newton run that produced them.
     pub fn equilibrium(&self, prob: &Problem, x: &[f64], convergence: Convergence) -> Equilibrium {
-        let full = self.shoot(prob, x, true);
+        self.equilibrium_from(prob, x, convergence, self.shoot(prob, x, true))
+    }
+
+    /// [`Self::equilibrium`] reusing a shot at `x` if it carries the shape.
+    fn equilibrium_from(&self, prob: &Problem, x: &[f64], convergence: Convergence, shot: Shot) -> Equilibrium {
+        let full = if shot.shape.is_some() { shot } else { self.shoot(prob, x, true) };
         let det = full.jacobian.determinant();
         let stable = det > 0.0 && full.min_det > 0.0;
         Equilibrium {
@@ -390,6 +452,34 @@ impl TorsionSolver {
             None => tips.iter().zip(da.iter()).map(|(t, d)| t + d).collect(),
         }
     }
+}
+
+/// Determinant of a row-major n×n matrix (n ≤ MAX_TUBES) by Gaussian elimination with partial
+/// pivoting, without allocating.
+fn det_small(n: usize, m: &[f64]) -> f64 {
+    let mut a = [0.0; MAX_TUBES * MAX_TUBES];
+    a[..n * n].copy_from_slice(&m[..n * n]);
+    let mut det = 1.0;
+    for c in 0..n {
+        let p = (c..n).max_by(|&i, &j| a[i * n + c].abs().partial_cmp(&a[j * n + c].abs()).unwrap()).unwrap();
+        if a[p * n + c] == 0.0 {
+            return 0.0;
+        }
+        if p != c {
+            for k in 0..n {
+                a.swap(p * n + k, c * n + k);
+            }
+            det = -det;
+        }
+        det *= a[c * n + c];
+        for r in c + 1..n {
+            let f = a[r * n + c] / a[c * n + c];
+            for k in c..n {
+                a[r * n + k] -= f * a[c * n + k];
+            }
+        }
+    }
+    det
 }
 
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {

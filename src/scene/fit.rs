@@ -153,13 +153,10 @@ impl<'a> Predictor<'a> {
             guesses.push(cfg.alpha.clone());
             let mut done = None;
             for g in guesses {
-                let (x, conv) = self.solver.newton(&prob, &g);
-                if conv.converged {
-                    let e = self.solver.equilibrium(&prob, &x, conv);
-                    if e.stability.stable {
-                        done = Some(e);
-                        break;
-                    }
+                let e = self.solver.solve_from(&prob, &g);
+                if e.convergence.converged && e.stability.stable {
+                    done = Some(e);
+                    break;
                 }
             }
             let e = done.ok_or_else(|| Error::NotApplicable {
