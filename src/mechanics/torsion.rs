@@ -18,6 +18,30 @@ use super::kinematics::{section_mechanics, steps_for, transmission_energy, Secti
 
 /// Largest state vector of [`TorsionSolver::shoot`]: 2n + 2n² + 13 for n = MAX_TUBES.
 const STATE_MAX: usize = 2 * MAX_TUBES + 2 * MAX_TUBES * MAX_TUBES + 13;
+
+/// Offsets into the shooting state for n tubes: ψ (n), ψ' (n), V = ∂ψ/∂ψ_tip (n×n, row-major),
+/// V' (n×n), stored energy (1), R (9, column-major), p (3). ψ starts at 0.
+#[derive(Clone, Copy)]
+struct StateLayout {
+    dpsi: usize,
+    v: usize,
+    dv: usize,
+    energy: usize,
+    r: usize,
+    p: usize,
+}
+
+impl StateLayout {
+    const fn new(n: usize) -> StateLayout {
+        let nv = n * n;
+        StateLayout { dpsi: n, v: 2 * n, dv: 2 * n + nv, energy: 2 * n + 2 * nv, r: 2 * n + 2 * nv + 1, p: 2 * n + 2 * nv + 10 }
+    }
+
+    /// Entries integrated: through the energy, or through p with the shape.
+    const fn dim(&self, with_shape: bool) -> usize {
+        if with_shape { self.p + 3 } else { self.energy + 1 }
+    }
+}
 use super::tube::Robot;
 use crate::error::Result;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
@@ -114,8 +138,8 @@ impl TorsionSolver {
     /// Integrates from the tips for given tip angles.
     pub fn shoot(&self, prob: &Problem, tips: &[f64], with_shape: bool) -> Shot {
         let n = prob.robot.len();
-        let nv = n * n;
-        let (ip, idp, iv, idv, ie, ir, ipos) = (0, n, 2 * n, 2 * n + nv, 2 * n + 2 * nv, 2 * n + 2 * nv + 1, 2 * n + 2 * nv + 10);
+        let StateLayout { dpsi: idp, v: iv, dv: idv, energy: ie, r: ir, p: ipos } = StateLayout::new(n);
+        let ip = 0;
         let mut y = [0.0; STATE_MAX];
         y[ip..ip + n].copy_from_slice(tips);
         for i in 0..n {
@@ -144,9 +168,7 @@ impl TorsionSolver {
         let energy = -y[ie] + transmission_energy(prob.robot, cfg, &dpsi0);
         let shape = with_shape.then(|| {
             // Behind the plate: tube i's Jacobi field continues linearly until its actuator.
-            let mut betas: Vec<f64> = cfg.beta.clone();
-            betas.sort_by(|a, b| b.partial_cmp(a).unwrap());
-            let lowest = *betas.last().unwrap();
+            let lowest = cfg.beta.iter().cloned().fold(0.0, f64::min);
             for q in 1..=16 {
                 let t = lowest * q as f64 / 16.0;
                 let mm = DMatrix::from_fn(n, n, |i, j| {
@@ -197,8 +219,9 @@ impl TorsionSolver {
         min_det: &mut f64,
     ) {
         let nv = N * N;
-        let (idp, iv, idv, ie, ir, ipos) = (N, 2 * N, 2 * N + nv, 2 * N + 2 * nv, 2 * N + 2 * nv + 1, 2 * N + 2 * nv + 10);
-        let dim = if with_shape { ipos + 3 } else { ie + 1 };
+        let layout = StateLayout::new(N);
+        let StateLayout { dpsi: idp, v: iv, dv: idv, energy: ie, r: ir, p: ipos } = layout;
+        let dim = layout.dim(with_shape);
         let (mut k1, mut k2, mut k3, mut k4, mut tmp) = ([0.0; STATE_MAX], [0.0; STATE_MAX], [0.0; STATE_MAX], [0.0; STATE_MAX], [0.0; STATE_MAX]);
         if with_shape {
             nodes.push((prob.layout.length(), y[..dim].to_vec(), prob.layout.segments.len() - 1));
