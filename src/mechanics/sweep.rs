@@ -119,6 +119,19 @@ impl Continuation {
     /// Sweeps `input` through `values` starting from the stable equilibrium `start` at
     /// `values[0]` (use [`Self::start`] to pick one).
     pub fn sweep(&self, robot: &Robot, base: &Configuration, input: Input, values: &[f64], start: Equilibrium) -> Result<Sweep> {
+        self.sweep_with_progress(robot, base, input, values, start, &|_| {})
+    }
+
+    /// [`Self::sweep`], calling `progress(steps done)` after every step.
+    pub fn sweep_with_progress(
+        &self,
+        robot: &Robot,
+        base: &Configuration,
+        input: Input,
+        values: &[f64],
+        start: Equilibrium,
+        progress: &dyn Fn(usize),
+    ) -> Result<Sweep> {
         let mut steps = vec![SweepStep { value: values[0], equilibrium: start, snap: None }];
         let mut snaps = Vec::new();
         for &v in &values[1..] {
@@ -168,6 +181,7 @@ impl Continuation {
                 }
             };
             steps.push(SweepStep { value: v, equilibrium: eq, snap: snap_idx });
+            progress(steps.len());
         }
         Ok(Sweep { input, steps, snaps })
     }

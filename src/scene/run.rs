@@ -90,7 +90,7 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
         if let (ModelKind::BendingTorsion, Actuation::Sweep { base, input, values, .. }, None) = (model, &scene.actuation, &markers) {
             let c = Continuation { solver: TorsionSolver { max_step: scene.options.max_step, ..scene.options.solver }, ..Continuation::default() };
             let start = c.start(&scene.robot, &configs[0])?;
-            let sw = c.sweep(&scene.robot, base, *input, values, start)?;
+            let sw = c.sweep_with_progress(&scene.robot, base, *input, values, start, &|k| progress(mi * total + k, total * scene.models.len()))?;
             let last = sw.steps.len() - 1;
             for (k, st) in sw.steps.into_iter().enumerate() {
                 if let Some(si) = st.snap {
@@ -108,7 +108,6 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
                     }));
                 }
                 sols.push(sol);
-                progress(mi * total + k + 1, total * scene.models.len());
             }
         } else {
             for (k, cfg) in configs.iter().enumerate() {
