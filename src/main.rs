@@ -246,7 +246,7 @@ fn main() -> std::process::ExitCode {
         Command::Render { scene, output, recording_id } => load(scene.as_deref()).and_then(|l| render(&l, &output, recording_id)),
         Command::Solve { scene, format } => load(Some(&scene)).and_then(|l| {
             let run = solve(&l)?;
-            let rep = report::report(&l.scene.name, &run);
+            let rep = report::report(&l.scene.name, &run, l.scene.markers.as_ref().and_then(|m| m.registration_rows.as_ref()));
             match format {
                 Format::Json => println!("{}", serde_json::to_string_pretty(&rep)?),
                 Format::Csv => print!("{}", report::csv(&rep)),

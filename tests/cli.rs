@@ -170,6 +170,11 @@ fn bad_scenes_fail_with_file_field_and_reason_and_no_output() {
     expect_failure("actuator-in-front", &good.replace("beta_mm = [-93.5, -208.5]", "beta_mm = [5.0, -208.5]"), "beta_mm[0]");
     expect_failure("bad-toml", "name = \"x\"\n[[tubes]\n", "invalid scene");
     expect_failure(
+        "bad-registration-rows",
+        &good.replace("[models]", "[markers]\nfile = \"m.csv\"\nregistration_rows = \"a..b\"\n\n[models]"),
+        "markers.registration_rows",
+    );
+    expect_failure(
         "missing-markers",
         &good.replace("[models]", "[markers]\nfile = \"no-such-file.csv\"\n\n[models]"),
         "no-such-file.csv",

@@ -72,7 +72,7 @@ fn nominal_errors_match_the_data_readme_and_models_rank_as_in_the_seed() {
     let Some(dir) = data_dir() else { return };
     let (sc, markers) = load(&dir);
     let run = scene::run(&sc, Some(markers), &|_, _| {}).unwrap();
-    let rep = scene::report::report(&sc.name, &run);
+    let rep = scene::report::report(&sc.name, &run, None);
     let by = |m: ModelKind| rep.marker_summary.iter().find(|s| s.model == m).unwrap();
     let bt = by(ModelKind::BendingTorsion);
     let bo = by(ModelKind::BendingOnly);
@@ -87,6 +87,12 @@ fn nominal_errors_match_the_data_readme_and_models_rank_as_in_the_seed() {
     let reg = bt.registration.as_ref().unwrap();
     assert!(reg.angle_deg > 2.0 && reg.angle_deg < 4.5, "registration {}°", reg.angle_deg);
     assert!(reg.test_registered.tip_mm.mean < reg.test_raw.tip_mm.mean);
+    // A chosen registration subset: fit on the first half, test on the second.
+    let half = scene::markers::RowSelection::Range(0, 435);
+    let rep_half = scene::report::report(&sc.name, &run, Some(&half));
+    let r = rep_half.marker_summary.iter().find(|s| s.model == ModelKind::BendingTorsion).unwrap().registration.as_ref().unwrap();
+    assert_eq!((r.train_rows, r.test_rows), (435, 435));
+    assert!(r.train_registered.tip_mm.mean < bt.tip_error_mm.mean);
     // The seed's qualitative claim: torsion-aware models beat the torsionally rigid one.
     assert!(bo.tip_error_mm.mean > bt.tip_error_mm.mean && bo.tip_error_mm.mean > tt.tip_error_mm.mean);
 }

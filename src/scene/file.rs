@@ -177,8 +177,9 @@ pub struct MarkerSource {
     pub columns: super::markers::ColumnMap,
     /// Optional row selection, e.g. `"0..870"` or `"0,5,10"`.
     pub rows: Option<String>,
-    /// Rows (of the selection) to fit the reported registration on; default: every ~10th.
-    pub registration_rows: Option<String>,
+    /// Rows (indices into the selected rows) to fit the reported registration on; default:
+    /// every ~10th row, tested on the row 5 later.
+    pub registration_rows: Option<super::markers::RowSelection>,
     /// Input model applied to the marker rows (offsets, direction-dependent lag).
     pub input: super::compare::InputModel,
 }
@@ -357,7 +358,16 @@ pub fn parse(text: &str) -> Result<Scene> {
                     alpha_lag: per_tube(&m.alpha_lag_deg, "alpha_lag_deg", DEG)?,
                     beta_lag: per_tube(&m.beta_lag_mm, "beta_lag_mm", MM)?,
                 };
-                Some(MarkerSource { file: m.file, columns: m.columns, rows: m.rows, registration_rows: m.registration_rows, input })
+                let registration_rows = m
+                    .registration_rows
+                    .as_deref()
+                    .map(super::markers::RowSelection::parse)
+                    .transpose()
+                    .map_err(|r| Error::invalid("markers.registration_rows", r))?;
+                if let Some(r) = &m.rows {
+                    super::markers::RowSelection::parse(r).map_err(|e| Error::invalid("markers.rows", e))?;
+                }
+                Some(MarkerSource { file: m.file, columns: m.columns, rows: m.rows, registration_rows, input })
             }
         },
         frame_spacing: positive("recording.frame_spacing_mm".into(), f.recording.frame_spacing_mm)? * MM,

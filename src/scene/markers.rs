@@ -81,13 +81,11 @@ pub fn parse(text: &str, file: &str, map: &ColumnMap, robot: &Robot, rows: Optio
         None => None,
     };
     let itime = map.time_s.as_deref().map(col).transpose()?;
-    let wanted = parse_rows(rows).map_err(|r| err(format!("rows: {r}")))?;
+    let wanted = rows.map(RowSelection::parse).transpose().map_err(|r| err(format!("rows: {r}")))?;
     let mut out = Vec::new();
     for (r, rec) in rdr.records().enumerate() {
-        if let Some(w) = &wanted {
-            if !w(r) {
-                continue;
-            }
+        if wanted.as_ref().is_some_and(|w| !w.contains(r)) {
+            continue;
         }
         let rec = rec.map_err(|e| err(format!("row {r}: {e}")))?;
         let get = |(i, s): (usize, f64)| -> Result<f64> {
@@ -122,17 +120,33 @@ pub fn parse(text: &str, file: &str, map: &ColumnMap, robot: &Robot, rows: Optio
     Ok(out)
 }
 
-type RowFilter = Box<dyn Fn(usize) -> bool>;
+/// A row selection: `a..b` (half-open) or a comma-separated list of 0-based rows.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RowSelection {
+    /// Rows a ≤ r < b.
+    Range(usize, usize),
+    /// Explicit rows.
+    List(Vec<usize>),
+}
 
-fn parse_rows(rows: Option<&str>) -> std::result::Result<Option<RowFilter>, String> {
-    let Some(r) = rows else { return Ok(None) };
-    if let Some((a, b)) = r.split_once("..") {
-        let a: usize = a.trim().parse().map_err(|_| format!("bad start in {r:?}"))?;
-        let b: usize = b.trim().parse().map_err(|_| format!("bad end in {r:?}"))?;
-        return Ok(Some(Box::new(move |i| i >= a && i < b)));
+impl RowSelection {
+    /// Parses `a..b` or `i,j,k`.
+    pub fn parse(spec: &str) -> std::result::Result<RowSelection, String> {
+        if let Some((a, b)) = spec.split_once("..") {
+            let a: usize = a.trim().parse().map_err(|_| format!("bad start in {spec:?}"))?;
+            let b: usize = b.trim().parse().map_err(|_| format!("bad end in {spec:?}"))?;
+            return Ok(RowSelection::Range(a, b));
+        }
+        spec.split(',').map(|x| x.trim().parse().map_err(|_| format!("bad row {x:?} in {spec:?}"))).collect::<std::result::Result<_, _>>().map(RowSelection::List)
     }
-    let list: Vec<usize> = r.split(',').map(|x| x.trim().parse().map_err(|_| format!("bad row {x:?}"))).collect::<std::result::Result<_, _>>()?;
-    Ok(Some(Box::new(move |i| list.contains(&i))))
+
+    /// Whether row `i` is selected.
+    pub fn contains(&self, i: usize) -> bool {
+        match self {
+            RowSelection::Range(a, b) => i >= *a && i < *b,
+            RowSelection::List(l) => l.contains(&i),
+        }
+    }
 }
 
 /// Summary statistics of a list of errors.

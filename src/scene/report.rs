@@ -3,7 +3,7 @@
 
 use super::compare::{errors, kabsch, ErrorStats, Prediction, Rigid};
 use super::fit::default_split;
-use super::markers::{stats, Marker, Stats};
+use super::markers::{stats, Marker, RowSelection, Stats};
 use super::run::Run;
 use crate::mechanics::{Equilibrium, ModelKind};
 use serde::Serialize;
@@ -129,7 +129,7 @@ pub struct MarkerSummary {
     pub tip_error_percent_length: Stats,
     /// Tip tangent error [deg] (rows with a tangent).
     pub tangent_error_deg: Option<Stats>,
-    /// Rigid registration fitted (Kabsch) on the training rows of [`default_split`].
+    /// Rigid registration fitted (Kabsch) on the chosen training rows (see [`report`]).
     pub registration: Option<RegistrationSummary>,
 }
 
@@ -171,8 +171,10 @@ fn eq_json(e: &Equilibrium) -> EquilibriumJson {
     }
 }
 
-/// Builds the report of a run.
-pub fn report(scene_name: &str, run: &Run) -> Report {
+/// Builds the report of a run. `registration_rows` (indices into the steps, the scene's
+/// `markers.registration_rows`) chooses the rows the reported registration is fitted on; the
+/// other rows are its test rows. Without it, [`default_split`] is used.
+pub fn report(scene_name: &str, run: &Run, registration_rows: Option<&RowSelection>) -> Report {
     let mut steps = Vec::new();
     let nmodels = run.steps.first().map(|s| s.models.len()).unwrap_or(0);
     let mut errs: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = vec![(vec![], vec![], vec![]); nmodels];
@@ -228,7 +230,7 @@ pub fn report(scene_name: &str, run: &Run) -> Report {
                 tip_error_mm: stats(e),
                 tip_error_percent_length: stats(p),
                 tangent_error_deg: (!a.is_empty()).then(|| stats(a)),
-                registration: registration_summary(run, mi),
+                registration: registration_summary(run, mi, registration_rows),
             })
             .collect()
     } else {
@@ -259,7 +261,7 @@ pub fn report(scene_name: &str, run: &Run) -> Report {
     }
 }
 
-fn registration_summary(run: &Run, mi: usize) -> Option<RegistrationSummary> {
+fn registration_summary(run: &Run, mi: usize, rows: Option<&RowSelection>) -> Option<RegistrationSummary> {
     let pairs: Vec<(Prediction, &Marker)> = run
         .steps
         .iter()
@@ -276,7 +278,13 @@ fn registration_summary(run: &Run, mi: usize) -> Option<RegistrationSummary> {
     if pairs.len() < 10 {
         return None;
     }
-    let (train, test) = default_split(pairs.len());
+    let (train, test) = match rows {
+        Some(sel) => (0..pairs.len()).partition(|&i| sel.contains(i)),
+        None => default_split(pairs.len()),
+    };
+    if train.len() < 3 || test.is_empty() {
+        return None;
+    }
     let pick = |rows: &[usize]| -> (Vec<Prediction>, Vec<&Marker>) { rows.iter().map(|&r| (pairs[r].0, pairs[r].1)).unzip() };
     let (ptr, mtr) = pick(&train);
     let (pte, mte) = pick(&test);
