@@ -42,6 +42,10 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
+        /// With --format json: include the backbone of each selected equilibrium (s, position,
+        /// φ, ψ_i, ψ_i').
+        #[arg(long)]
+        shape: bool,
     },
     /// Calibrate robot and input parameters on the scene's measured markers (Levenberg–Marquardt):
     /// fit on a training subset, report a disjoint test subset, write the calibrated scene.
@@ -215,6 +219,11 @@ fn warn_about(run: &scene::Run) {
 }
 
 fn render(l: &Loaded, output: &Path, id: Option<String>) -> Result<()> {
+    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if !dir.is_dir() {
+            bail!("{}: output directory {} does not exist", output.display(), dir.display());
+        }
+    }
     let run = solve(l)?;
     let id = id.or_else(|| l.scene.recording_id.clone()).unwrap_or_else(|| format!("cannula-{}", l.scene.name));
     let file_name = output.file_name().with_context(|| format!("{}: not a file name", output.display()))?;
@@ -244,9 +253,12 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let r = match cli.command {
         Command::Render { scene, output, recording_id } => load(scene.as_deref()).and_then(|l| render(&l, &output, recording_id)),
-        Command::Solve { scene, format } => load(Some(&scene)).and_then(|l| {
+        Command::Solve { scene, format, shape } => load(Some(&scene)).and_then(|l| {
             let run = solve(&l)?;
-            let rep = report::report(&l.scene.name, &run, l.scene.markers.as_ref().and_then(|m| m.registration_rows.as_ref()));
+            let mut rep = report::report(&l.scene.name, &run, l.scene.markers.as_ref().and_then(|m| m.registration_rows.as_ref()));
+            if shape {
+                report::attach_shapes(&mut rep, &run);
+            }
             match format {
                 Format::Json => println!("{}", serde_json::to_string_pretty(&rep)?),
                 Format::Csv => print!("{}", report::csv(&rep)),

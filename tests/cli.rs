@@ -182,6 +182,15 @@ fn bad_scenes_fail_with_file_field_and_reason_and_no_output() {
 }
 
 #[test]
+fn missing_output_directory_is_an_error() {
+    let dir = scratch("nodir");
+    let out = dir.join("no/such/dir/x.rrd");
+    let o = render(None, &out);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("output directory"), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
 fn missing_scene_file_is_an_error() {
     let dir = scratch("missing");
     let out = dir.join("x.rrd");
@@ -212,6 +221,16 @@ fn solve_json_is_documented_shape() {
         assert!(s["energy_released_j"].as_f64().unwrap() > 0.0);
         assert!(s["bracket"].as_f64().unwrap() <= 1e-6);
     }
+    // --shape adds the backbone of the selected equilibrium, ending at the reported tip.
+    let o = bin().args(["solve", repo("scenes/long-cannula.toml").to_str().unwrap(), "--format", "json", "--shape"]).output().unwrap();
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m = &v["steps"][70]["models"][1];
+    let pos = m["shape"]["position_m"].as_array().unwrap();
+    let tip = &m["equilibria"][m["selected"].as_u64().unwrap() as usize]["tip_m"];
+    assert_eq!(pos.last().unwrap(), tip);
+    assert_eq!(m["shape"]["s_m"].as_array().unwrap().len(), pos.len());
+    assert_eq!(m["shape"]["psi_rad"].as_array().unwrap().len(), 2);
     // CSV and table formats work too.
     for f in ["csv", "table"] {
         let o = bin().args(["solve", repo("scenes/three-tube.toml").to_str().unwrap(), "--format", f]).output().unwrap();

@@ -64,6 +64,40 @@ pub struct ModelReport {
     pub tip_error_mm: Option<f64>,
     /// Angle between model and measured tip tangent [deg].
     pub tangent_error_deg: Option<f64>,
+    /// Backbone of the selected equilibrium (only with `solve --shape`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shape: Option<ShapeJson>,
+}
+
+/// Sampled backbone of one equilibrium (SI units).
+#[derive(Debug, Serialize)]
+pub struct ShapeJson {
+    /// Arc length of each node [m].
+    pub s_m: Vec<f64>,
+    /// Backbone position [m].
+    pub position_m: Vec<[f64; 3]>,
+    /// Curvature direction φ(s) [rad] (null where the backbone is straight).
+    pub phi_rad: Vec<Option<f64>>,
+    /// ψ_i(s) per tube [rad].
+    pub psi_rad: Vec<Vec<f64>>,
+    /// ψ_i'(s) per tube [rad/m].
+    pub dpsi_rad_per_m: Vec<Vec<f64>>,
+}
+
+/// Adds the backbone of every selected equilibrium to a report.
+pub fn attach_shapes(rep: &mut Report, run: &Run) {
+    for (sr, st) in rep.steps.iter_mut().zip(&run.steps) {
+        for (mr, sol) in sr.models.iter_mut().zip(&st.models) {
+            let sh = &sol.selected().shape;
+            mr.shape = Some(ShapeJson {
+                s_m: sh.s.clone(),
+                position_m: sh.position.iter().map(|p| [p.x, p.y, p.z]).collect(),
+                phi_rad: sh.phi().into_iter().map(|p| p.is_finite().then_some(p)).collect(),
+                psi_rad: sh.psi.clone(),
+                dpsi_rad_per_m: sh.dpsi.clone(),
+            });
+        }
+    }
 }
 
 /// One equilibrium.
@@ -206,6 +240,7 @@ pub fn report(scene_name: &str, run: &Run, registration_rows: Option<&RowSelecti
                 equilibria: sol.equilibria.iter().map(eq_json).collect(),
                 tip_error_mm,
                 tangent_error_deg,
+                shape: None,
             });
         }
         steps.push(StepReport {
