@@ -74,3 +74,64 @@ fn motion_signs_follow_unwrapped_rotation() {
     assert!((c.alpha[1] - (179f64.to_radians() + 0.1 - 0.05)).abs() < 1e-15);
     assert!((c.beta[1] - (-0.081 + 0.001)).abs() < 1e-15);
 }
+
+/// Markers made from the bending-only model's own predictions: that model must match them
+/// (tip exactly, backbone points to the interpolation error), the torsion model must not.
+#[test]
+fn markers_from_a_model_are_matched_by_that_model() {
+    use cannula::mechanics::{bending, ModelKind};
+    let scene_text = r#"
+name = "synthetic"
+[[tubes]]
+name = "a"
+outer_diameter_mm = 2.0
+inner_diameter_mm = 1.6
+straight_length_mm = 50.0
+curved_length_mm = 50.0
+curvature_per_mm = 0.01
+youngs_modulus_gpa = 50.0
+poisson_ratio = 0.3
+[[tubes]]
+name = "b"
+outer_diameter_mm = 1.4
+inner_diameter_mm = 1.0
+straight_length_mm = 100.0
+curved_length_mm = 50.0
+curvature_per_mm = 0.01
+youngs_modulus_gpa = 50.0
+poisson_ratio = 0.3
+[models]
+run = ["bending_only", "bending_torsion"]
+[actuation]
+alpha_deg = [0.0, 0.0]
+beta_mm = [-50.0, -80.0]
+"#;
+    let sc = cannula::scene::parse(scene_text).unwrap();
+    let mut csv = String::from("alpha_deg_a,alpha_deg_b,beta_mm_a,beta_mm_b,tip_x_mm,tip_y_mm,tip_z_mm,s1,p1x,p1y,p1z\n");
+    for (k, da) in [30.0f64, 90.0, 150.0].iter().enumerate() {
+        let cfg = Configuration { alpha: vec![0.0, da.to_radians()], beta: vec![-0.05, -0.08] };
+        let e = bending::solve(&sc.robot, &cfg, sc.options.max_step).unwrap();
+        let t = e.shape.tip_position() * 1e3;
+        let s1 = 20.0 + 10.0 * k as f64;
+        let p = e.shape.position_at(s1 * 1e-3) * 1e3;
+        csv.push_str(&format!("0,{da},-50,-80,{:.12},{:.12},{:.12},{s1},{:.12},{:.12},{:.12}\n", t.x, t.y, t.z, p.x, p.y, p.z));
+    }
+    let map = ColumnMap {
+        points: Some(vec![cannula::scene::markers::PointColumns { s_mm: None, s_column: Some("s1".into()), xyz_mm: vec!["p1x".into(), "p1y".into(), "p1z".into()] }]),
+        ..Default::default()
+    };
+    let markers = parse(&csv, "synthetic.csv", &map, &sc.robot, None).unwrap();
+    assert_eq!(markers[2].points.len(), 1);
+    let run = cannula::scene::run(&sc, Some(markers), &|_, _| {}).unwrap();
+    let rep = cannula::scene::report::report(&sc.name, &run, None);
+    let by = |m: ModelKind| rep.marker_summary.iter().find(|s| s.model == m).unwrap();
+    let bo = by(ModelKind::BendingOnly);
+    assert!(bo.tip_error_mm.max < 1e-8, "{:?}", bo.tip_error_mm);
+    assert!(bo.point_error_mm.unwrap().max < 1e-8, "{:?}", bo.point_error_mm);
+    let bt = by(ModelKind::BendingTorsion);
+    assert!(bt.tip_error_mm.mean > 0.05 && bt.point_error_mm.unwrap().mean > 1e-3, "{:?} {:?}", bt.tip_error_mm, bt.point_error_mm);
+    // A point beyond the tip is rejected with the row named.
+    let far = csv.replacen(",20,", ",500,", 1);
+    let e = parse(&far, "synthetic.csv", &map, &sc.robot, None).unwrap_err().to_string();
+    assert!(e.contains("row 0") && e.contains("beyond the tip"), "{e}");
+}

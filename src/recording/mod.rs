@@ -181,8 +181,25 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
                     .with_radii([0.0015])
                     .with_labels([format!("measured (row {})", m.row)]),
             )?;
+            if !m.points.is_empty() {
+                rec.log(
+                    "world/markers/points",
+                    &rerun::Points3D::new(m.points.iter().map(|p| f32v(&p.position)))
+                        .with_colors([rerun::Color::from_rgb(60, 60, 60)])
+                        .with_radii([0.001]),
+                )?;
+            }
             for sol in &step.models {
-                let tip = sol.selected().shape.tip_position();
+                let sh = &sol.selected().shape;
+                if !m.points.is_empty() {
+                    rec.log(
+                        format!("world/markers/point_error/{}", sol.model.name()),
+                        &rerun::LineStrips3D::new(m.points.iter().map(|p| [f32v(&sh.position_at(p.s)), f32v(&p.position)]))
+                            .with_colors([model_color(sol.model)])
+                            .with_radii([rerun::Radius::new_ui_points(1.0)]),
+                    )?;
+                }
+                let tip = sh.tip_position();
                 rec.log(
                     format!("world/markers/error/{}", sol.model.name()),
                     &rerun::LineStrips3D::new([[f32v(&tip), f32v(&m.tip)]])

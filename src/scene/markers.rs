@@ -26,6 +26,30 @@ pub struct ColumnMap {
     pub tangent: Option<Vec<String>>,
     /// Time column [s] (used for direction of motion).
     pub time_s: Option<String>,
+    /// Measured points along the backbone (besides the tip).
+    pub points: Option<Vec<PointColumns>>,
+}
+
+/// Columns of one measured backbone point: its arc length, constant (`s_mm`) or per row
+/// (`s_column`, in mm), and its position (`xyz_mm`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointColumns {
+    /// Arc length of the point for every row [mm].
+    pub s_mm: Option<f64>,
+    /// Column with the point's arc length [mm].
+    pub s_column: Option<String>,
+    /// Position columns [mm] (x, y, z).
+    pub xyz_mm: Vec<String>,
+}
+
+/// A measured point at a known arc length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeasuredPoint {
+    /// Arc length from the plate [m].
+    pub s: f64,
+    /// Measured position [m].
+    pub position: Vector3<f64>,
 }
 
 /// One measured row.
@@ -41,6 +65,8 @@ pub struct Marker {
     pub tip: Vector3<f64>,
     /// Measured unit tip tangent, if given.
     pub tangent: Option<Vector3<f64>>,
+    /// Measured points at known arc lengths.
+    pub points: Vec<MeasuredPoint>,
 }
 
 /// Parses rows `rows` (all if `None`; syntax `a..b` or `i,j,k`) of a marker CSV.
@@ -81,6 +107,18 @@ pub fn parse(text: &str, file: &str, map: &ColumnMap, robot: &Robot, rows: Optio
         None => None,
     };
     let itime = map.time_s.as_deref().map(col).transpose()?;
+    let mut ipoints = Vec::new();
+    for (k, p) in map.points.iter().flatten().enumerate() {
+        if p.xyz_mm.len() != 3 {
+            return Err(err(format!("column map points[{k}].xyz_mm has {} entries, need 3", p.xyz_mm.len())));
+        }
+        let s = match (&p.s_mm, &p.s_column) {
+            (Some(s), None) if s.is_finite() && *s >= 0.0 => Ok(*s),
+            (None, Some(c)) => Err(col(c)?),
+            _ => return Err(err(format!("column map points[{k}]: give one of s_mm (≥ 0) or s_column"))),
+        };
+        ipoints.push((s, idx(&p.xyz_mm)?));
+    }
     let wanted = rows.map(RowSelection::parse).transpose().map_err(|r| err(format!("rows: {r}")))?;
     let mut out = Vec::new();
     for (r, rec) in rdr.records().enumerate() {
@@ -112,7 +150,19 @@ pub fn parse(text: &str, file: &str, map: &ColumnMap, robot: &Robot, rows: Optio
             None => None,
         };
         let time = itime.map(get).transpose()?;
-        out.push(Marker { row: r, time, config, tip, tangent });
+        let mut points = Vec::new();
+        for (s, c) in &ipoints {
+            let s = match s {
+                Ok(v) => *v,
+                Err(sc) => get(*sc)?,
+            } * 1e-3;
+            let length = config.layout(robot).length();
+            if s > length + 1e-12 {
+                return Err(err(format!("row {r}: point at s = {} mm is beyond the tip (robot length {} mm)", s * 1e3, length * 1e3)));
+            }
+            points.push(MeasuredPoint { s, position: Vector3::new(get(c[0])?, get(c[1])?, get(c[2])?) * 1e-3 });
+        }
+        out.push(Marker { row: r, time, config, tip, tangent, points });
     }
     if out.is_empty() {
         return Err(err("no rows selected".into()));

@@ -64,6 +64,8 @@ pub struct ModelReport {
     pub tip_error_mm: Option<f64>,
     /// Angle between model and measured tip tangent [deg].
     pub tangent_error_deg: Option<f64>,
+    /// |model − measured| at each measured backbone point [mm].
+    pub point_errors_mm: Vec<f64>,
     /// Backbone of the selected equilibrium (only with `solve --shape`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shape: Option<ShapeJson>,
@@ -163,6 +165,8 @@ pub struct MarkerSummary {
     pub tip_error_percent_length: Stats,
     /// Tip tangent error [deg] (rows with a tangent).
     pub tangent_error_deg: Option<Stats>,
+    /// Error at the measured backbone points [mm] (files with points).
+    pub point_error_mm: Option<Stats>,
     /// Rigid registration fitted (Kabsch) on the chosen training rows (see [`report`]).
     pub registration: Option<RegistrationSummary>,
 }
@@ -212,10 +216,17 @@ pub fn report(scene_name: &str, run: &Run, registration_rows: Option<&RowSelecti
     let mut steps = Vec::new();
     let nmodels = run.steps.first().map(|s| s.models.len()).unwrap_or(0);
     let mut errs: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = vec![(vec![], vec![], vec![]); nmodels];
+    let mut points: Vec<Vec<f64>> = vec![Vec::new(); nmodels];
     for st in &run.steps {
         let mut models = Vec::new();
         for (mi, sol) in st.models.iter().enumerate() {
             let e = sol.selected();
+            let point_errors_mm: Vec<f64> = st
+                .marker
+                .iter()
+                .flat_map(|m| m.points.iter().map(|p| (e.shape.position_at(p.s) - p.position).norm() * 1e3))
+                .collect();
+            points[mi].extend(&point_errors_mm);
             let (tip_error_mm, tangent_error_deg) = match &st.marker {
                 Some(m) => {
                     let err = (e.shape.tip_position() - m.tip).norm() * 1e3;
@@ -240,6 +251,7 @@ pub fn report(scene_name: &str, run: &Run, registration_rows: Option<&RowSelecti
                 equilibria: sol.equilibria.iter().map(eq_json).collect(),
                 tip_error_mm,
                 tangent_error_deg,
+                point_errors_mm,
                 shape: None,
             });
         }
@@ -259,7 +271,9 @@ pub fn report(scene_name: &str, run: &Run, registration_rows: Option<&RowSelecti
             .iter()
             .enumerate()
             .zip(&errs)
-            .map(|((mi, sol), (e, p, a))| MarkerSummary {
+            .zip(&points)
+            .map(|(((mi, sol), (e, p, a)), pts)| MarkerSummary {
+                point_error_mm: (!pts.is_empty()).then(|| stats(pts)),
                 model: sol.model,
                 rows: e.len(),
                 tip_error_mm: stats(e),
@@ -407,6 +421,9 @@ pub fn table(r: &Report) -> String {
             m.rows,
             m.tangent_error_deg.map(|t| format!(", tangent {:.1}/{:.1}/{:.1}°", t.mean, t.median, t.max)).unwrap_or_default()
         ));
+        if let Some(p) = &m.point_error_mm {
+            s.push_str(&format!("  backbone points: mean/median/max {:.2}/{:.2}/{:.2} mm\n", p.mean, p.median, p.max));
+        }
         if let Some(r) = &m.registration {
             s.push_str(&format!(
                 "  registration fitted on {} training rows ({:.2}°, t = [{:.2}, {:.2}, {:.2}] mm): train {:.2} mm; test raw {:.2} mm → registered {:.2} mm mean ({} rows)\n",
