@@ -28,21 +28,11 @@ pub const APP_ID: &str = "cannula";
 /// The viewer layout: 3D view, step-timeline plots, arc-length profiles and the text panel.
 pub fn blueprint(run: &Run) -> rerun::blueprint::Blueprint {
     use rerun::blueprint::components::{PanelState, PlayState};
-    use rerun::blueprint::{
-        Blueprint, BlueprintPanel, Horizontal, SelectionPanel, Spatial2DView, Spatial3DView, TextDocumentView, TimePanel,
-        TimeSeriesView, Vertical,
-    };
+    use rerun::blueprint::{Blueprint, BlueprintPanel, Horizontal, SelectionPanel, Spatial3DView, TimePanel, Vertical};
     Blueprint::new(
         Horizontal::new([
             Spatial3DView::new("3D (m, Z up)").with_origin("world").into(),
-            Vertical::new([
-                TimeSeriesView::new(format!("tip and inputs vs {}", run.timeline)).with_origin("plots/step").into(),
-                Spatial2DView::new("φ(s), θ(s) profiles: x = s [mm], y = −20·angle [rad]").with_origin("profiles").into(),
-                TextDocumentView::new("summary").with_origin("summary").into(),
-                TextDocumentView::new("this step").with_origin("info").into(),
-            ])
-            .with_row_shares([1.0, 1.0, 1.0, 0.6])
-            .into(),
+            Vertical::new(right_column(run)).into(),
         ])
         .with_column_shares([2.0, 1.0]),
     )
@@ -54,6 +44,20 @@ pub fn blueprint(run: &Run) -> rerun::blueprint::Blueprint {
     )
     .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
     .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+}
+
+/// Plots, profiles and text on the right; a tip-error plot when the scene has markers.
+fn right_column(run: &Run) -> Vec<rerun::blueprint::ContainerLike> {
+    use rerun::blueprint::{Spatial2DView, TextDocumentView, TimeSeriesView};
+    let mut v: Vec<rerun::blueprint::ContainerLike> =
+        vec![TimeSeriesView::new(format!("tip [mm] and inputs vs {}", run.timeline)).with_origin("plots/step").into()];
+    if run.steps.iter().any(|s| s.marker.is_some()) {
+        v.push(TimeSeriesView::new("tip error vs measured [mm]").with_origin("plots/error").into());
+    }
+    v.push(Spatial2DView::new("φ(s), θ(s) profiles: x = s [mm], y = −20·angle [rad]").with_origin("profiles").into());
+    v.push(TextDocumentView::new("summary").with_origin("summary").into());
+    v.push(TextDocumentView::new("this step").with_origin("info").into());
+    v
 }
 
 fn f32v(v: &nalgebra::Vector3<f64>) -> [f32; 3] {
@@ -82,6 +86,14 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
                 format!("{} z", model.name()),
             ]),
         )?;
+    }
+    if run.steps.iter().any(|s| s.marker.is_some()) {
+        for model in &scene.models {
+            rec.log_static(
+                format!("plots/error/tip_mm/{}", model.name()),
+                &rerun::SeriesLines::new().with_colors([model_color(*model)]).with_names([model.name()]),
+            )?;
+        }
     }
     let per_arc = run.steps.len() <= 64 && run.input_unit.is_none();
     let timeline = rerun::TimelineName::try_new(&run.timeline).unwrap_or_else(|_| rerun::TimelineName::from_static_str("config"));
@@ -207,7 +219,7 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
                         .with_radii([rerun::Radius::new_ui_points(1.5)])
                         .with_labels([format!("{:.2} mm", (tip - m.tip).norm() * 1e3)]),
                 )?;
-                rec.log(format!("plots/step/tip_error_mm/{}", sol.model.name()), &rerun::Scalars::single((tip - m.tip).norm() * 1e3))?;
+                rec.log(format!("plots/error/tip_mm/{}", sol.model.name()), &rerun::Scalars::single((tip - m.tip).norm() * 1e3))?;
             }
         }
         if let Some(si) = step.snap {
