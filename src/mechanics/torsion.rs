@@ -16,6 +16,12 @@ use super::config::{Configuration, Layout};
 use super::equilibrium::{Convergence, Equilibrium, Method, ModelKind, Stability};
 use super::kinematics::{section_mechanics, steps_for, transmission_energy, SectionMech, Shape, MAX_TUBES};
 
+/// Newton iterations allowed per start of the equilibrium search.
+pub const SEARCH_ITERATIONS: usize = 20;
+
+/// RK4 step of the equilibrium search before polishing [m].
+pub const SEARCH_STEP: f64 = 2e-3;
+
 /// Largest state vector of [`TorsionSolver::shoot`]: 2n + 2n² + 13 for n = MAX_TUBES.
 const STATE_MAX: usize = 2 * MAX_TUBES + 2 * MAX_TUBES * MAX_TUBES + 13;
 
@@ -77,7 +83,7 @@ pub struct SearchRange {
 
 impl Default for SearchRange {
     fn default() -> Self {
-        SearchRange { per_turn: 12, half_width: None, max_starts: 4096 }
+        SearchRange { per_turn: 12, half_width: None, max_starts: 1024 }
     }
 }
 
@@ -323,20 +329,22 @@ impl TorsionSolver {
     /// Newton from a guess of the tip angles. Always returns an equilibrium; check
     /// `convergence.converged` (the caller decides what to do with an unconverged one).
     pub fn solve_from(&self, prob: &Problem, guess: &[f64]) -> Equilibrium {
-        let (x, convergence, shot) = self.newton_shots(prob, guess, true);
+        let (x, convergence, shot) = self.newton_shots(prob, guess, true, &[]);
         self.equilibrium_from(prob, &x, convergence, shot)
     }
 
     /// Damped Newton on α(ψ_tip) = α; returns the last iterate and its convergence report.
     pub fn newton(&self, prob: &Problem, guess: &[f64]) -> (Vec<f64>, Convergence) {
-        let (x, c, _) = self.newton_shots(prob, guess, false);
+        let (x, c, _) = self.newton_shots(prob, guess, false, &[]);
         (x, c)
     }
 
     /// Newton with line search. With `want_shape`, steps taken inside the quadratic region
     /// (residual below 1e-5 rad) integrate the shape too, so the converging shot doubles as the
-    /// shape/stability pass. Returns the iterate, the report and the shot at the iterate.
-    fn newton_shots(&self, prob: &Problem, guess: &[f64], want_shape: bool) -> (Vec<f64>, Convergence, Shot) {
+    /// shape/stability pass. Iterates that come within 1e-3 rad of one of `known` stop early
+    /// (unconverged: the search already has that equilibrium). Returns the iterate, the report
+    /// and the shot at the iterate.
+    fn newton_shots(&self, prob: &Problem, guess: &[f64], want_shape: bool, known: &[Vec<f64>]) -> (Vec<f64>, Convergence, Shot) {
         let target = DVector::from_column_slice(&prob.cfg.alpha);
         let mut x = DVector::from_column_slice(guess);
         let mut shot = self.shoot(prob, x.as_slice(), false);
@@ -363,7 +371,7 @@ impl TorsionSolver {
                 }
                 lambda *= 0.5;
             }
-            if !accepted {
+            if !accepted || known.iter().any(|k| max_diff(k, x.as_slice()) < 1e-3) {
                 break;
             }
         }
@@ -421,22 +429,41 @@ impl TorsionSolver {
         }
         let mut found: Vec<Equilibrium> = Vec::new();
         let mut failed = 0;
+        // Starts outside every basin wander; a start in one converges within a few iterations.
+        // The search runs on a coarser grid (its roots differ from the fine ones by far less
+        // than the basins' size) and every distinct candidate is then polished at `max_step`.
+        let search = TorsionSolver {
+            max_iterations: self.max_iterations.min(SEARCH_ITERATIONS),
+            max_step: self.max_step.max(SEARCH_STEP),
+            tolerance: self.tolerance.max(1e-10),
+        };
+        let mut candidates: Vec<Vec<f64>> = Vec::new();
         let mut idx = vec![0usize; n.saturating_sub(1)];
         loop {
             let mut guess = vec![cfg.alpha[0]; n];
             for i in 1..n {
                 guess[i] = cfg.alpha[0] + (cfg.alpha[i] - cfg.alpha[0]) + axes[i - 1][idx[i - 1]];
             }
-            let (x, conv) = self.newton(prob, &guess);
-            if !conv.converged {
+            let (x, conv, _) = search.newton_shots(prob, &guess, false, &candidates);
+            if candidates.iter().any(|k| max_diff(k, &x) < 1e-3) {
+                // Heading for a candidate already found.
+            } else if !conv.converged {
                 failed += 1;
-            } else if !found.iter().any(|e| max_diff(&e.tip_angles, &x) < 1e-7) {
-                found.push(self.equilibrium(prob, &x, conv));
+            } else {
+                candidates.push(x);
             }
             // Next grid point.
             let mut d = 0;
             loop {
                 if d == idx.len() {
+                    for c in &candidates {
+                        let (x, conv) = self.newton(prob, c);
+                        if !conv.converged {
+                            failed += 1;
+                        } else if !found.iter().any(|e| max_diff(&e.tip_angles, &x) < 1e-7) {
+                            found.push(self.equilibrium(prob, &x, conv));
+                        }
+                    }
                     found.sort_by(|a, b| a.energy.partial_cmp(&b.energy).unwrap());
                     return (found, failed);
                 }

@@ -49,9 +49,18 @@ pub struct Run {
     pub input_unit: Option<String>,
 }
 
-/// Solves `model` at `cfg`, continuing from the previous equilibrium when there is one
-/// (a converged, stable warm start is accepted; otherwise the full search runs).
-fn solve_following(scene: &Scene, cfg: &Configuration, model: ModelKind, prev: Option<(&Configuration, &Equilibrium)>) -> Result<ModelSolution> {
+/// Solves `model` at `cfg`, continuing from the previous equilibrium when there is one: a
+/// converged, stable warm start is the selected equilibrium. With `all`, the full search also
+/// runs and its other equilibria are listed beside it; without (marker rows: hundreds of
+/// configurations), only the continued branch is reported. Without a usable warm start the full
+/// search decides.
+fn solve_following(
+    scene: &Scene,
+    cfg: &Configuration,
+    model: ModelKind,
+    prev: Option<(&Configuration, &Equilibrium)>,
+    all: bool,
+) -> Result<ModelSolution> {
     let opts = &scene.options;
     let numeric = model == ModelKind::BendingTorsion && !(scene.robot.len() == 2 && opts.closed_form);
     if let (true, Some((pcfg, peq))) = (numeric, prev) {
@@ -60,10 +69,25 @@ fn solve_following(scene: &Scene, cfg: &Configuration, model: ModelKind, prev: O
         let guess = TorsionSolver::predict_from(peq, &pcfg.alpha, cfg);
         let eq = solver.solve_from(&p_new, &guess);
         if eq.convergence.converged && eq.stability.stable {
-            return Ok(ModelSolution { model, equilibria: vec![eq], selected: 0, failed_starts: 0 });
+            let mut sol = ModelSolution { model, equilibria: vec![eq], selected: 0, failed_starts: 0 };
+            if all {
+                let found = solve(&scene.robot, cfg, model, opts, None)?;
+                merge_others(&mut sol, found);
+            }
+            return Ok(sol);
         }
     }
     solve(&scene.robot, cfg, model, opts, prev.map(|p| p.1.tip_angles.as_slice()))
+}
+
+/// Adds the equilibria of `found` that differ from `sol`'s first (its selected branch) by more
+/// than 1e-6 rad in some tip angle.
+fn merge_others(sol: &mut ModelSolution, found: ModelSolution) {
+    let branch = sol.equilibria[0].tip_angles.clone();
+    sol.failed_starts = found.failed_starts;
+    sol.equilibria.extend(
+        found.equilibria.into_iter().filter(|e| e.tip_angles.iter().zip(&branch).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) > 1e-6),
+    );
 }
 
 /// Runs every configuration of the scene (the marker rows' configurations when markers are
@@ -100,19 +124,14 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
                 // At the ends of the sweep, also show every other equilibrium of that configuration.
                 let mut sol = ModelSolution { model, equilibria: vec![st.equilibrium], selected: 0, failed_starts: 0 };
                 if k == 0 || k == last {
-                    let all = solve(&scene.robot, &configs[k], model, &scene.options, None)?;
-                    let branch = sol.equilibria[0].tip_angles.clone();
-                    sol.failed_starts = all.failed_starts;
-                    sol.equilibria.extend(all.equilibria.into_iter().filter(|e| {
-                        e.tip_angles.iter().zip(&branch).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) > 1e-6
-                    }));
+                    merge_others(&mut sol, solve(&scene.robot, &configs[k], model, &scene.options, None)?);
                 }
                 sols.push(sol);
             }
         } else {
             for (k, cfg) in configs.iter().enumerate() {
                 let prev = (k > 0).then(|| (&configs[k - 1], sols[k - 1].selected()));
-                let sol = solve_following(scene, cfg, model, prev)?;
+                let sol = solve_following(scene, cfg, model, prev, markers.is_none())?;
                 sols.push(sol);
                 progress(mi * total + k + 1, total * scene.models.len());
             }
