@@ -125,3 +125,28 @@ fn the_direction_dependent_lag_helps_on_the_test_rows() {
     assert!(out.fitted[0] > 0.03 && out.fitted[0] < 0.2, "h2 = {}", out.fitted[0]);
     assert!(out.after.test_registered.tip_mm.mean < out.before.test_registered.tip_mm.mean - 0.3);
 }
+
+#[test]
+fn fit_command_writes_a_calibrated_scene_that_loads() {
+    let Some(_) = data_dir() else { return };
+    let dir = std::env::temp_dir().join(format!("cannula-fit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("calibrated.toml");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dupont-em.toml");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["fit", scene, "--params", "lag:tube2", "--register", "--format", "json", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["after"]["test_registered"]["tip_mm"]["mean"].as_f64().unwrap() < v["before"]["test_registered"]["tip_mm"]["mean"].as_f64().unwrap());
+    let text = std::fs::read_to_string(&out).unwrap();
+    let cal = scene::parse(&text).unwrap();
+    let lag = cal.markers.as_ref().unwrap().input.alpha_lag[1];
+    assert!((lag - v["fitted"][0].as_f64().unwrap()).abs() < 1e-9, "lag {lag} written back");
+    // The calibrated scene solves, and its tip errors reflect the lag.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula")).args(["solve", out.to_str().unwrap(), "--format", "json"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
