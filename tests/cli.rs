@@ -248,3 +248,32 @@ fn scenes_lists_the_embedded_scenes() {
     }
     assert!(s.contains("[default]"));
 }
+
+#[test]
+fn list_branch_changes_agree_with_a_sweep_between_the_entries() {
+    use cannula::mechanics::sweep::{ramp, Continuation, Input};
+    use cannula::mechanics::ModelKind;
+    let sc = cannula::scene::parse(&std::fs::read_to_string(repo("scenes/full-overlap.toml")).unwrap()).unwrap();
+    let run = cannula::scene::run(&sc, None, &|_, _| {}).unwrap();
+    let bt: Vec<usize> = run.branch_changes.iter().filter(|(_, m)| *m == ModelKind::BendingTorsion).map(|(k, _)| *k).collect();
+    assert_eq!(bt, vec![14], "the bending-torsion branch of the 0°…260° entries ends before 280°");
+    // Independent: sweep the wire from the 260° entry's equilibrium to 280°: exactly one snap.
+    let cont = Continuation::default();
+    let (a, b) = (run.steps[13].config.alpha[1], run.steps[14].config.alpha[1]);
+    let start = run.steps[13].models[2].selected().clone();
+    let base = run.steps[13].config.clone();
+    // The closed form's equilibrium has no Jacobian: re-solve it numerically as the start.
+    let start = {
+        let prob = cannula::mechanics::torsion::Problem::new(&sc.robot, &base).unwrap();
+        cont.solver.solve_from(&prob, &start.tip_angles)
+    };
+    let sw = cont.sweep(&sc.robot, &base, Input::Alpha(1), &ramp(a, b, 0.5f64.to_radians(), false), start).unwrap();
+    assert_eq!(sw.snaps.len(), 1);
+    assert!(sw.snaps[0].at > a && sw.snaps[0].at < b);
+    // And no sweep between earlier entries snaps (spot check 240° → 260°).
+    let base = run.steps[12].config.clone();
+    let prob = cannula::mechanics::torsion::Problem::new(&sc.robot, &base).unwrap();
+    let start = cont.solver.solve_from(&prob, &run.steps[12].models[2].selected().tip_angles);
+    let sw = cont.sweep(&sc.robot, &base, Input::Alpha(1), &ramp(run.steps[12].config.alpha[1], a, 0.5f64.to_radians(), false), start).unwrap();
+    assert!(sw.snaps.is_empty());
+}

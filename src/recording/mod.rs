@@ -185,6 +185,11 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
                 eq.convergence.iterations
             ));
         }
+        for (_, model) in run.branch_changes.iter().filter(|(k, _)| *k == step.index) {
+            let msg = format!("{}: branch change at {} {} (the previous equilibrium's branch ended)", model.name(), run.timeline, step.index);
+            info.push_str(&format!("\n**{msg}**\n"));
+            rec.log("events", &rerun::TextLog::new(msg).with_level(rerun::TextLogLevel::WARN))?;
+        }
         if let Some(m) = &step.marker {
             rec.log(
                 "world/markers/measured",

@@ -28,6 +28,18 @@ pub struct Report {
     pub snaps: Vec<SnapJson>,
     /// Tip-error statistics per model (scenes with markers only).
     pub marker_summary: Vec<MarkerSummary>,
+    /// Lists: steps where a model's selected equilibrium is not the continuation of the
+    /// previous step's (its branch ended in between).
+    pub branch_changes: Vec<BranchChange>,
+}
+
+/// A list step whose selected equilibrium left the previous step's branch.
+#[derive(Debug, Serialize)]
+pub struct BranchChange {
+    /// Step index.
+    pub step: usize,
+    /// Model.
+    pub model: ModelKind,
 }
 
 /// One configuration.
@@ -307,6 +319,7 @@ pub fn report(scene_name: &str, run: &Run, registration_rows: Option<&RowSelecti
             })
             .collect(),
         marker_summary,
+        branch_changes: run.branch_changes.iter().map(|&(step, model)| BranchChange { step, model }).collect(),
     }
 }
 
@@ -406,6 +419,13 @@ pub fn table(r: &Report) -> String {
         s.push_str(&format!(
             "snap at step {}: fold at {:.9} (±{:.1e}), θ(0) {:?} → {:?}, energy released {:.4e} J\n",
             sn.step, sn.at, sn.bracket, sn.theta0_before_rad, sn.theta0_after_rad, sn.energy_released_j
+        ));
+    }
+    for b in &r.branch_changes {
+        s.push_str(&format!(
+            "branch change at step {} ({}): the previous step's equilibrium no longer exists; run a sweep to locate the fold\n",
+            b.step,
+            b.model.name()
         ));
     }
     for m in &r.marker_summary {

@@ -47,7 +47,16 @@ pub struct Run {
     pub timeline: String,
     /// Display unit of the swept input.
     pub input_unit: Option<String>,
+    /// Lists only: (step, model) where the selected equilibrium is not the continuation of the
+    /// previous step's (its branch ended in between: a snap whose fold a list cannot locate —
+    /// use a sweep for that).
+    pub branch_changes: Vec<(usize, ModelKind)>,
 }
+
+/// A list step counts as a branch change when the selected tip angles lie more than
+/// `BRANCH_JUMP` + 2·max|δα| from the prediction off the previous step (a heuristic: the list
+/// gives no path between its entries; a sweep locates folds exactly) [rad].
+const BRANCH_JUMP: f64 = 0.5;
 
 /// Solves `model` at `cfg`, continuing from the previous equilibrium when there is one: a
 /// converged, stable warm start is the selected equilibrium. With `all`, the full search also
@@ -109,6 +118,7 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
     let mut per_model: Vec<Vec<ModelSolution>> = Vec::new();
     let mut snaps = Vec::new();
     let mut snap_at: Vec<Option<usize>> = vec![None; total];
+    let mut branch_changes = Vec::new();
     for (mi, &model) in scene.models.iter().enumerate() {
         let mut sols: Vec<ModelSolution> = Vec::with_capacity(total);
         if let (ModelKind::BendingTorsion, Actuation::Sweep { base, input, values, .. }, None) = (model, &scene.actuation, &markers) {
@@ -132,6 +142,14 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
             for (k, cfg) in configs.iter().enumerate() {
                 let prev = (k > 0).then(|| (&configs[k - 1], sols[k - 1].selected()));
                 let sol = solve_following(scene, cfg, model, prev, markers.is_none())?;
+                if let Some((pcfg, peq)) = prev {
+                    let predicted = TorsionSolver::predict_from(peq, &pcfg.alpha, cfg);
+                    let d = sol.selected().tip_angles.iter().zip(&predicted).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                    let da = cfg.alpha.iter().zip(&pcfg.alpha).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                    if d > BRANCH_JUMP + 2.0 * da {
+                        branch_changes.push((k, model));
+                    }
+                }
                 sols.push(sol);
                 progress(mi * total + k + 1, total * scene.models.len());
             }
@@ -149,5 +167,5 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
             snap: snap_at[k],
         })
         .collect();
-    Ok(Run { steps, snaps, timeline, input_unit: unit })
+    Ok(Run { steps, snaps, timeline, input_unit: unit, branch_changes })
 }
