@@ -259,6 +259,7 @@ fn main() -> std::process::ExitCode {
             if shape {
                 report::attach_shapes(&mut rep, &run);
             }
+            rep.design = run.steps.first().and_then(|s| report::design_check(&l.scene.robot, &s.config));
             match format {
                 Format::Json => println!("{}", serde_json::to_string_pretty(&rep)?),
                 Format::Csv => print!("{}", report::csv(&rep)),

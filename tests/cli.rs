@@ -215,6 +215,7 @@ fn solve_json_is_documented_shape() {
     for key in ["tip_m", "theta0_rad", "energy_j", "stable", "residual", "iterations", "converged", "stability_measure"] {
         assert!(!e[key].is_null(), "missing {key}");
     }
+    assert_eq!(v["design"]["snap_free"], false, "the snap-sweep robot fails the snap-free test");
     let snaps = v["snaps"].as_array().unwrap();
     assert!(snaps.len() >= 2, "the snap-sweep scene snaps going up and coming back");
     for s in snaps {

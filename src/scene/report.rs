@@ -31,6 +31,27 @@ pub struct Report {
     /// Lists: steps where a model's selected equilibrium is not the continuation of the
     /// previous step's (its branch ended in between).
     pub branch_changes: Vec<BranchChange>,
+    /// Two-tube snap-free design test at the first configuration (see [`design_check`]).
+    pub design: Option<DesignCheck>,
+}
+
+/// The two-tube snap-free test of `model.md` for one configuration's overlap.
+#[derive(Debug, Serialize)]
+pub struct DesignCheck {
+    /// λ = (A/2) L² of the doubly curved link.
+    pub lambda: f64,
+    /// b = L_eff / L.
+    pub b: f64,
+    /// cos √λ − b √λ sin √λ (with √λ < π/2): > 0 means snap-free for every Δα.
+    pub margin: f64,
+    /// The verdict.
+    pub snap_free: bool,
+}
+
+/// The snap-free test for a two-tube scene at `cfg` (None for other tube counts).
+pub fn design_check(robot: &crate::mechanics::Robot, cfg: &crate::mechanics::Configuration) -> Option<DesignCheck> {
+    let tt = crate::mechanics::two_tube::TwoTube::new(robot, cfg).ok()?;
+    Some(DesignCheck { lambda: tt.lambda(), b: tt.b(), margin: tt.snap_free_margin(), snap_free: tt.is_snap_free() })
 }
 
 /// A list step whose selected equilibrium left the previous step's branch.
@@ -320,6 +341,7 @@ pub fn report(scene_name: &str, run: &Run, registration_rows: Option<&RowSelecti
             .collect(),
         marker_summary,
         branch_changes: run.branch_changes.iter().map(|&(step, model)| BranchChange { step, model }).collect(),
+        design: None,
     }
 }
 
@@ -419,6 +441,15 @@ pub fn table(r: &Report) -> String {
         s.push_str(&format!(
             "snap at step {}: fold at {:.9} (±{:.1e}), θ(0) {:?} → {:?}, energy released {:.4e} J\n",
             sn.step, sn.at, sn.bracket, sn.theta0_before_rad, sn.theta0_after_rad, sn.energy_released_j
+        ));
+    }
+    if let Some(d) = &r.design {
+        s.push_str(&format!(
+            "design (first configuration): λ = {:.4}, b = {:.4}, margin {:.4} → {}\n",
+            d.lambda,
+            d.b,
+            d.margin,
+            if d.snap_free { "snap-free for every Δα" } else { "NOT snap-free: some Δα has several equilibria and snaps" }
         ));
     }
     for b in &r.branch_changes {
