@@ -8,7 +8,7 @@
 
 use super::config::{Configuration, Layout, Segment};
 use super::tube::Robot;
-use crate::math::rotation::{hat, rot2};
+use crate::math::rotation::rot2;
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// Per-segment mechanical constants.
@@ -207,6 +207,13 @@ impl Shape {
     }
 }
 
+/// R û for û = hat(u_x, u_y, 0) (u_z = 0 in the Bishop frame), without forming û.
+#[inline]
+fn r_hat(r: &Matrix3<f64>, u: &Vector2<f64>) -> Matrix3<f64> {
+    let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
+    Matrix3::from_columns(&[c2 * -u.y, c2 * u.x, c0 * u.y - c1 * u.x])
+}
+
 /// Number of equal RK steps on [s0, s1] so that no step exceeds `max_step`.
 pub fn steps_for(s0: f64, s1: f64, max_step: f64) -> usize {
     (((s1 - s0) / max_step).ceil() as usize).max(1)
@@ -227,16 +234,21 @@ pub fn integrate_shape(
     let mech = section_mechanics(robot, layout);
     let mut psi = vec![0.0; n];
     let mut dpsi = vec![0.0; n];
+    let nodes = 1 + layout.segments.iter().map(|g| steps_for(g.s0, g.s1, max_step)).sum::<usize>();
     let mut shape = Shape {
-        s: vec![0.0],
-        position: vec![Vector3::zeros()],
-        frame: vec![Matrix3::identity()],
-        psi: vec![Vec::new(); n],
-        dpsi: vec![Vec::new(); n],
-        curvature: Vec::new(),
-        outermost: vec![layout.outermost(0)],
+        s: Vec::with_capacity(nodes),
+        position: Vec::with_capacity(nodes),
+        frame: Vec::with_capacity(nodes),
+        psi: vec![Vec::with_capacity(nodes); n],
+        dpsi: vec![Vec::with_capacity(nodes); n],
+        curvature: Vec::with_capacity(nodes),
+        outermost: Vec::with_capacity(nodes),
         tube_tips: layout.tips.clone(),
     };
+    shape.s.push(0.0);
+    shape.position.push(Vector3::zeros());
+    shape.frame.push(Matrix3::identity());
+    shape.outermost.push(layout.outermost(0));
     let record = |shape: &mut Shape, psi: &[f64], dpsi: &[f64], u: Vector2<f64>| {
         for i in 0..n {
             shape.psi[i].push(psi[i]);
@@ -255,30 +267,34 @@ pub fn integrate_shape(
         let m = &mech[k];
         let steps = steps_for(seg.s0, seg.s1, max_step);
         let h = (seg.s1 - seg.s0) / steps as f64;
-        let eval = |s: f64, psi: &mut [f64], dpsi: &mut [f64]| -> (Matrix3<f64>, f64, Vector2<f64>) {
+        let eval = |s: f64, psi: &mut [f64], dpsi: &mut [f64]| -> (Vector2<f64>, f64) {
             twist(k, s, psi, dpsi);
             let mut zbuf = [Vector2::zeros(); MAX_TUBES];
             let z = &mut zbuf[..n];
             m.rotated(psi, z);
             let u = m.curvature_of(z);
-            (hat(Vector3::new(u.x, u.y, 0.0)), m.energy_of(z, dpsi, &u), u)
+            (u, m.energy_of(z, dpsi, &u))
         };
+        // The end of one step is the start of the next (same segment): evaluate it once.
+        let mut start = eval(seg.s0, &mut psi, &mut dpsi);
         for j in 0..steps {
             let s = seg.s0 + j as f64 * h;
-            let (u1, e1, _) = eval(s, &mut psi, &mut dpsi);
-            let (u2, e2, _) = eval(s + 0.5 * h, &mut psi, &mut dpsi);
-            let (u4, e4, uend) = eval(if j + 1 == steps { seg.s1 } else { s + h }, &mut psi, &mut dpsi);
+            let (u1, e1) = start;
+            let (u2, e2) = eval(s + 0.5 * h, &mut psi, &mut dpsi);
+            let (u4, e4) = eval(if j + 1 == steps { seg.s1 } else { s + h }, &mut psi, &mut dpsi);
+            start = (u4, e4);
+            let uend = u4;
             // RK4 for R' = R û, p' = R e_z (û at the midpoint is shared by stages 2 and 3).
-            let k1r = r * u1;
+            let k1r = r_hat(&r, &u1);
             let k1p = r * ez;
             let r2 = r + k1r * (0.5 * h);
-            let k2r = r2 * u2;
+            let k2r = r_hat(&r2, &u2);
             let k2p = r2 * ez;
             let r3 = r + k2r * (0.5 * h);
-            let k3r = r3 * u2;
+            let k3r = r_hat(&r3, &u2);
             let k3p = r3 * ez;
             let r4 = r + k3r * h;
-            let k4r = r4 * u4;
+            let k4r = r_hat(&r4, &u4);
             let k4p = r4 * ez;
             r += (k1r + 2.0 * k2r + 2.0 * k3r + k4r) * (h / 6.0);
             p += (k1p + 2.0 * k2p + 2.0 * k3p + k4p) * (h / 6.0);
