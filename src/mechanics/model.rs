@@ -7,6 +7,7 @@ use super::tube::Robot;
 use super::two_tube::TwoTube;
 use super::{bending, transmission};
 use crate::error::Result;
+use crate::math::max_abs_diff;
 
 /// Options shared by the models.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,7 +82,7 @@ pub fn solve(
         (Some(p), false) => *stable
             .iter()
             .min_by(|&&a, &&b| {
-                let d = |e: &Equilibrium| e.tip_angles.iter().zip(p).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+                let d = |e: &Equilibrium| max_abs_diff(&e.tip_angles, p);
                 d(&equilibria[a]).partial_cmp(&d(&equilibria[b])).unwrap()
             })
             .unwrap(),

@@ -13,6 +13,7 @@ use super::equilibrium::Equilibrium;
 use super::torsion::{Problem, SearchRange, TorsionSolver};
 use super::tube::Robot;
 use crate::error::{Error, Result};
+use crate::math::max_abs_diff;
 
 /// The actuator input a sweep drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -112,7 +113,7 @@ impl Continuation {
             Input::Beta(_) => from.1.tip_angles.clone(),
         };
         let eq = self.solver.solve_from(&p_to, &guess);
-        let jump = eq.tip_angles.iter().zip(&guess).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let jump = max_abs_diff(&eq.tip_angles, &guess);
         (eq.convergence.converged && jump <= self.branch_jump && eq.stability.stable).then_some(eq)
     }
 
@@ -193,7 +194,7 @@ impl Continuation {
         let (eqs, _) = self.solver.equilibria(&prob, &self.search);
         eqs.into_iter()
             .filter(|e| e.stability.stable)
-            .min_by(|a, b| dist(&a.tip_angles, x).partial_cmp(&dist(&b.tip_angles, x)).unwrap())
+            .min_by(|a, b| max_abs_diff(&a.tip_angles, x).partial_cmp(&max_abs_diff(&b.tip_angles, x)).unwrap())
             .ok_or_else(|| Error::NotApplicable {
                 model: "sweep",
                 reason: format!("no stable equilibrium found after the fold at input value {v}"),
@@ -216,9 +217,6 @@ impl Continuation {
     }
 }
 
-fn dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
-}
 
 /// Values from `from` to `to` in steps of `step`, and back again if `back` (the end point is
 /// always included).

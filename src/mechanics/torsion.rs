@@ -50,6 +50,7 @@ impl StateLayout {
 }
 use super::tube::Robot;
 use crate::error::Result;
+use crate::math::max_abs_diff;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
 
 /// Tuning of the numerical boundary-value solver.
@@ -371,7 +372,7 @@ impl TorsionSolver {
                 }
                 lambda *= 0.5;
             }
-            if !accepted || known.iter().any(|k| max_diff(k, x.as_slice()) < 1e-3) {
+            if !accepted || known.iter().any(|k| max_abs_diff(k, x.as_slice()) < 1e-3) {
                 break;
             }
         }
@@ -445,7 +446,7 @@ impl TorsionSolver {
                 guess[i] = cfg.alpha[0] + (cfg.alpha[i] - cfg.alpha[0]) + axes[i - 1][idx[i - 1]];
             }
             let (x, conv, _) = search.newton_shots(prob, &guess, false, &candidates);
-            if candidates.iter().any(|k| max_diff(k, &x) < 1e-3) {
+            if candidates.iter().any(|k| max_abs_diff(k, &x) < 1e-3) {
                 // Heading for a candidate already found.
             } else if !conv.converged {
                 failed += 1;
@@ -460,7 +461,7 @@ impl TorsionSolver {
                         let (x, conv) = self.newton(prob, c);
                         if !conv.converged {
                             failed += 1;
-                        } else if !found.iter().any(|e| max_diff(&e.tip_angles, &x) < 1e-7) {
+                        } else if !found.iter().any(|e| max_abs_diff(&e.tip_angles, &x) < 1e-7) {
                             found.push(self.equilibrium(prob, &x, conv));
                         }
                     }
@@ -532,6 +533,3 @@ fn det_small(n: usize, m: &[f64]) -> f64 {
     det
 }
 
-fn max_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
-}

@@ -12,6 +12,7 @@ use super::equilibrium::{Convergence, Equilibrium, Method, ModelKind, Stability}
 use super::kinematics::{integrate_shape, section_mechanics};
 use super::tube::Robot;
 use crate::error::Result;
+use crate::math::max_abs_diff;
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 
@@ -106,7 +107,7 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
         let (_, hr) = reduce(&DVector::zeros(n), &h);
         let min_eig = if free.is_empty() { 1.0 } else { hr.symmetric_eigenvalues().min() };
         let converged = gnorm < 1e-9 * (1.0 + e.abs());
-        if converged && !found.iter().any(|f| f.0.iter().zip(&x).all(|(a, b)| (a - b).abs() < 1e-7)) {
+        if converged && !found.iter().any(|f| max_abs_diff(&f.0, &x) < 1e-7) {
             found.push((x, gnorm, it, min_eig));
         }
     }

@@ -5,6 +5,7 @@ use super::file::{Actuation, Scene};
 use super::compare::{motion_signs, InputModel};
 use super::markers::Marker;
 use crate::error::Result;
+use crate::math::max_abs_diff;
 use crate::mechanics::model::{solve, ModelSolution};
 use crate::mechanics::sweep::{Continuation, Snap};
 use crate::mechanics::torsion::{Problem, TorsionSolver};
@@ -95,7 +96,7 @@ fn merge_others(sol: &mut ModelSolution, found: ModelSolution) {
     let branch = sol.equilibria[0].tip_angles.clone();
     sol.failed_starts = found.failed_starts;
     sol.equilibria.extend(
-        found.equilibria.into_iter().filter(|e| e.tip_angles.iter().zip(&branch).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) > 1e-6),
+        found.equilibria.into_iter().filter(|e| max_abs_diff(&e.tip_angles, &branch) > 1e-6),
     );
 }
 
@@ -144,8 +145,8 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
                 let sol = solve_following(scene, cfg, model, prev, markers.is_none())?;
                 if let Some((pcfg, peq)) = prev {
                     let predicted = TorsionSolver::predict_from(peq, &pcfg.alpha, cfg);
-                    let d = sol.selected().tip_angles.iter().zip(&predicted).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-                    let da = cfg.alpha.iter().zip(&pcfg.alpha).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                    let d = max_abs_diff(&sol.selected().tip_angles, &predicted);
+                    let da = max_abs_diff(&cfg.alpha, &pcfg.alpha);
                     if d > BRANCH_JUMP + 2.0 * da {
                         branch_changes.push((k, model));
                     }
