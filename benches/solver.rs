@@ -94,20 +94,19 @@ fn bench_n_tube(c: &mut Criterion) {
     g.finish();
 }
 
-/// 10,000 configurations: rotate the inner tube through 10,000 values (warm-started chain per
-/// thread chunk).
+/// 10,000 configurations: rotate the inner tube through 10,000 values, each solve warm-started
+/// from the previous equilibrium (shape, energy and stability included).
 fn sweep_chunk(robot: &Robot, base: &Configuration, values: &[f64], solver: &TorsionSolver) -> f64 {
     let input = Input::Alpha(1);
     let mut cfg = input.apply(base, values[0]);
-    let mut x = solver.solve_from(&Problem::new(robot, &cfg).unwrap(), &cfg.alpha).tip_angles;
+    let mut eq = solver.solve_from(&Problem::new(robot, &cfg).unwrap(), &cfg.alpha);
     let mut acc = 0.0;
     for &v in &values[1..] {
         let next = input.apply(base, v);
-        let guess = solver.predict(&Problem::new(robot, &cfg).unwrap(), &x, &next);
-        let (xn, conv) = solver.newton(&Problem::new(robot, &next).unwrap(), &guess);
-        assert!(conv.converged);
-        x = xn;
-        acc += x[1];
+        let guess = TorsionSolver::predict_from(&eq, &cfg.alpha, &next);
+        eq = solver.solve_from(&Problem::new(robot, &next).unwrap(), &guess);
+        assert!(eq.convergence.converged);
+        acc += eq.tip_angles[1];
         cfg = next;
     }
     acc

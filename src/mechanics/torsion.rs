@@ -492,17 +492,6 @@ impl TorsionSolver {
         let step = step.unwrap_or(da);
         eq.tip_angles.iter().zip(step.iter()).map(|(t, d)| t + d).collect()
     }
-
-    /// Warm start: predicts the tip angles for `new` from an equilibrium of `old` with the
-    /// Jacobian (δψ_tip = J⁻¹ δα); falls back to shifting by δα.
-    pub fn predict(&self, prob_old: &Problem, tips: &[f64], new: &Configuration) -> Vec<f64> {
-        let shot = self.shoot(prob_old, tips, false);
-        let da = DVector::from_iterator(new.alpha.len(), new.alpha.iter().zip(&shot.alpha).map(|(a, b)| a - b));
-        match shot.jacobian.lu().solve(&da) {
-            Some(d) => tips.iter().zip(d.iter()).map(|(t, d)| t + d).collect(),
-            None => tips.iter().zip(da.iter()).map(|(t, d)| t + d).collect(),
-        }
-    }
 }
 
 /// Determinant of a row-major n×n matrix (n ≤ MAX_TUBES) by Gaussian elimination with partial

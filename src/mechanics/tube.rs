@@ -181,11 +181,4 @@ impl Robot {
     pub fn is_empty(&self) -> bool {
         false
     }
-
-    /// Returns a copy with tube `i` replaced (used by calibration); re-validates.
-    pub fn with_tube(&self, i: usize, tube: Tube) -> Result<Robot> {
-        let mut tubes = self.tubes.clone();
-        tubes[i] = tube;
-        Robot::new(tubes)
-    }
 }

@@ -112,11 +112,6 @@ impl InputModel {
         InputModel { alpha_offset: vec![0.0; n], alpha_lag: vec![0.0; n], beta_lag: vec![0.0; n] }
     }
 
-    /// True when every term is zero.
-    pub fn is_identity(&self) -> bool {
-        self.alpha_offset.iter().chain(&self.alpha_lag).chain(&self.beta_lag).all(|v| *v == 0.0)
-    }
-
     /// The effective configuration of a row with motion signs `signs`.
     pub fn apply(&self, cfg: &Configuration, signs: &MotionSigns) -> Configuration {
         let n = cfg.alpha.len();
