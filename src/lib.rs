@@ -1,50 +1,39 @@
 //! cannula: shapes of concentric-tube robots (active cannulas) from the mechanics of Rucker &
 //! Webster (2008), for any number of tubes, written to Rerun recordings.
 //!
-//! Layers (dependencies point down only):
-//! - [`math`]: elliptic functions, root finding, rotations;
-//! - [`mechanics`]: the solver core (tubes, three models, equilibria, stability, sweeps);
-//! - [`scene`]: scene files (TOML) and marker files (CSV) → validated domain objects, and
-//!   the comparison with measurements;
-//! - [`recording`]: the scene builder that turns results into Rerun archetypes.
+//! The mechanics live in the [`cannula_core`] crate (re-exported as [`core`]); this crate is the
+//! application around it. Layers (dependencies point down only):
+//! - [`scene`]: scene files (TOML) → validated scenes, and running them through the core;
+//! - [`measurement`]: measured markers (CSV), errors, registration, input model, calibration;
+//! - [`report`]: the JSON schema of results and its CSV / table renderings;
+//! - [`recording`]: the scene builder that turns results into Rerun archetypes;
+//! - [`units`]: every conversion between file units (mm, deg, GPa) and SI;
+//! - the binary (`src/main.rs`): files, flags, exit codes.
 //!
-//! Units: SI (m, rad, Pa, N·m², J) everywhere inside the library.
+//! Units: SI (m, rad, Pa, N·m², J) everywhere inside.
 //!
 //! # Example
 //!
-//! The independent cross-check case of `model.md`, solved by the closed form and by the
-//! numerical boundary-value solver:
+//! Parse the embedded default scene, solve it and build its report:
 //!
 //! ```
-//! use cannula::mechanics::torsion::{Problem, TorsionSolver};
-//! use cannula::mechanics::two_tube::TwoTube;
-//! use cannula::mechanics::{Configuration, Material, Robot, Tube};
-//!
-//! let nitinol = Material { youngs_modulus: 60e9, poisson_ratio: 0.3, shear_modulus: None };
-//! // Outermost first: OD, ID, straight length, curved length [m], precurvature [1/m].
-//! let outer = Tube::from_material("outer", 1.6e-3, 1.2e-3, 0.020, 0.125, 5.0, nitinol);
-//! let inner = Tube::from_material("inner", 1.1e-3, 0.8e-3, 0.050, 0.150, 5.0, nitinol);
-//! let robot = Robot::new(vec![outer, inner])?;
-//! // α [rad] and actuator positions β [m] (s = 0 is the constraint plate).
-//! let cfg = Configuration { alpha: vec![2.0, 0.0], beta: vec![-0.020, -0.050] };
-//!
-//! let closed = TwoTube::new(&robot, &cfg)?.equilibria(2.5e-4);
-//! assert_eq!(closed.len(), 1);
-//! let tip = closed[0].shape.tip_position();
-//! assert!((tip - nalgebra::Vector3::new(0.04309428, 0.00505343, 0.14131428)).amax() < 1e-7);
-//!
-//! let solver = TorsionSolver::default();
-//! let numeric = solver.solve_from(&Problem::new(&robot, &cfg)?, &cfg.alpha);
-//! assert!(numeric.convergence.converged && numeric.stability.stable);
-//! assert!((numeric.shape.tip_position() - tip).amax() < 1e-9);
+//! let text = cannula::scene::embedded(cannula::scene::DEFAULT).expect("embedded");
+//! let scene = cannula::scene::parse(text)?;
+//! let run = cannula::scene::run(&scene, None, &|_, _| {})?;
+//! let rep = cannula::report::report(&scene, &run);
+//! assert_eq!(rep.steps.len(), run.steps.len());
+//! assert!(rep.design.is_some_and(|d| !d.snap_free));
 //! # Ok::<(), cannula::Error>(())
 //! ```
 #![warn(missing_docs)]
 
+pub use cannula_core as core;
+
 pub mod error;
-pub mod math;
-pub mod mechanics;
+pub mod measurement;
+pub mod recording;
+pub mod report;
+pub mod scene;
+pub mod units;
 
 pub use error::{Error, Result};
-pub mod recording;
-pub mod scene;

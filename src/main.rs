@@ -3,7 +3,9 @@
 
 use anyhow::{bail, Context, Result};
 use cannula::recording;
-use cannula::scene::{self, markers, report, Scene};
+use cannula::measurement::{fit, markers};
+use cannula::report;
+use cannula::scene::{self, Scene};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -99,9 +101,9 @@ fn load(arg: Option<&str>) -> Result<Loaded> {
 }
 
 fn embedded(name: &str) -> Result<&'static str> {
-    match scene::EMBEDDED.iter().find(|(n, _)| *n == name) {
-        Some((_, t)) => Ok(t),
-        None => bail!("no embedded scene {name:?} (see `cannula scenes`)"),
+    match scene::embedded(name) {
+        Some(t) => Ok(t),
+        None => bail!("no embedded scene {name:?} (embedded: {})", scene::embedded::names()),
     }
 }
 
@@ -116,9 +118,8 @@ fn read_markers(l: &Loaded) -> Result<Option<Vec<markers::Marker>>> {
 }
 
 fn fit(l: &Loaded, params: &[String], register: bool, output: Option<&Path>, format: Format) -> Result<()> {
-    use cannula::scene::fit;
     let markers = read_markers(l)?.with_context(|| format!("{}: the scene has no [markers] section", l.origin))?;
-    let params = params.iter().map(|p| fit::Param::parse(p.trim(), &l.scene.robot)).collect::<cannula::Result<Vec<_>>>()?;
+    let params = params.iter().map(|p| fit::Param::parse(p.trim(), &l.scene.robot)).collect::<Result<Vec<_>, _>>()?;
     let (train, test) = fit::default_split(markers.len());
     let spec = fit::FitSpec { params, train, test, register, max_step: l.scene.options.max_step };
     let input = l.scene.markers.as_ref().map(|m| m.input.clone()).unwrap();
@@ -141,7 +142,7 @@ fn fit(l: &Loaded, params: &[String], register: bool, output: Option<&Path>, for
         // The marker path is made absolute: the calibrated scene may live elsewhere.
         let markers_path = l.scene.markers.as_ref().map(|m| l.dir.clone().unwrap_or_default().join(&m.file));
         let markers_path = markers_path.and_then(|p| p.canonicalize().ok()).map(|p| p.display().to_string());
-        let toml = scene::file::calibrated_toml(&original, &out.robot, &out.input, markers_path.as_deref(), &text)?;
+        let toml = scene::write::calibrated_toml(&original, &out.robot, &out.input, markers_path.as_deref(), &text)?;
         let tmp = path.with_extension("toml.tmp");
         std::fs::write(&tmp, toml).with_context(|| format!("{}: cannot write", tmp.display()))?;
         std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
@@ -150,7 +151,7 @@ fn fit(l: &Loaded, params: &[String], register: bool, output: Option<&Path>, for
     Ok(())
 }
 
-fn fit_report(out: &cannula::scene::fit::FitOutcome, spec: &cannula::scene::fit::FitSpec) -> String {
+fn fit_report(out: &fit::FitOutcome, spec: &fit::FitSpec) -> String {
     let mut s = format!(
         "cannula fit: {} training rows, {} test rows, registration inside the loop: {}\n",
         spec.train.len(),
@@ -255,11 +256,10 @@ fn main() -> std::process::ExitCode {
         Command::Render { scene, output, recording_id } => load(scene.as_deref()).and_then(|l| render(&l, &output, recording_id)),
         Command::Solve { scene, format, shape } => load(Some(&scene)).and_then(|l| {
             let run = solve(&l)?;
-            let mut rep = report::report(&l.scene.name, &run, l.scene.markers.as_ref().and_then(|m| m.registration_rows.as_ref()));
+            let mut rep = report::report(&l.scene, &run);
             if shape {
                 report::attach_shapes(&mut rep, &run);
             }
-            rep.design = run.steps.first().and_then(|s| report::design_check(&l.scene.robot, &s.config));
             match format {
                 Format::Json => println!("{}", serde_json::to_string_pretty(&rep)?),
                 Format::Csv => print!("{}", report::csv(&rep)),

@@ -113,7 +113,7 @@ fn logged_tip_equals_the_solvers_tip() {
     let o = render(None, &out); // the embedded default scene
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (chunks, _) = read_chunks(&out);
-    let scene = cannula::scene::parse(cannula::scene::EMBEDDED.iter().find(|(n, _)| *n == cannula::scene::DEFAULT).unwrap().1).unwrap();
+    let scene = cannula::scene::parse(cannula::scene::embedded(cannula::scene::DEFAULT).unwrap()).unwrap();
     let run = cannula::scene::run(&scene, None, &|_, _| {}).unwrap();
     for (mi, m) in scene.models.iter().enumerate() {
         let logged = points(&chunks, &format!("world/{}/tip", m.name()), "config");
@@ -252,8 +252,8 @@ fn scenes_lists_the_embedded_scenes() {
 
 #[test]
 fn list_branch_changes_agree_with_a_sweep_between_the_entries() {
-    use cannula::mechanics::sweep::{ramp, Continuation, Input};
-    use cannula::mechanics::ModelKind;
+    use cannula::core::sweep::{ramp, Continuation, Input};
+    use cannula::core::ModelKind;
     let sc = cannula::scene::parse(&std::fs::read_to_string(repo("scenes/full-overlap.toml")).unwrap()).unwrap();
     let run = cannula::scene::run(&sc, None, &|_, _| {}).unwrap();
     let bt: Vec<usize> = run.branch_changes.iter().filter(|(_, m)| *m == ModelKind::BendingTorsion).map(|(k, _)| *k).collect();
@@ -265,7 +265,7 @@ fn list_branch_changes_agree_with_a_sweep_between_the_entries() {
     let base = run.steps[13].config.clone();
     // The closed form's equilibrium has no Jacobian: re-solve it numerically as the start.
     let start = {
-        let prob = cannula::mechanics::torsion::Problem::new(&sc.robot, &base).unwrap();
+        let prob = cannula::core::models::bending_torsion::Problem::new(&sc.robot, &base).unwrap();
         cont.solver.solve_from(&prob, &start.tip_angles)
     };
     let sw = cont.sweep(&sc.robot, &base, Input::Alpha(1), &ramp(a, b, 0.5f64.to_radians(), false), start).unwrap();
@@ -273,7 +273,7 @@ fn list_branch_changes_agree_with_a_sweep_between_the_entries() {
     assert!(sw.snaps[0].at > a && sw.snaps[0].at < b);
     // And no sweep between earlier entries snaps (spot check 240° → 260°).
     let base = run.steps[12].config.clone();
-    let prob = cannula::mechanics::torsion::Problem::new(&sc.robot, &base).unwrap();
+    let prob = cannula::core::models::bending_torsion::Problem::new(&sc.robot, &base).unwrap();
     let start = cont.solver.solve_from(&prob, &run.steps[12].models[2].selected().tip_angles);
     let sw = cont.sweep(&sc.robot, &base, Input::Alpha(1), &ramp(run.steps[12].config.alpha[1], a, 0.5f64.to_radians(), false), start).unwrap();
     assert!(sw.snaps.is_empty());

@@ -1,9 +1,11 @@
 //! The measured three-tube data set in ../shared/data/dupont-ctr-em (not part of the repository).
 //! Every test skips with a message when the folder is absent.
 
-use cannula::mechanics::torsion::{Problem, TorsionSolver};
-use cannula::mechanics::ModelKind;
-use cannula::scene::{self, compare::InputModel, fit, markers::Marker, Scene};
+use cannula::core::models::bending_torsion::{Problem, ShootingSolver};
+use cannula::core::ModelKind;
+use cannula::measurement::{fit, input_model::InputModel, markers, markers::Marker};
+use cannula::report;
+use cannula::scene::{self, Scene};
 use std::path::PathBuf;
 
 fn data_dir() -> Option<PathBuf> {
@@ -20,7 +22,7 @@ fn load(dir: &std::path::Path) -> (Scene, Vec<Marker>) {
     let sc = scene::parse(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dupont-em.toml")).unwrap()).unwrap();
     let m = sc.markers.as_ref().unwrap();
     let text = std::fs::read_to_string(dir.join("measured.csv")).unwrap();
-    let markers = scene::markers::parse(&text, "measured.csv", &m.columns, &sc.robot, m.rows.as_deref()).unwrap();
+    let markers = markers::parse(&text, "measured.csv", &m.columns, &sc.robot, m.rows.as_deref()).unwrap();
     (sc, markers)
 }
 
@@ -34,7 +36,7 @@ fn reproduces_the_reference_solver_on_every_row() {
     let col = |n: &str| h.iter().position(|x| x == n).unwrap();
     let rows: Vec<Vec<f64>> = rdr.records().map(|r| r.unwrap().iter().map(|v| v.parse().unwrap()).collect()).collect();
     assert_eq!(rows.len(), markers.len());
-    let solver = TorsionSolver { max_step: 1e-3, ..Default::default() };
+    let solver = ShootingSolver { max_step: 1e-3, ..Default::default() };
     let mut prev: Option<Vec<f64>> = None;
     let (mut worst_tip, mut worst_tan, mut worst_ang, mut worst_tau) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for (k, (m, r)) in markers.iter().zip(&rows).enumerate() {
@@ -72,7 +74,7 @@ fn nominal_errors_match_the_data_readme_and_models_rank_as_in_the_seed() {
     let Some(dir) = data_dir() else { return };
     let (sc, markers) = load(&dir);
     let run = scene::run(&sc, Some(markers), &|_, _| {}).unwrap();
-    let rep = scene::report::report(&sc.name, &run, None);
+    let rep = report::report(&sc, &run);
     let by = |m: ModelKind| rep.marker_summary.iter().find(|s| s.model == m).unwrap();
     let bt = by(ModelKind::BendingTorsion);
     let bo = by(ModelKind::BendingOnly);
@@ -88,8 +90,9 @@ fn nominal_errors_match_the_data_readme_and_models_rank_as_in_the_seed() {
     assert!(reg.angle_deg > 2.0 && reg.angle_deg < 4.5, "registration {}°", reg.angle_deg);
     assert!(reg.test_registered.tip_mm.mean < reg.test_raw.tip_mm.mean);
     // A chosen registration subset: fit on the first half, test on the second.
-    let half = scene::markers::RowSelection::Range(0, 435);
-    let rep_half = scene::report::report(&sc.name, &run, Some(&half));
+    let mut halves = sc.clone();
+    halves.markers.as_mut().unwrap().registration_rows = Some(markers::RowSelection::Range(0, 435));
+    let rep_half = report::report(&halves, &run);
     let r = rep_half.marker_summary.iter().find(|s| s.model == ModelKind::BendingTorsion).unwrap().registration.as_ref().unwrap();
     assert_eq!((r.train_rows, r.test_rows), (435, 435));
     assert!(r.train_registered.tip_mm.mean < bt.tip_error_mm.mean);

@@ -1,8 +1,9 @@
 //! Marker CSV parsing, rigid registration and motion signs on small synthetic data.
 
-use cannula::mechanics::{Configuration, Material, Robot, Tube};
-use cannula::scene::compare::{kabsch, motion_signs, InputModel};
-use cannula::scene::markers::{parse, ColumnMap};
+use cannula::core::{Configuration, Material, Robot, Tube};
+use cannula::measurement::input_model::{motion_signs, InputModel};
+use cannula::measurement::markers::{parse, ColumnMap};
+use cannula::measurement::registration::kabsch;
 use nalgebra::{Rotation3, Vector3};
 
 fn robot() -> Robot {
@@ -79,7 +80,8 @@ fn motion_signs_follow_unwrapped_rotation() {
 /// (tip exactly, backbone points to the interpolation error), the torsion model must not.
 #[test]
 fn markers_from_a_model_are_matched_by_that_model() {
-    use cannula::mechanics::{bending, ModelKind};
+    use cannula::core::models::bending_only;
+    use cannula::core::ModelKind;
     let scene_text = r#"
 name = "synthetic"
 [[tubes]]
@@ -110,20 +112,20 @@ beta_mm = [-50.0, -80.0]
     let mut csv = String::from("alpha_deg_a,alpha_deg_b,beta_mm_a,beta_mm_b,tip_x_mm,tip_y_mm,tip_z_mm,s1,p1x,p1y,p1z\n");
     for (k, da) in [30.0f64, 90.0, 150.0].iter().enumerate() {
         let cfg = Configuration { alpha: vec![0.0, da.to_radians()], beta: vec![-0.05, -0.08] };
-        let e = bending::solve(&sc.robot, &cfg, sc.options.max_step).unwrap();
+        let e = bending_only::solve(&sc.robot, &cfg, sc.options.max_step).unwrap();
         let t = e.shape.tip_position() * 1e3;
         let s1 = 20.0 + 10.0 * k as f64;
         let p = e.shape.position_at(s1 * 1e-3) * 1e3;
         csv.push_str(&format!("0,{da},-50,-80,{:.12},{:.12},{:.12},{s1},{:.12},{:.12},{:.12}\n", t.x, t.y, t.z, p.x, p.y, p.z));
     }
     let map = ColumnMap {
-        points: Some(vec![cannula::scene::markers::PointColumns { s_mm: None, s_column: Some("s1".into()), xyz_mm: vec!["p1x".into(), "p1y".into(), "p1z".into()] }]),
+        points: Some(vec![cannula::measurement::markers::PointColumns { s_mm: None, s_column: Some("s1".into()), xyz_mm: vec!["p1x".into(), "p1y".into(), "p1z".into()] }]),
         ..Default::default()
     };
     let markers = parse(&csv, "synthetic.csv", &map, &sc.robot, None).unwrap();
     assert_eq!(markers[2].points.len(), 1);
     let run = cannula::scene::run(&sc, Some(markers), &|_, _| {}).unwrap();
-    let rep = cannula::scene::report::report(&sc.name, &run, None);
+    let rep = cannula::report::report(&sc, &run);
     let by = |m: ModelKind| rep.marker_summary.iter().find(|s| s.model == m).unwrap();
     let bo = by(ModelKind::BendingOnly);
     assert!(bo.tip_error_mm.max < 1e-8, "{:?}", bo.tip_error_mm);

@@ -14,7 +14,8 @@
 
 pub mod style;
 
-use crate::mechanics::{Equilibrium, ModelKind};
+use crate::units::{to_deg, to_mm};
+use cannula_core::{Equilibrium, ModelKind};
 use crate::scene::{Run, Scene};
 use rerun::RecordingStream;
 use style::{model_color, tube_shade, PROFILE_SCALE};
@@ -106,8 +107,8 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
         let mut info = format!("## step {}\n\n", step.index);
         info.push_str(&format!(
             "α = {:?} deg, β = {:?} mm\n\n",
-            step.config.alpha.iter().map(|a| round3(a.to_degrees())).collect::<Vec<_>>(),
-            step.config.beta.iter().map(|b| round3(b * 1e3)).collect::<Vec<_>>()
+            step.config.alpha.iter().map(|a| round3(to_deg(*a))).collect::<Vec<_>>(),
+            step.config.beta.iter().map(|b| round3(to_mm(*b))).collect::<Vec<_>>()
         ));
         for sol in &step.models {
             let eq = sol.selected();
@@ -137,10 +138,10 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
                     None => rec.log(path, &rerun::Clear::flat())?,
                 }
             }
-            let tip = eq.shape.tip_position() * 1e3;
+            let tip = eq.shape.tip_position().map(to_mm);
             rec.log(format!("plots/step/tip_mm/{}", sol.model.name()), &rerun::Scalars::new([tip.x, tip.y, tip.z]))?;
             // Profiles φ(s), θ(s) as 2D strips.
-            let s_mm: Vec<f64> = eq.shape.s.iter().map(|s| s * 1e3).collect();
+            let s_mm: Vec<f64> = eq.shape.s.iter().map(|&s| to_mm(s)).collect();
             let phi = eq.shape.phi();
             let strip = |vals: &[f64]| -> Vec<Vec<[f32; 2]>> {
                 let mut out = vec![Vec::new()];
@@ -222,9 +223,9 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
                     &rerun::LineStrips3D::new([[f32v(&tip), f32v(&m.tip)]])
                         .with_colors([model_color(sol.model)])
                         .with_radii([rerun::Radius::new_ui_points(1.5)])
-                        .with_labels([format!("{:.2} mm", (tip - m.tip).norm() * 1e3)]),
+                        .with_labels([format!("{:.2} mm", to_mm((tip - m.tip).norm()))]),
                 )?;
-                rec.log(format!("plots/error/tip_mm/{}", sol.model.name()), &rerun::Scalars::single((tip - m.tip).norm() * 1e3))?;
+                rec.log(format!("plots/error/tip_mm/{}", sol.model.name()), &rerun::Scalars::single(to_mm((tip - m.tip).norm())))?;
             }
         }
         if let Some(si) = step.snap {
@@ -235,7 +236,7 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
                 run.timeline,
                 s.at * scale,
                 s.energy_released,
-                (s.after.shape.tip_position() - s.before.shape.tip_position()).norm() * 1e3
+                to_mm((s.after.shape.tip_position() - s.before.shape.tip_position()).norm())
             );
             info.push_str(&format!("\n**{msg}**\n"));
             rec.log("events", &rerun::TextLog::new(msg).with_level(rerun::TextLogLevel::WARN))?;
@@ -357,7 +358,7 @@ fn summary_markdown(scene: &Scene, run: &Run) -> String {
     for st in &run.steps {
         for sol in &st.models {
             let e = sol.selected();
-            let t = e.shape.tip_position() * 1e3;
+            let t = e.shape.tip_position().map(to_mm);
             md.push_str(&format!(
                 "| {} | {} | {:.3} | {:.3} | {:.3} | {} | {} | {:.1e} |\n",
                 st.index,

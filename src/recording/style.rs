@@ -1,6 +1,6 @@
 //! Fixed colours: one hue per model, lighter shades for inner tubes.
 
-use crate::mechanics::ModelKind;
+use cannula_core::ModelKind;
 
 /// Profile strips plot −`PROFILE_SCALE`·angle[rad] against s[mm] (2D views have +y down).
 pub const PROFILE_SCALE: f64 = 20.0;

@@ -1,25 +1,96 @@
-//! Scenes: the TOML format ([`file`]), the validated scene ([`Scene`]), running it through the
-//! solver core ([`run`]), and measured markers ([`markers`]). No file-system access here: the
-//! caller reads files and passes their text.
+//! Scenes: the TOML format ([`file`]), its validation into a [`Scene`] ([`parse`]), writing
+//! calibrated scenes back ([`write`]), the scenes shipped in the binary ([`embedded`]), and
+//! running a scene through the solver core ([`run`]). No file-system access here: the caller
+//! reads files and passes their text.
 
-pub mod compare;
+pub mod embedded;
+mod error;
 pub mod file;
-pub mod fit;
-pub mod markers;
-pub mod report;
+pub mod parse;
 pub mod run;
+pub mod write;
 
-pub use file::{parse, Actuation, Scene};
-pub use run::{run, Run, StepResult};
+pub use embedded::{embedded, DEFAULT, EMBEDDED};
+pub use error::SceneError;
+pub use parse::parse;
+pub use run::{run, Run, SnapReport, StepResult};
 
-/// Scenes shipped inside the binary: (name, TOML text).
-pub const EMBEDDED: &[(&str, &str)] = &[
-    ("full-overlap", include_str!("../../scenes/full-overlap.toml")),
-    ("partial-overlap", include_str!("../../scenes/partial-overlap.toml")),
-    ("long-cannula", include_str!("../../scenes/long-cannula.toml")),
-    ("three-tube", include_str!("../../scenes/three-tube.toml")),
-    ("snap-sweep", include_str!("../../scenes/snap-sweep.toml")),
-];
+use crate::measurement::input_model::InputModel;
+use crate::measurement::markers::{ColumnMap, RowSelection};
+use cannula_core::sweep::Input;
+use cannula_core::{Configuration, ModelKind, Robot, SolveOptions};
 
-/// Name of the default embedded scene.
-pub const DEFAULT: &str = "full-overlap";
+/// What the scene actuates.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Actuation {
+    /// One configuration.
+    Single(Configuration),
+    /// A list of configurations (solved in order, following the branch).
+    List(Vec<Configuration>),
+    /// A sweep of one input.
+    Sweep {
+        /// Configuration holding every other input.
+        base: Configuration,
+        /// The swept input.
+        input: Input,
+        /// Input values in sweep order (SI: rad or m).
+        values: Vec<f64>,
+        /// Timeline-friendly name, e.g. `alpha_inner`.
+        name: String,
+        /// Display unit of the input (`deg`, `rad`, `mm`, `m`).
+        unit: String,
+    },
+}
+
+impl Actuation {
+    /// Every configuration in order.
+    pub fn configurations(&self) -> Vec<Configuration> {
+        match self {
+            Actuation::Single(c) => vec![c.clone()],
+            Actuation::List(l) => l.clone(),
+            Actuation::Sweep { base, input, values, .. } => values.iter().map(|&v| input.apply(base, v)).collect(),
+        }
+    }
+}
+
+/// Where the scene's measured markers come from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarkerSource {
+    /// Path as written in the scene (relative to the scene file).
+    pub file: String,
+    /// Column mapping.
+    pub columns: ColumnMap,
+    /// Optional row selection, e.g. `"0..870"` or `"0,5,10"`.
+    pub rows: Option<String>,
+    /// Rows (indices into the selected rows) to fit the reported registration on; default:
+    /// every ~10th row, tested on the row 5 later.
+    pub registration_rows: Option<RowSelection>,
+    /// Input model applied to the marker rows (offsets, direction-dependent lag).
+    pub input: InputModel,
+}
+
+/// A validated scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Name.
+    pub name: String,
+    /// Description.
+    pub description: String,
+    /// Where s = 0 is and why.
+    pub arc_length_origin: String,
+    /// The robot.
+    pub robot: Robot,
+    /// Models to run.
+    pub models: Vec<ModelKind>,
+    /// Solver options.
+    pub options: SolveOptions,
+    /// Actuation.
+    pub actuation: Actuation,
+    /// Measured markers, if any.
+    pub markers: Option<MarkerSource>,
+    /// Spacing of drawn material frames [m].
+    pub frame_spacing: f64,
+    /// Fixed recording id, if given.
+    pub recording_id: Option<String>,
+}
+

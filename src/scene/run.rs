@@ -1,15 +1,16 @@
 //! Runs a scene through the solver core: every configuration, every model, sweeps with
 //! continuation and snaps. Pure computation: no files, no Rerun.
 
-use super::file::{Actuation, Scene};
-use super::compare::{motion_signs, InputModel};
-use super::markers::Marker;
+use super::{Actuation, Scene};
 use crate::error::Result;
-use crate::math::max_abs_diff;
-use crate::mechanics::model::{solve, ModelSolution};
-use crate::mechanics::sweep::{Continuation, Snap};
-use crate::mechanics::torsion::{Problem, TorsionSolver};
-use crate::mechanics::{Configuration, Equilibrium, ModelKind};
+use crate::measurement::input_model::{motion_signs, InputModel};
+use crate::measurement::markers::Marker;
+use cannula_core::branch::{Followed, Follower};
+use cannula_core::math::max_abs_diff;
+use cannula_core::models::bending_torsion::{predict_from, Problem};
+use cannula_core::sweep::{Continuation, Snap};
+use cannula_core::tolerance::DISTINCT_EQUILIBRIUM;
+use cannula_core::{solve, Configuration, Equilibrium, ModelKind, ModelSolution};
 
 /// Results for one configuration.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,13 +73,11 @@ fn solve_following(
     all: bool,
 ) -> Result<ModelSolution> {
     let opts = &scene.options;
-    let numeric = model == ModelKind::BendingTorsion && !(scene.robot.len() == 2 && opts.closed_form);
+    let numeric = model == ModelKind::BendingTorsion && !opts.uses_closed_form(&scene.robot);
     if let (true, Some((pcfg, peq))) = (numeric, prev) {
-        let solver = TorsionSolver { max_step: opts.max_step, ..opts.solver };
+        let follower = Follower { solver: opts.shooting(), max_jump: f64::INFINITY };
         let p_new = Problem::new(&scene.robot, cfg)?;
-        let guess = TorsionSolver::predict_from(peq, &pcfg.alpha, cfg);
-        let eq = solver.solve_from(&p_new, &guess);
-        if eq.convergence.converged && eq.stability.stable {
+        if let Followed::Continued(eq) = follower.follow(&p_new, pcfg, peq) {
             let mut sol = ModelSolution { model, equilibria: vec![eq], selected: 0, failed_starts: 0 };
             if all {
                 let found = solve(&scene.robot, cfg, model, opts, None)?;
@@ -87,16 +86,16 @@ fn solve_following(
             return Ok(sol);
         }
     }
-    solve(&scene.robot, cfg, model, opts, prev.map(|p| p.1.tip_angles.as_slice()))
+    Ok(solve(&scene.robot, cfg, model, opts, prev.map(|p| p.1.tip_angles.as_slice()))?)
 }
 
 /// Adds the equilibria of `found` that differ from `sol`'s first (its selected branch) by more
-/// than 1e-6 rad in some tip angle.
+/// than [`DISTINCT_EQUILIBRIUM`] in some tip angle.
 fn merge_others(sol: &mut ModelSolution, found: ModelSolution) {
     let branch = sol.equilibria[0].tip_angles.clone();
     sol.failed_starts = found.failed_starts;
     sol.equilibria.extend(
-        found.equilibria.into_iter().filter(|e| max_abs_diff(&e.tip_angles, &branch) > 1e-6),
+        found.equilibria.into_iter().filter(|e| max_abs_diff(&e.tip_angles, &branch) > DISTINCT_EQUILIBRIUM),
     );
 }
 
@@ -123,7 +122,7 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
     for (mi, &model) in scene.models.iter().enumerate() {
         let mut sols: Vec<ModelSolution> = Vec::with_capacity(total);
         if let (ModelKind::BendingTorsion, Actuation::Sweep { base, input, values, .. }, None) = (model, &scene.actuation, &markers) {
-            let c = Continuation { solver: TorsionSolver { max_step: scene.options.max_step, ..scene.options.solver }, ..Continuation::default() };
+            let c = Continuation { solver: scene.options.shooting(), ..Continuation::default() };
             let start = c.start(&scene.robot, &configs[0])?;
             let sw = c.sweep_with_progress(&scene.robot, base, *input, values, start, &|k| progress(mi * total + k, total * scene.models.len()))?;
             let last = sw.steps.len() - 1;
@@ -144,7 +143,7 @@ pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize,
                 let prev = (k > 0).then(|| (&configs[k - 1], sols[k - 1].selected()));
                 let sol = solve_following(scene, cfg, model, prev, markers.is_none())?;
                 if let Some((pcfg, peq)) = prev {
-                    let predicted = TorsionSolver::predict_from(peq, &pcfg.alpha, cfg);
+                    let predicted = predict_from(peq, &pcfg.alpha, cfg);
                     let d = max_abs_diff(&sol.selected().tip_angles, &predicted);
                     let da = max_abs_diff(&cfg.alpha, &pcfg.alpha);
                     if d > BRANCH_JUMP + 2.0 * da {

@@ -1,0 +1,58 @@
+//! Following a branch of stable equilibria: the one decision shared by lists of configurations,
+//! sweeps and calibration. Warm-start Newton from a prediction; the result continues the branch
+//! if it converged, is stable and lies within `max_jump` of the prediction. Otherwise the branch
+//! has ended (a fold) or the start fell into another basin, and the caller decides: locate the
+//! fold (sweeps), run the full search (lists), try another guess (calibration).
+
+use crate::equilibrium::Equilibrium;
+use crate::math::max_abs_diff;
+use crate::models::bending_torsion::{predict_from, Problem, ShootingSolver};
+use crate::robot::Configuration;
+
+/// The outcome of one warm start.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Followed {
+    /// Converged, stable and near the prediction: the same branch.
+    Continued(Equilibrium),
+    /// Not on the branch: the corrected attempt, for the caller to report or discard.
+    Ended(Equilibrium),
+}
+
+impl Followed {
+    /// The continued equilibrium, if the branch continued.
+    pub fn continued(self) -> Option<Equilibrium> {
+        match self {
+            Followed::Continued(e) => Some(e),
+            Followed::Ended(_) => None,
+        }
+    }
+}
+
+/// Branch following with the shooting solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Follower {
+    /// The solver.
+    pub solver: ShootingSolver,
+    /// Largest accepted distance between the guess and the corrected tip angles [rad]
+    /// (`f64::INFINITY`: any converged stable root near the guess).
+    pub max_jump: f64,
+}
+
+impl Follower {
+    /// Corrects `guess` (tip angles [rad]) at `prob`'s configuration.
+    pub fn correct(&self, prob: &Problem, guess: &[f64]) -> Followed {
+        let eq = self.solver.solve_from(prob, guess);
+        let jump = max_abs_diff(&eq.tip_angles, guess);
+        if eq.convergence.converged && eq.stability.stable && jump <= self.max_jump {
+            Followed::Continued(eq)
+        } else {
+            Followed::Ended(eq)
+        }
+    }
+
+    /// Continues equilibrium `from` at `from_cfg` to `prob`'s configuration: the first-order
+    /// predictor ([`predict_from`]), then [`Self::correct`].
+    pub fn follow(&self, prob: &Problem, from_cfg: &Configuration, from: &Equilibrium) -> Followed {
+        self.correct(prob, &predict_from(from, &from_cfg.alpha, prob.cfg))
+    }
+}

@@ -1,0 +1,125 @@
+//! Typed errors of the solver core. Fields are named structurally ([`Field`]) with their value in
+//! SI units, so a caller that reads its own file format can name its own key and unit.
+
+use thiserror::Error;
+
+/// A tube quantity that validation can reject.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TubeQuantity {
+    /// Outer diameter [m].
+    OuterDiameter,
+    /// Inner diameter [m].
+    InnerDiameter,
+    /// Straight length [m].
+    StraightLength,
+    /// Curved length [m].
+    CurvedLength,
+    /// Straight + curved length [m].
+    Length,
+    /// Precurvature κ [1/m].
+    Precurvature,
+    /// Precurvature direction δ [rad].
+    PrecurvatureAngle,
+    /// Bending stiffness EI [N·m²].
+    BendingStiffness,
+    /// Torsional stiffness GJ [N·m²].
+    TorsionalStiffness,
+}
+
+impl TubeQuantity {
+    /// Name and SI unit, e.g. `("outer_diameter", "m")`.
+    pub fn name_and_unit(self) -> (&'static str, &'static str) {
+        match self {
+            TubeQuantity::OuterDiameter => ("outer_diameter", "m"),
+            TubeQuantity::InnerDiameter => ("inner_diameter", "m"),
+            TubeQuantity::StraightLength => ("straight_length", "m"),
+            TubeQuantity::CurvedLength => ("curved_length", "m"),
+            TubeQuantity::Length => ("length", "m"),
+            TubeQuantity::Precurvature => ("precurvature", "1/m"),
+            TubeQuantity::PrecurvatureAngle => ("precurvature_angle", "rad"),
+            TubeQuantity::BendingStiffness => ("bending_stiffness", "N·m²"),
+            TubeQuantity::TorsionalStiffness => ("torsional_stiffness", "N·m²"),
+        }
+    }
+}
+
+/// Which input a validation error is about.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Field {
+    /// The list of tubes (count, nesting of the whole set).
+    Tubes,
+    /// One quantity of tube `index` (outermost first).
+    Tube {
+        /// 0-based index, outermost first.
+        index: usize,
+        /// The tube's name.
+        name: String,
+        /// The quantity.
+        quantity: TubeQuantity,
+    },
+    /// The rotation α of tube `index` [rad] (`None`: the whole vector, e.g. its length).
+    Alpha(Option<usize>),
+    /// The actuator position β of tube `index` [m] (`None`: the whole vector).
+    Beta(Option<usize>),
+    /// A solver or study setting, by name (e.g. `max_step`) [SI].
+    Setting(&'static str),
+}
+
+impl std::fmt::Display for Field {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Field::Tubes => write!(f, "tubes"),
+            Field::Tube { index, name, quantity } => {
+                let (q, unit) = quantity.name_and_unit();
+                write!(f, "tubes[{index}] ({name}).{q} [{unit}]")
+            }
+            Field::Alpha(None) => write!(f, "alpha [rad]"),
+            Field::Alpha(Some(i)) => write!(f, "alpha[{i}] [rad]"),
+            Field::Beta(None) => write!(f, "beta [m]"),
+            Field::Beta(Some(i)) => write!(f, "beta[{i}] [m]"),
+            Field::Setting(s) => write!(f, "{s}"),
+        }
+    }
+}
+
+/// Everything the core can refuse or fail at.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// An input is out of its valid range. `value` is the offending value in SI units (NaN
+    /// where the field is not a single number, e.g. a vector of the wrong length).
+    #[error("{field} = {value}: {reason}")]
+    Invalid {
+        /// The offending input.
+        field: Field,
+        /// Its value [SI].
+        value: f64,
+        /// Why it is rejected (no numbers in SI: the caller shows `value` in its own units).
+        reason: String,
+    },
+    /// A model cannot be applied to this robot (e.g. the closed form needs exactly two tubes).
+    #[error("model {model} not applicable: {reason}")]
+    NotApplicable {
+        /// Model or method name.
+        model: &'static str,
+        /// Reason.
+        reason: String,
+    },
+    /// A continuation (sweep) could not follow or re-find a stable branch.
+    #[error("continuation failed at input value {at}: {reason}")]
+    Continuation {
+        /// Input value where it failed [rad or m].
+        at: f64,
+        /// What happened.
+        reason: String,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::Invalid`].
+    pub fn invalid(field: Field, value: f64, reason: impl Into<String>) -> Self {
+        Error::Invalid { field, value, reason: reason.into() }
+    }
+}
+
+/// Core result type.
+pub type Result<T> = std::result::Result<T, Error>;

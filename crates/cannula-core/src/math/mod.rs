@@ -1,0 +1,13 @@
+//! Numerical building blocks with no mechanics in them: Jacobi elliptic functions for any
+//! parameter m ≥ 0, scalar root finding, the RK4 integrator, small determinants and rotations.
+
+pub mod det;
+pub mod elliptic;
+pub mod rk4;
+pub mod roots;
+pub mod rotation;
+
+/// max_i |a_i − b_i| (the max-norm distance between two angle vectors, e.g. tip angles).
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}

@@ -1,0 +1,319 @@
+//! The paper's closed form for two tubes (Sections II–III, `model.md`).
+//!
+//! On the doubly curved link (local coordinate t ∈ [0, L] from its start s_a) the relative angle
+//! θ̃ = ψ_2 − ψ_1 + δ_2 − δ_1 (δ_i: precurvature direction in tube i's material frame) obeys
+//! θ̃'' = (A/2) sin θ̃ with θ̃'(L) = 0. Parametrised by its tip value θ_L, the solution is the
+//! Jacobi amplitude with parameter m = 2/(1 + cos θ_L) ≥ 1 (the paper's eq. 18):
+//!
+//! θ̃(t) = π + 2πj + 2 am(u_L − ωk(L − t) | m),  θ̃'(t) = 2ωk dn(u_L − ωk(L − t) | m),
+//!
+//! with ω = √(A/2), k = 1/√m = |cos(θ_L/2)|, u_L = ±k K(k²) (the turning point of am) and j the
+//! winding number of θ_L about π. The straight transmissions impose
+//! h(θ_L) := θ̃(0) − L_eff θ̃'(0) = Δα̃, L_eff = (GJ_1 D_2 + GJ_2 D_1)/(GJ_1 + GJ_2); every root of
+//! that scalar equation is an equilibrium, and dh/dθ_L > 0 (with the Jacobi field ∂θ̃(t)/∂θ_L
+//! positive along the link) marks a stable one.
+
+use crate::backbone::integrate_shape;
+use crate::equilibrium::{Convergence, Equilibrium, Stability};
+use crate::error::{Error, Result};
+use crate::math::elliptic::{complete_k, jacobi, jacobi_sequence};
+use crate::math::rk4::steps_for;
+use crate::math::roots::{all_roots, brent};
+use crate::models::{Method, ModelKind};
+use crate::robot::{Configuration, Layout, Robot};
+use crate::tolerance::{CLOSED_FORM_RESIDUAL, SAME_TIP_ROOT, TIP_ROOT_XTOL};
+
+use std::f64::consts::PI;
+
+/// The closed-form two-tube problem for one configuration.
+#[derive(Debug, Clone)]
+pub struct ClosedForm {
+    /// A of eq. 14 [1/m²] (with |κ_i|).
+    pub a: f64,
+    /// Start of the doubly curved link [m].
+    pub link_start: f64,
+    /// Length L of the doubly curved link [m] (0 if the curves do not overlap).
+    pub link_length: f64,
+    /// Transmission lengths D_i from each actuator to the link start [m].
+    pub transmission: [f64; 2],
+    /// Effective transmission length L_eff [m].
+    pub l_eff: f64,
+    /// δ_2 − δ_1 [rad].
+    pub delta: f64,
+    /// Δα̃ = α_2 − α_1 + δ [rad].
+    pub delta_alpha: f64,
+    gj: [f64; 2],
+    robot: Robot,
+    cfg: Configuration,
+    layout: Layout,
+}
+
+/// Samples per 2π of θ_L in the root scan.
+pub const ROOT_SAMPLES: usize = 256;
+
+/// Derivative step for dh/dθ_L and the Jacobi field [rad].
+const FD: f64 = 1e-6;
+
+impl ClosedForm {
+    /// Sets up the closed form; needs exactly two tubes.
+    pub fn new(robot: &Robot, cfg: &Configuration) -> Result<ClosedForm> {
+        if robot.len() != 2 {
+            return Err(Error::NotApplicable {
+                model: "closed form",
+                reason: format!("needs exactly two tubes, robot has {}", robot.len()),
+            });
+        }
+        cfg.validate(robot)?;
+        let layout = cfg.layout(robot);
+        let t = robot.tubes();
+        let (ei, gj) = ([t[0].bending_stiffness, t[1].bending_stiffness], [t[0].torsional_stiffness, t[1].torsional_stiffness]);
+        let (k1, k2) = (t[0].precurvature.abs(), t[1].precurvature.abs());
+        let a = 2.0 * k1 * k2 * ei[0] * ei[1] * (gj[0] + gj[1]) / (gj[0] * gj[1] * (ei[0] + ei[1]));
+        let start = layout.curve_starts[0].max(layout.curve_starts[1]).max(0.0);
+        let end = layout.tips[0].min(layout.tips[1]);
+        let link_length = if a > 0.0 { (end - start).max(0.0) } else { 0.0 };
+        let transmission = [start - cfg.beta[0], start - cfg.beta[1]];
+        let l_eff = (gj[0] * transmission[1] + gj[1] * transmission[0]) / (gj[0] + gj[1]);
+        let sgn = |k: f64| if k < 0.0 { PI } else { 0.0 };
+        let delta = (t[1].precurvature_angle + sgn(t[1].precurvature)) - (t[0].precurvature_angle + sgn(t[0].precurvature));
+        Ok(ClosedForm {
+            a,
+            link_start: start,
+            link_length,
+            transmission,
+            l_eff,
+            delta,
+            delta_alpha: cfg.alpha[1] - cfg.alpha[0] + delta,
+            gj,
+            robot: robot.clone(),
+            cfg: cfg.clone(),
+            layout,
+        })
+    }
+
+    /// λ = (A/2) L² of the snap-free test.
+    pub fn lambda(&self) -> f64 {
+        0.5 * self.a * self.link_length * self.link_length
+    }
+
+    /// b = L_eff / L of the snap-free test (∞ for an empty link).
+    pub fn b(&self) -> f64 {
+        self.l_eff / self.link_length
+    }
+
+    /// Snap-free margin cos √λ − b √λ sin √λ (> 0 with √λ < π/2 ⇔ no snap for any Δα).
+    pub fn snap_free_margin(&self) -> f64 {
+        let r = self.lambda().sqrt();
+        if r >= PI / 2.0 {
+            return (PI / 2.0 - r).min(r.cos() - self.b() * r * r.sin());
+        }
+        r.cos() - self.l_eff / self.link_length * r * r.sin()
+    }
+
+    /// The design test of `model.md`: √λ tan √λ < 1/b with √λ < π/2.
+    pub fn is_snap_free(&self) -> bool {
+        self.link_length == 0.0 || self.snap_free_margin() > 0.0
+    }
+
+    /// θ̃(t) and θ̃'(t) on the link for tip value θ_L (t from the link start) [rad, rad/m].
+    pub fn theta_at(&self, theta_l: f64, t: f64) -> (f64, f64) {
+        if self.link_length == 0.0 {
+            return (theta_l, 0.0);
+        }
+        let j = ((theta_l - PI) / (2.0 * PI)).round();
+        let phi_l = theta_l - PI - 2.0 * PI * j;
+        let k = (0.5 * phi_l).sin().abs();
+        if k < 1e-300 || 1.0 - k < 1e-16 {
+            return (theta_l, 0.0); // resting at the bottom (θ = π) or at the top (θ = 0)
+        }
+        let m = 1.0 / (k * k);
+        let omega = (0.5 * self.a).sqrt();
+        let u_l = phi_l.signum() * k * complete_k(k * k);
+        let u = u_l - omega * k * (self.link_length - t);
+        let jf = jacobi(u, m);
+        (PI + 2.0 * PI * j + 2.0 * jf.am, 2.0 * omega * k * jf.dn)
+    }
+
+    /// θ̃ and θ̃' at t = 0, δ, 2δ, … up to the link length (inclusive), via [`jacobi_sequence`].
+    pub fn theta_grid(&self, theta_l: f64, delta: f64) -> Vec<(f64, f64)> {
+        let n = (self.link_length / delta).round() as usize;
+        let j = ((theta_l - PI) / (2.0 * PI)).round();
+        let phi_l = theta_l - PI - 2.0 * PI * j;
+        let k = (0.5 * phi_l).sin().abs();
+        if k < 1e-300 || 1.0 - k < 1e-16 {
+            return vec![(theta_l, 0.0); n + 1];
+        }
+        let m = 1.0 / (k * k);
+        let omega = (0.5 * self.a).sqrt();
+        let u0 = phi_l.signum() * k * complete_k(k * k) - omega * k * self.link_length;
+        jacobi_sequence(u0, omega * k * delta, n, m)
+            .into_iter()
+            .map(|jf| (PI + 2.0 * PI * j + 2.0 * jf.am, 2.0 * omega * k * jf.dn))
+            .collect()
+    }
+
+    /// h(θ_L) − δ: the input difference α_2 − α_1 that holds tip value θ_L in equilibrium.
+    pub fn input_for(&self, theta_l: f64) -> f64 {
+        let (th0, dth0) = self.theta_at(theta_l, 0.0);
+        th0 - self.l_eff * dth0 - self.delta
+    }
+
+    /// Smallest Jacobi field ∂θ̃(t)/∂θ_L on the link (64 intervals).
+    fn jacobi_field_min(&self, theta_l: f64) -> f64 {
+        let delta = self.link_length / 64.0;
+        let (a, b) = (self.theta_grid(theta_l + FD, delta), self.theta_grid(theta_l - FD, delta));
+        a.iter().zip(&b).map(|(p, q)| (p.0 - q.0) / (2.0 * FD)).fold(f64::INFINITY, f64::min)
+    }
+
+    /// dh/dθ_L: > 0 on the stable branch [–].
+    pub fn slope(&self, theta_l: f64) -> f64 {
+        (self.input_for(theta_l + FD) - self.input_for(theta_l - FD)) / (2.0 * FD)
+    }
+
+    /// Every tip value θ_L with h(θ_L) = Δα̃ (sorted), found by scanning the window where roots
+    /// can lie (h(x) − x is 2π-periodic: its range over one period bounds the window) with
+    /// `per_turn` samples per 2π, then Brent to 1e-14 rad. Root pairs closer than the sample
+    /// spacing are caught too: at every local extremum of the samples the extremum of h is
+    /// located (Brent on dh/dθ_L) and, if h crosses the target there, both roots are polished.
+    pub fn tip_roots(&self, per_turn: usize) -> Vec<f64> {
+        if self.link_length == 0.0 {
+            return vec![self.delta_alpha];
+        }
+        let target = self.cfg.alpha[1] - self.cfg.alpha[0];
+        let g = |x: f64| self.input_for(x) - target;
+        // Range of the periodic part p = h − x from a coarse pass, widened by the largest change
+        // between neighbouring samples (what p can do between them) and a fixed margin.
+        let coarse = (per_turn / 4).max(16);
+        let p: Vec<f64> = (0..=coarse).map(|q| 2.0 * PI * q as f64 / coarse as f64).map(|x| self.input_for(x) - x).collect();
+        let jump = p.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
+        let lo = p.iter().cloned().fold(f64::INFINITY, f64::min) - jump;
+        let hi = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + jump;
+        let (a, b) = (target - hi - 0.1, target - lo + 0.1);
+        let n = (((b - a) / (2.0 * PI) * per_turn as f64).ceil() as usize).max(8);
+        let xs: Vec<f64> = (0..=n).map(|k| a + (b - a) * k as f64 / n as f64).collect();
+        let gs: Vec<f64> = xs.iter().map(|&x| g(x)).collect();
+        let mut roots: Vec<f64> = Vec::new();
+        let polish = |l: f64, r: f64, roots: &mut Vec<f64>| {
+            if let Some(z) = brent(g, l, r, TIP_ROOT_XTOL, 200) {
+                roots.push(z.x);
+            }
+        };
+        for k in 0..n {
+            if gs[k] == 0.0 {
+                roots.push(xs[k]);
+            } else if gs[k] * gs[k + 1] < 0.0 {
+                polish(xs[k], xs[k + 1], &mut roots);
+            }
+        }
+        for k in 1..n {
+            let extremum = (gs[k] - gs[k - 1]) * (gs[k + 1] - gs[k]) < 0.0;
+            let no_crossing = gs[k - 1] * gs[k] > 0.0 && gs[k] * gs[k + 1] > 0.0;
+            if !(extremum && no_crossing) {
+                continue;
+            }
+            // A local extremum near xs[k] with no sign change around it: two hidden roots?
+            if let Some(ex) = brent(|x| self.slope(x), xs[k - 1], xs[k + 1], 1e-13, 200) {
+                let ge = g(ex.x);
+                if ge * gs[k] < 0.0 {
+                    polish(xs[k - 1], ex.x, &mut roots);
+                    polish(ex.x, xs[k + 1], &mut roots);
+                }
+            }
+        }
+        roots.sort_by(f64::total_cmp);
+        roots.dedup_by(|x, y| (*x - *y).abs() < SAME_TIP_ROOT);
+        roots
+    }
+
+    /// Fold points of the branch diagram: (θ_L, α_2 − α_1) where dh/dθ_L = 0, over one period
+    /// of θ_L starting at `from`.
+    pub fn folds(&self, from: f64, per_turn: usize) -> Vec<(f64, f64)> {
+        if self.link_length == 0.0 {
+            return Vec::new();
+        }
+        all_roots(|x| self.slope(x), from, from + 2.0 * PI, per_turn, 1e-12)
+            .into_iter()
+            .map(|r| (r.x, self.input_for(r.x)))
+            .collect()
+    }
+
+    /// Every equilibrium, with shapes integrated at `max_step` [m], sorted by energy.
+    pub fn equilibria(&self, max_step: f64) -> Vec<Equilibrium> {
+        let mut out: Vec<Equilibrium> =
+            self.tip_roots(ROOT_SAMPLES).into_iter().map(|x| self.equilibrium(x, max_step)).collect();
+        out.sort_by(|a, b| a.energy.total_cmp(&b.energy));
+        out
+    }
+
+    /// Polishes a root with Brent near `theta_l` (used by continuation) and builds the shape.
+    pub fn equilibrium_near(&self, theta_l: f64, max_step: f64) -> Option<Equilibrium> {
+        let target = self.cfg.alpha[1] - self.cfg.alpha[0];
+        let f = |x: f64| self.input_for(x) - target;
+        let w = 0.05;
+        brent(f, theta_l - w, theta_l + w, TIP_ROOT_XTOL, 200).map(|r| self.equilibrium(r.x, max_step))
+    }
+
+    /// The equilibrium with tip value θ_L (assumed a root), shape included.
+    pub fn equilibrium(&self, theta_l: f64, max_step: f64) -> Equilibrium {
+        let (gj1, gj2) = (self.gj[0], self.gj[1]);
+        let sum = gj1 + gj2;
+        let (th_a, dth_a) = self.theta_at(theta_l, 0.0);
+        let dpsi_a = [-gj2 / sum * dth_a, gj1 / sum * dth_a];
+        let psi_a = [
+            self.cfg.alpha[0] + dpsi_a[0] * self.transmission[0],
+            self.cfg.alpha[1] + dpsi_a[1] * self.transmission[1],
+        ];
+        let (sa, l) = (self.link_start, self.link_length);
+        let cfg = &self.cfg;
+        // θ̃ on the RK4 half-step grid of the link (the link is one segment of the layout), by
+        // the addition theorems; other arguments fall back to a direct evaluation.
+        let half = 0.5 * l / steps_for(sa, sa + l, max_step) as f64;
+        let table = if l > 0.0 { self.theta_grid(theta_l, half) } else { Vec::new() };
+        let theta = |t: f64| -> (f64, f64) {
+            let j = (t / half).round();
+            if (t - j * half).abs() < 1e-12 * l.max(1e-3) && (j as usize) < table.len() {
+                table[j as usize]
+            } else {
+                self.theta_at(theta_l, t)
+            }
+        };
+        let twist = |_seg: usize, s: f64, psi: &mut [f64], dpsi: &mut [f64]| {
+            if s <= sa || l == 0.0 {
+                for i in 0..2 {
+                    psi[i] = cfg.alpha[i] + dpsi_a[i] * (s - cfg.beta[i]);
+                    dpsi[i] = dpsi_a[i];
+                }
+            } else {
+                let t = (s - sa).min(l);
+                let (th, dth) = theta(t);
+                let inside = s < sa + l;
+                psi[0] = psi_a[0] - gj2 / sum * (th - th_a);
+                psi[1] = psi_a[1] + gj1 / sum * (th - th_a);
+                dpsi[0] = if inside { -gj2 / sum * dth } else { 0.0 };
+                dpsi[1] = if inside { gj1 / sum * dth } else { 0.0 };
+            }
+        };
+        let (shape, energy) = integrate_shape(&self.robot, cfg, &self.layout, max_step, &twist);
+        let slope = self.slope(theta_l);
+        let min_field = if l > 0.0 { self.jacobi_field_min(theta_l) } else { 1.0 };
+        let residual = self.theta_at(theta_l, l).1.abs()
+            + (self.input_for(theta_l) - (cfg.alpha[1] - cfg.alpha[0])).abs();
+        let tip_angles = (0..2).map(|i| shape.tube_tip_angle(i)).collect();
+        Equilibrium {
+            model: ModelKind::BendingTorsion,
+            method: Method::ClosedForm,
+            base_twist_rate: vec![dpsi_a[0], dpsi_a[1]],
+            tip_angles,
+            energy,
+            stability: Stability { stable: slope > 0.0 && min_field > 0.0, measure: slope, min_measure: slope.min(min_field) },
+            convergence: Convergence { converged: residual < CLOSED_FORM_RESIDUAL, residual, iterations: 0 },
+            jacobian: Vec::new(),
+            shape,
+        }
+    }
+
+    /// The robot this problem was built for.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+}

@@ -1,0 +1,123 @@
+//! Every equilibrium of the bending-and-torsion model: Newton from a grid of relative tip
+//! angles inside the twist bound, on a coarse step first, every distinct root polished.
+
+use super::problem::Problem;
+use super::shooting::ShootingSolver;
+use crate::equilibrium::Equilibrium;
+use crate::math::max_abs_diff;
+use crate::robot::{Configuration, Layout, Robot};
+use crate::tolerance::{NEAR_CANDIDATE, SAME_EQUILIBRIUM, SEARCH_TOLERANCE};
+
+/// Newton iterations allowed per start of the equilibrium search.
+pub const SEARCH_ITERATIONS: usize = 20;
+
+/// RK4 step of the equilibrium search before polishing [m].
+pub const SEARCH_STEP: f64 = 2e-3;
+
+/// Where to look for equilibria: a grid of relative tip-angle offsets.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchRange {
+    /// Grid points per 2π of relative tip angle.
+    pub per_turn: usize,
+    /// Half-width of the window around ψ_tip,i − ψ_tip,1 = α_i − α_1 [rad]; `None` uses the
+    /// twist bound of [`twist_bound`] plus π.
+    pub half_width: Option<f64>,
+    /// Cap on the number of Newton starts (the grid is thinned to respect it).
+    pub max_starts: usize,
+}
+
+impl Default for SearchRange {
+    fn default() -> Self {
+        SearchRange { per_turn: 12, half_width: None, max_starts: 1024 }
+    }
+}
+
+/// Bound on how far a tube's tip angle can lie from its actuator angle [rad]: torque at s is at
+/// most EI_i κ_i κ_max times the curved length beyond s, so the twist is bounded by
+/// (EI/GJ)_i κ_i κ_max (ℓ_i²/2 + ℓ_i D_i), ℓ_i the curved length in the robot, D_i its
+/// straight length up to the curve.
+pub fn twist_bound(robot: &Robot, layout: &Layout, cfg: &Configuration, i: usize) -> f64 {
+    let t = &robot.tubes()[i];
+    let kmax = robot.tubes().iter().map(|x| x.precurvature.abs()).fold(0.0, f64::max);
+    let start = layout.curve_starts[i].max(0.0);
+    let ell = (layout.tips[i] - start).max(0.0);
+    let d = start - cfg.beta[i];
+    t.bending_stiffness / t.torsional_stiffness * t.precurvature.abs() * kmax * (0.5 * ell * ell + ell * d)
+}
+
+impl ShootingSolver {
+    /// Every equilibrium found from a grid of starts (see [`SearchRange`]); converged ones only,
+    /// deduplicated, sorted by energy. Unconverged starts are counted in the second value.
+    pub fn equilibria(&self, prob: &Problem, range: &SearchRange) -> (Vec<Equilibrium>, usize) {
+        let n = prob.robot.len();
+        let cfg = prob.cfg;
+        let mut axes: Vec<Vec<f64>> = Vec::new();
+        let step = 2.0 * std::f64::consts::PI / range.per_turn.max(1) as f64;
+        for i in 1..n {
+            let w = range.half_width.unwrap_or_else(|| {
+                twist_bound(prob.robot, &prob.layout, cfg, i) + twist_bound(prob.robot, &prob.layout, cfg, 0) + std::f64::consts::PI
+            });
+            let count = ((2.0 * w / step).ceil() as usize).max(1);
+            axes.push((0..=count).map(|k| -w + 2.0 * w * k as f64 / count as f64).collect());
+        }
+        // Thin the grid to respect max_starts.
+        let total: usize = axes.iter().map(|a| a.len()).product();
+        if total > range.max_starts && n > 1 {
+            let per = (range.max_starts as f64).powf(1.0 / (n - 1) as f64).floor().max(2.0) as usize;
+            for a in axes.iter_mut() {
+                if a.len() > per {
+                    let (lo, hi) = (a[0], a[a.len() - 1]);
+                    *a = (0..per).map(|k| lo + (hi - lo) * k as f64 / (per - 1) as f64).collect();
+                }
+            }
+        }
+        let mut found: Vec<Equilibrium> = Vec::new();
+        let mut failed = 0;
+        // Starts outside every basin wander; a start in one converges within a few iterations.
+        // The search runs on a coarser grid (its roots differ from the fine ones by far less
+        // than the basins' size) and every distinct candidate is then polished at `max_step`.
+        let search = ShootingSolver {
+            max_iterations: self.max_iterations.min(SEARCH_ITERATIONS),
+            max_step: self.max_step.max(SEARCH_STEP),
+            tolerance: self.tolerance.max(SEARCH_TOLERANCE),
+        };
+        let mut candidates: Vec<Vec<f64>> = Vec::new();
+        let mut idx = vec![0usize; n.saturating_sub(1)];
+        loop {
+            let mut guess = vec![cfg.alpha[0]; n];
+            for i in 1..n {
+                guess[i] = cfg.alpha[0] + (cfg.alpha[i] - cfg.alpha[0]) + axes[i - 1][idx[i - 1]];
+            }
+            let (x, conv, _) = search.newton_shots(prob, &guess, false, &candidates);
+            if candidates.iter().any(|k| max_abs_diff(k, &x) < NEAR_CANDIDATE) {
+                // Heading for a candidate already found.
+            } else if !conv.converged {
+                failed += 1;
+            } else {
+                candidates.push(x);
+            }
+            // Next grid point.
+            let mut d = 0;
+            loop {
+                if d == idx.len() {
+                    for c in &candidates {
+                        let (x, conv) = self.newton(prob, c);
+                        if !conv.converged {
+                            failed += 1;
+                        } else if !found.iter().any(|e| max_abs_diff(&e.tip_angles, &x) < SAME_EQUILIBRIUM) {
+                            found.push(self.equilibrium(prob, &x, conv));
+                        }
+                    }
+                    found.sort_by(|a, b| a.energy.total_cmp(&b.energy));
+                    return (found, failed);
+                }
+                idx[d] += 1;
+                if idx[d] < axes[d].len() {
+                    break;
+                }
+                idx[d] = 0;
+                d += 1;
+            }
+        }
+    }
+}

@@ -1,0 +1,48 @@
+//! The shooting state: one flat array, its offsets for n tubes.
+
+use crate::robot::MAX_TUBES;
+
+/// Largest state: 2n + 2n² + 13 for n = MAX_TUBES.
+pub const STATE_MAX: usize = 2 * MAX_TUBES + 2 * MAX_TUBES * MAX_TUBES + 13;
+
+/// Offsets into the shooting state for n tubes: ψ (n, from 0), ψ' (n), V = ∂ψ/∂ψ_tip (n×n,
+/// row-major), V' (n×n), stored energy (1), R (9, column-major), p (3).
+#[derive(Clone, Copy)]
+pub struct StateLayout {
+    /// ψ'.
+    pub dpsi: usize,
+    /// V.
+    pub v: usize,
+    /// V'.
+    pub dv: usize,
+    /// Energy.
+    pub energy: usize,
+    /// R.
+    pub r: usize,
+    /// p.
+    pub p: usize,
+}
+
+impl StateLayout {
+    /// Offsets for `n` tubes.
+    pub const fn new(n: usize) -> StateLayout {
+        let nv = n * n;
+        StateLayout {
+            dpsi: n,
+            v: 2 * n,
+            dv: 2 * n + nv,
+            energy: 2 * n + 2 * nv,
+            r: 2 * n + 2 * nv + 1,
+            p: 2 * n + 2 * nv + 10,
+        }
+    }
+
+    /// Entries integrated: through the energy, or through p with the shape.
+    pub const fn dim(&self, with_shape: bool) -> usize {
+        if with_shape {
+            self.p + 3
+        } else {
+            self.energy + 1
+        }
+    }
+}

@@ -1,0 +1,76 @@
+//! The piecewise layout of tube sections along the backbone: where each tube is present and
+//! curved, and its precurvature there.
+
+use super::configuration::Configuration;
+use super::robot::Robot;
+use crate::tolerance::LENGTH_EPS;
+use nalgebra::Vector2;
+
+/// One stretch of backbone on which the set of present and of curved tubes is constant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// Start arc length [m].
+    pub s0: f64,
+    /// End arc length [m].
+    pub s1: f64,
+    /// Tube i occupies this stretch.
+    pub present: Vec<bool>,
+    /// Tube i is in its curved part here (implies present).
+    pub curved: Vec<bool>,
+    /// Tube i's precurvature vector in its material frame on this stretch [1/m] (0 where
+    /// straight or absent), from [`crate::Tube::precurvature_at`] at the stretch's midpoint.
+    pub precurvature: Vec<Vector2<f64>>,
+}
+
+/// The segments of a configuration, from s = 0 to the distal tip of the longest tube.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    /// Segments in ascending s, contiguous.
+    pub segments: Vec<Segment>,
+    /// Tip arc length of each tube [m].
+    pub tips: Vec<f64>,
+    /// Arc length where each tube's curve starts [m] (may be < 0).
+    pub curve_starts: Vec<f64>,
+}
+
+impl Layout {
+    /// Total backbone length [m].
+    pub fn length(&self) -> f64 {
+        self.segments.last().map(|s| s.s1).unwrap_or(0.0)
+    }
+
+    /// Index of the outermost tube present on segment `k`.
+    pub fn outermost(&self, k: usize) -> usize {
+        self.segments[k].present.iter().position(|&p| p).unwrap_or(0)
+    }
+
+    /// Splits the backbone of a validated configuration into segments of constant tube sets.
+    pub fn new(robot: &Robot, cfg: &Configuration) -> Layout {
+        let n = robot.len();
+        let tips: Vec<f64> = (0..n).map(|i| cfg.beta[i] + robot.tubes()[i].length()).collect();
+        let curve_starts: Vec<f64> =
+            (0..n).map(|i| cfg.beta[i] + robot.tubes()[i].straight_length).collect();
+        let end = tips.iter().cloned().fold(0.0, f64::max);
+        let mut cuts: Vec<f64> = vec![0.0, end];
+        for i in 0..n {
+            for &b in &[tips[i], curve_starts[i]] {
+                if b > 0.0 && b < end {
+                    cuts.push(b);
+                }
+            }
+        }
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup_by(|a, b| (*a - *b).abs() < LENGTH_EPS);
+        let mut segments = Vec::new();
+        for w in cuts.windows(2) {
+            let mid = 0.5 * (w[0] + w[1]);
+            let present: Vec<bool> = (0..n).map(|i| mid < tips[i]).collect();
+            let precurvature: Vec<Vector2<f64>> = (0..n)
+                .map(|i| if present[i] { robot.tubes()[i].precurvature_at(mid - cfg.beta[i]) } else { Vector2::zeros() })
+                .collect();
+            let curved = precurvature.iter().map(|k| *k != Vector2::zeros()).collect();
+            segments.push(Segment { s0: w[0], s1: w[1], present, curved, precurvature });
+        }
+        Layout { segments, tips, curve_starts }
+    }
+}

@@ -1,0 +1,136 @@
+//! One precurved tube and the material it is made of. SI units: metres, pascals, N·m².
+
+use crate::error::{Error, Field, Result, TubeQuantity};
+use nalgebra::Vector2;
+
+/// One precurved superelastic tube: a straight part followed by a circular arc.
+///
+/// The precurvature vector in the tube's material frame is u* = κ (cos δ, sin δ, 0) with
+/// κ = `precurvature` and δ = `precurvature_angle`. δ = 0 is the convention of the seed paper
+/// and `model.md` (curvature about the material x axis, so at α = 0 the tube bends towards −y);
+/// δ = π/2 is the Dupont-lab convention (u* = (0, κ, 0), bends towards +x).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tube {
+    /// Name used in outputs.
+    pub name: String,
+    /// Outer diameter [m].
+    pub outer_diameter: f64,
+    /// Inner diameter [m] (0 for a wire).
+    pub inner_diameter: f64,
+    /// Straight length from the actuator to the start of the curve [m].
+    pub straight_length: f64,
+    /// Curved length at the distal end [m].
+    pub curved_length: f64,
+    /// Precurvature magnitude κ [1/m] (may be 0 for a straight tube).
+    pub precurvature: f64,
+    /// Direction δ of the precurvature in the material frame [rad].
+    pub precurvature_angle: f64,
+    /// Bending stiffness EI [N·m²].
+    pub bending_stiffness: f64,
+    /// Torsional stiffness GJ [N·m²].
+    pub torsional_stiffness: f64,
+}
+
+/// Material and geometry from which stiffnesses are derived.
+#[derive(Debug, Clone, Copy)]
+pub struct Material {
+    /// Young's modulus E [Pa].
+    pub youngs_modulus: f64,
+    /// Poisson's ratio ν (G = E / (2(1 + ν)) unless `shear_modulus` is given).
+    pub poisson_ratio: f64,
+    /// Optional shear modulus override [Pa].
+    pub shear_modulus: Option<f64>,
+}
+
+impl Tube {
+    /// Builds a tube whose stiffnesses follow from its annular cross section and material:
+    /// I = π (OD⁴ − ID⁴)/64, J = 2I, EI = E·I, GJ = G·J.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_material(
+        name: impl Into<String>,
+        outer_diameter: f64,
+        inner_diameter: f64,
+        straight_length: f64,
+        curved_length: f64,
+        precurvature: f64,
+        material: Material,
+    ) -> Tube {
+        let i = std::f64::consts::PI * (outer_diameter.powi(4) - inner_diameter.powi(4)) / 64.0;
+        let g = material
+            .shear_modulus
+            .unwrap_or(material.youngs_modulus / (2.0 * (1.0 + material.poisson_ratio)));
+        Tube {
+            name: name.into(),
+            outer_diameter,
+            inner_diameter,
+            straight_length,
+            curved_length,
+            precurvature,
+            precurvature_angle: 0.0,
+            bending_stiffness: material.youngs_modulus * i,
+            torsional_stiffness: g * 2.0 * i,
+        }
+    }
+
+    /// Total length [m].
+    pub fn length(&self) -> f64 {
+        self.straight_length + self.curved_length
+    }
+
+    /// Precurvature vector (u*_x, u*_y) in the material frame [1/m].
+    pub fn precurvature_vector(&self) -> Vector2<f64> {
+        let (s, c) = self.precurvature_angle.sin_cos();
+        Vector2::new(self.precurvature * c, self.precurvature * s)
+    }
+
+    /// Precurvature vector in the material frame at arc length σ from the tube's proximal end
+    /// [1/m]: 0 on the straight part, u* = κ (cos δ, sin δ) on the curved part. Everything in the
+    /// core asks the tube through this function (per section, at the section's midpoint), so a
+    /// precurvature that varies along the tube changes this function and the section layout only.
+    pub fn precurvature_at(&self, sigma: f64) -> Vector2<f64> {
+        if sigma > self.straight_length && self.precurvature != 0.0 {
+            self.precurvature_vector()
+        } else {
+            Vector2::zeros()
+        }
+    }
+
+    /// Validates this tube's own numbers; `index` names it in errors.
+    pub fn validate(&self, index: usize) -> Result<()> {
+        let field = |quantity| Field::Tube { index, name: self.name.clone(), quantity };
+        let check = |quantity, v: f64, ok: bool, reason: &str| -> Result<()> {
+            if ok {
+                Ok(())
+            } else {
+                Err(Error::invalid(field(quantity), v, reason))
+            }
+        };
+        use TubeQuantity::*;
+        for (q, v) in [
+            (OuterDiameter, self.outer_diameter),
+            (InnerDiameter, self.inner_diameter),
+            (StraightLength, self.straight_length),
+            (CurvedLength, self.curved_length),
+            (Precurvature, self.precurvature),
+            (PrecurvatureAngle, self.precurvature_angle),
+            (BendingStiffness, self.bending_stiffness),
+            (TorsionalStiffness, self.torsional_stiffness),
+        ] {
+            check(q, v, v.is_finite(), "must be a finite number")?;
+        }
+        check(OuterDiameter, self.outer_diameter, self.outer_diameter > 0.0, "must be positive")?;
+        check(
+            InnerDiameter,
+            self.inner_diameter,
+            self.inner_diameter >= 0.0 && self.inner_diameter < self.outer_diameter,
+            "must be at least 0 and less than the outer diameter",
+        )?;
+        check(StraightLength, self.straight_length, self.straight_length >= 0.0, "must not be negative")?;
+        check(CurvedLength, self.curved_length, self.curved_length >= 0.0, "must not be negative")?;
+        check(Length, self.length(), self.length() > 0.0, "straight + curved length must be positive")?;
+        check(BendingStiffness, self.bending_stiffness, self.bending_stiffness > 0.0, "must be positive")?;
+        check(TorsionalStiffness, self.torsional_stiffness, self.torsional_stiffness > 0.0, "must be positive")?;
+        Ok(())
+    }
+}
+

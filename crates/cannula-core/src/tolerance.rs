@@ -1,0 +1,36 @@
+//! Named tolerances: every "same root", "same length" and "close enough" decision of the core.
+
+/// Two arc lengths closer than this are the same section boundary, and an actuator this far in
+/// front of the plate still counts as at the plate [m].
+pub const LENGTH_EPS: f64 = 1e-12;
+
+/// Two equilibria whose tip angles differ by less than this (max-norm) are the same root
+/// (deduplication after polishing) [rad].
+pub const SAME_EQUILIBRIUM: f64 = 1e-7;
+
+/// An equilibrium farther than this from the continued branch (max-norm of tip angles) is
+/// listed as another equilibrium beside it [rad].
+pub const DISTINCT_EQUILIBRIUM: f64 = 1e-6;
+
+/// A search start whose Newton iterate comes this close to a known candidate stops early:
+/// it is heading for a root already found [rad].
+pub const NEAR_CANDIDATE: f64 = 1e-3;
+
+/// Newton steps taken with a residual below this integrate the shape too (the converging shot
+/// doubles as the shape and stability pass) [rad].
+pub const QUADRATIC_REGION: f64 = 1e-5;
+
+/// Closed-form tip roots closer than this are one root [rad].
+pub const SAME_TIP_ROOT: f64 = 1e-9;
+
+/// Brent tolerance on the closed form's tip value θ_L [rad].
+pub const TIP_ROOT_XTOL: f64 = 1e-14;
+
+/// A closed-form equilibrium converged when |θ'(L)| + |h(θ_L) − Δα| is below this [rad].
+pub const CLOSED_FORM_RESIDUAL: f64 = 1e-9;
+
+/// Curvature magnitudes below this count as a straight backbone (φ undefined) [1/m].
+pub const STRAIGHT_CURVATURE: f64 = 1e-12;
+
+/// Coarsest tolerance the equilibrium search accepts before polishing [rad].
+pub const SEARCH_TOLERANCE: f64 = 1e-10;

@@ -1,0 +1,362 @@
+//! Calibration (`cannula fit`): least-squares fit of chosen robot and input parameters to the
+//! measured tips of a training subset (Levenberg–Marquardt, MINPACK-derived), with a report on
+//! a disjoint test subset, parameter uncertainty from the Jacobian, and optional rigid
+//! registration fitted inside the loop (variable projection: Kabsch at every evaluation).
+
+use super::error::MeasurementError;
+use super::errors::{errors, ErrorStats, Prediction};
+use super::input_model::{motion_signs, InputModel, MotionSigns};
+use super::markers::Marker;
+use super::registration::{kabsch, Rigid};
+use crate::units::to_mm;
+use cannula_core::branch::{Followed, Follower};
+use cannula_core::models::bending_torsion::{Problem, ShootingSolver};
+use cannula_core::{Robot, Tube};
+
+type Result<T> = std::result::Result<T, MeasurementError>;
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::{DMatrix, DVector, Dyn, Owned};
+use std::cell::RefCell;
+
+/// A fittable parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Param {
+    /// Precurvature κ of tube i [1/m].
+    Curvature(usize),
+    /// Bending stiffness EI of tube i (GJ follows with the tube's EI/GJ ratio) [N·m²].
+    Stiffness(usize),
+    /// Common torsional compliance ν with EI/GJ = 1 + ν for every tube (an effective Poisson's
+    /// ratio; it may leave the physical range and absorb unmodelled effects).
+    Poisson,
+    /// Zero offset of α_i [rad].
+    AlphaOffset(usize),
+    /// Direction-dependent lag of α_i [rad].
+    AlphaLag(usize),
+    /// Direction-dependent lag of β_i [m].
+    BetaLag(usize),
+}
+
+impl Param {
+    /// Parses `kappa:<tube>`, `stiffness:<tube>`, `nu`, `offset:<tube>`, `lag:<tube>`,
+    /// `beta_lag:<tube>`.
+    pub fn parse(s: &str, robot: &Robot) -> Result<Param> {
+        let bad = |r: String| MeasurementError::Parameter { param: s.to_string(), reason: r };
+        if s == "nu" {
+            return Ok(Param::Poisson);
+        }
+        let (kind, tube) = s.split_once(':').ok_or_else(|| bad(format!("{s:?}: expected nu or kind:tube")))?;
+        let i = robot
+            .tubes()
+            .iter()
+            .position(|t| t.name == tube)
+            .ok_or_else(|| bad(format!("{s:?}: no tube named {tube:?}")))?;
+        Ok(match kind {
+            "kappa" => Param::Curvature(i),
+            "stiffness" => Param::Stiffness(i),
+            "offset" => Param::AlphaOffset(i),
+            "lag" => Param::AlphaLag(i),
+            "beta_lag" => Param::BetaLag(i),
+            k => return Err(bad(format!("{s:?}: unknown kind {k:?} (kappa, stiffness, offset, lag, beta_lag, or nu)"))),
+        })
+    }
+
+    /// Display name with unit.
+    pub fn name(&self, robot: &Robot) -> String {
+        let t = |i: usize| robot.tubes()[i].name.clone();
+        match *self {
+            Param::Curvature(i) => format!("kappa:{} [1/m]", t(i)),
+            Param::Stiffness(i) => format!("stiffness:{} [N m^2]", t(i)),
+            Param::Poisson => "nu [-]".into(),
+            Param::AlphaOffset(i) => format!("offset:{} [rad]", t(i)),
+            Param::AlphaLag(i) => format!("lag:{} [rad]", t(i)),
+            Param::BetaLag(i) => format!("beta_lag:{} [m]", t(i)),
+        }
+    }
+
+    fn get(&self, robot: &Robot, input: &InputModel) -> f64 {
+        let t = robot.tubes();
+        match *self {
+            Param::Curvature(i) => t[i].precurvature,
+            Param::Stiffness(i) => t[i].bending_stiffness,
+            Param::Poisson => t[0].bending_stiffness / t[0].torsional_stiffness - 1.0,
+            Param::AlphaOffset(i) => input.alpha_offset[i],
+            Param::AlphaLag(i) => input.alpha_lag[i],
+            Param::BetaLag(i) => input.beta_lag[i],
+        }
+    }
+
+    /// Typical magnitude, for scaling the LM variables.
+    fn scale(&self, nominal: f64) -> f64 {
+        match *self {
+            Param::Curvature(_) | Param::Stiffness(_) => nominal.abs().max(1e-12),
+            Param::Poisson => 1.0,
+            Param::AlphaOffset(_) | Param::AlphaLag(_) => 0.1,
+            Param::BetaLag(_) => 1e-3,
+        }
+    }
+}
+
+/// Robot and input model with `values` of `params` applied (tube parameters first, then ν).
+pub fn apply(params: &[Param], values: &[f64], robot: &Robot, input: &InputModel) -> Result<(Robot, InputModel)> {
+    let mut tubes: Vec<Tube> = robot.tubes().to_vec();
+    let mut inp = input.clone();
+    for (p, &v) in params.iter().zip(values) {
+        match *p {
+            Param::Curvature(i) => tubes[i].precurvature = v,
+            Param::Stiffness(i) => {
+                let ratio = tubes[i].bending_stiffness / tubes[i].torsional_stiffness;
+                tubes[i].bending_stiffness = v;
+                tubes[i].torsional_stiffness = v / ratio;
+            }
+            Param::AlphaOffset(i) => inp.alpha_offset[i] = v,
+            Param::AlphaLag(i) => inp.alpha_lag[i] = v,
+            Param::BetaLag(i) => inp.beta_lag[i] = v,
+            Param::Poisson => {}
+        }
+    }
+    if let Some(k) = params.iter().position(|p| *p == Param::Poisson) {
+        if values[k] <= -1.0 {
+            return Err(MeasurementError::Parameter { param: "nu".into(), reason: format!("{} gives a negative torsional stiffness", values[k]) });
+        }
+        for t in tubes.iter_mut() {
+            t.torsional_stiffness = t.bending_stiffness / (1.0 + values[k]);
+        }
+    }
+    Ok((Robot::new(tubes)?, inp))
+}
+
+/// Tip predictions of the bending-and-torsion model for marker rows, warm-started from the
+/// last solution of each row (a cache shared across evaluations).
+pub struct Predictor<'a> {
+    markers: &'a [Marker],
+    signs: Vec<MotionSigns>,
+    follower: Follower,
+    cache: RefCell<Vec<Option<Vec<f64>>>>,
+}
+
+impl<'a> Predictor<'a> {
+    /// A predictor for `markers` (time-ordered, for the motion signs) with RK4 step `max_step`.
+    pub fn new(markers: &'a [Marker], max_step: f64) -> Predictor<'a> {
+        Predictor {
+            markers,
+            signs: motion_signs(markers),
+            follower: Follower { solver: ShootingSolver { max_step, ..Default::default() }, max_jump: f64::INFINITY },
+            cache: RefCell::new(vec![None; markers.len()]),
+        }
+    }
+
+    /// Predictions for `rows`; fails if a row has no converged stable equilibrium near its guess.
+    pub fn predict(&self, robot: &Robot, input: &InputModel, rows: &[usize]) -> Result<Vec<Prediction>> {
+        let mut out = Vec::with_capacity(rows.len());
+        let mut cache = self.cache.borrow_mut();
+        for &r in rows {
+            let cfg = input.apply(&self.markers[r].config, &self.signs[r]);
+            let prob = Problem::new(robot, &cfg)?;
+            let mut guesses = Vec::new();
+            if let Some(x) = &cache[r] {
+                guesses.push(x.clone());
+            }
+            guesses.push(cfg.alpha.clone());
+            let e = guesses
+                .iter()
+                .find_map(|g| match self.follower.correct(&prob, g) {
+                    Followed::Continued(e) => Some(e),
+                    Followed::Ended(_) => None,
+                })
+                .ok_or_else(|| MeasurementError::Fit {
+                    reason: format!("row {}: no converged stable equilibrium", self.markers[r].row),
+                })?;
+            cache[r] = Some(e.tip_angles.clone());
+            out.push(Prediction::of(&e));
+        }
+        Ok(out)
+    }
+}
+
+/// Which rows to train and test on, and how.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitSpec {
+    /// Parameters to fit.
+    pub params: Vec<Param>,
+    /// Training rows (indices into the marker list).
+    pub train: Vec<usize>,
+    /// Test rows, disjoint from `train`.
+    pub test: Vec<usize>,
+    /// Fit a rigid registration inside the loop.
+    pub register: bool,
+    /// RK4 step of the solver [m].
+    pub max_step: f64,
+}
+
+/// The training/test split of the data set's README (section 8) scaled to `n` rows: every
+/// ~10th row (round(linspace(0, n−1, n/10))) for training, the row 5 samples later for testing.
+pub fn default_split(n: usize) -> (Vec<usize>, Vec<usize>) {
+    let k = (n / 10).max(3);
+    let train: Vec<usize> = (0..k).map(|j| ((n - 1) as f64 * j as f64 / (k - 1) as f64).round() as usize).collect();
+    let test: Vec<usize> = train.iter().map(|t| t + 5).filter(|t| *t < n && !train.contains(t)).collect();
+    (train, test)
+}
+
+/// Errors of a parameter set on both subsets.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SubsetErrors {
+    /// Training rows, no registration.
+    pub train_raw: ErrorStats,
+    /// Training rows after the registration fitted on them.
+    pub train_registered: ErrorStats,
+    /// Test rows, no registration.
+    pub test_raw: ErrorStats,
+    /// Test rows after the *training* registration.
+    pub test_registered: ErrorStats,
+    /// Rotation angle of the training registration [deg].
+    pub registration_angle_deg: f64,
+    /// Translation of the training registration [mm].
+    pub registration_translation_mm: [f64; 3],
+}
+
+/// Outcome of a fit.
+#[derive(Debug, Clone)]
+pub struct FitOutcome {
+    /// Parameter names.
+    pub names: Vec<String>,
+    /// Starting values.
+    pub nominal: Vec<f64>,
+    /// Fitted values.
+    pub fitted: Vec<f64>,
+    /// Standard errors from s²(JᵀJ)⁻¹ at the solution.
+    pub std_error: Vec<f64>,
+    /// Calibrated robot.
+    pub robot: Robot,
+    /// Calibrated input model.
+    pub input: InputModel,
+    /// Errors before.
+    pub before: SubsetErrors,
+    /// Errors after.
+    pub after: SubsetErrors,
+    /// LM termination reason.
+    pub termination: String,
+    /// Residual evaluations.
+    pub evaluations: usize,
+}
+
+/// Evaluates a parameter set on both subsets.
+pub fn evaluate(pred: &Predictor, robot: &Robot, input: &InputModel, spec: &FitSpec) -> Result<SubsetErrors> {
+    let tr = pred.predict(robot, input, &spec.train)?;
+    let te = pred.predict(robot, input, &spec.test)?;
+    let mtr: Vec<&Marker> = spec.train.iter().map(|&r| &pred.markers[r]).collect();
+    let mte: Vec<&Marker> = spec.test.iter().map(|&r| &pred.markers[r]).collect();
+    let reg = kabsch(&tr.iter().map(|p| p.tip).collect::<Vec<_>>(), &mtr.iter().map(|m| m.tip).collect::<Vec<_>>());
+    let id = Rigid::identity();
+    Ok(SubsetErrors {
+        train_raw: errors(&tr, &mtr, &id),
+        train_registered: errors(&tr, &mtr, &reg),
+        test_raw: errors(&te, &mte, &id),
+        test_registered: errors(&te, &mte, &reg),
+        registration_angle_deg: reg.angle_deg(),
+        registration_translation_mm: reg.translation.map(to_mm).into(),
+    })
+}
+
+/// The least-squares problem of a calibration: training residuals in mm for scaled parameters.
+struct Calibration<'p, 'a> {
+    pred: &'p Predictor<'a>,
+    spec: &'p FitSpec,
+    robot: &'p Robot,
+    input: &'p InputModel,
+    scale: Vec<f64>,
+    x: DVector<f64>,
+    evaluations: RefCell<usize>,
+}
+
+impl Calibration<'_, '_> {
+    fn residuals_at(&self, x: &DVector<f64>) -> Option<DVector<f64>> {
+        *self.evaluations.borrow_mut() += 1;
+        let values: Vec<f64> = x.iter().zip(&self.scale).map(|(a, s)| a * s).collect();
+        let (robot, input) = apply(&self.spec.params, &values, self.robot, self.input).ok()?;
+        let p = self.pred.predict(&robot, &input, &self.spec.train).ok()?;
+        let meas: Vec<_> = self.spec.train.iter().map(|&r| self.pred.markers[r].tip).collect();
+        let reg = if self.spec.register { kabsch(&p.iter().map(|q| q.tip).collect::<Vec<_>>(), &meas) } else { Rigid::identity() };
+        let mut r = DVector::zeros(3 * p.len());
+        for (k, (q, m)) in p.iter().zip(&meas).enumerate() {
+            let d = (reg.apply(&q.tip) - m).map(to_mm);
+            r[3 * k] = d.x;
+            r[3 * k + 1] = d.y;
+            r[3 * k + 2] = d.z;
+        }
+        Some(r)
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for Calibration<'_, '_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.x = x.clone();
+    }
+
+    fn params(&self) -> DVector<f64> {
+        self.x.clone()
+    }
+
+    fn residuals(&self) -> Option<DVector<f64>> {
+        self.residuals_at(&self.x)
+    }
+
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        // Central differences in the scaled variables.
+        let h = 1e-5;
+        let r0 = self.residuals_at(&self.x)?;
+        let mut j = DMatrix::zeros(r0.len(), self.x.len());
+        for c in 0..self.x.len() {
+            let (mut xp, mut xm) = (self.x.clone(), self.x.clone());
+            xp[c] += h;
+            xm[c] -= h;
+            let d = (self.residuals_at(&xp)? - self.residuals_at(&xm)?) / (2.0 * h);
+            j.set_column(c, &d);
+        }
+        Some(j)
+    }
+}
+
+/// Fits `spec.params` to the training rows and reports both subsets before and after.
+pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec) -> Result<FitOutcome> {
+    if spec.params.is_empty() {
+        return Err(MeasurementError::Fit { reason: "no parameter to fit".into() });
+    }
+    if spec.train.iter().any(|r| spec.test.contains(r)) {
+        return Err(MeasurementError::Fit { reason: "training and test rows overlap".into() });
+    }
+    let pred = Predictor::new(markers, spec.max_step);
+    let nominal: Vec<f64> = spec.params.iter().map(|p| p.get(robot, input)).collect();
+    let scale: Vec<f64> = spec.params.iter().zip(&nominal).map(|(p, v)| p.scale(*v)).collect();
+    let before = evaluate(&pred, robot, input, spec)?;
+    let x0 = DVector::from_iterator(nominal.len(), nominal.iter().zip(&scale).map(|(v, s)| v / s));
+    let problem = Calibration { pred: &pred, spec, robot, input, scale: scale.clone(), x: x0, evaluations: RefCell::new(0) };
+    let (problem, report) = LevenbergMarquardt::new().with_patience(30).minimize(problem);
+    let xs = problem.x.clone();
+    let fitted: Vec<f64> = xs.iter().zip(&scale).map(|(a, s)| a * s).collect();
+    // Uncertainty: covariance s² (JᵀJ)⁻¹ in scaled variables, mapped back.
+    let r = problem.residuals().ok_or_else(|| MeasurementError::Fit { reason: "residuals failed at the solution".into() })?;
+    let j = problem.jacobian().ok_or_else(|| MeasurementError::Fit { reason: "Jacobian failed at the solution".into() })?;
+    let dof = (r.len() as f64 - xs.len() as f64 - if spec.register { 6.0 } else { 0.0 }).max(1.0);
+    let s2 = r.norm_squared() / dof;
+    let cov = (j.transpose() * &j).try_inverse().map(|m| m * s2);
+    let std_error: Vec<f64> = (0..xs.len()).map(|c| cov.as_ref().map(|m| m[(c, c)].max(0.0).sqrt() * scale[c]).unwrap_or(f64::NAN)).collect();
+    let (robot_fit, input_fit) = apply(&spec.params, &fitted, robot, input)?;
+    let after = evaluate(&pred, &robot_fit, &input_fit, spec)?;
+    let evaluations = *problem.evaluations.borrow();
+    Ok(FitOutcome {
+        names: spec.params.iter().map(|p| p.name(robot)).collect(),
+        nominal,
+        fitted,
+        std_error,
+        robot: robot_fit,
+        input: input_fit,
+        before,
+        after,
+        termination: format!("{:?}", report.termination),
+        evaluations,
+    })
+}

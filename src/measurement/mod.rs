@@ -1,0 +1,13 @@
+//! Measured markers and what is compared with them: the marker CSV format ([`markers`]), the
+//! direction-dependent input model ([`input_model`]), tip and tangent errors ([`errors`]) with
+//! their statistics ([`stats`]), rigid registration ([`registration`]) and calibration ([`fit`]).
+
+mod error;
+pub mod errors;
+pub mod fit;
+pub mod input_model;
+pub mod markers;
+pub mod registration;
+pub mod stats;
+
+pub use error::MeasurementError;

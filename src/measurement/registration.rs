@@ -1,0 +1,52 @@
+//! Rigid registration of model predictions onto measurements (Kabsch).
+
+use nalgebra::{Matrix3, Vector3};
+
+/// A rigid transform p ↦ R p + t (model frame → measurement frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rigid {
+    /// Rotation.
+    pub rotation: Matrix3<f64>,
+    /// Translation [m].
+    pub translation: Vector3<f64>,
+}
+
+impl Rigid {
+    /// The identity.
+    pub fn identity() -> Rigid {
+        Rigid { rotation: Matrix3::identity(), translation: Vector3::zeros() }
+    }
+
+    /// Applies the transform to a point.
+    pub fn apply(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.rotation * p + self.translation
+    }
+
+    /// Rotation angle [deg].
+    pub fn angle_deg(&self) -> f64 {
+        ((self.rotation.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees()
+    }
+}
+
+/// Least-squares rigid transform mapping `model` points onto `measured` (Kabsch, with the
+/// reflection guard). Needs at least three non-collinear pairs; returns the identity otherwise.
+pub fn kabsch(model: &[Vector3<f64>], measured: &[Vector3<f64>]) -> Rigid {
+    let n = model.len().min(measured.len());
+    if n < 3 {
+        return Rigid::identity();
+    }
+    let cm = model[..n].iter().sum::<Vector3<f64>>() / n as f64;
+    let cd = measured[..n].iter().sum::<Vector3<f64>>() / n as f64;
+    let mut h = Matrix3::zeros();
+    for k in 0..n {
+        h += (model[k] - cm) * (measured[k] - cd).transpose();
+    }
+    let svd = h.svd(true, true);
+    let (u, vt) = (svd.u.unwrap(), svd.v_t.unwrap());
+    let mut d = Matrix3::identity();
+    if (vt.transpose() * u.transpose()).determinant() < 0.0 {
+        d[(2, 2)] = -1.0;
+    }
+    let r = vt.transpose() * d * u.transpose();
+    Rigid { rotation: r, translation: cd - r * cm }
+}

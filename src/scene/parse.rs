@@ -1,0 +1,180 @@
+//! Scene text → a validated [`Scene`]. Every error names the key as written in the file, its
+//! value in the key's unit, and the reason ([`SceneError`]).
+
+use super::error::SceneError;
+use super::file::{ActuationFile, MarkersFile, SceneFile, SweepFile, TubeFile};
+use super::{Actuation, MarkerSource, Scene};
+use crate::measurement::input_model::InputModel;
+use crate::measurement::markers::RowSelection;
+use crate::units::{from_deg, from_gpa, from_mm, from_per_mm, show, Unit, DEG, MM};
+use cannula_core::sweep::{ramp, Input};
+use cannula_core::{Configuration, Material, Robot, SolveOptions, Tube};
+
+type Result<T> = std::result::Result<T, SceneError>;
+
+/// `v` if it is finite and positive; else an error naming `key` (value shown in `unit`).
+fn positive(key: &str, v: f64, unit: Unit) -> Result<f64> {
+    if !v.is_finite() || v <= 0.0 {
+        return Err(SceneError::field(key, Some(show(unit.to_si(v), unit)), "must be a positive number"));
+    }
+    Ok(v)
+}
+
+/// Parses and validates a scene from TOML text.
+pub fn parse(text: &str) -> Result<Scene> {
+    let f: SceneFile = toml::from_str(text).map_err(|e| SceneError::Format { reason: e.to_string().trim_end().to_string() })?;
+    let robot = robot(&f.tubes)?;
+    let actuation = actuation(&f.actuation, &robot)?;
+    if f.models.run.is_empty() {
+        return Err(SceneError::field("models.run", None, "lists no model"));
+    }
+    let step = from_mm(positive("models.max_step_mm", f.models.max_step_mm, Unit::Mm)?);
+    let options = SolveOptions { max_step: step, closed_form: f.models.closed_form, ..SolveOptions::default() };
+    let markers = f.markers.as_ref().map(|m| markers(m, robot.len())).transpose()?;
+    let frame_spacing = from_mm(positive("recording.frame_spacing_mm", f.recording.frame_spacing_mm, Unit::Mm)?);
+    Ok(Scene {
+        name: f.name,
+        description: f.description,
+        arc_length_origin: f.arc_length_origin,
+        robot,
+        models: f.models.run,
+        options,
+        actuation,
+        markers,
+        frame_spacing,
+        recording_id: f.recording.recording_id,
+    })
+}
+
+/// The tubes, outermost first, with stiffnesses from the material or given directly.
+fn robot(tubes: &[TubeFile]) -> Result<Robot> {
+    let mut out = Vec::new();
+    for (i, t) in tubes.iter().enumerate() {
+        let key = |k: &str| format!("tubes[{i}] ({}).{k}", t.name);
+        let material = match (t.youngs_modulus_gpa, t.poisson_ratio) {
+            (Some(e), Some(nu)) => Material {
+                youngs_modulus: from_gpa(positive(&key("youngs_modulus_gpa"), e, Unit::Gpa)?),
+                poisson_ratio: nu,
+                shear_modulus: t.shear_modulus_gpa.map(|g| positive(&key("shear_modulus_gpa"), g, Unit::Gpa).map(from_gpa)).transpose()?,
+            },
+            (None, _) if t.bending_stiffness_nm2.is_some() => {
+                Material { youngs_modulus: 1.0, poisson_ratio: t.poisson_ratio.unwrap_or(0.3), shear_modulus: None }
+            }
+            _ => {
+                return Err(SceneError::field(
+                    key("youngs_modulus_gpa"),
+                    None,
+                    "give youngs_modulus_gpa and poisson_ratio, or bending_stiffness_nm2",
+                ))
+            }
+        };
+        if !(material.poisson_ratio > -1.0 && material.poisson_ratio < 0.5) {
+            return Err(SceneError::field(key("poisson_ratio"), Some(material.poisson_ratio.to_string()), "must lie in (−1, 0.5)"));
+        }
+        let mut tube = Tube::from_material(
+            t.name.clone(),
+            from_mm(t.outer_diameter_mm),
+            from_mm(t.inner_diameter_mm),
+            from_mm(t.straight_length_mm),
+            from_mm(t.curved_length_mm),
+            from_per_mm(t.curvature_per_mm),
+            material,
+        );
+        tube.precurvature_angle = from_deg(t.precurvature_angle_deg);
+        if let Some(ei) = t.bending_stiffness_nm2 {
+            tube.bending_stiffness = positive(&key("bending_stiffness_nm2"), ei, Unit::Nm2)?;
+            tube.torsional_stiffness = ei / (1.0 + material.poisson_ratio);
+        }
+        if let Some(gj) = t.torsional_stiffness_nm2 {
+            tube.torsional_stiffness = positive(&key("torsional_stiffness_nm2"), gj, Unit::Nm2)?;
+        }
+        out.push(tube);
+    }
+    Robot::new(out).map_err(|e| SceneError::from_core(e, "actuation"))
+}
+
+/// A configuration from file values (degrees, mm), validated against the robot; `key` names it.
+fn configuration(robot: &Robot, alpha_deg: &[f64], beta_mm: &[f64], key: &str) -> Result<Configuration> {
+    let c = Configuration { alpha: alpha_deg.iter().map(|&a| from_deg(a)).collect(), beta: beta_mm.iter().map(|&b| from_mm(b)).collect() };
+    c.validate(robot).map_err(|e| SceneError::from_core(e, key))?;
+    Ok(c)
+}
+
+/// The base configuration and the single / list / sweep actuation.
+fn actuation(a: &ActuationFile, robot: &Robot) -> Result<Actuation> {
+    let base = configuration(robot, &a.alpha_deg, &a.beta_mm, "actuation")?;
+    match (&a.configurations, &a.sweep) {
+        (Some(_), Some(_)) => Err(SceneError::field("actuation", None, "give either configurations or sweep, not both")),
+        (Some(list), None) => {
+            if list.is_empty() {
+                return Err(SceneError::field("actuation.configurations", None, "is empty"));
+            }
+            let mut out = Vec::new();
+            for (k, c) in list.iter().enumerate() {
+                let alpha = c.alpha_deg.as_deref().unwrap_or(&a.alpha_deg);
+                let beta = c.beta_mm.as_deref().unwrap_or(&a.beta_mm);
+                out.push(configuration(robot, alpha, beta, &format!("actuation.configurations[{k}]"))?);
+            }
+            Ok(Actuation::List(out))
+        }
+        (None, Some(s)) => sweep(s, base, robot),
+        (None, None) => Ok(Actuation::Single(base)),
+    }
+}
+
+/// A sweep of one input, every value validated.
+fn sweep(s: &SweepFile, base: Configuration, robot: &Robot) -> Result<Actuation> {
+    let names: Vec<&str> = robot.tubes().iter().map(|t| t.name.as_str()).collect();
+    let tube = names.iter().position(|&x| x == s.tube).ok_or_else(|| {
+        SceneError::field("actuation.sweep.tube", Some(format!("{:?}", s.tube)), format!("no such tube (tubes: {})", names.join(", ")))
+    })?;
+    let (input, scale) = match (s.input.as_str(), s.unit.as_str()) {
+        ("alpha", "deg") => (Input::Alpha(tube), DEG),
+        ("alpha", "rad") => (Input::Alpha(tube), 1.0),
+        ("beta", "mm") => (Input::Beta(tube), MM),
+        ("beta", "m") => (Input::Beta(tube), 1.0),
+        ("alpha", u) | ("beta", u) => {
+            return Err(SceneError::field(
+                "actuation.sweep.unit",
+                Some(format!("{u:?}")),
+                format!("does not fit input {:?} (alpha: deg|rad, beta: mm|m)", s.input),
+            ))
+        }
+        (i, _) => return Err(SceneError::field("actuation.sweep.input", Some(format!("{i:?}")), "is not alpha or beta")),
+    };
+    if !(s.step.is_finite() && s.step > 0.0) || !s.from.is_finite() || !s.to.is_finite() {
+        return Err(SceneError::field("actuation.sweep.step", Some(s.step.to_string()), "from/to must be finite and step positive"));
+    }
+    let values: Vec<f64> = ramp(s.from * scale, s.to * scale, s.step * scale, s.back);
+    for &v in &values {
+        input.apply(&base, v).validate(robot).map_err(|e| {
+            SceneError::field(format!("actuation.sweep (value {} {})", v / scale, s.unit), None, e.to_string())
+        })?;
+    }
+    Ok(Actuation::Sweep { base, input, values, name: format!("{}_{}", s.input, s.tube), unit: s.unit.clone() })
+}
+
+/// The `[markers]` section: file, columns, rows and the input model.
+fn markers(m: &MarkersFile, n: usize) -> Result<MarkerSource> {
+    let per_tube = |v: &Option<Vec<f64>>, key: &str, unit: Unit| -> Result<Vec<f64>> {
+        match v {
+            None => Ok(vec![0.0; n]),
+            Some(v) if v.len() == n && v.iter().all(|x| x.is_finite()) => Ok(v.iter().map(|&x| unit.to_si(x)).collect()),
+            Some(v) => Err(SceneError::field(format!("markers.{key}"), Some(format!("{v:?}")), format!("needs {n} finite values"))),
+        }
+    };
+    let input = InputModel {
+        alpha_offset: per_tube(&m.alpha_offset_deg, "alpha_offset_deg", Unit::Deg)?,
+        alpha_lag: per_tube(&m.alpha_lag_deg, "alpha_lag_deg", Unit::Deg)?,
+        beta_lag: per_tube(&m.beta_lag_mm, "beta_lag_mm", Unit::Mm)?,
+    };
+    let selection = |key: &str, text: &Option<String>| -> Result<Option<RowSelection>> {
+        text.as_deref()
+            .map(RowSelection::parse)
+            .transpose()
+            .map_err(|r| SceneError::field(format!("markers.{key}"), text.clone(), r))
+    };
+    let registration_rows = selection("registration_rows", &m.registration_rows)?;
+    selection("rows", &m.rows)?;
+    Ok(MarkerSource { file: m.file.clone(), columns: m.columns.clone(), rows: m.rows.clone(), registration_rows, input })
+}

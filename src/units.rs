@@ -1,0 +1,126 @@
+//! Units at the edges: scene files, marker files, reports and recordings speak mm, degrees and
+//! GPa; everything inside is SI. Every conversion goes through here, both ways.
+
+use std::f64::consts::PI;
+
+/// One millimetre [m].
+pub const MM: f64 = 1e-3;
+/// One degree [rad].
+pub const DEG: f64 = PI / 180.0;
+/// One gigapascal [Pa].
+pub const GPA: f64 = 1e9;
+
+/// mm → m.
+pub fn from_mm(v: f64) -> f64 {
+    v * MM
+}
+/// m → mm.
+pub fn to_mm(v: f64) -> f64 {
+    v * 1e3
+}
+/// degrees → rad.
+pub fn from_deg(v: f64) -> f64 {
+    v * DEG
+}
+/// rad → degrees.
+pub fn to_deg(v: f64) -> f64 {
+    v.to_degrees()
+}
+/// 1/mm → 1/m.
+pub fn from_per_mm(v: f64) -> f64 {
+    v / MM
+}
+/// 1/m → 1/mm.
+pub fn to_per_mm(v: f64) -> f64 {
+    v * MM
+}
+/// GPa → Pa.
+pub fn from_gpa(v: f64) -> f64 {
+    v * GPA
+}
+
+/// A unit a file key is written in, with its conversion to SI.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Unit {
+    /// Millimetres.
+    Mm,
+    /// Metres.
+    M,
+    /// Degrees.
+    Deg,
+    /// Radians.
+    Rad,
+    /// Per millimetre.
+    PerMm,
+    /// Gigapascal.
+    Gpa,
+    /// N·m².
+    Nm2,
+    /// No unit.
+    One,
+}
+
+impl Unit {
+    /// SI value of `v` written in this unit.
+    pub fn to_si(self, v: f64) -> f64 {
+        match self {
+            Unit::Mm => from_mm(v),
+            Unit::Deg => from_deg(v),
+            Unit::PerMm => from_per_mm(v),
+            Unit::Gpa => from_gpa(v),
+            Unit::M | Unit::Rad | Unit::Nm2 | Unit::One => v,
+        }
+    }
+
+    /// `v` [SI] written in this unit.
+    pub fn from_si(self, v: f64) -> f64 {
+        match self {
+            Unit::Mm => to_mm(v),
+            Unit::Deg => to_deg(v),
+            Unit::PerMm => to_per_mm(v),
+            Unit::Gpa => v / GPA,
+            Unit::M | Unit::Rad | Unit::Nm2 | Unit::One => v,
+        }
+    }
+
+    /// The unit's symbol.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Unit::Mm => "mm",
+            Unit::M => "m",
+            Unit::Deg => "°",
+            Unit::Rad => "rad",
+            Unit::PerMm => "1/mm",
+            Unit::Gpa => "GPa",
+            Unit::Nm2 => "N·m²",
+            Unit::One => "",
+        }
+    }
+}
+
+/// `v` [SI] shown in `unit`, rounded to 12 significant digits (no float noise such as
+/// 0.0020099999999999996).
+pub fn show(v: f64, unit: Unit) -> String {
+    let x = unit.from_si(v);
+    let x = if x.is_finite() { format!("{x:.11e}").parse().unwrap_or(x) } else { x };
+    match unit.symbol() {
+        "" => format!("{x}"),
+        "°" => format!("{x}°"),
+        sym => format!("{x} {sym}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trips_and_shows_without_float_noise() {
+        for u in [Unit::Mm, Unit::Deg, Unit::PerMm, Unit::Gpa, Unit::M] {
+            assert!((u.from_si(u.to_si(2.01)) - 2.01).abs() < 1e-12);
+        }
+        assert_eq!(show(from_mm(2.01), Unit::Mm), "2.01 mm");
+        assert_eq!(show(from_deg(30.0), Unit::Deg), "30°");
+        assert_eq!(show(from_per_mm(0.0099), Unit::PerMm), "0.0099 1/mm");
+    }
+}
