@@ -8,7 +8,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 fn write(sc: &scene::Scene, run: &scene::Run, path: &std::path::Path) {
     let rec = rerun::RecordingStreamBuilder::new(recording::APP_ID)
         .recording_id("bench")
-        .with_blueprint(recording::blueprint(run))
+        .batcher_config(recording::batcher_config())
+        .with_blueprint(recording::blueprint(&scene::plan(sc, None)))
         .save(path)
         .unwrap();
     rec.set_log_time_enabled(false);
@@ -31,7 +32,11 @@ fn bench(c: &mut Criterion) {
         let path = dir.join(format!("{name}.rrd"));
         g.bench_function(format!("{name}/solve"), |b| b.iter(|| scene::run(sc, None, &|_, _| {}).unwrap()));
         g.bench_function(format!("{name}/write_rrd"), |b| b.iter(|| write(sc, &run, &path)));
-        eprintln!("{name}: {} steps, .rrd size {} bytes", run.steps.len(), std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0));
+        eprintln!(
+            "{name}: {} steps, .rrd size {} bytes",
+            run.steps.len(),
+            std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0)
+        );
     }
     g.finish();
     let _ = std::fs::remove_dir_all(&dir);

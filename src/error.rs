@@ -15,6 +15,9 @@ pub enum Error {
     /// The solver core refused an input or could not continue a branch.
     #[error(transparent)]
     Solve(#[from] cannula_core::Error),
+    /// Logging into a recording failed.
+    #[error("recording: {0}")]
+    Record(#[from] rerun::RecordingStreamError),
 }
 
 /// Result type of the application library.

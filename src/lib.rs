@@ -20,12 +20,14 @@
 //! let text = cannula::scene::embedded(cannula::scene::DEFAULT).expect("embedded");
 //! let scene = cannula::scene::parse(text)?;
 //! let run = cannula::scene::run(&scene, None, &|_, _| {})?;
-//! let rep = cannula::report::report(&scene, &run);
+//! let rep = cannula::report::report(&scene, &run, false);
 //! assert_eq!(rep.steps.len(), run.steps.len());
 //! assert!(rep.design.is_some_and(|d| !d.snap_free));
 //! # Ok::<(), cannula::Error>(())
 //! ```
 #![warn(missing_docs)]
+// Index loops over tubes mirror the equations (α_i, β_i) one to one.
+#![allow(clippy::needless_range_loop)]
 
 pub use cannula_core as core;
 

@@ -1,25 +1,40 @@
-//! `cannula`: command-line front end. Parses flags, reads files, calls the library, writes
-//! outputs atomically, maps errors to a non-zero exit code.
+//! `cannula`: command-line front end. Parses flags, reads files (regular files of bounded size),
+//! streams the solved steps into the recording or the report, writes outputs atomically, and maps
+//! errors to exit codes: 0 success, 1 bad input or failed solve or write, 2 usage error (clap),
+//! 130 interrupted.
+
+mod cli;
 
 use anyhow::{bail, Context, Result};
-use cannula::recording;
 use cannula::measurement::{fit, markers};
-use cannula::report;
-use cannula::scene::{self, Scene};
+use cannula::recording;
+use cannula::report::{self, Columns, JsonStream, ReportBuilder};
+use cannula::scene::{self, RunSummary, Scene, StepResult, StepSink};
 use clap::{Parser, Subcommand, ValueEnum};
+use cli::files::{read_text, Output, DEFAULT_MAX_FILE_MIB};
+use cli::stdout::emit;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
-#[command(name = "cannula", version, about = "Shapes of concentric-tube robots (Rucker & Webster 2008 mechanics) as Rerun recordings")]
+#[command(
+    name = "cannula",
+    version,
+    about = "Shapes of concentric-tube robots (Rucker & Webster 2008 mechanics) as Rerun recordings"
+)]
 #[command(after_help = "Examples:
   cannula render                                # embedded default scene → cannula.rrd
   cannula render scenes/long-cannula.toml -o long.rrd
   cannula solve scenes/snap-sweep.toml --format json > sweep.json
   cannula scenes                                # list the embedded scenes
   cannula fit scenes/dupont-em.toml --params nu,stiffness:tube3,kappa:tube3,offset:tube2,offset:tube3,lag:tube2,lag:tube3 --register -o calibrated.toml
-  rerun cannula.rrd                             # replay (pip install rerun-sdk==0.36.3)")]
+  rerun cannula.rrd                             # replay (pip install rerun-sdk==0.36.3)
+
+Exit status: 0 success; 1 bad input, failed solve or failed write; 2 usage error; 130 interrupted.")]
 struct Cli {
+    /// Largest scene or marker file read [MiB].
+    #[arg(long, global = true, default_value_t = DEFAULT_MAX_FILE_MIB)]
+    max_file_mib: u64,
     #[command(subcommand)]
     command: Command,
 }
@@ -71,7 +86,7 @@ enum Command {
     Scenes,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
 enum Format {
     Table,
     Json,
@@ -83,27 +98,38 @@ struct Loaded {
     scene: Scene,
     origin: String,
     dir: Option<PathBuf>,
+    /// The file's text (None for embedded scenes).
+    text: Option<String>,
+    max_file_mib: u64,
 }
 
-fn load(arg: Option<&str>) -> Result<Loaded> {
-    let (text, origin, dir) = match arg {
-        None => (embedded(scene::DEFAULT)?.to_string(), format!("embedded:{}", scene::DEFAULT), None),
-        Some(a) if !Path::new(a).exists() && scene::EMBEDDED.iter().any(|(n, _)| *n == a) => {
-            (embedded(a)?.to_string(), format!("embedded:{a}"), None)
-        }
-        Some(a) => {
-            let text = std::fs::read_to_string(a).with_context(|| format!("{a}: cannot read scene file"))?;
-            (text, a.to_string(), Path::new(a).parent().map(|p| p.to_path_buf()))
-        }
+/// A scene argument: an existing path, else the name of an embedded scene.
+fn load(arg: Option<&str>, max_file_mib: u64) -> Result<Loaded> {
+    let embedded = |name: &str| -> Result<Loaded> {
+        let text = scene::embedded(name).with_context(|| {
+            format!(
+                "{name}: no such scene file, and no embedded scene of that name (embedded: {})",
+                scene::embedded::names()
+            )
+        })?;
+        let origin = format!("embedded:{name}");
+        let scene = scene::parse(text).with_context(|| format!("{origin}: invalid scene"))?;
+        Ok(Loaded { scene, origin, dir: None, text: None, max_file_mib })
     };
-    let scene = scene::parse(&text).with_context(|| format!("{origin}: invalid scene"))?;
-    Ok(Loaded { scene, origin, dir })
-}
-
-fn embedded(name: &str) -> Result<&'static str> {
-    match scene::embedded(name) {
-        Some(t) => Ok(t),
-        None => bail!("no embedded scene {name:?} (embedded: {})", scene::embedded::names()),
+    match arg {
+        None => embedded(scene::DEFAULT),
+        Some(a) if !Path::new(a).exists() => embedded(a),
+        Some(a) => {
+            let text = read_text(Path::new(a), "scene file", max_file_mib)?;
+            let scene = scene::parse(&text).with_context(|| format!("{a}: invalid scene"))?;
+            Ok(Loaded {
+                scene,
+                origin: a.to_string(),
+                dir: Path::new(a).parent().map(Path::to_path_buf),
+                text: Some(text),
+                max_file_mib,
+            })
+        }
     }
 }
 
@@ -113,169 +139,233 @@ fn read_markers(l: &Loaded) -> Result<Option<Vec<markers::Marker>>> {
         Some(d) => d.join(&m.file),
         None => PathBuf::from(&m.file),
     };
-    let text = std::fs::read_to_string(&path).with_context(|| format!("{}: markers.file {}: cannot read", l.origin, path.display()))?;
-    Ok(Some(markers::parse(&text, &path.display().to_string(), &m.columns, &l.scene.robot, m.rows.as_deref())?))
+    let text = read_text(&path, "marker file (markers.file)", l.max_file_mib).with_context(|| l.origin.clone())?;
+    let rows = markers::parse(
+        &text,
+        &path.display().to_string(),
+        &m.columns,
+        &l.scene.robot,
+        m.rows.as_deref(),
+        l.scene.limits.max_configurations,
+    )
+    .with_context(|| l.origin.clone())?;
+    if let Some(sel) = &m.registration_rows {
+        sel.within(rows.len(), "the selected marker rows")
+            .map_err(|r| anyhow::anyhow!("{}: markers.registration_rows {r}", l.origin))?;
+    }
+    Ok(Some(rows))
 }
 
 fn fit(l: &Loaded, params: &[String], register: bool, output: Option<&Path>, format: Format) -> Result<()> {
     let markers = read_markers(l)?.with_context(|| format!("{}: the scene has no [markers] section", l.origin))?;
+    let (Some(original), Some(source)) = (&l.text, &l.scene.markers) else {
+        bail!("{}: fit needs a scene file with a [markers] section", l.origin);
+    };
+    // Checked before the fit runs: a bad output is not found out after minutes of work.
+    let out_file = output.map(Output::new).transpose()?;
     let params = params.iter().map(|p| fit::Param::parse(p.trim(), &l.scene.robot)).collect::<Result<Vec<_>, _>>()?;
     let (train, test) = fit::default_split(markers.len());
     let spec = fit::FitSpec { params, train, test, register, max_step: l.scene.options.max_step };
-    let input = l.scene.markers.as_ref().map(|m| m.input.clone()).unwrap();
-    let out = fit::fit(&l.scene.robot, &input, &markers, &spec).with_context(|| format!("{}: fit failed", l.origin))?;
-    let text = fit_report(&out, &spec);
+    let out = fit::fit(&l.scene.robot, &source.input, &markers, &spec)
+        .with_context(|| format!("{}: fit failed", l.origin))?;
+    let text = report::fit::table(&out, &spec);
     match format {
-        Format::Json => println!(
-            "{}",
-            serde_json::to_string_pretty(&serde_json::json!({
-                "parameters": out.names, "nominal": out.nominal, "fitted": out.fitted, "std_error": out.std_error,
-                "train_rows": spec.train.len(), "test_rows": spec.test.len(), "register": register,
-                "before": out.before, "after": out.after, "termination": out.termination, "evaluations": out.evaluations,
-                "input_model": out.input,
-            }))?
-        ),
-        _ => print!("{text}"),
+        Format::Json => emit(&(serde_json::to_string_pretty(&report::fit::json(&out, &spec))? + "\n"))?,
+        _ => emit(&text)?,
     }
-    if let Some(path) = output {
-        let original = std::fs::read_to_string(&l.origin).with_context(|| format!("{}: cannot re-read", l.origin))?;
+    if let Some(file) = out_file {
         // The marker path is made absolute: the calibrated scene may live elsewhere.
-        let markers_path = l.scene.markers.as_ref().map(|m| l.dir.clone().unwrap_or_default().join(&m.file));
-        let markers_path = markers_path.and_then(|p| p.canonicalize().ok()).map(|p| p.display().to_string());
-        let toml = scene::write::calibrated_toml(&original, &out.robot, &out.input, markers_path.as_deref(), &text)?;
-        let tmp = path.with_extension("toml.tmp");
-        std::fs::write(&tmp, toml).with_context(|| format!("{}: cannot write", tmp.display()))?;
-        std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
-        eprintln!("wrote {}", path.display());
+        let markers_path = l.dir.clone().unwrap_or_default().join(&source.file);
+        let markers_path = markers_path.canonicalize().ok().map(|p| p.display().to_string());
+        let toml = scene::write::calibrated_toml(original, &out.robot, &out.input, markers_path.as_deref(), &text)?;
+        let shown = file.target().display().to_string();
+        file.write_all(&toml)?;
+        eprintln!("wrote {shown}");
     }
     Ok(())
 }
 
-fn fit_report(out: &fit::FitOutcome, spec: &fit::FitSpec) -> String {
-    let mut s = format!(
-        "cannula fit: {} training rows, {} test rows, registration inside the loop: {}\n",
-        spec.train.len(),
-        spec.test.len(),
-        spec.register
-    );
-    for k in 0..out.names.len() {
-        s.push_str(&format!("  {:28} {:>14.6e} → {:>14.6e} ± {:.2e}\n", out.names[k], out.nominal[k], out.fitted[k], out.std_error[k]));
-    }
-    for (label, e) in [("before", &out.before), ("after", &out.after)] {
-        s.push_str(&format!(
-            "{label}: train raw {:.2} mm, registered {:.2} mm | test raw {:.2}/{:.2}/{:.2} mm, test with training registration {:.2}/{:.2}/{:.2} mm ({:.2} % L mean)\n",
-            e.train_raw.tip_mm.mean,
-            e.train_registered.tip_mm.mean,
-            e.test_raw.tip_mm.mean,
-            e.test_raw.tip_mm.median,
-            e.test_raw.tip_mm.max,
-            e.test_registered.tip_mm.mean,
-            e.test_registered.tip_mm.median,
-            e.test_registered.tip_mm.max,
-            e.test_registered.tip_percent_length.mean
-        ));
-    }
-    s.push_str(&format!("LM: {}, {} residual evaluations\n", out.termination, out.evaluations));
-    s
-}
-
-fn solve(l: &Loaded) -> Result<scene::Run> {
-    let markers = read_markers(l)?;
+/// A progress bar on a terminal (hidden otherwise) counting solves.
+fn progress_bar() -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(0);
-    if !std::io::stderr().is_terminal() {
+    if std::io::stderr().is_terminal() {
+        let style = indicatif::ProgressStyle::with_template(
+            "solving {bar:30} {pos}/{len} solves (configurations × models), {per_sec}, {eta} left",
+        );
+        if let Ok(style) = style {
+            bar.set_style(style);
+        }
+    } else {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
-    let run = scene::run(&l.scene, markers, &|done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-    })
-    .with_context(|| format!("{}: solving failed", l.origin))?;
-    bar.finish_and_clear();
-    warn_about(&run);
-    Ok(run)
+    bar
 }
 
-/// Says on stderr when a selected equilibrium is unconverged or unstable (the numbers are still
-/// written: the caller decides).
-fn warn_about(run: &scene::Run) {
-    let mut bad: Vec<String> = Vec::new();
-    for st in &run.steps {
+/// Runs the scene, handing each step to `sink`; warns about unconverged or unstable selections.
+fn run(l: &Loaded, markers: Option<Vec<markers::Marker>>, sink: &mut dyn StepSink) -> Result<RunSummary> {
+    let bar = progress_bar();
+    let mut warn = Warnings { inner: sink, bad: 0, first: None };
+    let summary = scene::run_streaming(
+        &l.scene,
+        markers,
+        &|done, total| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        },
+        &mut warn,
+    )
+    .with_context(|| format!("{}: solving failed", l.origin))?;
+    bar.finish_and_clear();
+    if let Some(first) = &warn.first {
+        eprintln!("warning: {} selected equilibria are unconverged or unstable; first: {first}", warn.bad);
+    }
+    Ok(summary)
+}
+
+/// Passes steps on and notes selected equilibria that are unconverged or unstable (the numbers
+/// are still written: the caller decides).
+struct Warnings<'a> {
+    inner: &'a mut dyn StepSink,
+    bad: usize,
+    first: Option<String>,
+}
+
+impl StepSink for Warnings<'_> {
+    fn step(&mut self, st: &StepResult, summary: &RunSummary) -> cannula::Result<()> {
         for sol in &st.models {
             let e = sol.selected();
             if !e.convergence.converged || !e.stability.stable {
-                bad.push(format!(
-                    "step {} {}: converged {}, residual {:.1e}, stable {}",
-                    st.index,
-                    sol.model.name(),
-                    e.convergence.converged,
-                    e.convergence.residual,
-                    e.stability.stable
-                ));
+                self.bad += 1;
+                self.first.get_or_insert_with(|| {
+                    format!(
+                        "step {} {}: converged {}, residual {:.1e}, stable {}",
+                        st.index,
+                        sol.model.name(),
+                        e.convergence.converged,
+                        e.convergence.residual,
+                        e.stability.stable
+                    )
+                });
             }
         }
+        self.inner.step(st, summary)
     }
-    if !bad.is_empty() {
-        eprintln!("warning: {} selected equilibria are unconverged or unstable; first: {}", bad.len(), bad[0]);
+}
+
+/// `solve`: the report written step by step in the chosen format.
+struct Printer<'a> {
+    builder: ReportBuilder<'a>,
+    format: Format,
+    shape: bool,
+    columns: Columns,
+    json: JsonStream,
+    failed: Option<anyhow::Error>,
+}
+
+impl StepSink for Printer<'_> {
+    fn step(&mut self, st: &StepResult, _: &RunSummary) -> cannula::Result<()> {
+        let rep = self.builder.step(st, self.shape && self.format == Format::Json);
+        let text = match self.format {
+            Format::Json => self.json.step(&rep),
+            Format::Csv => report::csv::step(&self.columns, &rep),
+            Format::Table => report::table::step(&self.columns, &rep),
+        };
+        if let Err(e) = emit(&text) {
+            self.failed.get_or_insert(e);
+        }
+        Ok(())
+    }
+}
+
+fn solve(l: &Loaded, format: Format, shape: bool) -> Result<()> {
+    let markers = read_markers(l)?;
+    let plan = scene::plan(&l.scene, markers.as_deref());
+    let empty = |plan: &scene::Plan| {
+        ReportBuilder::new(&l.scene).finish(&RunSummary {
+            plan: plan.clone(),
+            snaps: Vec::new(),
+            branch_changes: Vec::new(),
+        })
+    };
+    let mut p = Printer {
+        builder: ReportBuilder::new(&l.scene),
+        format,
+        shape,
+        columns: Columns::of(&l.scene, &plan),
+        json: JsonStream::default(),
+        failed: None,
+    };
+    match format {
+        Format::Json => emit(&p.json.begin(&empty(&plan)))?,
+        Format::Csv => emit(&report::csv::header(&p.columns))?,
+        Format::Table => emit(&report::table::header(&p.columns, &l.scene.name, plan.steps))?,
+    }
+    let summary = run(l, markers, &mut p)?;
+    if let Some(e) = p.failed.take() {
+        return Err(e);
+    }
+    let rep = p.builder.finish(&summary);
+    match format {
+        Format::Json => emit(&p.json.finish(&rep)),
+        Format::Csv => Ok(()),
+        Format::Table => emit(&report::table::tail(&rep, p.columns.swept())),
+    }
+}
+
+/// `render`: steps logged into the recording as they are solved.
+struct Logger<'a>(recording::Recorder<'a>);
+
+impl StepSink for Logger<'_> {
+    fn step(&mut self, st: &StepResult, summary: &RunSummary) -> cannula::Result<()> {
+        Ok(self.0.step(st, summary)?)
     }
 }
 
 fn render(l: &Loaded, output: &Path, id: Option<String>) -> Result<()> {
-    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
-        if !dir.is_dir() {
-            bail!("{}: output directory {} does not exist", output.display(), dir.display());
-        }
-    }
-    let run = solve(l)?;
+    let file = Output::new(output)?;
+    let markers = read_markers(l)?;
+    let plan = scene::plan(&l.scene, markers.as_deref());
     let id = id.or_else(|| l.scene.recording_id.clone()).unwrap_or_else(|| format!("cannula-{}", l.scene.name));
-    let file_name = output.file_name().with_context(|| format!("{}: not a file name", output.display()))?;
-    let tmp = output.with_file_name(format!(".{}.tmp-{}", file_name.to_string_lossy(), std::process::id()));
-    let result = (|| -> Result<()> {
-        let rec = rerun::RecordingStreamBuilder::new(recording::APP_ID)
-            .recording_id(id)
-            .with_blueprint(recording::blueprint(&run))
-            .save(&tmp)
-            .with_context(|| format!("{}: cannot create recording", tmp.display()))?;
-        rec.set_log_time_enabled(false);
-        recording::build(&rec, &l.scene, &run).context("logging failed")?;
-        rec.flush_blocking().context("flushing the recording failed")?;
-        drop(rec); // writes the footer
-        std::fs::rename(&tmp, output).with_context(|| format!("{}: cannot move recording into place", output.display()))?;
-        Ok(())
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result?;
-    eprintln!("wrote {} ({} steps, {} models)", output.display(), run.steps.len(), l.scene.models.len());
+    let rec = rerun::RecordingStreamBuilder::new(recording::APP_ID)
+        .recording_id(id)
+        .batcher_config(recording::batcher_config())
+        .with_blueprint(recording::blueprint(&plan))
+        .save(file.tmp())
+        .map_err(|_| file.diagnose())?;
+    rec.set_log_time_enabled(false);
+    let mut logger = Logger(recording::Recorder::begin(&rec, &l.scene, &plan).context("logging failed")?);
+    let summary = run(l, markers, &mut logger)?;
+    logger.0.finish(&summary).context("logging failed")?;
+    rec.flush_blocking().map_err(|_| file.diagnose())?;
+    drop(rec); // writes the footer
+    let shown = file.target().display().to_string();
+    file.commit()?;
+    eprintln!("wrote {shown} ({} steps, {} models)", summary.plan.steps, l.scene.models.len());
     Ok(())
 }
 
 fn main() -> std::process::ExitCode {
+    cli::files::install_interrupt_cleanup();
     let cli = Cli::parse();
+    let max = cli.max_file_mib;
     let r = match cli.command {
-        Command::Render { scene, output, recording_id } => load(scene.as_deref()).and_then(|l| render(&l, &output, recording_id)),
-        Command::Solve { scene, format, shape } => load(Some(&scene)).and_then(|l| {
-            let run = solve(&l)?;
-            let mut rep = report::report(&l.scene, &run);
-            if shape {
-                report::attach_shapes(&mut rep, &run);
-            }
-            match format {
-                Format::Json => println!("{}", serde_json::to_string_pretty(&rep)?),
-                Format::Csv => print!("{}", report::csv(&rep)),
-                Format::Table => print!("{}", report::table(&rep)),
-            }
-            Ok(())
-        }),
+        Command::Render { scene, output, recording_id } => {
+            load(scene.as_deref(), max).and_then(|l| render(&l, &output, recording_id))
+        }
+        Command::Solve { scene, format, shape } => load(Some(&scene), max).and_then(|l| solve(&l, format, shape)),
         Command::Fit { scene, params, register, output, format } => {
-            load(Some(&scene)).and_then(|l| fit(&l, &params, register, output.as_deref(), format))
+            load(Some(&scene), max).and_then(|l| fit(&l, &params, register, output.as_deref(), format))
         }
         Command::Scenes => {
-            for (name, text) in scene::EMBEDDED {
-                let desc = scene::parse(text).map(|s| s.description).unwrap_or_else(|e| format!("(invalid: {e})"));
-                println!("{name:16} {desc}{}", if *name == scene::DEFAULT { "  [default]" } else { "" });
+            let mut text = String::new();
+            for (name, body) in scene::EMBEDDED {
+                let desc = scene::parse(body).map(|s| s.description).unwrap_or_else(|e| format!("(invalid: {e})"));
+                text.push_str(&format!(
+                    "{name:16} {desc}{}\n",
+                    if *name == scene::DEFAULT { "  [default]" } else { "" }
+                ));
             }
-            Ok(())
+            emit(&text)
         }
     };
     match r {

@@ -83,6 +83,27 @@ impl Unit {
         }
     }
 
+    /// The unit as it is spelt in file keys and entity names (`mm`, `deg`, `per_mm`, …).
+    pub fn key(self) -> &'static str {
+        match self {
+            Unit::Mm => "mm",
+            Unit::M => "m",
+            Unit::Deg => "deg",
+            Unit::Rad => "rad",
+            Unit::PerMm => "per_mm",
+            Unit::Gpa => "gpa",
+            Unit::Nm2 => "nm2",
+            Unit::One => "",
+        }
+    }
+
+    /// The unit spelt `key` (as in [`Self::key`]).
+    pub fn from_key(key: &str) -> Option<Unit> {
+        [Unit::Mm, Unit::M, Unit::Deg, Unit::Rad, Unit::PerMm, Unit::Gpa, Unit::Nm2]
+            .into_iter()
+            .find(|u| u.key() == key)
+    }
+
     /// The unit's symbol.
     pub fn symbol(self) -> &'static str {
         match self {
@@ -101,12 +122,25 @@ impl Unit {
 /// `v` [SI] shown in `unit`, rounded to 12 significant digits (no float noise such as
 /// 0.0020099999999999996).
 pub fn show(v: f64, unit: Unit) -> String {
-    let x = unit.from_si(v);
-    let x = if x.is_finite() { format!("{x:.11e}").parse().unwrap_or(x) } else { x };
+    let x = number(unit.from_si(v));
     match unit.symbol() {
-        "" => format!("{x}"),
+        "" => x,
         "°" => format!("{x}°"),
         sym => format!("{x} {sym}"),
+    }
+}
+
+/// A number as a person writes it: at most 12 significant digits, in exponent form when very
+/// small or very large (1e-9, 1e300, not 0.000000001 or three hundred digits).
+pub fn number(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let r: f64 = format!("{x:.11e}").parse().unwrap_or(x);
+    if r.abs() < 1e-4 || r.abs() >= 1e12 {
+        format!("{r:e}")
+    } else {
+        format!("{r}")
     }
 }
 
@@ -122,5 +156,8 @@ mod tests {
         assert_eq!(show(from_mm(2.01), Unit::Mm), "2.01 mm");
         assert_eq!(show(from_deg(30.0), Unit::Deg), "30°");
         assert_eq!(show(from_per_mm(0.0099), Unit::PerMm), "0.0099 1/mm");
+        assert_eq!(show(from_mm(1e-9), Unit::Mm), "1e-9 mm");
+        assert_eq!(number(1e300), "1e300");
+        assert_eq!(number(-2.5), "-2.5");
     }
 }

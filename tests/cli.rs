@@ -56,8 +56,10 @@ fn points(chunks: &[Chunk], path: &str, timeline: &str) -> Vec<(i64, Vec<[f32; 3
     let mut out = Vec::new();
     for c in entity(chunks, path) {
         let times: Vec<i64> = c.iter_component_indices(tl, id).map(|(t, _)| t.as_i64()).collect();
-        let vals: Vec<Vec<[f32; 3]>> =
-            c.iter_component::<rerun::components::Position3D>(id).map(|b| b.iter().map(|p| p.0.into()).collect()).collect();
+        let vals: Vec<Vec<[f32; 3]>> = c
+            .iter_component::<rerun::components::Position3D>(id)
+            .map(|b| b.iter().map(|p| p.0.into()).collect())
+            .collect();
         out.extend(times.into_iter().zip(vals));
     }
     out.sort_by_key(|(t, _)| *t);
@@ -122,7 +124,12 @@ fn logged_tip_equals_the_solvers_tip() {
             assert_eq!(*t, k as i64);
             let want = run.steps[k].models[mi].selected().shape.tip_position();
             for a in 0..3 {
-                assert!((p[0][a] as f64 - want[a]).abs() < 1e-6, "{} step {k}: logged {:?} vs solver {want:?}", m.name(), p[0]);
+                assert!(
+                    (p[0][a] as f64 - want[a]).abs() < 1e-6,
+                    "{} step {k}: logged {:?} vs solver {want:?}",
+                    m.name(),
+                    p[0]
+                );
             }
         }
     }
@@ -162,12 +169,36 @@ fn expect_failure(name: &str, scene_text: &str, needle: &str) {
 #[test]
 fn bad_scenes_fail_with_file_field_and_reason_and_no_output() {
     let good = std::fs::read_to_string(repo("scenes/full-overlap.toml")).unwrap();
-    expect_failure("unknown-key", &good.replace("poisson_ratio = 0.33\n\n[[tubes]]", "poisson_ratio = 0.33\ncolour = 3\n\n[[tubes]]"), "unknown field `colour`");
-    expect_failure("id-ge-od", &good.replace("inner_diameter_mm = 2.01", "inner_diameter_mm = 2.50"), "tubes[0] (outer).inner_diameter_mm");
-    expect_failure("nan", &good.replace("curvature_per_mm = 0.0099", "curvature_per_mm = nan"), "tubes[0] (outer).curvature_per_mm: must be a finite number");
-    expect_failure("not-nested", &good.replace("outer_diameter_mm = 1.60", "outer_diameter_mm = 2.2"), "does not fit inside");
-    expect_failure("tip-behind-plate", &good.replace("beta_mm = [-93.5, -208.5]", "beta_mm = [-93.5, -400.0]"), "behind the constraint plate");
-    expect_failure("actuator-in-front", &good.replace("beta_mm = [-93.5, -208.5]", "beta_mm = [5.0, -208.5]"), "beta_mm[0]");
+    expect_failure(
+        "unknown-key",
+        &good.replace("poisson_ratio = 0.33\n\n[[tubes]]", "poisson_ratio = 0.33\ncolour = 3\n\n[[tubes]]"),
+        "unknown field `colour`",
+    );
+    expect_failure(
+        "id-ge-od",
+        &good.replace("inner_diameter_mm = 2.01", "inner_diameter_mm = 2.50"),
+        "tubes[0] (outer).inner_diameter_mm",
+    );
+    expect_failure(
+        "nan",
+        &good.replace("curvature_per_mm = 0.0099", "curvature_per_mm = nan"),
+        "tubes[0] (outer).curvature_per_mm: must be a finite number",
+    );
+    expect_failure(
+        "not-nested",
+        &good.replace("outer_diameter_mm = 1.60", "outer_diameter_mm = 2.2"),
+        "does not fit inside",
+    );
+    expect_failure(
+        "tip-behind-plate",
+        &good.replace("beta_mm = [-93.5, -208.5]", "beta_mm = [-93.5, -400.0]"),
+        "behind the constraint plate",
+    );
+    expect_failure(
+        "actuator-in-front",
+        &good.replace("beta_mm = [-93.5, -208.5]", "beta_mm = [5.0, -208.5]"),
+        "beta_mm[0]",
+    );
     expect_failure("bad-toml", "name = \"x\"\n[[tubes]\n", "invalid scene");
     expect_failure(
         "bad-registration-rows",
@@ -202,7 +233,8 @@ fn missing_scene_file_is_an_error() {
 
 #[test]
 fn solve_json_is_documented_shape() {
-    let o = bin().args(["solve", repo("scenes/snap-sweep.toml").to_str().unwrap(), "--format", "json"]).output().unwrap();
+    let o =
+        bin().args(["solve", repo("scenes/snap-sweep.toml").to_str().unwrap(), "--format", "json"]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["schema_version"], 1);
@@ -212,7 +244,8 @@ fn solve_json_is_documented_shape() {
     let m = &steps[10]["models"][1];
     assert_eq!(m["model"], "bending_torsion");
     let e = &m["equilibria"][m["selected"].as_u64().unwrap() as usize];
-    for key in ["tip_m", "theta0_rad", "energy_j", "stable", "residual", "iterations", "converged", "stability_measure"] {
+    for key in ["tip_m", "theta0_rad", "energy_j", "stable", "residual", "iterations", "converged", "stability_measure"]
+    {
         assert!(!e[key].is_null(), "missing {key}");
     }
     assert_eq!(v["design"]["snap_free"], false, "the snap-sweep robot fails the snap-free test");
@@ -223,7 +256,10 @@ fn solve_json_is_documented_shape() {
         assert!(s["bracket"].as_f64().unwrap() <= 1e-6);
     }
     // --shape adds the backbone of the selected equilibrium, ending at the reported tip.
-    let o = bin().args(["solve", repo("scenes/long-cannula.toml").to_str().unwrap(), "--format", "json", "--shape"]).output().unwrap();
+    let o = bin()
+        .args(["solve", repo("scenes/long-cannula.toml").to_str().unwrap(), "--format", "json", "--shape"])
+        .output()
+        .unwrap();
     assert!(o.status.success());
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let m = &v["steps"][70]["models"][1];
@@ -234,7 +270,8 @@ fn solve_json_is_documented_shape() {
     assert_eq!(m["shape"]["psi_rad"].as_array().unwrap().len(), 2);
     // CSV and table formats work too.
     for f in ["csv", "table"] {
-        let o = bin().args(["solve", repo("scenes/three-tube.toml").to_str().unwrap(), "--format", f]).output().unwrap();
+        let o =
+            bin().args(["solve", repo("scenes/three-tube.toml").to_str().unwrap(), "--format", f]).output().unwrap();
         assert!(o.status.success() && !o.stdout.is_empty());
     }
 }
@@ -256,7 +293,8 @@ fn list_branch_changes_agree_with_a_sweep_between_the_entries() {
     use cannula::core::ModelKind;
     let sc = cannula::scene::parse(&std::fs::read_to_string(repo("scenes/full-overlap.toml")).unwrap()).unwrap();
     let run = cannula::scene::run(&sc, None, &|_, _| {}).unwrap();
-    let bt: Vec<usize> = run.branch_changes.iter().filter(|(_, m)| *m == ModelKind::BendingTorsion).map(|(k, _)| *k).collect();
+    let bt: Vec<usize> =
+        run.branch_changes.iter().filter(|(_, m)| *m == ModelKind::BendingTorsion).map(|(k, _)| *k).collect();
     assert_eq!(bt, vec![14], "the bending-torsion branch of the 0°…260° entries ends before 280°");
     // Independent: sweep the wire from the 260° entry's equilibrium to 280°: exactly one snap.
     let cont = Continuation::default();
@@ -275,6 +313,14 @@ fn list_branch_changes_agree_with_a_sweep_between_the_entries() {
     let base = run.steps[12].config.clone();
     let prob = cannula::core::models::bending_torsion::Problem::new(&sc.robot, &base).unwrap();
     let start = cont.solver.solve_from(&prob, &run.steps[12].models[2].selected().tip_angles);
-    let sw = cont.sweep(&sc.robot, &base, Input::Alpha(1), &ramp(run.steps[12].config.alpha[1], a, 0.5f64.to_radians(), false), start).unwrap();
+    let sw = cont
+        .sweep(
+            &sc.robot,
+            &base,
+            Input::Alpha(1),
+            &ramp(run.steps[12].config.alpha[1], a, 0.5f64.to_radians(), false),
+            start,
+        )
+        .unwrap();
     assert!(sw.snaps.is_empty());
 }

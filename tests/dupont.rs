@@ -19,10 +19,12 @@ fn data_dir() -> Option<PathBuf> {
 }
 
 fn load(dir: &std::path::Path) -> (Scene, Vec<Marker>) {
-    let sc = scene::parse(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dupont-em.toml")).unwrap()).unwrap();
+    let sc =
+        scene::parse(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dupont-em.toml")).unwrap())
+            .unwrap();
     let m = sc.markers.as_ref().unwrap();
     let text = std::fs::read_to_string(dir.join("measured.csv")).unwrap();
-    let markers = markers::parse(&text, "measured.csv", &m.columns, &sc.robot, m.rows.as_deref()).unwrap();
+    let markers = markers::parse(&text, "measured.csv", &m.columns, &sc.robot, m.rows.as_deref(), 100_000).unwrap();
     (sc, markers)
 }
 
@@ -74,7 +76,7 @@ fn nominal_errors_match_the_data_readme_and_models_rank_as_in_the_seed() {
     let Some(dir) = data_dir() else { return };
     let (sc, markers) = load(&dir);
     let run = scene::run(&sc, Some(markers), &|_, _| {}).unwrap();
-    let rep = report::report(&sc, &run);
+    let rep = report::report(&sc, &run, false);
     let by = |m: ModelKind| rep.marker_summary.iter().find(|s| s.model == m).unwrap();
     let bt = by(ModelKind::BendingTorsion);
     let bo = by(ModelKind::BendingOnly);
@@ -92,8 +94,15 @@ fn nominal_errors_match_the_data_readme_and_models_rank_as_in_the_seed() {
     // A chosen registration subset: fit on the first half, test on the second.
     let mut halves = sc.clone();
     halves.markers.as_mut().unwrap().registration_rows = Some(markers::RowSelection::Range(0, 435));
-    let rep_half = report::report(&halves, &run);
-    let r = rep_half.marker_summary.iter().find(|s| s.model == ModelKind::BendingTorsion).unwrap().registration.as_ref().unwrap();
+    let rep_half = report::report(&halves, &run, false);
+    let r = rep_half
+        .marker_summary
+        .iter()
+        .find(|s| s.model == ModelKind::BendingTorsion)
+        .unwrap()
+        .registration
+        .as_ref()
+        .unwrap();
     assert_eq!((r.train_rows, r.test_rows), (435, 435));
     assert!(r.train_registered.tip_mm.mean < bt.tip_error_mm.mean);
     // The seed's qualitative claim: torsion-aware models beat the torsionally rigid one.
@@ -106,10 +115,14 @@ fn a_fit_on_training_rows_improves_the_test_rows() {
     let (sc, markers) = load(&dir);
     let (train, test) = fit::default_split(markers.len());
     assert!(train.iter().all(|t| !test.contains(t)));
-    let params = ["nu", "stiffness:tube3", "kappa:tube3"].iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
+    let params =
+        ["nu", "stiffness:tube3", "kappa:tube3"].iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
     let spec = fit::FitSpec { params, train, test, register: false, max_step: 1e-3 };
     let out = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
-    eprintln!("test raw mean {:.3} → {:.3} mm; fitted {:?} ± {:?}", out.before.test_raw.tip_mm.mean, out.after.test_raw.tip_mm.mean, out.fitted, out.std_error);
+    eprintln!(
+        "test raw mean {:.3} → {:.3} mm; fitted {:?} ± {:?}",
+        out.before.test_raw.tip_mm.mean, out.after.test_raw.tip_mm.mean, out.fitted, out.std_error
+    );
     assert!(out.after.test_raw.tip_mm.mean < out.before.test_raw.tip_mm.mean - 0.3);
     assert!(out.std_error.iter().all(|s| s.is_finite() && *s > 0.0));
     // The data README's F1 fit wants a torsionally stiffer robot (ν < 0) and a softer tube 3.
@@ -124,7 +137,10 @@ fn the_direction_dependent_lag_helps_on_the_test_rows() {
     let params = vec![fit::Param::parse("lag:tube2", &sc.robot).unwrap()];
     let spec = fit::FitSpec { params, train, test, register: true, max_step: 1e-3 };
     let out = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
-    eprintln!("lag h2 = {:.4} rad; test (training registration) {:.3} → {:.3} mm", out.fitted[0], out.before.test_registered.tip_mm.mean, out.after.test_registered.tip_mm.mean);
+    eprintln!(
+        "lag h2 = {:.4} rad; test (training registration) {:.3} → {:.3} mm",
+        out.fitted[0], out.before.test_registered.tip_mm.mean, out.after.test_registered.tip_mm.mean
+    );
     assert!(out.fitted[0] > 0.03 && out.fitted[0] < 0.2, "h2 = {}", out.fitted[0]);
     assert!(out.after.test_registered.tip_mm.mean < out.before.test_registered.tip_mm.mean - 0.3);
 }
@@ -143,13 +159,19 @@ fn fit_command_writes_a_calibrated_scene_that_loads() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert!(v["after"]["test_registered"]["tip_mm"]["mean"].as_f64().unwrap() < v["before"]["test_registered"]["tip_mm"]["mean"].as_f64().unwrap());
+    assert!(
+        v["after"]["test_registered"]["tip_mm"]["mean"].as_f64().unwrap()
+            < v["before"]["test_registered"]["tip_mm"]["mean"].as_f64().unwrap()
+    );
     let text = std::fs::read_to_string(&out).unwrap();
     let cal = scene::parse(&text).unwrap();
     let lag = cal.markers.as_ref().unwrap().input.alpha_lag[1];
     assert!((lag - v["fitted"][0].as_f64().unwrap()).abs() < 1e-9, "lag {lag} written back");
     // The calibrated scene solves, and its tip errors reflect the lag.
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula")).args(["solve", out.to_str().unwrap(), "--format", "json"]).output().unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["solve", out.to_str().unwrap(), "--format", "json"])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -23,25 +23,25 @@ const NATIVE: &str = "alpha_deg_a,alpha_deg_b,beta_mm_a,beta_mm_b,tip_x_mm,tip_y
 
 #[test]
 fn native_columns_load_in_si_units() {
-    let m = parse(NATIVE, "m.csv", &ColumnMap::default(), &robot(), None).unwrap();
+    let m = parse(NATIVE, "m.csv", &ColumnMap::default(), &robot(), None, 100_000).unwrap();
     assert_eq!(m.len(), 3);
     assert!((m[1].config.alpha[1] - 20f64.to_radians()).abs() < 1e-15);
     assert!((m[2].config.beta[1] + 0.079).abs() < 1e-15);
     assert!((m[0].tip - Vector3::new(1e-3, 2e-3, 0.09)).norm() < 1e-15);
-    let sel = parse(NATIVE, "m.csv", &ColumnMap::default(), &robot(), Some("1..3")).unwrap();
+    let sel = parse(NATIVE, "m.csv", &ColumnMap::default(), &robot(), Some("1..3"), 100_000).unwrap();
     assert_eq!(sel.iter().map(|x| x.row).collect::<Vec<_>>(), vec![1, 2]);
 }
 
 #[test]
 fn malformed_marker_files_name_file_row_and_column() {
     let bad = NATIVE.replace("1.5,2.5", "1.5,oops");
-    let e = parse(&bad, "m.csv", &ColumnMap::default(), &robot(), None).unwrap_err().to_string();
+    let e = parse(&bad, "m.csv", &ColumnMap::default(), &robot(), None, 100_000).unwrap_err().to_string();
     assert!(e.contains("m.csv") && e.contains("row 1") && e.contains("tip_y_mm"), "{e}");
     let missing = NATIVE.replace("tip_z_mm", "z");
-    let e = parse(&missing, "m.csv", &ColumnMap::default(), &robot(), None).unwrap_err().to_string();
+    let e = parse(&missing, "m.csv", &ColumnMap::default(), &robot(), None, 100_000).unwrap_err().to_string();
     assert!(e.contains("no column \"tip_z_mm\""), "{e}");
     let behind = NATIVE.replace("-50,-80,1,2", "-50,-160,1,2");
-    let e = parse(&behind, "m.csv", &ColumnMap::default(), &robot(), None).unwrap_err().to_string();
+    let e = parse(&behind, "m.csv", &ColumnMap::default(), &robot(), None, 100_000).unwrap_err().to_string();
     assert!(e.contains("row 0") && e.contains("behind"), "{e}");
 }
 
@@ -49,7 +49,9 @@ fn malformed_marker_files_name_file_row_and_column() {
 fn kabsch_recovers_a_known_rigid_transform() {
     let r = Rotation3::from_euler_angles(0.03, -0.02, 0.05);
     let t = Vector3::new(-0.007, 0.002, 0.003);
-    let pts: Vec<Vector3<f64>> = (0..20).map(|k| Vector3::new((k as f64).sin() * 0.05, (k as f64 * 0.7).cos() * 0.04, 0.1 + 0.005 * k as f64)).collect();
+    let pts: Vec<Vector3<f64>> = (0..20)
+        .map(|k| Vector3::new((k as f64).sin() * 0.05, (k as f64 * 0.7).cos() * 0.04, 0.1 + 0.005 * k as f64))
+        .collect();
     let moved: Vec<Vector3<f64>> = pts.iter().map(|p| r * p + t).collect();
     let fit = kabsch(&pts, &moved);
     assert!((fit.rotation - r.matrix()).amax() < 1e-12);
@@ -65,7 +67,7 @@ fn motion_signs_follow_unwrapped_rotation() {
 0,-172,-50,-82,0,0,90
 0,-160,-50,-82,0,0,90
 ";
-    let m = parse(text, "m.csv", &ColumnMap::default(), &robot(), None).unwrap();
+    let m = parse(text, "m.csv", &ColumnMap::default(), &robot(), None, 100_000).unwrap();
     let s = motion_signs(&m);
     assert!(s.iter().all(|x| x.alpha[1] == 1.0 && x.alpha[0] == 0.0));
     assert_eq!(s[1].beta[1], -1.0);
@@ -109,31 +111,44 @@ alpha_deg = [0.0, 0.0]
 beta_mm = [-50.0, -80.0]
 "#;
     let sc = cannula::scene::parse(scene_text).unwrap();
-    let mut csv = String::from("alpha_deg_a,alpha_deg_b,beta_mm_a,beta_mm_b,tip_x_mm,tip_y_mm,tip_z_mm,s1,p1x,p1y,p1z\n");
+    let mut csv =
+        String::from("alpha_deg_a,alpha_deg_b,beta_mm_a,beta_mm_b,tip_x_mm,tip_y_mm,tip_z_mm,s1,p1x,p1y,p1z\n");
     for (k, da) in [30.0f64, 90.0, 150.0].iter().enumerate() {
         let cfg = Configuration { alpha: vec![0.0, da.to_radians()], beta: vec![-0.05, -0.08] };
         let e = bending_only::solve(&sc.robot, &cfg, sc.options.max_step).unwrap();
         let t = e.shape.tip_position() * 1e3;
         let s1 = 20.0 + 10.0 * k as f64;
         let p = e.shape.position_at(s1 * 1e-3) * 1e3;
-        csv.push_str(&format!("0,{da},-50,-80,{:.12},{:.12},{:.12},{s1},{:.12},{:.12},{:.12}\n", t.x, t.y, t.z, p.x, p.y, p.z));
+        csv.push_str(&format!(
+            "0,{da},-50,-80,{:.12},{:.12},{:.12},{s1},{:.12},{:.12},{:.12}\n",
+            t.x, t.y, t.z, p.x, p.y, p.z
+        ));
     }
     let map = ColumnMap {
-        points: Some(vec![cannula::measurement::markers::PointColumns { s_mm: None, s_column: Some("s1".into()), xyz_mm: vec!["p1x".into(), "p1y".into(), "p1z".into()] }]),
+        points: Some(vec![cannula::measurement::markers::PointColumns {
+            s_mm: None,
+            s_column: Some("s1".into()),
+            xyz_mm: vec!["p1x".into(), "p1y".into(), "p1z".into()],
+        }]),
         ..Default::default()
     };
-    let markers = parse(&csv, "synthetic.csv", &map, &sc.robot, None).unwrap();
+    let markers = parse(&csv, "synthetic.csv", &map, &sc.robot, None, 100_000).unwrap();
     assert_eq!(markers[2].points.len(), 1);
     let run = cannula::scene::run(&sc, Some(markers), &|_, _| {}).unwrap();
-    let rep = cannula::report::report(&sc, &run);
+    let rep = cannula::report::report(&sc, &run, false);
     let by = |m: ModelKind| rep.marker_summary.iter().find(|s| s.model == m).unwrap();
     let bo = by(ModelKind::BendingOnly);
     assert!(bo.tip_error_mm.max < 1e-8, "{:?}", bo.tip_error_mm);
     assert!(bo.point_error_mm.unwrap().max < 1e-8, "{:?}", bo.point_error_mm);
     let bt = by(ModelKind::BendingTorsion);
-    assert!(bt.tip_error_mm.mean > 0.05 && bt.point_error_mm.unwrap().mean > 1e-3, "{:?} {:?}", bt.tip_error_mm, bt.point_error_mm);
+    assert!(
+        bt.tip_error_mm.mean > 0.05 && bt.point_error_mm.unwrap().mean > 1e-3,
+        "{:?} {:?}",
+        bt.tip_error_mm,
+        bt.point_error_mm
+    );
     // A point beyond the tip is rejected with the row named.
     let far = csv.replacen(",20,", ",500,", 1);
-    let e = parse(&far, "synthetic.csv", &map, &sc.robot, None).unwrap_err().to_string();
+    let e = parse(&far, "synthetic.csv", &map, &sc.robot, None, 100_000).unwrap_err().to_string();
     assert!(e.contains("row 0") && e.contains("beyond the tip"), "{e}");
 }

@@ -45,7 +45,11 @@ pub struct RowError {
 impl Prediction {
     /// Tip position, tangent and length of an equilibrium.
     pub fn of(e: &Equilibrium) -> Prediction {
-        Prediction { tip: e.shape.tip_position(), tangent: e.shape.tip_frame().column(2).into_owned(), length: e.shape.length() }
+        Prediction {
+            tip: e.shape.tip_position(),
+            tangent: e.shape.tip_frame().column(2).into_owned(),
+            length: e.shape.length(),
+        }
     }
 
     /// This prediction's errors against marker `m` after registration `reg` (the one error
@@ -65,7 +69,12 @@ pub fn summarize(rows: &[RowError]) -> ErrorStats {
     let tip: Vec<f64> = rows.iter().map(|r| r.tip_mm).collect();
     let pct: Vec<f64> = rows.iter().map(|r| r.percent_length).collect();
     let tan: Vec<f64> = rows.iter().filter_map(|r| r.tangent_deg).collect();
-    ErrorStats { rows: rows.len(), tip_mm: stats(&tip), tip_percent_length: stats(&pct), tangent_deg: (!tan.is_empty()).then(|| stats(&tan)) }
+    ErrorStats {
+        rows: rows.len(),
+        tip_mm: stats(&tip),
+        tip_percent_length: stats(&pct),
+        tangent_deg: (!tan.is_empty()).then(|| stats(&tan)),
+    }
 }
 
 /// Tip and tangent errors of `pred` against `markers` after registration `reg`.

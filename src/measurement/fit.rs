@@ -56,7 +56,9 @@ impl Param {
             "offset" => Param::AlphaOffset(i),
             "lag" => Param::AlphaLag(i),
             "beta_lag" => Param::BetaLag(i),
-            k => return Err(bad(format!("{s:?}: unknown kind {k:?} (kappa, stiffness, offset, lag, beta_lag, or nu)"))),
+            k => {
+                return Err(bad(format!("{s:?}: unknown kind {k:?} (kappa, stiffness, offset, lag, beta_lag, or nu)")))
+            }
         })
     }
 
@@ -116,7 +118,10 @@ pub fn apply(params: &[Param], values: &[f64], robot: &Robot, input: &InputModel
     }
     if let Some(k) = params.iter().position(|p| *p == Param::Poisson) {
         if values[k] <= -1.0 {
-            return Err(MeasurementError::Parameter { param: "nu".into(), reason: format!("{} gives a negative torsional stiffness", values[k]) });
+            return Err(MeasurementError::Parameter {
+                param: "nu".into(),
+                reason: format!("{} gives a negative torsional stiffness", values[k]),
+            });
         }
         for t in tubes.iter_mut() {
             t.torsional_stiffness = t.bending_stiffness / (1.0 + values[k]);
@@ -275,7 +280,11 @@ impl Calibration<'_, '_> {
         let (robot, input) = apply(&self.spec.params, &values, self.robot, self.input).ok()?;
         let p = self.pred.predict(&robot, &input, &self.spec.train).ok()?;
         let meas: Vec<_> = self.spec.train.iter().map(|&r| self.pred.markers[r].tip).collect();
-        let reg = if self.spec.register { kabsch(&p.iter().map(|q| q.tip).collect::<Vec<_>>(), &meas) } else { Rigid::identity() };
+        let reg = if self.spec.register {
+            kabsch(&p.iter().map(|q| q.tip).collect::<Vec<_>>(), &meas)
+        } else {
+            Rigid::identity()
+        };
         let mut r = DVector::zeros(3 * p.len());
         for (k, (q, m)) in p.iter().zip(&meas).enumerate() {
             let d = (reg.apply(&q.tip) - m).map(to_mm);
@@ -320,10 +329,39 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Calibration<'_, '_> {
     }
 }
 
+/// Levenberg–Marquardt's termination in words.
+fn termination_text(t: &levenberg_marquardt::TerminationReason) -> String {
+    use levenberg_marquardt::TerminationReason::*;
+    match t {
+        Converged { ftol: true, xtol: true } => {
+            "converged (relative reduction of the residual and of the step below tolerance)".into()
+        }
+        Converged { ftol: true, .. } => "converged (relative reduction of the residual below tolerance)".into(),
+        Converged { .. } => "converged (relative change of the parameters below tolerance)".into(),
+        ResidualsZero => "converged (residuals are zero)".into(),
+        Orthogonal => "converged (residuals orthogonal to the Jacobian's columns)".into(),
+        LostPatience => "stopped: evaluation budget used up before convergence".into(),
+        NoImprovementPossible(why) => format!("stopped: no further improvement possible ({why})"),
+        Numerical(why) => format!("stopped: numerical problem ({why})"),
+        User(why) => format!("stopped: a residual evaluation failed ({why})"),
+        NoParameters => "nothing to fit".into(),
+        NoResiduals => "no residuals".into(),
+        WrongDimensions(why) => format!("wrong dimensions ({why})"),
+    }
+}
+
 /// Fits `spec.params` to the training rows and reports both subsets before and after.
 pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec) -> Result<FitOutcome> {
     if spec.params.is_empty() {
         return Err(MeasurementError::Fit { reason: "no parameter to fit".into() });
+    }
+    for (k, p) in spec.params.iter().enumerate() {
+        if spec.params[..k].contains(p) {
+            return Err(MeasurementError::Parameter {
+                param: p.name(robot),
+                reason: "is given twice (each parameter is fitted once)".into(),
+            });
+        }
     }
     if spec.train.iter().any(|r| spec.test.contains(r)) {
         return Err(MeasurementError::Fit { reason: "training and test rows overlap".into() });
@@ -333,17 +371,22 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
     let scale: Vec<f64> = spec.params.iter().zip(&nominal).map(|(p, v)| p.scale(*v)).collect();
     let before = evaluate(&pred, robot, input, spec)?;
     let x0 = DVector::from_iterator(nominal.len(), nominal.iter().zip(&scale).map(|(v, s)| v / s));
-    let problem = Calibration { pred: &pred, spec, robot, input, scale: scale.clone(), x: x0, evaluations: RefCell::new(0) };
+    let problem =
+        Calibration { pred: &pred, spec, robot, input, scale: scale.clone(), x: x0, evaluations: RefCell::new(0) };
     let (problem, report) = LevenbergMarquardt::new().with_patience(30).minimize(problem);
     let xs = problem.x.clone();
     let fitted: Vec<f64> = xs.iter().zip(&scale).map(|(a, s)| a * s).collect();
     // Uncertainty: covariance s² (JᵀJ)⁻¹ in scaled variables, mapped back.
-    let r = problem.residuals().ok_or_else(|| MeasurementError::Fit { reason: "residuals failed at the solution".into() })?;
-    let j = problem.jacobian().ok_or_else(|| MeasurementError::Fit { reason: "Jacobian failed at the solution".into() })?;
+    let r = problem
+        .residuals()
+        .ok_or_else(|| MeasurementError::Fit { reason: "residuals failed at the solution".into() })?;
+    let j =
+        problem.jacobian().ok_or_else(|| MeasurementError::Fit { reason: "Jacobian failed at the solution".into() })?;
     let dof = (r.len() as f64 - xs.len() as f64 - if spec.register { 6.0 } else { 0.0 }).max(1.0);
     let s2 = r.norm_squared() / dof;
     let cov = (j.transpose() * &j).try_inverse().map(|m| m * s2);
-    let std_error: Vec<f64> = (0..xs.len()).map(|c| cov.as_ref().map(|m| m[(c, c)].max(0.0).sqrt() * scale[c]).unwrap_or(f64::NAN)).collect();
+    let std_error: Vec<f64> =
+        (0..xs.len()).map(|c| cov.as_ref().map(|m| m[(c, c)].max(0.0).sqrt() * scale[c]).unwrap_or(f64::NAN)).collect();
     let (robot_fit, input_fit) = apply(&spec.params, &fitted, robot, input)?;
     let after = evaluate(&pred, &robot_fit, &input_fit, spec)?;
     let evaluations = *problem.evaluations.borrow();
@@ -356,7 +399,7 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
         input: input_fit,
         before,
         after,
-        termination: format!("{:?}", report.termination),
+        termination: termination_text(&report.termination),
         evaluations,
     })
 }

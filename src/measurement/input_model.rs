@@ -53,7 +53,15 @@ pub fn motion_signs(markers: &[Marker]) -> Vec<MotionSigns> {
             alpha[k][i] -= 2.0 * std::f64::consts::PI * (d / (2.0 * std::f64::consts::PI)).round();
         }
     }
-    let sign = |d: f64| if d > 1e-9 { 1.0 } else if d < -1e-9 { -1.0 } else { 0.0 };
+    let sign = |d: f64| {
+        if d > 1e-9 {
+            1.0
+        } else if d < -1e-9 {
+            -1.0
+        } else {
+            0.0
+        }
+    };
     (0..len)
         .map(|k| {
             let (a, b) = (k.saturating_sub(1), (k + 1).min(len - 1));

@@ -73,8 +73,16 @@ pub struct Marker {
     pub points: Vec<MeasuredPoint>,
 }
 
-/// Parses rows `rows` (all if `None`; syntax `a..b` or `i,j,k`) of a marker CSV.
-pub fn parse(text: &str, file: &str, map: &ColumnMap, robot: &Robot, rows: Option<&str>) -> Result<Vec<Marker>> {
+/// Parses rows `rows` (all if `None`; syntax `a..b` or `i,j,k`) of a marker CSV; more than
+/// `max_rows` selected rows, or a selection beyond the file's rows, is an error.
+pub fn parse(
+    text: &str,
+    file: &str,
+    map: &ColumnMap,
+    robot: &Robot,
+    rows: Option<&str>,
+    max_rows: usize,
+) -> Result<Vec<Marker>> {
     let err = |reason: String| MeasurementError::Data { file: file.to_string(), reason };
     let names: Vec<String> = robot.tubes().iter().map(|t| t.name.clone()).collect();
     let default = |prefix: &str| names.iter().map(|n| format!("{prefix}{n}")).collect::<Vec<_>>();
@@ -85,13 +93,16 @@ pub fn parse(text: &str, file: &str, map: &ColumnMap, robot: &Robot, rows: Optio
     };
     let beta_cols = map.beta_mm.clone().unwrap_or_else(|| default("beta_mm_"));
     let tip_cols = map.tip_mm.clone().unwrap_or_else(|| vec!["tip_x_mm".into(), "tip_y_mm".into(), "tip_z_mm".into()]);
-    for (what, cols, want) in [("alpha", &alpha_cols, names.len()), ("beta_mm", &beta_cols, names.len()), ("tip_mm", &tip_cols, 3)] {
+    for (what, cols, want) in
+        [("alpha", &alpha_cols, names.len()), ("beta_mm", &beta_cols, names.len()), ("tip_mm", &tip_cols, 3)]
+    {
         if cols.len() != want {
             return Err(err(format!("column map {what} has {} entries, need {want}", cols.len())));
         }
     }
     let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
-    let header: Vec<String> = rdr.headers().map_err(|e| err(format!("header: {e}")))?.iter().map(|s| s.to_string()).collect();
+    let header: Vec<String> =
+        rdr.headers().map_err(|e| err(format!("header: {e}")))?.iter().map(|s| s.to_string()).collect();
     let col = |name: &str| -> Result<(usize, f64)> {
         let (neg, bare) = match name.strip_prefix('-') {
             Some(b) => (-1.0, b),
@@ -125,17 +136,23 @@ pub fn parse(text: &str, file: &str, map: &ColumnMap, robot: &Robot, rows: Optio
     }
     let wanted = rows.map(RowSelection::parse).transpose().map_err(|r| err(format!("rows: {r}")))?;
     let mut out = Vec::new();
+    let mut data_rows = 0;
     for (r, rec) in rdr.records().enumerate() {
+        data_rows = r + 1;
         if wanted.as_ref().is_some_and(|w| !w.contains(r)) {
             continue;
         }
+        if out.len() == max_rows {
+            return Err(err(format!(
+                "more than {max_rows} rows selected (the limit limits.max_configurations; select fewer with markers.rows or raise it)"
+            )));
+        }
         let rec = rec.map_err(|e| err(format!("row {r}: {e}")))?;
         let get = |(i, s): (usize, f64)| -> Result<f64> {
-            let v: f64 = rec
-                .get(i)
-                .ok_or_else(|| err(format!("row {r}: missing column {}", header[i])))?
-                .parse()
-                .map_err(|_| err(format!("row {r}, column {}: not a number: {:?}", header[i], rec.get(i).unwrap_or(""))))?;
+            let v: f64 =
+                rec.get(i).ok_or_else(|| err(format!("row {r}: missing column {}", header[i])))?.parse().map_err(
+                    |_| err(format!("row {r}, column {}: not a number: {:?}", header[i], rec.get(i).unwrap_or(""))),
+                )?;
             if !v.is_finite() {
                 return Err(err(format!("row {r}, column {}: not finite", header[i])));
             }
@@ -149,6 +166,10 @@ pub fn parse(text: &str, file: &str, map: &ColumnMap, robot: &Robot, rows: Optio
         let tangent = match &itan {
             Some(c) => {
                 let v = Vector3::new(get(c[0])?, get(c[1])?, get(c[2])?);
+                if v.norm() == 0.0 || !v.norm().is_finite() {
+                    let cols: Vec<&str> = c.iter().map(|&(i, _)| header[i].as_str()).collect();
+                    return Err(err(format!("row {r}, columns {}: the tangent is zero", cols.join(", "))));
+                }
                 Some(v.normalize())
             }
             None => None,
@@ -163,11 +184,18 @@ pub fn parse(text: &str, file: &str, map: &ColumnMap, robot: &Robot, rows: Optio
             let s = from_mm(s);
             let length = config.layout(robot).length();
             if s > length + LENGTH_EPS {
-                return Err(err(format!("row {r}: point at s = {} mm is beyond the tip (robot length {} mm)", to_mm(s), to_mm(length))));
+                return Err(err(format!(
+                    "row {r}: point at s = {} mm is beyond the tip (robot length {} mm)",
+                    to_mm(s),
+                    to_mm(length)
+                )));
             }
             points.push(MeasuredPoint { s, position: Vector3::new(get(c[0])?, get(c[1])?, get(c[2])?) * from_mm(1.0) });
         }
         out.push(Marker { row: r, time, config, tip, tangent, points });
+    }
+    if let Some(w) = &wanted {
+        w.within(data_rows, "the file").map_err(|r| err(format!("markers.rows {r}")))?;
     }
     if out.is_empty() {
         return Err(err("no rows selected".into()));
@@ -190,9 +218,31 @@ impl RowSelection {
         if let Some((a, b)) = spec.split_once("..") {
             let a: usize = a.trim().parse().map_err(|_| format!("bad start in {spec:?}"))?;
             let b: usize = b.trim().parse().map_err(|_| format!("bad end in {spec:?}"))?;
+            if b <= a {
+                return Err(format!("{spec:?} selects no row (a..b needs a < b)"));
+            }
             return Ok(RowSelection::Range(a, b));
         }
-        spec.split(',').map(|x| x.trim().parse().map_err(|_| format!("bad row {x:?} in {spec:?}"))).collect::<std::result::Result<_, _>>().map(RowSelection::List)
+        spec.split(',')
+            .map(|x| x.trim().parse().map_err(|_| format!("bad row {x:?} in {spec:?}")))
+            .collect::<std::result::Result<_, _>>()
+            .map(RowSelection::List)
+    }
+
+    /// The largest row this selection names.
+    pub fn last(&self) -> Option<usize> {
+        match self {
+            RowSelection::Range(_, b) => b.checked_sub(1),
+            RowSelection::List(l) => l.iter().max().copied(),
+        }
+    }
+
+    /// An error naming the first row at or beyond `len` (rows of `what`), if any.
+    pub fn within(&self, len: usize, what: &str) -> std::result::Result<(), String> {
+        match self.last() {
+            Some(l) if l >= len => Err(format!("selects row {l}, but {what} has {len} rows (0..{len})")),
+            _ => Ok(()),
+        }
     }
 
     /// Whether row `i` is selected.
@@ -203,4 +253,3 @@ impl RowSelection {
         }
     }
 }
-

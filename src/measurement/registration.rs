@@ -1,5 +1,6 @@
 //! Rigid registration of model predictions onto measurements (Kabsch).
 
+use crate::units::to_deg;
 use nalgebra::{Matrix3, Vector3};
 
 /// A rigid transform p ↦ R p + t (model frame → measurement frame).
@@ -24,7 +25,7 @@ impl Rigid {
 
     /// Rotation angle [deg].
     pub fn angle_deg(&self) -> f64 {
-        ((self.rotation.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees()
+        to_deg(((self.rotation.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos())
     }
 }
 

@@ -14,9 +14,9 @@
 
 pub mod style;
 
-use crate::units::{to_deg, to_mm};
+use crate::scene::{Plan, Run, RunSummary, Scene, StepResult};
+use crate::units::{to_deg, to_mm, Unit};
 use cannula_core::{Equilibrium, ModelKind};
-use crate::scene::{Run, Scene};
 use rerun::RecordingStream;
 use style::{model_color, tube_shade, PROFILE_SCALE};
 
@@ -26,20 +26,26 @@ pub type RecResult<T> = Result<T, rerun::RecordingStreamError>;
 /// Application id of every recording (a blueprint must share it).
 pub const APP_ID: &str = "cannula";
 
+/// The chunk batcher of every recording: chunks are cut by size only, never by wall-clock time
+/// (the default flushes every 200 ms), so the same scene gives the same chunks on every run.
+pub fn batcher_config() -> rerun::log::ChunkBatcherConfig {
+    rerun::log::ChunkBatcherConfig { flush_tick: std::time::Duration::MAX, ..rerun::log::ChunkBatcherConfig::DEFAULT }
+}
+
 /// The viewer layout: 3D view, step-timeline plots, arc-length profiles and the text panel.
-pub fn blueprint(run: &Run) -> rerun::blueprint::Blueprint {
+pub fn blueprint(plan: &Plan) -> rerun::blueprint::Blueprint {
     use rerun::blueprint::components::{PanelState, PlayState};
     use rerun::blueprint::{Blueprint, BlueprintPanel, Horizontal, SelectionPanel, Spatial3DView, TimePanel, Vertical};
     Blueprint::new(
         Horizontal::new([
             Spatial3DView::new("3D (m, Z up)").with_origin("world").into(),
-            Vertical::new(right_column(run)).into(),
+            Vertical::new(right_column(plan)).into(),
         ])
         .with_column_shares([2.0, 1.0]),
     )
     .with_time_panel(
         TimePanel::new()
-            .with_timeline(run.timeline.clone())
+            .with_timeline(plan.timeline.clone())
             .with_play_state(PlayState::Following)
             .with_state(PanelState::Collapsed),
     )
@@ -48,11 +54,11 @@ pub fn blueprint(run: &Run) -> rerun::blueprint::Blueprint {
 }
 
 /// Plots, profiles and text on the right; a tip-error plot when the scene has markers.
-fn right_column(run: &Run) -> Vec<rerun::blueprint::ContainerLike> {
+fn right_column(plan: &Plan) -> Vec<rerun::blueprint::ContainerLike> {
     use rerun::blueprint::{Spatial2DView, TextDocumentView, TimeSeriesView};
     let mut v: Vec<rerun::blueprint::ContainerLike> =
-        vec![TimeSeriesView::new(format!("tip [mm] and inputs vs {}", run.timeline)).with_origin("plots/step").into()];
-    if run.steps.iter().any(|s| s.marker.is_some()) {
+        vec![TimeSeriesView::new(format!("tip [mm] and inputs vs {}", plan.timeline)).with_origin("plots/step").into()];
+    if plan.has_markers {
         v.push(TimeSeriesView::new("tip error vs measured [mm]").with_origin("plots/error").into());
     }
     v.push(Spatial2DView::new("φ(s), θ(s) profiles: x = s [mm], y = −20·angle [rad]").with_origin("profiles").into());
@@ -65,44 +71,66 @@ fn f32v(v: &nalgebra::Vector3<f64>) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
 }
 
-/// Logs a whole run into `rec`.
-pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
-    rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
-    let plate = 0.01_f32;
-    rec.log_static(
-        "world/plate",
-        &rerun::LineStrips3D::new([[[-plate, -plate, 0.0], [plate, -plate, 0.0], [plate, plate, 0.0], [-plate, plate, 0.0], [-plate, -plate, 0.0]]])
+/// Logs a run step by step, as the steps are solved ([`crate::scene::run_streaming`]); memory
+/// does not grow with the number of steps beyond one summary-table row each.
+pub struct Recorder<'a> {
+    rec: &'a RecordingStream,
+    scene: &'a Scene,
+    timeline: rerun::TimelineName,
+    per_arc: bool,
+    summary_rows: String,
+}
+
+impl<'a> Recorder<'a> {
+    /// Logs what does not depend on the steps (coordinates, plate, series styles).
+    pub fn begin(rec: &'a RecordingStream, scene: &'a Scene, plan: &Plan) -> RecResult<Recorder<'a>> {
+        rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        let plate = 0.01_f32;
+        rec.log_static(
+            "world/plate",
+            &rerun::LineStrips3D::new([[
+                [-plate, -plate, 0.0],
+                [plate, -plate, 0.0],
+                [plate, plate, 0.0],
+                [-plate, plate, 0.0],
+                [-plate, -plate, 0.0],
+            ]])
             .with_colors([rerun::Color::from_unmultiplied_rgba(160, 160, 160, 255)])
             .with_radii([rerun::Radius::new_ui_points(1.0)])
             .with_labels(["constraint plate (s = 0)"]),
-    )?;
-    rec.log_static("summary", &rerun::TextDocument::from_markdown(summary_markdown(scene, run)))?;
-    for model in &scene.models {
-        let c = model_color(*model);
-        rec.log_static(
-            format!("plots/step/tip_mm/{}", model.name()),
-            &rerun::SeriesLines::new().with_colors([c, c, c]).with_names([
-                format!("{} x", model.name()),
-                format!("{} y", model.name()),
-                format!("{} z", model.name()),
-            ]),
         )?;
-    }
-    if run.steps.iter().any(|s| s.marker.is_some()) {
         for model in &scene.models {
+            let c = model_color(*model);
             rec.log_static(
-                format!("plots/error/tip_mm/{}", model.name()),
-                &rerun::SeriesLines::new().with_colors([model_color(*model)]).with_names([model.name()]),
+                format!("plots/step/tip_mm/{}", model.name()),
+                &rerun::SeriesLines::new().with_colors([c, c, c]).with_names([
+                    format!("{} x", model.name()),
+                    format!("{} y", model.name()),
+                    format!("{} z", model.name()),
+                ]),
             )?;
         }
+        if plan.has_markers {
+            for model in &scene.models {
+                rec.log_static(
+                    format!("plots/error/tip_mm/{}", model.name()),
+                    &rerun::SeriesLines::new().with_colors([model_color(*model)]).with_names([model.name()]),
+                )?;
+            }
+        }
+        let timeline = rerun::TimelineName::try_new(&plan.timeline)
+            .unwrap_or_else(|_| rerun::TimelineName::from_static_str("config"));
+        let per_arc = plan.steps <= 64 && plan.input_unit.is_none();
+        Ok(Recorder { rec, scene, timeline, per_arc, summary_rows: String::new() })
     }
-    let per_arc = run.steps.len() <= 64 && run.input_unit.is_none();
-    let timeline = rerun::TimelineName::try_new(&run.timeline).unwrap_or_else(|_| rerun::TimelineName::from_static_str("config"));
-    for step in &run.steps {
-        rec.set_time_sequence(timeline, step.index as i64);
+
+    /// Logs one step; `summary` holds the snaps and branch changes up to this step.
+    pub fn step(&mut self, step: &StepResult, summary: &RunSummary) -> RecResult<()> {
+        let (rec, scene) = (self.rec, self.scene);
+        rec.set_time_sequence(self.timeline, step.index as i64);
         if let Some(v) = step.input_value {
-            let (scale, unit) = display_scale(run.input_unit.as_deref());
-            rec.log(format!("plots/step/input_{unit}"), &rerun::Scalars::single(v * scale))?;
+            let unit = display_unit(summary.plan.input_unit.as_deref());
+            rec.log(format!("plots/step/input_{}", unit.key()), &rerun::Scalars::single(unit.from_si(v)))?;
         }
         let mut info = format!("## step {}\n\n", step.index);
         info.push_str(&format!(
@@ -158,7 +186,9 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
             let c = model_color(sol.model);
             rec.log(
                 format!("profiles/{}/phi", sol.model.name()),
-                &rerun::LineStrips2D::new(strip(&phi)).with_colors([c]).with_labels([format!("φ(s) {}", sol.model.name())]),
+                &rerun::LineStrips2D::new(strip(&phi))
+                    .with_colors([c])
+                    .with_labels([format!("φ(s) {}", sol.model.name())]),
             )?;
             if eq.shape.psi.len() == 2 {
                 let theta: Vec<f64> = eq.shape.psi[1].iter().zip(&eq.shape.psi[0]).map(|(a, b)| a - b).collect();
@@ -169,7 +199,7 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
                         .with_labels([format!("θ(s) {}", sol.model.name())]),
                 )?;
             }
-            if per_arc {
+            if self.per_arc {
                 log_arc_series(rec, scene, sol.model, eq, step.index)?;
             }
             info.push_str(&format!(
@@ -186,8 +216,13 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
                 eq.convergence.iterations
             ));
         }
-        for (_, model) in run.branch_changes.iter().filter(|(k, _)| *k == step.index) {
-            let msg = format!("{}: branch change at {} {} (the previous equilibrium's branch ended)", model.name(), run.timeline, step.index);
+        for (_, model) in summary.branch_changes.iter().filter(|(k, _)| *k == step.index) {
+            let msg = format!(
+                "{}: branch change at {} {} (the previous equilibrium's branch ended)",
+                model.name(),
+                summary.plan.timeline,
+                step.index
+            );
             info.push_str(&format!("\n**{msg}**\n"));
             rec.log("events", &rerun::TextLog::new(msg).with_level(rerun::TextLogLevel::WARN))?;
         }
@@ -212,9 +247,11 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
                 if !m.points.is_empty() {
                     rec.log(
                         format!("world/markers/point_error/{}", sol.model.name()),
-                        &rerun::LineStrips3D::new(m.points.iter().map(|p| [f32v(&sh.position_at(p.s)), f32v(&p.position)]))
-                            .with_colors([model_color(sol.model)])
-                            .with_radii([rerun::Radius::new_ui_points(1.0)]),
+                        &rerun::LineStrips3D::new(
+                            m.points.iter().map(|p| [f32v(&sh.position_at(p.s)), f32v(&p.position)]),
+                        )
+                        .with_colors([model_color(sol.model)])
+                        .with_radii([rerun::Radius::new_ui_points(1.0)]),
                     )?;
                 }
                 let tip = sh.tip_position();
@@ -225,16 +262,20 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
                         .with_radii([rerun::Radius::new_ui_points(1.5)])
                         .with_labels([format!("{:.2} mm", to_mm((tip - m.tip).norm()))]),
                 )?;
-                rec.log(format!("plots/error/tip_mm/{}", sol.model.name()), &rerun::Scalars::single(to_mm((tip - m.tip).norm())))?;
+                rec.log(
+                    format!("plots/error/tip_mm/{}", sol.model.name()),
+                    &rerun::Scalars::single(to_mm((tip - m.tip).norm())),
+                )?;
             }
         }
         if let Some(si) = step.snap {
-            let s = &run.snaps[si].snap;
-            let (scale, unit) = display_scale(run.input_unit.as_deref());
+            let s = &summary.snaps[si].snap;
+            let unit = display_unit(summary.plan.input_unit.as_deref());
             let msg = format!(
-                "snap at {} = {:.6} {unit}: energy released {:.4e} J; tip moved {:.2} mm",
-                run.timeline,
-                s.at * scale,
+                "snap at {} = {:.6} {}: energy released {:.4e} J; tip moved {:.2} mm",
+                summary.plan.timeline,
+                unit.from_si(s.at),
+                unit.key(),
                 s.energy_released,
                 to_mm((s.after.shape.tip_position() - s.before.shape.tip_position()).norm())
             );
@@ -250,26 +291,55 @@ pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
             )?;
         }
         rec.log("info", &rerun::TextDocument::from_markdown(info))?;
+        self.summary_rows.push_str(&summary_rows(step));
+        Ok(())
     }
-    Ok(())
+
+    /// Logs the summary document (scene, tip table, snaps).
+    pub fn finish(self, summary: &RunSummary) -> RecResult<()> {
+        self.rec.log_static(
+            "summary",
+            &rerun::TextDocument::from_markdown(summary_markdown(self.scene, &self.summary_rows, summary)),
+        )
+    }
+}
+
+/// Logs a collected run into `rec`.
+pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
+    let summary = RunSummary {
+        plan: Plan {
+            timeline: run.timeline.clone(),
+            input_unit: run.input_unit.clone(),
+            steps: run.steps.len(),
+            has_markers: run.steps.iter().any(|s| s.marker.is_some()),
+        },
+        snaps: run.snaps.clone(),
+        branch_changes: run.branch_changes.clone(),
+    };
+    let mut r = Recorder::begin(rec, scene, &summary.plan)?;
+    for step in &run.steps {
+        r.step(step, &summary)?;
+    }
+    r.finish(&summary)
 }
 
 fn round3(x: f64) -> f64 {
     (x * 1e3).round() / 1e3
 }
 
-/// Display scale and unit of a swept input (SI → shown).
-fn display_scale(unit: Option<&str>) -> (f64, &'static str) {
-    match unit {
-        Some("deg") => (180.0 / std::f64::consts::PI, "deg"),
-        Some("mm") => (1e3, "mm"),
-        Some("m") => (1.0, "m"),
-        _ => (1.0, "rad"),
-    }
+/// The display unit of a swept input (SI → shown; radians if unknown).
+fn display_unit(unit: Option<&str>) -> Unit {
+    unit.and_then(Unit::from_key).unwrap_or(Unit::Rad)
 }
 
 /// Backbone strips, tip and per-tube material frames of one equilibrium under `base`.
-fn log_equilibrium(rec: &RecordingStream, scene: &Scene, model: ModelKind, eq: &Equilibrium, base: &str) -> RecResult<()> {
+fn log_equilibrium(
+    rec: &RecordingStream,
+    scene: &Scene,
+    model: ModelKind,
+    eq: &Equilibrium,
+    base: &str,
+) -> RecResult<()> {
     let tubes = scene.robot.tubes();
     let sh = &eq.shape;
     let c = model_color(model);
@@ -288,10 +358,7 @@ fn log_equilibrium(rec: &RecordingStream, scene: &Scene, model: ModelKind, eq: &
         }
         strips.last_mut().unwrap().push(f32v(&sh.position[k]));
     }
-    rec.log(
-        format!("{base}/backbone"),
-        &rerun::LineStrips3D::new(strips).with_radii(radii).with_colors(colors),
-    )?;
+    rec.log(format!("{base}/backbone"), &rerun::LineStrips3D::new(strips).with_radii(radii).with_colors(colors))?;
     let tip = sh.tip_position();
     rec.log(
         format!("{base}/tip"),
@@ -332,8 +399,12 @@ fn log_arc_series(rec: &RecordingStream, scene: &Scene, model: ModelKind, eq: &E
     let sh = &eq.shape;
     let um: Vec<i64> = sh.s.iter().map(|s| (s * 1e6).round() as i64).collect();
     let send = |path: String, vals: Vec<f64>, name: String, shade: usize| -> RecResult<()> {
-        let (t, v): (Vec<i64>, Vec<f64>) = um.iter().zip(vals).filter(|(_, v)| v.is_finite()).map(|(a, b)| (*a, b)).unzip();
-        rec.log_static(path.as_str(), &rerun::SeriesLines::new().with_colors([tube_shade(model_color(model), shade)]).with_names([name]))?;
+        let (t, v): (Vec<i64>, Vec<f64>) =
+            um.iter().zip(vals).filter(|(_, v)| v.is_finite()).map(|(a, b)| (*a, b)).unzip();
+        rec.log_static(
+            path.as_str(),
+            &rerun::SeriesLines::new().with_colors([tube_shade(model_color(model), shade)]).with_names([name]),
+        )?;
         rec.send_columns(
             path.as_str(),
             [rerun::TimeColumn::new_sequence("arc_length_um", t)],
@@ -346,35 +417,46 @@ fn log_arc_series(rec: &RecordingStream, scene: &Scene, model: ModelKind, eq: &E
         send(format!("plots/arc/theta_rad/{}/c{k}", model.name()), theta, format!("θ {} #{k}", model.name()), 1)?;
     }
     for (i, t) in scene.robot.tubes().iter().enumerate() {
-        send(format!("plots/arc/psi_rad/{}/{}/c{k}", model.name(), t.name), sh.psi[i].clone(), format!("ψ {} {} #{k}", t.name, model.name()), i)?;
+        send(
+            format!("plots/arc/psi_rad/{}/{}/c{k}", model.name(), t.name),
+            sh.psi[i].clone(),
+            format!("ψ {} {} #{k}", t.name, model.name()),
+            i,
+        )?;
     }
     Ok(())
 }
 
-fn summary_markdown(scene: &Scene, run: &Run) -> String {
-    let mut md = format!("# {}\n\n{}\n\n**s = 0:** {}\n\n", scene.name, scene.description, scene.arc_length_origin.trim());
+/// The summary table's rows of one step.
+fn summary_rows(st: &StepResult) -> String {
+    let mut md = String::new();
+    for sol in &st.models {
+        let e = sol.selected();
+        let t = e.shape.tip_position().map(to_mm);
+        md.push_str(&format!(
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {} | {} | {:.1e} |\n",
+            st.index,
+            sol.model.name(),
+            t.x,
+            t.y,
+            t.z,
+            sol.equilibria.len(),
+            e.stability.stable,
+            e.convergence.residual
+        ));
+    }
+    md
+}
+
+fn summary_markdown(scene: &Scene, rows: &str, summary: &RunSummary) -> String {
+    let mut md =
+        format!("# {}\n\n{}\n\n**s = 0:** {}\n\n", scene.name, scene.description, scene.arc_length_origin.trim());
     md.push_str("Units: metres in the 3D view (Z up); the table is in mm.\n\n");
     md.push_str("| step | model | tip x | tip y | tip z | equilibria | stable | residual |\n|---|---|---|---|---|---|---|---|\n");
-    for st in &run.steps {
-        for sol in &st.models {
-            let e = sol.selected();
-            let t = e.shape.tip_position().map(to_mm);
-            md.push_str(&format!(
-                "| {} | {} | {:.3} | {:.3} | {:.3} | {} | {} | {:.1e} |\n",
-                st.index,
-                sol.model.name(),
-                t.x,
-                t.y,
-                t.z,
-                sol.equilibria.len(),
-                e.stability.stable,
-                e.convergence.residual
-            ));
-        }
-    }
-    if !run.snaps.is_empty() {
+    md.push_str(rows);
+    if !summary.snaps.is_empty() {
         md.push_str("\n## snaps\n\n| step | at | energy released [J] |\n|---|---|---|\n");
-        for r in &run.snaps {
+        for r in &summary.snaps {
             md.push_str(&format!("| {} | {:.7} | {:.4e} |\n", r.step, r.snap.at, r.snap.energy_released));
         }
     }

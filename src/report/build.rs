@@ -7,9 +7,9 @@ use crate::measurement::fit::default_split;
 use crate::measurement::markers::{Marker, RowSelection};
 use crate::measurement::registration::{kabsch, Rigid};
 use crate::measurement::stats::stats;
-use crate::scene::{Run, Scene};
+use crate::scene::{Plan, Run, RunSummary, Scene, StepResult};
 use crate::units::to_mm;
-use cannula_core::Equilibrium;
+use cannula_core::{Equilibrium, Shape};
 
 fn eq_json(e: &Equilibrium) -> EquilibriumJson {
     let t = e.shape.tip_position();
@@ -30,17 +30,37 @@ fn eq_json(e: &Equilibrium) -> EquilibriumJson {
     }
 }
 
-/// Builds the report of a scene's run: every step and equilibrium, snaps, branch changes, the
-/// two-tube design check at the first configuration, and with markers the error statistics and a
-/// registration fitted on the scene's `markers.registration_rows` (indices into the steps; the
-/// other rows are its test rows; default: [`default_split`]).
-pub fn report(scene: &Scene, run: &Run) -> Report {
-    let registration_rows = scene.markers.as_ref().and_then(|m| m.registration_rows.as_ref());
-    let mut steps = Vec::new();
-    let nmodels = run.steps.first().map(|s| s.models.len()).unwrap_or(0);
-    let mut errs: Vec<Vec<RowError>> = vec![Vec::new(); nmodels];
-    let mut points: Vec<Vec<f64>> = vec![Vec::new(); nmodels];
-    for st in &run.steps {
+/// Builds a report step by step as a run streams ([`crate::scene::run_streaming`]): each step's
+/// record is returned at once (to print or keep), and only what the summaries need (per-row
+/// errors and tip predictions of the marker rows) is kept.
+pub struct ReportBuilder<'a> {
+    scene: &'a Scene,
+    /// Per model: the marker rows' predictions and markers (for the registration), their
+    /// errors, and the backbone-point errors.
+    rows: Vec<Vec<(Prediction, Marker)>>,
+    errs: Vec<Vec<RowError>>,
+    points: Vec<Vec<f64>>,
+    design: Option<DesignCheck>,
+}
+
+impl<'a> ReportBuilder<'a> {
+    /// A builder for `scene`'s run.
+    pub fn new(scene: &'a Scene) -> ReportBuilder<'a> {
+        let n = scene.models.len();
+        ReportBuilder {
+            scene,
+            rows: vec![Vec::new(); n],
+            errs: vec![Vec::new(); n],
+            points: vec![Vec::new(); n],
+            design: None,
+        }
+    }
+
+    /// The record of one step (with the selected backbones if `with_shape`).
+    pub fn step(&mut self, st: &StepResult, with_shape: bool) -> StepReport {
+        if st.index == 0 {
+            self.design = design_check(&self.scene.robot, &st.config);
+        }
         let mut models = Vec::new();
         for (mi, sol) in st.models.iter().enumerate() {
             let e = sol.selected();
@@ -49,24 +69,27 @@ pub fn report(scene: &Scene, run: &Run) -> Report {
                 .iter()
                 .flat_map(|m| m.points.iter().map(|p| to_mm((e.shape.position_at(p.s) - p.position).norm())))
                 .collect();
-            points[mi].extend(&point_errors_mm);
-            let row = st.marker.as_ref().map(|m| Prediction::of(e).error(m, &Rigid::identity()));
+            self.points[mi].extend(&point_errors_mm);
+            let row = st.marker.as_ref().map(|m| {
+                let pred = Prediction::of(e);
+                self.rows[mi].push((pred, Marker { points: Vec::new(), ..m.clone() }));
+                pred.error(m, &Rigid::identity())
+            });
             if let Some(r) = row {
-                errs[mi].push(r);
+                self.errs[mi].push(r);
             }
-            let (tip_error_mm, tangent_error_deg) = (row.map(|r| r.tip_mm), row.and_then(|r| r.tangent_deg));
             models.push(ModelReport {
                 model: sol.model,
                 selected: sol.selected,
                 failed_starts: sol.failed_starts,
                 equilibria: sol.equilibria.iter().map(eq_json).collect(),
-                tip_error_mm,
-                tangent_error_deg,
+                tip_error_mm: row.map(|r| r.tip_mm),
+                tangent_error_deg: row.and_then(|r| r.tangent_deg),
                 point_errors_mm,
-                shape: None,
+                shape: with_shape.then(|| shape_json(&e.shape)),
             });
         }
-        steps.push(StepReport {
+        StepReport {
             index: st.index,
             input_value: st.input_value,
             alpha_rad: st.config.alpha.clone(),
@@ -74,67 +97,80 @@ pub fn report(scene: &Scene, run: &Run) -> Report {
             models,
             measured_tip_m: st.marker.as_ref().map(|m| [m.tip.x, m.tip.y, m.tip.z]),
             marker_row: st.marker.as_ref().map(|m| m.row),
-        });
+        }
     }
-    let marker_summary = if run.steps.iter().any(|s| s.marker.is_some()) {
-        run.steps[0]
-            .models
-            .iter()
-            .enumerate()
-            .zip(&errs)
-            .zip(&points)
-            .map(|(((mi, sol), rows), pts)| {
-                let s = summarize(rows);
-                MarkerSummary {
-                    point_error_mm: (!pts.is_empty()).then(|| stats(pts)),
-                    model: sol.model,
-                    rows: s.rows,
-                    tip_error_mm: s.tip_mm,
-                    tip_error_percent_length: s.tip_percent_length,
-                    tangent_error_deg: s.tangent_deg,
-                    registration: registration_summary(run, mi, registration_rows),
-                }
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
-    Report {
-        schema_version: SCHEMA_VERSION,
-        scene: scene.name.clone(),
-        timeline: run.timeline.clone(),
-        input_unit: run.input_unit.clone(),
-        steps,
-        snaps: run
-            .snaps
-            .iter()
-            .map(|r| (r.step, &r.snap))
-            .map(|(step, s)| SnapJson {
-                step,
-                at: s.at,
-                bracket: s.bracket,
-                theta0_before_rad: s.before.theta0(),
-                theta0_after_rad: s.after.theta0(),
-                tip_angles_before_rad: s.before.tip_angles.clone(),
-                tip_angles_after_rad: s.after.tip_angles.clone(),
-                energy_released_j: s.energy_released,
-            })
-            .collect(),
-        marker_summary,
-        branch_changes: run.branch_changes.iter().map(|&(step, model)| BranchChange { step, model }).collect(),
-        design: run.steps.first().and_then(|s| design_check(&scene.robot, &s.config)),
+
+    /// The report without its steps (they were returned one by one): snaps, branch changes,
+    /// the design check and the marker summaries.
+    pub fn finish(self, summary: &RunSummary) -> Report {
+        let registration_rows = self.scene.markers.as_ref().and_then(|m| m.registration_rows.as_ref());
+        let marker_summary = if summary.plan.has_markers {
+            self.scene
+                .models
+                .iter()
+                .enumerate()
+                .map(|(mi, &model)| {
+                    let s = summarize(&self.errs[mi]);
+                    MarkerSummary {
+                        point_error_mm: (!self.points[mi].is_empty()).then(|| stats(&self.points[mi])),
+                        model,
+                        rows: s.rows,
+                        tip_error_mm: s.tip_mm,
+                        tip_error_percent_length: s.tip_percent_length,
+                        tangent_error_deg: s.tangent_deg,
+                        registration: registration_summary(&self.rows[mi], registration_rows),
+                    }
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Report {
+            schema_version: SCHEMA_VERSION,
+            scene: self.scene.name.clone(),
+            timeline: summary.plan.timeline.clone(),
+            input_unit: summary.plan.input_unit.clone(),
+            steps: Vec::new(),
+            snaps: summary
+                .snaps
+                .iter()
+                .map(|r| SnapJson {
+                    step: r.step,
+                    at: r.snap.at,
+                    bracket: r.snap.bracket,
+                    theta0_before_rad: r.snap.before.theta0(),
+                    theta0_after_rad: r.snap.after.theta0(),
+                    tip_angles_before_rad: r.snap.before.tip_angles.clone(),
+                    tip_angles_after_rad: r.snap.after.tip_angles.clone(),
+                    energy_released_j: r.snap.energy_released,
+                })
+                .collect(),
+            marker_summary,
+            branch_changes: summary.branch_changes.iter().map(|&(step, model)| BranchChange { step, model }).collect(),
+            design: self.design,
+        }
     }
 }
 
-fn registration_summary(run: &Run, mi: usize, rows: Option<&RowSelection>) -> Option<RegistrationSummary> {
-    let pairs: Vec<(Prediction, &Marker)> = run
-        .steps
-        .iter()
-        .filter_map(|st| {
-            let e = st.models[mi].selected();
-            st.marker.as_ref().map(|m| (Prediction::of(e), m))
-        })
-        .collect();
+/// The whole report of a collected run (steps included, backbones if `with_shape`).
+pub fn report(scene: &Scene, run: &Run, with_shape: bool) -> Report {
+    let mut b = ReportBuilder::new(scene);
+    let steps: Vec<StepReport> = run.steps.iter().map(|st| b.step(st, with_shape)).collect();
+    let summary = RunSummary {
+        plan: Plan {
+            timeline: run.timeline.clone(),
+            input_unit: run.input_unit.clone(),
+            steps: run.steps.len(),
+            has_markers: run.steps.iter().any(|s| s.marker.is_some()),
+        },
+        snaps: run.snaps.clone(),
+        branch_changes: run.branch_changes.clone(),
+    };
+    Report { steps, ..b.finish(&summary) }
+}
+
+/// The registration fitted on the chosen rows of one model's marker rows, and its test errors.
+fn registration_summary(pairs: &[(Prediction, Marker)], rows: Option<&RowSelection>) -> Option<RegistrationSummary> {
     if pairs.len() < 10 {
         return None;
     }
@@ -145,7 +181,8 @@ fn registration_summary(run: &Run, mi: usize, rows: Option<&RowSelection>) -> Op
     if train.len() < 3 || test.is_empty() {
         return None;
     }
-    let pick = |rows: &[usize]| -> (Vec<Prediction>, Vec<&Marker>) { rows.iter().map(|&r| (pairs[r].0, pairs[r].1)).unzip() };
+    let pick =
+        |rows: &[usize]| -> (Vec<Prediction>, Vec<&Marker>) { rows.iter().map(|&r| (pairs[r].0, &pairs[r].1)).unzip() };
     let (ptr, mtr) = pick(&train);
     let (pte, mte) = pick(&test);
     let reg = kabsch(&ptr.iter().map(|p| p.tip).collect::<Vec<_>>(), &mtr.iter().map(|m| m.tip).collect::<Vec<_>>());
@@ -160,20 +197,13 @@ fn registration_summary(run: &Run, mi: usize, rows: Option<&RowSelection>) -> Op
     })
 }
 
-
-/// Adds the backbone of every selected equilibrium to a report.
-pub fn attach_shapes(rep: &mut Report, run: &Run) {
-    for (sr, st) in rep.steps.iter_mut().zip(&run.steps) {
-        for (mr, sol) in sr.models.iter_mut().zip(&st.models) {
-            let sh = &sol.selected().shape;
-            mr.shape = Some(ShapeJson {
-                s_m: sh.s.clone(),
-                position_m: sh.position.iter().map(|p| [p.x, p.y, p.z]).collect(),
-                phi_rad: sh.phi().into_iter().map(|p| p.is_finite().then_some(p)).collect(),
-                psi_rad: sh.psi.clone(),
-                dpsi_rad_per_m: sh.dpsi.clone(),
-            });
-        }
+/// The backbone of one equilibrium as JSON.
+fn shape_json(sh: &Shape) -> ShapeJson {
+    ShapeJson {
+        s_m: sh.s.clone(),
+        position_m: sh.position.iter().map(|p| [p.x, p.y, p.z]).collect(),
+        phi_rad: sh.phi().into_iter().map(|p| p.is_finite().then_some(p)).collect(),
+        psi_rad: sh.psi.clone(),
+        dpsi_rad_per_m: sh.dpsi.clone(),
     }
 }
-

@@ -9,4 +9,3 @@ pub fn design_check(robot: &Robot, cfg: &Configuration) -> Option<DesignCheck> {
     let tt = ClosedForm::new(robot, cfg).ok()?;
     Some(DesignCheck { lambda: tt.lambda(), b: tt.b(), margin: tt.snap_free_margin(), snap_free: tt.is_snap_free() })
 }
-

@@ -1,13 +1,16 @@
 //! Machine- and human-readable results of a run: the JSON [`schema`], [`build`]ing it from a
-//! run (with the two-tube [`design`] check), and its [`csv`] and [`table`] renderings.
+//! run (with the two-tube [`design`] check), and its [`json`], [`csv`] and [`table`] renderings,
+//! each written step by step.
 
 pub mod build;
 pub mod csv;
 pub mod design;
+pub mod fit;
+pub mod json;
 pub mod schema;
 pub mod table;
 
-pub use build::{attach_shapes, report};
-pub use csv::csv;
+pub use build::{report, ReportBuilder};
+pub use csv::Columns;
+pub use json::JsonStream;
 pub use schema::{Report, SCHEMA_VERSION};
-pub use table::table;

@@ -198,4 +198,3 @@ pub struct RegistrationSummary {
     /// Test rows after the training registration.
     pub test_registered: ErrorStats,
 }
-

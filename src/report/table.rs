@@ -1,22 +1,55 @@
-//! The human-readable table of a report.
+//! The human-readable table of a report, written step by step with fixed column widths, then
+//! the snaps, branch changes, design check and marker errors.
 
-use super::csv::{rows, HEADER};
-use super::schema::Report;
+use super::csv::Columns;
+use super::schema::{Report, StepReport};
+use crate::units::Unit;
 
-/// Human-readable table.
-pub fn table(r: &Report) -> String {
-    let all: Vec<Vec<String>> = std::iter::once(HEADER.iter().map(|s| s.to_string()).collect()).chain(rows(r)).collect();
-    let widths: Vec<usize> = (0..HEADER.len()).map(|c| all.iter().map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
-    let mut s = format!("scene {} ({} steps)\n", r.scene, r.steps.len());
-    for row in &all {
-        let line: Vec<String> = row.iter().zip(&widths).map(|(v, w)| format!("{v:>w$}")).collect();
-        s.push_str(line.join("  ").trim_end());
-        s.push('\n');
-    }
+/// Width of a column: its header, but at least 9 characters (12 for tip coordinates, 20 for the
+/// model name); longer values push the row right rather than being cut.
+fn width(name: &str) -> usize {
+    let min = match name {
+        "model" => 20,
+        n if n.starts_with("tip_") && n.ends_with("_m") => 12,
+        "theta0_rad" => 13,
+        "step" | "eq" => 4,
+        _ => 9,
+    };
+    name.chars().count().max(min)
+}
+
+fn line(cols: &Columns, cells: &[String]) -> String {
+    let l: Vec<String> = cells.iter().zip(cols.header()).map(|(v, h)| format!("{v:>w$}", w = width(h))).collect();
+    l.join("  ").trim_end().to_string() + "\n"
+}
+
+/// The title and header lines.
+pub fn header(cols: &Columns, scene: &str, steps: usize) -> String {
+    format!("scene {scene} ({steps} steps)\n") + &line(cols, cols.header())
+}
+
+/// The lines of one step.
+pub fn step(cols: &Columns, st: &StepReport) -> String {
+    cols.rows(st).iter().map(|r| line(cols, r)).collect()
+}
+
+/// What follows the rows: snaps (input values in `swept`'s unit), branch changes, the design
+/// check and the marker errors.
+pub fn tail(r: &Report, swept: Option<Unit>) -> String {
+    let mut s = String::new();
+    let unit = swept.unwrap_or(Unit::Rad);
+    let angle = |t: Option<f64>| t.map(|v| format!("{v:.4} rad")).unwrap_or_else(|| "–".into());
     for sn in &r.snaps {
         s.push_str(&format!(
-            "snap at step {}: fold at {:.9} (±{:.1e}), θ(0) {:?} → {:?}, energy released {:.4e} J\n",
-            sn.step, sn.at, sn.bracket, sn.theta0_before_rad, sn.theta0_after_rad, sn.energy_released_j
+            "snap at step {}: fold at {:.7} {} (bracket {:.1e} {}), θ(0) {} → {}, energy released {:.4e} J\n",
+            sn.step,
+            unit.from_si(sn.at),
+            unit.key(),
+            unit.from_si(sn.bracket),
+            unit.key(),
+            angle(sn.theta0_before_rad),
+            angle(sn.theta0_after_rad),
+            sn.energy_released_j
         ));
     }
     if let Some(d) = &r.design {
@@ -25,7 +58,11 @@ pub fn table(r: &Report) -> String {
             d.lambda,
             d.b,
             d.margin,
-            if d.snap_free { "snap-free for every Δα" } else { "NOT snap-free: some Δα has several equilibria and snaps" }
+            if d.snap_free {
+                "snap-free for every Δα"
+            } else {
+                "NOT snap-free: some Δα has several equilibria and snaps"
+            }
         ));
     }
     for b in &r.branch_changes {
@@ -46,7 +83,9 @@ pub fn table(r: &Report) -> String {
             m.tip_error_percent_length.median,
             m.tip_error_percent_length.max,
             m.rows,
-            m.tangent_error_deg.map(|t| format!(", tangent {:.1}/{:.1}/{:.1}°", t.mean, t.median, t.max)).unwrap_or_default()
+            m.tangent_error_deg
+                .map(|t| format!(", tangent {:.1}/{:.1}/{:.1}°", t.mean, t.median, t.max))
+                .unwrap_or_default()
         ));
         if let Some(p) = &m.point_error_mm {
             s.push_str(&format!("  backbone points: mean/median/max {:.2}/{:.2}/{:.2} mm\n", p.mean, p.median, p.max));

@@ -22,6 +22,8 @@ pub(crate) struct SceneFile {
     pub(crate) markers: Option<MarkersFile>,
     #[serde(default)]
     pub(crate) recording: RecordingFile,
+    #[serde(default)]
+    pub(crate) limits: LimitsFile,
 }
 
 #[derive(Debug, Deserialize)]
@@ -132,4 +134,24 @@ impl Default for RecordingFile {
 
 fn default_frame_spacing() -> f64 {
     10.0
+}
+
+/// `[limits]`: how much work a scene may ask for (see [`super::Limits`]).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct LimitsFile {
+    pub(crate) max_configurations: u64,
+    pub(crate) max_nodes_per_shape: u64,
+    pub(crate) max_bending_turns: f64,
+}
+
+impl Default for LimitsFile {
+    fn default() -> Self {
+        let d = super::Limits::default();
+        LimitsFile {
+            max_configurations: d.max_configurations as u64,
+            max_nodes_per_shape: d.max_nodes_per_shape as u64,
+            max_bending_turns: d.max_bending_turns,
+        }
+    }
 }

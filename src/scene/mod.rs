@@ -13,7 +13,7 @@ pub mod write;
 pub use embedded::{embedded, DEFAULT, EMBEDDED};
 pub use error::SceneError;
 pub use parse::parse;
-pub use run::{run, Run, SnapReport, StepResult};
+pub use run::{plan, run, run_streaming, Plan, Run, RunSummary, SnapReport, StepResult, StepSink};
 
 use crate::measurement::input_model::InputModel;
 use crate::measurement::markers::{ColumnMap, RowSelection};
@@ -92,5 +92,24 @@ pub struct Scene {
     pub frame_spacing: f64,
     /// Fixed recording id, if given.
     pub recording_id: Option<String>,
+    /// How much work the scene may ask for.
+    pub limits: Limits,
 }
 
+/// How much work a scene may ask for, checked before anything is solved or allocated; a scene
+/// raises them in its `[limits]` section.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Configurations of a list, values of a sweep (up and back), or selected marker rows.
+    pub max_configurations: usize,
+    /// Nodes of one backbone: the longest tube divided by `models.max_step_mm`.
+    pub max_nodes_per_shape: usize,
+    /// Turns of precurvature of one tube, κ × curved length / 2π.
+    pub max_bending_turns: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits { max_configurations: 10_000, max_nodes_per_shape: 20_000, max_bending_turns: 10.0 }
+    }
+}

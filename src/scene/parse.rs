@@ -2,12 +2,12 @@
 //! value in the key's unit, and the reason ([`SceneError`]).
 
 use super::error::SceneError;
-use super::file::{ActuationFile, MarkersFile, SceneFile, SweepFile, TubeFile};
-use super::{Actuation, MarkerSource, Scene};
+use super::file::{ActuationFile, LimitsFile, MarkersFile, SceneFile, SweepFile, TubeFile};
+use super::{Actuation, Limits, MarkerSource, Scene};
 use crate::measurement::input_model::InputModel;
 use crate::measurement::markers::RowSelection;
-use crate::units::{from_deg, from_gpa, from_mm, from_per_mm, show, Unit, DEG, MM};
-use cannula_core::sweep::{ramp, Input};
+use crate::units::{from_deg, from_gpa, from_mm, from_per_mm, number, show, Unit, DEG, MM};
+use cannula_core::sweep::{ramp, ramp_len, Input};
 use cannula_core::{Configuration, Material, Robot, SolveOptions, Tube};
 
 type Result<T> = std::result::Result<T, SceneError>;
@@ -22,13 +22,28 @@ fn positive(key: &str, v: f64, unit: Unit) -> Result<f64> {
 
 /// Parses and validates a scene from TOML text.
 pub fn parse(text: &str) -> Result<Scene> {
-    let f: SceneFile = toml::from_str(text).map_err(|e| SceneError::Format { reason: e.to_string().trim_end().to_string() })?;
-    let robot = robot(&f.tubes)?;
-    let actuation = actuation(&f.actuation, &robot)?;
+    let f: SceneFile =
+        toml::from_str(text).map_err(|e| SceneError::Format { reason: e.to_string().trim_end().to_string() })?;
+    let limits = limits(&f.limits)?;
+    let robot = robot(&f.tubes, &limits)?;
+    let actuation = actuation(&f.actuation, &robot, &limits)?;
     if f.models.run.is_empty() {
         return Err(SceneError::field("models.run", None, "lists no model"));
     }
     let step = from_mm(positive("models.max_step_mm", f.models.max_step_mm, Unit::Mm)?);
+    let longest = robot.tubes().iter().map(|t| t.length()).fold(0.0, f64::max);
+    let nodes = longest / step;
+    if nodes.is_nan() || nodes > limits.max_nodes_per_shape as f64 {
+        return Err(SceneError::field(
+            "models.max_step_mm",
+            Some(show(step, Unit::Mm)),
+            format!(
+                "gives up to {nodes:.3e} nodes per backbone ({} long), more than limits.max_nodes_per_shape = {}; use a larger step or raise the limit in [limits]",
+                show(longest, Unit::Mm),
+                limits.max_nodes_per_shape
+            ),
+        ));
+    }
     let options = SolveOptions { max_step: step, closed_form: f.models.closed_form, ..SolveOptions::default() };
     let markers = f.markers.as_ref().map(|m| markers(m, robot.len())).transpose()?;
     let frame_spacing = from_mm(positive("recording.frame_spacing_mm", f.recording.frame_spacing_mm, Unit::Mm)?);
@@ -43,11 +58,27 @@ pub fn parse(text: &str) -> Result<Scene> {
         markers,
         frame_spacing,
         recording_id: f.recording.recording_id,
+        limits,
+    })
+}
+
+/// The `[limits]` section, each limit positive.
+fn limits(l: &LimitsFile) -> Result<Limits> {
+    let count = |key: &str, v: u64| -> Result<usize> {
+        if v == 0 {
+            return Err(SceneError::field(format!("limits.{key}"), Some("0".into()), "must be at least 1"));
+        }
+        Ok(usize::try_from(v).unwrap_or(usize::MAX))
+    };
+    Ok(Limits {
+        max_configurations: count("max_configurations", l.max_configurations)?,
+        max_nodes_per_shape: count("max_nodes_per_shape", l.max_nodes_per_shape)?,
+        max_bending_turns: positive("limits.max_bending_turns", l.max_bending_turns, Unit::One)?,
     })
 }
 
 /// The tubes, outermost first, with stiffnesses from the material or given directly.
-fn robot(tubes: &[TubeFile]) -> Result<Robot> {
+fn robot(tubes: &[TubeFile], limits: &Limits) -> Result<Robot> {
     let mut out = Vec::new();
     for (i, t) in tubes.iter().enumerate() {
         let key = |k: &str| format!("tubes[{i}] ({}).{k}", t.name);
@@ -55,7 +86,10 @@ fn robot(tubes: &[TubeFile]) -> Result<Robot> {
             (Some(e), Some(nu)) => Material {
                 youngs_modulus: from_gpa(positive(&key("youngs_modulus_gpa"), e, Unit::Gpa)?),
                 poisson_ratio: nu,
-                shear_modulus: t.shear_modulus_gpa.map(|g| positive(&key("shear_modulus_gpa"), g, Unit::Gpa).map(from_gpa)).transpose()?,
+                shear_modulus: t
+                    .shear_modulus_gpa
+                    .map(|g| positive(&key("shear_modulus_gpa"), g, Unit::Gpa).map(from_gpa))
+                    .transpose()?,
             },
             (None, _) if t.bending_stiffness_nm2.is_some() => {
                 Material { youngs_modulus: 1.0, poisson_ratio: t.poisson_ratio.unwrap_or(0.3), shear_modulus: None }
@@ -69,7 +103,11 @@ fn robot(tubes: &[TubeFile]) -> Result<Robot> {
             }
         };
         if !(material.poisson_ratio > -1.0 && material.poisson_ratio < 0.5) {
-            return Err(SceneError::field(key("poisson_ratio"), Some(material.poisson_ratio.to_string()), "must lie in (−1, 0.5)"));
+            return Err(SceneError::field(
+                key("poisson_ratio"),
+                Some(material.poisson_ratio.to_string()),
+                "must lie in (−1, 0.5)",
+            ));
         }
         let mut tube = Tube::from_material(
             t.name.clone(),
@@ -88,6 +126,27 @@ fn robot(tubes: &[TubeFile]) -> Result<Robot> {
         if let Some(gj) = t.torsional_stiffness_nm2 {
             tube.torsional_stiffness = positive(&key("torsional_stiffness_nm2"), gj, Unit::Nm2)?;
         }
+        if t.bending_stiffness_nm2.is_none()
+            && !(tube.bending_stiffness.is_finite() && tube.torsional_stiffness.is_finite())
+        {
+            return Err(SceneError::field(
+                key("youngs_modulus_gpa"),
+                t.youngs_modulus_gpa.map(|e| show(from_gpa(e), Unit::Gpa)),
+                "gives a bending or torsional stiffness that is not a finite number",
+            ));
+        }
+        let turns = (tube.precurvature * tube.curved_length).abs() / std::f64::consts::TAU;
+        if turns > limits.max_bending_turns {
+            return Err(SceneError::field(
+                key("curvature_per_mm"),
+                Some(show(tube.precurvature, Unit::PerMm)),
+                format!(
+                    "bends the {} curve through {turns:.3e} turns, more than limits.max_bending_turns = {}; raise the limit in [limits] if this is meant",
+                    show(tube.curved_length, Unit::Mm),
+                    limits.max_bending_turns
+                ),
+            ));
+        }
         out.push(tube);
     }
     Robot::new(out).map_err(|e| SceneError::from_core(e, "actuation"))
@@ -95,19 +154,34 @@ fn robot(tubes: &[TubeFile]) -> Result<Robot> {
 
 /// A configuration from file values (degrees, mm), validated against the robot; `key` names it.
 fn configuration(robot: &Robot, alpha_deg: &[f64], beta_mm: &[f64], key: &str) -> Result<Configuration> {
-    let c = Configuration { alpha: alpha_deg.iter().map(|&a| from_deg(a)).collect(), beta: beta_mm.iter().map(|&b| from_mm(b)).collect() };
+    let c = Configuration {
+        alpha: alpha_deg.iter().map(|&a| from_deg(a)).collect(),
+        beta: beta_mm.iter().map(|&b| from_mm(b)).collect(),
+    };
     c.validate(robot).map_err(|e| SceneError::from_core(e, key))?;
     Ok(c)
 }
 
 /// The base configuration and the single / list / sweep actuation.
-fn actuation(a: &ActuationFile, robot: &Robot) -> Result<Actuation> {
+fn actuation(a: &ActuationFile, robot: &Robot, limits: &Limits) -> Result<Actuation> {
     let base = configuration(robot, &a.alpha_deg, &a.beta_mm, "actuation")?;
     match (&a.configurations, &a.sweep) {
-        (Some(_), Some(_)) => Err(SceneError::field("actuation", None, "give either configurations or sweep, not both")),
+        (Some(_), Some(_)) => {
+            Err(SceneError::field("actuation", None, "give either configurations or sweep, not both"))
+        }
         (Some(list), None) => {
             if list.is_empty() {
                 return Err(SceneError::field("actuation.configurations", None, "is empty"));
+            }
+            if list.len() > limits.max_configurations {
+                return Err(SceneError::field(
+                    "actuation.configurations",
+                    Some(format!("{} entries", list.len())),
+                    format!(
+                        "more than limits.max_configurations = {}; raise the limit in [limits]",
+                        limits.max_configurations
+                    ),
+                ));
             }
             let mut out = Vec::new();
             for (k, c) in list.iter().enumerate() {
@@ -117,16 +191,20 @@ fn actuation(a: &ActuationFile, robot: &Robot) -> Result<Actuation> {
             }
             Ok(Actuation::List(out))
         }
-        (None, Some(s)) => sweep(s, base, robot),
+        (None, Some(s)) => sweep(s, base, robot, limits),
         (None, None) => Ok(Actuation::Single(base)),
     }
 }
 
 /// A sweep of one input, every value validated.
-fn sweep(s: &SweepFile, base: Configuration, robot: &Robot) -> Result<Actuation> {
+fn sweep(s: &SweepFile, base: Configuration, robot: &Robot, limits: &Limits) -> Result<Actuation> {
     let names: Vec<&str> = robot.tubes().iter().map(|t| t.name.as_str()).collect();
     let tube = names.iter().position(|&x| x == s.tube).ok_or_else(|| {
-        SceneError::field("actuation.sweep.tube", Some(format!("{:?}", s.tube)), format!("no such tube (tubes: {})", names.join(", ")))
+        SceneError::field(
+            "actuation.sweep.tube",
+            Some(format!("{:?}", s.tube)),
+            format!("no such tube (tubes: {})", names.join(", ")),
+        )
     })?;
     let (input, scale) = match (s.input.as_str(), s.unit.as_str()) {
         ("alpha", "deg") => (Input::Alpha(tube), DEG),
@@ -140,15 +218,42 @@ fn sweep(s: &SweepFile, base: Configuration, robot: &Robot) -> Result<Actuation>
                 format!("does not fit input {:?} (alpha: deg|rad, beta: mm|m)", s.input),
             ))
         }
-        (i, _) => return Err(SceneError::field("actuation.sweep.input", Some(format!("{i:?}")), "is not alpha or beta")),
+        (i, _) => {
+            return Err(SceneError::field("actuation.sweep.input", Some(format!("{i:?}")), "is not alpha or beta"))
+        }
     };
-    if !(s.step.is_finite() && s.step > 0.0) || !s.from.is_finite() || !s.to.is_finite() {
-        return Err(SceneError::field("actuation.sweep.step", Some(s.step.to_string()), "from/to must be finite and step positive"));
+    if !(s.step.is_finite() && s.step > 0.0 && s.from.is_finite() && s.to.is_finite()) {
+        return Err(SceneError::field(
+            "actuation.sweep.step",
+            Some(s.step.to_string()),
+            "from/to must be finite and step positive",
+        ));
     }
-    let values: Vec<f64> = ramp(s.from * scale, s.to * scale, s.step * scale, s.back);
+    let (from, to, step) = (s.from * scale, s.to * scale, s.step * scale);
+    let count = ramp_len(from, to, step, s.back);
+    if count.is_nan() || count > limits.max_configurations as f64 {
+        return Err(SceneError::field(
+            "actuation.sweep.step",
+            Some(format!("{} {}", number(s.step), s.unit)),
+            format!(
+                "gives {count:.3e} sweep values from {} to {} {}{}, more than limits.max_configurations = {}; use a larger step or raise the limit in [limits]",
+                number(s.from),
+                number(s.to),
+                s.unit,
+                if s.back { " and back" } else { "" },
+                limits.max_configurations
+            ),
+        ));
+    }
+    let values: Vec<f64> = ramp(from, to, step, s.back);
     for &v in &values {
         input.apply(&base, v).validate(robot).map_err(|e| {
-            SceneError::field(format!("actuation.sweep (value {} {})", v / scale, s.unit), None, e.to_string())
+            let why = SceneError::from_core(e, "actuation");
+            SceneError::field(
+                format!("actuation.sweep (value {} {})", number(v / scale), s.unit),
+                None,
+                why.to_string(),
+            )
         })?;
     }
     Ok(Actuation::Sweep { base, input, values, name: format!("{}_{}", s.input, s.tube), unit: s.unit.clone() })
@@ -159,8 +264,14 @@ fn markers(m: &MarkersFile, n: usize) -> Result<MarkerSource> {
     let per_tube = |v: &Option<Vec<f64>>, key: &str, unit: Unit| -> Result<Vec<f64>> {
         match v {
             None => Ok(vec![0.0; n]),
-            Some(v) if v.len() == n && v.iter().all(|x| x.is_finite()) => Ok(v.iter().map(|&x| unit.to_si(x)).collect()),
-            Some(v) => Err(SceneError::field(format!("markers.{key}"), Some(format!("{v:?}")), format!("needs {n} finite values"))),
+            Some(v) if v.len() == n && v.iter().all(|x| x.is_finite()) => {
+                Ok(v.iter().map(|&x| unit.to_si(x)).collect())
+            }
+            Some(v) => Err(SceneError::field(
+                format!("markers.{key}"),
+                Some(format!("{v:?}")),
+                format!("needs {n} finite values"),
+            )),
         }
     };
     let input = InputModel {
@@ -176,5 +287,11 @@ fn markers(m: &MarkersFile, n: usize) -> Result<MarkerSource> {
     };
     let registration_rows = selection("registration_rows", &m.registration_rows)?;
     selection("rows", &m.rows)?;
-    Ok(MarkerSource { file: m.file.clone(), columns: m.columns.clone(), rows: m.rows.clone(), registration_rows, input })
+    Ok(MarkerSource {
+        file: m.file.clone(),
+        columns: m.columns.clone(),
+        rows: m.rows.clone(),
+        registration_rows,
+        input,
+    })
 }

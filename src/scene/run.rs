@@ -94,78 +94,170 @@ fn solve_following(
 fn merge_others(sol: &mut ModelSolution, found: ModelSolution) {
     let branch = sol.equilibria[0].tip_angles.clone();
     sol.failed_starts = found.failed_starts;
-    sol.equilibria.extend(
-        found.equilibria.into_iter().filter(|e| max_abs_diff(&e.tip_angles, &branch) > DISTINCT_EQUILIBRIUM),
-    );
+    sol.equilibria
+        .extend(found.equilibria.into_iter().filter(|e| max_abs_diff(&e.tip_angles, &branch) > DISTINCT_EQUILIBRIUM));
 }
 
-/// Runs every configuration of the scene (the marker rows' configurations when markers are
-/// given) through every model. `progress(done, total)` is called after each step.
-pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize, usize)) -> Result<Run> {
-    let (configs, values, timeline, unit) = match (&markers, &scene.actuation) {
+/// What a run will produce, known before anything is solved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Name of the step timeline (`config`, or the swept input such as `alpha_inner`).
+    pub timeline: String,
+    /// Display unit of the swept input (sweeps only).
+    pub input_unit: Option<String>,
+    /// Number of steps.
+    pub steps: usize,
+    /// The steps carry measured markers.
+    pub has_markers: bool,
+}
+
+/// What a streaming run keeps: its plan, the snaps and the branch changes so far.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSummary {
+    /// The plan.
+    pub plan: Plan,
+    /// Snaps (sweeps only), in order.
+    pub snaps: Vec<SnapReport>,
+    /// Lists: (step, model) where the branch ended before the step.
+    pub branch_changes: Vec<(usize, ModelKind)>,
+}
+
+/// Receives every step of a run as soon as it is solved; the step is dropped afterwards, so a
+/// long list or sweep needs memory for one step at a time. `summary` holds the snaps and branch
+/// changes up to and including this step.
+pub trait StepSink {
+    /// Takes one step.
+    fn step(&mut self, step: &StepResult, summary: &RunSummary) -> Result<()>;
+}
+
+/// The configurations of a scene in order (the marker rows' effective inputs when markers are
+/// given), the swept values, and the plan.
+fn configurations(scene: &Scene, markers: Option<&[Marker]>) -> (Vec<Configuration>, Option<Vec<f64>>, Plan) {
+    let (configs, values, timeline, unit) = match (markers, &scene.actuation) {
         (Some(m), _) => {
             // Effective inputs: the scene's input model (offsets, direction-dependent lag).
-            let input = scene.markers.as_ref().map(|s| s.input.clone()).unwrap_or_else(|| InputModel::none(scene.robot.len()));
+            let input =
+                scene.markers.as_ref().map(|s| s.input.clone()).unwrap_or_else(|| InputModel::none(scene.robot.len()));
             let signs = motion_signs(m);
-            (m.iter().zip(&signs).map(|(m, s)| input.apply(&m.config, s)).collect::<Vec<_>>(), None, "config".to_string(), None)
+            (m.iter().zip(&signs).map(|(m, s)| input.apply(&m.config, s)).collect(), None, "config".to_string(), None)
         }
         (None, Actuation::Sweep { values, name, unit, .. }) => {
             (scene.actuation.configurations(), Some(values.clone()), name.clone(), Some(unit.clone()))
         }
         (None, a) => (a.configurations(), None, "config".to_string(), None),
     };
-    let total = configs.len();
-    let mut per_model: Vec<Vec<ModelSolution>> = Vec::new();
-    let mut snaps = Vec::new();
-    let mut snap_at: Vec<Option<usize>> = vec![None; total];
-    let mut branch_changes = Vec::new();
-    for (mi, &model) in scene.models.iter().enumerate() {
-        let mut sols: Vec<ModelSolution> = Vec::with_capacity(total);
-        if let (ModelKind::BendingTorsion, Actuation::Sweep { base, input, values, .. }, None) = (model, &scene.actuation, &markers) {
-            let c = Continuation { solver: scene.options.shooting(), ..Continuation::default() };
-            let start = c.start(&scene.robot, &configs[0])?;
-            let sw = c.sweep_with_progress(&scene.robot, base, *input, values, start, &|k| progress(mi * total + k, total * scene.models.len()))?;
-            let last = sw.steps.len() - 1;
-            for (k, st) in sw.steps.into_iter().enumerate() {
-                if let Some(si) = st.snap {
-                    snaps.push(SnapReport { step: k, snap: sw.snaps[si].clone() });
-                    snap_at[k] = Some(snaps.len() - 1);
-                }
-                // At the ends of the sweep, also show every other equilibrium of that configuration.
-                let mut sol = ModelSolution { model, equilibria: vec![st.equilibrium], selected: 0, failed_starts: 0 };
-                if k == 0 || k == last {
-                    merge_others(&mut sol, solve(&scene.robot, &configs[k], model, &scene.options, None)?);
-                }
-                sols.push(sol);
-            }
-        } else {
-            for (k, cfg) in configs.iter().enumerate() {
-                let prev = (k > 0).then(|| (&configs[k - 1], sols[k - 1].selected()));
-                let sol = solve_following(scene, cfg, model, prev, markers.is_none())?;
-                if let Some((pcfg, peq)) = prev {
-                    let predicted = predict_from(peq, &pcfg.alpha, cfg);
-                    let d = max_abs_diff(&sol.selected().tip_angles, &predicted);
-                    let da = max_abs_diff(&cfg.alpha, &pcfg.alpha);
-                    if d > BRANCH_JUMP + 2.0 * da {
-                        branch_changes.push((k, model));
-                    }
-                }
-                sols.push(sol);
-                progress(mi * total + k + 1, total * scene.models.len());
-            }
+    let plan = Plan { timeline, input_unit: unit, steps: configs.len(), has_markers: markers.is_some() };
+    (configs, values, plan)
+}
+
+/// The plan of a scene's run (with `markers` rows when the scene has them).
+pub fn plan(scene: &Scene, markers: Option<&[Marker]>) -> Plan {
+    match (markers, &scene.actuation) {
+        (None, Actuation::Sweep { values, name, unit, .. }) => {
+            Plan { timeline: name.clone(), input_unit: Some(unit.clone()), steps: values.len(), has_markers: false }
         }
-        per_model.push(sols);
+        _ => configurations(scene, markers).2,
     }
-    let mut markers = markers.map(|m| m.into_iter().map(Some).collect::<Vec<_>>());
-    let steps = (0..total)
-        .map(|k| StepResult {
+}
+
+/// Runs every configuration of the scene through every model, handing each step to `sink` as
+/// soon as it is solved. Lists follow each model's branch from entry to entry; sweeps continue
+/// the bending-and-torsion model with fold location and snapping. `progress(done, total)` counts
+/// solves (steps × models).
+pub fn run_streaming(
+    scene: &Scene,
+    markers: Option<Vec<Marker>>,
+    progress: &dyn Fn(usize, usize),
+    sink: &mut dyn StepSink,
+) -> Result<RunSummary> {
+    let (configs, values, plan) = configurations(scene, markers.as_deref());
+    let total = configs.len();
+    let nm = scene.models.len();
+    let mut summary = RunSummary { plan, snaps: Vec::new(), branch_changes: Vec::new() };
+    let sweep = match (&scene.actuation, &markers) {
+        (Actuation::Sweep { base, input, .. }, None) => Some((base, *input)),
+        _ => None,
+    };
+    let continuation = Continuation { solver: scene.options.shooting(), ..Continuation::default() };
+    let all = markers.is_none();
+    let mut markers = markers.map(|m| m.into_iter());
+    // The selected equilibrium of the previous step, per model.
+    let mut prev: Vec<Option<Equilibrium>> = vec![None; nm];
+    for (k, cfg) in configs.iter().enumerate() {
+        let mut models = Vec::with_capacity(nm);
+        let mut snap = None;
+        for (mi, &model) in scene.models.iter().enumerate() {
+            let sol = match (model, sweep, &values) {
+                (ModelKind::BendingTorsion, Some((base, input)), Some(values)) => {
+                    let eq = match &prev[mi] {
+                        None => continuation.start(&scene.robot, cfg)?,
+                        Some(p) => {
+                            let (eq, snaps) =
+                                continuation.advance(&scene.robot, base, input, (values[k - 1], p), values[k])?;
+                            for s in snaps {
+                                summary.snaps.push(SnapReport { step: k, snap: s });
+                                snap = Some(summary.snaps.len() - 1);
+                            }
+                            eq
+                        }
+                    };
+                    // At the ends of the sweep, also show every other equilibrium of that configuration.
+                    let mut sol = ModelSolution { model, equilibria: vec![eq], selected: 0, failed_starts: 0 };
+                    if k == 0 || k + 1 == total {
+                        merge_others(&mut sol, solve(&scene.robot, cfg, model, &scene.options, None)?);
+                    }
+                    sol
+                }
+                _ => {
+                    let before = prev[mi].as_ref().map(|e| (&configs[k - 1], e));
+                    let sol = solve_following(scene, cfg, model, before, all)?;
+                    if let Some((pcfg, peq)) = before {
+                        let predicted = predict_from(peq, &pcfg.alpha, cfg);
+                        let d = max_abs_diff(&sol.selected().tip_angles, &predicted);
+                        let da = max_abs_diff(&cfg.alpha, &pcfg.alpha);
+                        if d > BRANCH_JUMP + 2.0 * da {
+                            summary.branch_changes.push((k, model));
+                        }
+                    }
+                    sol
+                }
+            };
+            prev[mi] = Some(sol.selected().clone());
+            models.push(sol);
+            progress(k * nm + mi + 1, total * nm);
+        }
+        let step = StepResult {
             index: k,
             input_value: values.as_ref().map(|v| v[k]),
-            config: configs[k].clone(),
-            models: per_model.iter().map(|s| s[k].clone()).collect(),
-            marker: markers.as_mut().and_then(|m| m[k].take()),
-            snap: snap_at[k],
-        })
-        .collect();
-    Ok(Run { steps, snaps, timeline, input_unit: unit, branch_changes })
+            config: cfg.clone(),
+            models,
+            marker: markers.as_mut().and_then(|m| m.next()),
+            snap,
+        };
+        sink.step(&step, &summary)?;
+    }
+    Ok(summary)
+}
+
+/// Collects every step (for library users and tests; the CLI streams).
+struct Collect(Vec<StepResult>);
+
+impl StepSink for Collect {
+    fn step(&mut self, step: &StepResult, _: &RunSummary) -> Result<()> {
+        self.0.push(step.clone());
+        Ok(())
+    }
+}
+
+/// Runs a scene and keeps every step ([`run_streaming`] without the streaming).
+pub fn run(scene: &Scene, markers: Option<Vec<Marker>>, progress: &dyn Fn(usize, usize)) -> Result<Run> {
+    let mut all = Collect(Vec::new());
+    let summary = run_streaming(scene, markers, progress, &mut all)?;
+    Ok(Run {
+        steps: all.0,
+        snaps: summary.snaps,
+        timeline: summary.plan.timeline,
+        input_unit: summary.plan.input_unit,
+        branch_changes: summary.branch_changes,
+    })
 }

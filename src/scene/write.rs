@@ -14,8 +14,12 @@ pub fn calibrated_toml(
     markers_file: Option<&str>,
     header: &str,
 ) -> Result<String, SceneError> {
-    let mut doc: toml::Table = original.parse().map_err(|e: toml::de::Error| SceneError::Format { reason: e.to_string() })?;
-    let tubes = doc.get_mut("tubes").and_then(|t| t.as_array_mut()).ok_or_else(|| SceneError::field("tubes", None, "missing"))?;
+    let mut doc: toml::Table =
+        original.parse().map_err(|e: toml::de::Error| SceneError::Format { reason: e.to_string() })?;
+    let tubes = doc
+        .get_mut("tubes")
+        .and_then(|t| t.as_array_mut())
+        .ok_or_else(|| SceneError::field("tubes", None, "missing"))?;
     for (t, tube) in tubes.iter_mut().zip(robot.tubes()) {
         let t = t.as_table_mut().ok_or_else(|| SceneError::field("tubes", None, "not a table"))?;
         t.insert("curvature_per_mm".into(), toml::Value::Float(to_per_mm(tube.precurvature)));
@@ -23,7 +27,8 @@ pub fn calibrated_toml(
         t.insert("torsional_stiffness_nm2".into(), toml::Value::Float(tube.torsional_stiffness));
     }
     if let Some(m) = doc.get_mut("markers").and_then(|m| m.as_table_mut()) {
-        let arr = |v: &[f64], u: Unit| toml::Value::Array(v.iter().map(|&x| toml::Value::Float(u.from_si(x))).collect());
+        let arr =
+            |v: &[f64], u: Unit| toml::Value::Array(v.iter().map(|&x| toml::Value::Float(u.from_si(x))).collect());
         m.insert("alpha_offset_deg".into(), arr(&input.alpha_offset, Unit::Deg));
         m.insert("alpha_lag_deg".into(), arr(&input.alpha_lag, Unit::Deg));
         m.insert("beta_lag_mm".into(), arr(&input.beta_lag, Unit::Mm));

@@ -36,7 +36,9 @@ fn bench_two_tube(c: &mut Criterion) {
     eprintln!("two_tube: RK4 step for 1e-9 m tip accuracy: {:.3} mm", h * 1e3);
     let solver = ShootingSolver { max_step: h, ..Default::default() };
     let prob = Problem::new(&robot, &cfg).unwrap();
-    g.bench_function("numeric_all_equilibria_1e-9m", |b| b.iter(|| black_box(solver.equilibria(&prob, &SearchRange::default()))));
+    g.bench_function("numeric_all_equilibria_1e-9m", |b| {
+        b.iter(|| black_box(solver.equilibria(&prob, &SearchRange::default())))
+    });
     g.bench_function("numeric_single_solve_1e-9m", |b| b.iter(|| black_box(solver.solve_from(&prob, &cfg.alpha))));
     g.finish();
 }
@@ -49,10 +51,17 @@ fn bench_n_tube(c: &mut Criterion) {
         let prob = Problem::new(&robot, &cfg).unwrap();
         let solver = ShootingSolver { max_step: h, ..Default::default() };
         let len = cfg.layout(&robot).length();
-        eprintln!("n_tube n={n}: RK4 step {:.3} mm ({} steps over {:.1} mm) reaches 1e-9 m", h * 1e3, (len / h).ceil(), len * 1e3);
+        eprintln!(
+            "n_tube n={n}: RK4 step {:.3} mm ({} steps over {:.1} mm) reaches 1e-9 m",
+            h * 1e3,
+            (len / h).ceil(),
+            len * 1e3
+        );
         let sol = solver.solve_from(&prob, &cfg.alpha);
         assert!(sol.convergence.converged);
-        g.bench_with_input(BenchmarkId::new("cold_solve_1e-9m", n), &n, |b, _| b.iter(|| black_box(solver.solve_from(&prob, &cfg.alpha))));
+        g.bench_with_input(BenchmarkId::new("cold_solve_1e-9m", n), &n, |b, _| {
+            b.iter(|| black_box(solver.solve_from(&prob, &cfg.alpha)))
+        });
         // Warm start: the previous sweep point 1° away.
         let mut prev = cfg.clone();
         prev.alpha[n - 1] -= 1f64.to_radians();
@@ -64,7 +73,9 @@ fn bench_n_tube(c: &mut Criterion) {
                 black_box(solver.solve_from(&prob, &guess))
             })
         });
-        g.bench_with_input(BenchmarkId::new("one_integration_1e-9m", n), &n, |b, _| b.iter(|| black_box(solver.shoot(&prob, &sol.tip_angles, false))));
+        g.bench_with_input(BenchmarkId::new("one_integration_1e-9m", n), &n, |b, _| {
+            b.iter(|| black_box(solver.shoot(&prob, &sol.tip_angles, false)))
+        });
     }
     g.finish();
 }
@@ -112,7 +123,9 @@ fn bench_resolution(c: &mut Criterion) {
     for h_mm in [4.0, 2.0, 1.0, 0.5, 0.25] {
         let solver = ShootingSolver { max_step: h_mm * 1e-3, ..Default::default() };
         let x = solver.solve_from(&prob, &cfg.alpha).tip_angles;
-        g.bench_with_input(BenchmarkId::new("integration_with_shape_step_mm", h_mm), &h_mm, |b, _| b.iter(|| black_box(solver.shoot(&prob, &x, true))));
+        g.bench_with_input(BenchmarkId::new("integration_with_shape_step_mm", h_mm), &h_mm, |b, _| {
+            b.iter(|| black_box(solver.shoot(&prob, &x, true)))
+        });
     }
     g.finish();
 }

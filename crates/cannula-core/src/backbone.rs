@@ -66,7 +66,6 @@ impl<const N: usize> Forward<'_, N> {
         }
         (self.cached.1, self.cached.2)
     }
-
 }
 
 impl<const N: usize> System<DIM> for Forward<'_, N> {

@@ -91,7 +91,13 @@ pub fn single_tube_tip(alpha: f64) -> Vector3<f64> {
 
 /// `robot` with every torsional stiffness multiplied by `factor` (the rigid-torsion limit).
 pub fn stiffer_in_torsion(robot_: &Robot, factor: f64) -> Robot {
-    robot(robot_.tubes().iter().map(|t| Tube { torsional_stiffness: t.torsional_stiffness * factor, ..t.clone() }).collect())
+    robot(
+        robot_
+            .tubes()
+            .iter()
+            .map(|t| Tube { torsional_stiffness: t.torsional_stiffness * factor, ..t.clone() })
+            .collect(),
+    )
 }
 
 /// `robot` with every precurvature set to 0.
@@ -172,7 +178,11 @@ pub fn cases() -> Vec<Case> {
             robot: r,
             config: c,
             known: vec![
-                Tip { models: &[BendingOnly, TransmissionTorsion, BendingTorsion], tip: single_tube_tip(alpha), tol: 1e-10 },
+                Tip {
+                    models: &[BendingOnly, TransmissionTorsion, BendingTorsion],
+                    tip: single_tube_tip(alpha),
+                    tol: 1e-10,
+                },
                 Equilibria { stable: 1, unstable: 0 },
             ],
         });
@@ -240,9 +250,11 @@ pub fn solvers() -> Vec<Solver> {
             model: ModelKind::BendingTorsion,
             applies: any,
             solve: |r, c, h| match Problem::new(r, c) {
-                Ok(p) => ShootingSolver { max_step: h, ..Default::default() }
-                    .equilibria(&p, &SearchRange { per_turn: 24, ..Default::default() })
-                    .0,
+                Ok(p) => {
+                    ShootingSolver { max_step: h, ..Default::default() }
+                        .equilibria(&p, &SearchRange { per_turn: 24, ..Default::default() })
+                        .0
+                }
                 Err(_) => Vec::new(),
             },
         },

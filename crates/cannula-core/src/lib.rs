@@ -1,5 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
+// Index loops over tubes and state offsets mirror the equations (ψ_i, V_ij) one to one.
+#![allow(clippy::needless_range_loop)]
 
 pub mod backbone;
 pub mod branch;

@@ -180,11 +180,5 @@ pub fn sections(robot: &Robot, layout: &Layout) -> Vec<Section> {
 
 /// Energy stored in the straight transmissions behind the plate [J]: Σ ½ GJ_i ψ_i'(0)² (−β_i).
 pub fn transmission_energy(robot: &Robot, cfg: &Configuration, dpsi0: &[f64]) -> f64 {
-    robot
-        .tubes()
-        .iter()
-        .zip(dpsi0)
-        .zip(&cfg.beta)
-        .map(|((t, d), b)| 0.5 * t.torsional_stiffness * d * d * (-b))
-        .sum()
+    robot.tubes().iter().zip(dpsi0).zip(&cfg.beta).map(|((t, d), b)| 0.5 * t.torsional_stiffness * d * d * (-b)).sum()
 }

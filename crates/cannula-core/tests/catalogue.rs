@@ -31,7 +31,10 @@ fn check(case: &Case, solver: &Solver, eqs: &[Equilibrium]) -> Vec<String> {
             Known::Tip { models, tip, tol } if models.contains(&solver.model) => {
                 let d = (e.shape.tip_position() - tip).amax();
                 if d >= *tol {
-                    bad.push(format!("{who}: tip {:?} is {d:e} m from the known {tip:?} (tol {tol:e})", e.shape.tip_position()));
+                    bad.push(format!(
+                        "{who}: tip {:?} is {d:e} m from the known {tip:?} (tol {tol:e})",
+                        e.shape.tip_position()
+                    ));
                 }
             }
             Known::Straight { tol } => {

@@ -1,5 +1,7 @@
 //! Jacobi elliptic functions against mpmath 1.3 (30 digits) for m from 0 to 25, identities and
 //! the round trip F(am(u|m)|m) = u.
+// Reference values are quoted with all the digits mpmath printed.
+#![allow(clippy::excessive_precision)]
 
 use cannula_core::math::elliptic::{complete_k, incomplete_f, jacobi};
 
@@ -87,7 +89,13 @@ fn identities_and_derivative() {
 fn round_trip_f_of_am() {
     for &m in &[0.0, 0.3, 0.9, 0.999, 1.0, 1.5, 4.0, 10.0, 25.0] {
         // On the principal branch: |u| < K for m < 1, |u| < K(1/m)/√m for m > 1.
-        let umax = if m < 1.0 { complete_k(m) } else if m == 1.0 { 5.0 } else { complete_k(1.0 / m) / m.sqrt() };
+        let umax = if m < 1.0 {
+            complete_k(m)
+        } else if m == 1.0 {
+            5.0
+        } else {
+            complete_k(1.0 / m) / m.sqrt()
+        };
         for q in -9..=9 {
             let u = 0.999 * umax * q as f64 / 9.0;
             let back = incomplete_f(jacobi(u, m).am, m);
@@ -114,7 +122,10 @@ fn addition_theorem_sequence_matches_direct_evaluation() {
         let seq = jacobi_sequence(u0, delta, 400, m);
         for (j, s) in seq.iter().enumerate() {
             let d = jacobi(u0 + j as f64 * delta, m);
-            assert!((s.sn - d.sn).abs() < 1e-13 && (s.cn - d.cn).abs() < 1e-13 && (s.dn - d.dn).abs() < 1e-13, "m = {m}, j = {j}");
+            assert!(
+                (s.sn - d.sn).abs() < 1e-13 && (s.cn - d.cn).abs() < 1e-13 && (s.dn - d.dn).abs() < 1e-13,
+                "m = {m}, j = {j}"
+            );
             assert!((s.am - d.am).abs() < 1e-12, "am: m = {m}, j = {j}: {} vs {}", s.am, d.am);
         }
     }

@@ -96,8 +96,10 @@ fn energy_with(robot: &Robot, cfg: &Configuration, e: &Equilibrium, delta: &dyn 
     let mechs: Vec<Section> = layout.segments.iter().map(|g| Section::new(robot, g)).collect();
     let integrand = |k: usize, mech: &Section| -> f64 {
         let s = sh.s[k];
-        let psi: Vec<f64> = (0..n).map(|i| sh.psi[i][k] + if s < layout.tips[i] { delta(i, s).0 } else { 0.0 }).collect();
-        let dpsi: Vec<f64> = (0..n).map(|i| sh.dpsi[i][k] + if s < layout.tips[i] { delta(i, s).1 } else { 0.0 }).collect();
+        let psi: Vec<f64> =
+            (0..n).map(|i| sh.psi[i][k] + if s < layout.tips[i] { delta(i, s).0 } else { 0.0 }).collect();
+        let dpsi: Vec<f64> =
+            (0..n).map(|i| sh.dpsi[i][k] + if s < layout.tips[i] { delta(i, s).1 } else { 0.0 }).collect();
         mech.energy(&psi, &dpsi)
     };
     // Trapezoid on each step, with the constants of the segment that holds the step.
@@ -148,7 +150,8 @@ fn hessian_min_eig(robot: &Robot, cfg: &Configuration, e: &Equilibrium, nb: usiz
             let val = if a == b {
                 (f(0.5, 0.5, &mut v) - 2.0 * e0 + f(-0.5, -0.5, &mut v)) / (eps * eps)
             } else {
-                (f(1.0, 1.0, &mut v) - f(1.0, -1.0, &mut v) - f(-1.0, 1.0, &mut v) + f(-1.0, -1.0, &mut v)) / (4.0 * eps * eps)
+                (f(1.0, 1.0, &mut v) - f(1.0, -1.0, &mut v) - f(-1.0, 1.0, &mut v) + f(-1.0, -1.0, &mut v))
+                    / (4.0 * eps * eps)
             };
             h[(a, b)] = val;
             h[(b, a)] = val;
@@ -175,7 +178,8 @@ fn stable_equilibria_are_energy_minima_and_unstable_ones_are_not() {
             // And one-sided: random admissible perturbations raise the energy.
             let tips = c.layout(&robot).tips;
             for q in 0..6 {
-                let coef: Vec<Vec<f64>> = (0..2).map(|i| (0..3).map(|k| 1e-3 * ((q * 7 + i * 3 + k) as f64 * 1.7).sin()).collect()).collect();
+                let coef: Vec<Vec<f64>> =
+                    (0..2).map(|i| (0..3).map(|k| 1e-3 * ((q * 7 + i * 3 + k) as f64 * 1.7).sin()).collect()).collect();
                 let ep = energy_with(&robot, &c, e, &basis(&c, &tips, &coef));
                 assert!(ep > e_indep, "perturbation {q} lowered the energy");
             }
@@ -204,7 +208,8 @@ fn three_tube_equilibria_converge_with_stability_and_hessian_agreeing() {
 fn transmission_model_matches_model_md_two_tube_formula() {
     let (robot, cfg) = paper(10.0);
     let t = robot.tubes();
-    let (ei1, ei2, gj1, gj2) = (t[0].bending_stiffness, t[1].bending_stiffness, t[0].torsional_stiffness, t[1].torsional_stiffness);
+    let (ei1, ei2, gj1, gj2) =
+        (t[0].bending_stiffness, t[1].bending_stiffness, t[0].torsional_stiffness, t[1].torsional_stiffness);
     for &da in &[0.5, 2.0, 3.5] {
         let c = Configuration { alpha: vec![0.0, da], ..cfg.clone() };
         let layout = c.layout(&robot);
@@ -212,9 +217,15 @@ fn transmission_model_matches_model_md_two_tube_formula() {
         let d2 = layout.curve_starts[1].max(0.0) - c.beta[1];
         let k = d1 / gj1 + d2 / gj2;
         let lc = layout.tips[0].min(layout.tips[1]) - layout.curve_starts[0].max(layout.curve_starts[1]).max(0.0);
-        let f = |th: f64| (th - da).powi(2) / (2.0 * k) + 0.5 * lc * ei1 * ei2 / (ei1 + ei2) * (9.9f64.powi(2) + 13.8f64.powi(2) - 2.0 * 9.9 * 13.8 * th.cos());
+        let f = |th: f64| {
+            (th - da).powi(2) / (2.0 * k)
+                + 0.5 * lc * ei1 * ei2 / (ei1 + ei2) * (9.9f64.powi(2) + 13.8f64.powi(2) - 2.0 * 9.9 * 13.8 * th.cos())
+        };
         // Brute-force global minimum on a fine grid.
-        let best = (0..200_000).map(|q| da - 2.0 * PI + 4.0 * PI * q as f64 / 200_000.0).min_by(|a, b| f(*a).partial_cmp(&f(*b)).unwrap()).unwrap();
+        let best = (0..200_000)
+            .map(|q| da - 2.0 * PI + 4.0 * PI * q as f64 / 200_000.0)
+            .min_by(|a, b| f(*a).partial_cmp(&f(*b)).unwrap())
+            .unwrap();
         let sol = transmission::solve(&robot, &c, STEP, 12).unwrap();
         let e = &sol[0];
         let theta = e.tip_angles[1] - e.tip_angles[0];
@@ -237,7 +248,9 @@ fn snap_free_test_agrees_with_sweeps_and_folds_match_closed_form() {
     let values = ramp(0.0, 2.0 * PI, 2.0 * PI / 180.0, true);
     let sw = cont.sweep(&safe, &cfg_safe, Input::Alpha(1), &values, cont.start(&safe, &cfg_safe).unwrap()).unwrap();
     assert!(sw.snaps.is_empty(), "snap-free design snapped {} times", sw.snaps.len());
-    let sw = cont.sweep(&unsafe_, &cfg_unsafe, Input::Alpha(1), &values, cont.start(&unsafe_, &cfg_unsafe).unwrap()).unwrap();
+    let sw = cont
+        .sweep(&unsafe_, &cfg_unsafe, Input::Alpha(1), &values, cont.start(&unsafe_, &cfg_unsafe).unwrap())
+        .unwrap();
     assert!(sw.snaps.len() >= 2, "unsafe design: {} snaps", sw.snaps.len());
     // Folds of the closed form's branch diagram (input values where dΔα/dθ_L = 0).
     let folds: Vec<f64> = tu.folds(-PI, 2000).iter().map(|f| f.1).collect();
@@ -253,7 +266,8 @@ fn snap_free_test_agrees_with_sweeps_and_folds_match_closed_form() {
         assert!(s.after.stability.stable);
     }
     // Hysteresis: going up and coming down snap at different inputs.
-    let up: Vec<f64> = sw.snaps.iter().filter(|s| s.before.tip_angles[1] < s.after.tip_angles[1] + 10.0).map(|s| s.at).collect();
+    let up: Vec<f64> =
+        sw.snaps.iter().filter(|s| s.before.tip_angles[1] < s.after.tip_angles[1] + 10.0).map(|s| s.at).collect();
     assert!(up.len() >= 2);
     let (a, b) = (sw.snaps[0].at, sw.snaps[sw.snaps.len() - 1].at);
     assert!((a - b).abs() > 0.1, "up-sweep snap at {a}, down-sweep snap at {b}: no hysteresis loop");
@@ -306,7 +320,10 @@ fn long_cannula_leaves_its_plane() {
     assert!(d < 1e-8, "continued branch is {d} m from every closed-form equilibrium");
     assert!(cf[0].energy < e.energy, "the wound state is not the global minimum");
     let phi = e.shape.phi();
-    let (lo, hi) = phi.iter().filter(|p| p.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| (a.min(p), b.max(p)));
+    let (lo, hi) = phi
+        .iter()
+        .filter(|p| p.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| (a.min(p), b.max(p)));
     assert!(hi - lo > 1.5, "φ(s) range {} rad: should vary along s", hi - lo);
     // Distance from the best-fit plane through the backbone.
     let pts = &e.shape.position;

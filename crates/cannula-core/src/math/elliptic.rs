@@ -25,7 +25,7 @@ pub struct Jacobi {
 ///
 /// Returns NaNs for a negative or non-finite `m`.
 pub fn jacobi(u: f64, m: f64) -> Jacobi {
-    if !(m >= 0.0) || !m.is_finite() || !u.is_finite() {
+    if m.is_nan() || m < 0.0 || !m.is_finite() || !u.is_finite() {
         return Jacobi { sn: f64::NAN, cn: f64::NAN, dn: f64::NAN, am: f64::NAN };
     }
     if m > 1.0 {
@@ -87,7 +87,7 @@ pub fn complete_k(m: f64) -> f64 {
 /// For m > 1 this is the principal branch |φ| ≤ asin(1/√m), the inverse of am on
 /// |u| ≤ K(1/m)/√m. Returns NaN outside the domain.
 pub fn incomplete_f(phi: f64, m: f64) -> f64 {
-    if !(m >= 0.0) || !phi.is_finite() {
+    if m.is_nan() || m < 0.0 || !phi.is_finite() {
         return f64::NAN;
     }
     if m < 1.0 && phi.abs() > std::f64::consts::FRAC_PI_2 {

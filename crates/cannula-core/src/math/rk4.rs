@@ -30,7 +30,14 @@ impl<const D: usize> Rk4<D> {
     /// last end exactly `s1`, so a right-hand side may cache its evaluation at a repeated time
     /// (stages 2 and 3, and the end of one step as the start of the next).
     #[inline]
-    pub fn integrate(&mut self, y: &mut [f64; D], dim: usize, (s0, s1): (f64, f64), steps: usize, sys: &mut impl System<D>) {
+    pub fn integrate(
+        &mut self,
+        y: &mut [f64; D],
+        dim: usize,
+        (s0, s1): (f64, f64),
+        steps: usize,
+        sys: &mut impl System<D>,
+    ) {
         let h = (s1 - s0) / steps as f64;
         let Rk4 { k1, k2, k3, k4, tmp } = self;
         for j in 0..steps {

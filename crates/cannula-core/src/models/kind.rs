@@ -14,8 +14,7 @@ pub enum ModelKind {
 
 impl ModelKind {
     /// All models, in the order the paper compares them.
-    pub const ALL: [ModelKind; 3] =
-        [ModelKind::BendingOnly, ModelKind::TransmissionTorsion, ModelKind::BendingTorsion];
+    pub const ALL: [ModelKind; 3] = [ModelKind::BendingOnly, ModelKind::TransmissionTorsion, ModelKind::BendingTorsion];
 
     /// Stable snake_case name used in scenes, JSON and entity paths.
     pub fn name(self) -> &'static str {
@@ -40,4 +39,3 @@ pub enum Method {
     /// The paper's two-tube closed form (Jacobi elliptic functions).
     ClosedForm,
 }
-

@@ -4,9 +4,9 @@
 //! rotates it by α_i; its curve starts at β_i + straight_length and its tip is at
 //! β_i + length. Behind the plate (s < 0) every tube is straight.
 
+use super::layout::Layout;
 use super::robot::Robot;
 use crate::error::{Error, Field, Result};
-use super::layout::Layout;
 use crate::tolerance::LENGTH_EPS;
 
 /// Actuator inputs: rotation α_i [rad] and base position β_i [m] of every tube.
@@ -25,10 +25,18 @@ impl Configuration {
     pub fn validate(&self, robot: &Robot) -> Result<()> {
         let n = robot.len();
         if self.alpha.len() != n {
-            return Err(Error::invalid(Field::Alpha(None), f64::NAN, format!("has {} values for {n} tubes", self.alpha.len())));
+            return Err(Error::invalid(
+                Field::Alpha(None),
+                f64::NAN,
+                format!("has {} values for {n} tubes", self.alpha.len()),
+            ));
         }
         if self.beta.len() != n {
-            return Err(Error::invalid(Field::Beta(None), f64::NAN, format!("has {} values for {n} tubes", self.beta.len())));
+            return Err(Error::invalid(
+                Field::Beta(None),
+                f64::NAN,
+                format!("has {} values for {n} tubes", self.beta.len()),
+            ));
         }
         for i in 0..n {
             let name = &robot.tubes()[i].name;
@@ -36,7 +44,8 @@ impl Configuration {
             if !alpha.is_finite() {
                 return Err(Error::invalid(Field::Alpha(Some(i)), alpha, format!("({name}) must be finite")));
             }
-            let bad_beta = |reason: String| Err(Error::invalid(Field::Beta(Some(i)), beta, format!("({name}) {reason}")));
+            let bad_beta =
+                |reason: String| Err(Error::invalid(Field::Beta(Some(i)), beta, format!("({name}) {reason}")));
             if !beta.is_finite() {
                 return bad_beta("must be finite".into());
             }

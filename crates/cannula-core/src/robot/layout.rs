@@ -48,8 +48,7 @@ impl Layout {
     pub fn new(robot: &Robot, cfg: &Configuration) -> Layout {
         let n = robot.len();
         let tips: Vec<f64> = (0..n).map(|i| cfg.beta[i] + robot.tubes()[i].length()).collect();
-        let curve_starts: Vec<f64> =
-            (0..n).map(|i| cfg.beta[i] + robot.tubes()[i].straight_length).collect();
+        let curve_starts: Vec<f64> = (0..n).map(|i| cfg.beta[i] + robot.tubes()[i].straight_length).collect();
         let end = tips.iter().cloned().fold(0.0, f64::max);
         let mut cuts: Vec<f64> = vec![0.0, end];
         for i in 0..n {
@@ -66,7 +65,9 @@ impl Layout {
             let mid = 0.5 * (w[0] + w[1]);
             let present: Vec<bool> = (0..n).map(|i| mid < tips[i]).collect();
             let precurvature: Vec<Vector2<f64>> = (0..n)
-                .map(|i| if present[i] { robot.tubes()[i].precurvature_at(mid - cfg.beta[i]) } else { Vector2::zeros() })
+                .map(
+                    |i| if present[i] { robot.tubes()[i].precurvature_at(mid - cfg.beta[i]) } else { Vector2::zeros() },
+                )
                 .collect();
             let curved = precurvature.iter().map(|k| *k != Vector2::zeros()).collect();
             segments.push(Segment { s0: w[0], s1: w[1], present, curved, precurvature });

@@ -56,9 +56,7 @@ impl Tube {
         material: Material,
     ) -> Tube {
         let i = std::f64::consts::PI * (outer_diameter.powi(4) - inner_diameter.powi(4)) / 64.0;
-        let g = material
-            .shear_modulus
-            .unwrap_or(material.youngs_modulus / (2.0 * (1.0 + material.poisson_ratio)));
+        let g = material.shear_modulus.unwrap_or(material.youngs_modulus / (2.0 * (1.0 + material.poisson_ratio)));
         Tube {
             name: name.into(),
             outer_diameter,
@@ -133,4 +131,3 @@ impl Tube {
         Ok(())
     }
 }
-

@@ -64,7 +64,12 @@ pub struct Continuation {
 
 impl Default for Continuation {
     fn default() -> Self {
-        Continuation { solver: ShootingSolver::default(), branch_jump: 0.5, fold_tolerance: 1e-7, search: SearchRange::default() }
+        Continuation {
+            solver: ShootingSolver::default(),
+            branch_jump: 0.5,
+            fold_tolerance: 1e-7,
+            search: SearchRange::default(),
+        }
     }
 }
 
@@ -76,7 +81,14 @@ impl Continuation {
 
     /// Continues the branch from equilibrium `from.1` at input `from.0` to input `to`; `Some`
     /// only if the result is on the same branch (see [`Follower::correct`]).
-    fn step(&self, robot: &Robot, base: &Configuration, input: Input, from: (f64, &Equilibrium), to: f64) -> Option<Equilibrium> {
+    fn step(
+        &self,
+        robot: &Robot,
+        base: &Configuration,
+        input: Input,
+        from: (f64, &Equilibrium),
+        to: f64,
+    ) -> Option<Equilibrium> {
         let cfg_from = input.apply(base, from.0);
         let cfg_to = input.apply(base, to);
         let p_to = Problem::new(robot, &cfg_to).ok()?;
@@ -85,7 +97,14 @@ impl Continuation {
 
     /// Sweeps `input` through `values` starting from the stable equilibrium `start` at
     /// `values[0]` (use [`Self::start`] to pick one).
-    pub fn sweep(&self, robot: &Robot, base: &Configuration, input: Input, values: &[f64], start: Equilibrium) -> Result<Sweep> {
+    pub fn sweep(
+        &self,
+        robot: &Robot,
+        base: &Configuration,
+        input: Input,
+        values: &[f64],
+        start: Equilibrium,
+    ) -> Result<Sweep> {
         self.sweep_with_progress(robot, base, input, values, start, &|_| {})
     }
 
@@ -103,54 +122,71 @@ impl Continuation {
         let mut snaps = Vec::new();
         for &v in &values[1..] {
             let prev = &steps[steps.len() - 1];
-            let (mut v0, mut eq0) = (prev.value, prev.equilibrium.clone());
-            let mut snap_idx = None;
-            // Usually one iteration; more only if several folds lie within one step.
-            let mut guard = 0;
-            let eq = loop {
-                guard += 1;
-                if let Some(eq) = self.step(robot, base, input, (v0, &eq0), v) {
-                    break eq;
-                }
-                if guard > MAX_FOLDS_PER_STEP {
-                    return Err(Error::Continuation {
-                        at: v,
-                        reason: format!("more than {MAX_FOLDS_PER_STEP} folds in one step"),
-                    });
-                }
-                // Bisect the fold on [lo, hi].
-                let (mut lo, mut hi) = (v0, v);
-                let mut eqlo = eq0.clone();
-                while (hi - lo).abs() > self.fold_tolerance {
-                    let mid = 0.5 * (lo + hi);
-                    match self.step(robot, base, input, (lo, &eqlo), mid) {
-                        Some(e) => {
-                            lo = mid;
-                            eqlo = e;
-                        }
-                        None => hi = mid,
-                    }
-                }
-                let after = self.snap_target(robot, base, input, hi, &eqlo.tip_angles)?;
-                let snap = Snap {
-                    at: lo,
-                    bracket: (hi - lo).abs(),
-                    energy_released: eqlo.energy - after.energy,
-                    before: eqlo,
-                    after: after.clone(),
-                };
-                snaps.push(snap);
-                snap_idx = Some(snaps.len() - 1);
-                v0 = hi;
-                eq0 = after;
-                if v0 == v {
-                    break eq0.clone();
-                }
-            };
-            steps.push(SweepStep { value: v, equilibrium: eq, snap: snap_idx });
+            let (eq, new_snaps) = self.advance(robot, base, input, (prev.value, &prev.equilibrium), v)?;
+            let had = snaps.len();
+            snaps.extend(new_snaps);
+            let snap = (snaps.len() > had).then(|| snaps.len() - 1);
+            steps.push(SweepStep { value: v, equilibrium: eq, snap });
             progress(steps.len());
         }
         Ok(Sweep { input, steps, snaps })
+    }
+
+    /// One step of a sweep: from the stable equilibrium `from.1` at input `from.0` to input `v`.
+    /// Returns the equilibrium at `v` and the snaps on the way (usually none; one per fold
+    /// crossed).
+    pub fn advance(
+        &self,
+        robot: &Robot,
+        base: &Configuration,
+        input: Input,
+        from: (f64, &Equilibrium),
+        v: f64,
+    ) -> Result<(Equilibrium, Vec<Snap>)> {
+        let (mut v0, mut eq0) = (from.0, from.1.clone());
+        let mut snaps = Vec::new();
+        // Usually one iteration; more only if several folds lie within one step.
+        loop {
+            if let Some(eq) = self.step(robot, base, input, (v0, &eq0), v) {
+                return Ok((eq, snaps));
+            }
+            if snaps.len() >= MAX_FOLDS_PER_STEP {
+                return Err(Error::Continuation {
+                    at: v,
+                    reason: format!("more than {MAX_FOLDS_PER_STEP} folds in one step"),
+                });
+            }
+            // Bisect the fold on [lo, hi] (until the bracket is below the tolerance or cannot
+            // shrink in floating point).
+            let (mut lo, mut hi) = (v0, v);
+            let mut eqlo = eq0.clone();
+            while (hi - lo).abs() > self.fold_tolerance {
+                let mid = 0.5 * (lo + hi);
+                if mid == lo || mid == hi {
+                    break;
+                }
+                match self.step(robot, base, input, (lo, &eqlo), mid) {
+                    Some(e) => {
+                        lo = mid;
+                        eqlo = e;
+                    }
+                    None => hi = mid,
+                }
+            }
+            let after = self.snap_target(robot, base, input, hi, &eqlo.tip_angles)?;
+            snaps.push(Snap {
+                at: lo,
+                bracket: (hi - lo).abs(),
+                energy_released: eqlo.energy - after.energy,
+                before: eqlo,
+                after: after.clone(),
+            });
+            v0 = hi;
+            eq0 = after;
+            if v0 == v {
+                return Ok((eq0, snaps));
+            }
+        }
     }
 
     /// The stable equilibrium at input `v` nearest (max-norm of tip angles) to `x`.

@@ -9,7 +9,13 @@ use crate::robot::{Configuration, Robot};
 /// Design check for any number of tubes: rotates tube `i` through a full turn (and back) from
 /// `cfg` and reports the smallest stability measure det ∂α/∂ψ_tip met on the branch (including
 /// the states at folds, where it tends to 0) and the number of snaps.
-pub fn rotation_check(c: &Continuation, robot: &Robot, cfg: &Configuration, i: usize, steps: usize) -> Result<(f64, usize)> {
+pub fn rotation_check(
+    c: &Continuation,
+    robot: &Robot,
+    cfg: &Configuration,
+    i: usize,
+    steps: usize,
+) -> Result<(f64, usize)> {
     let input = Input::Alpha(i);
     let a0 = cfg.alpha[i];
     let values = ramp(a0, a0 + 2.0 * std::f64::consts::PI, 2.0 * std::f64::consts::PI / steps as f64, true);

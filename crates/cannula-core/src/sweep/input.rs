@@ -4,7 +4,11 @@ use crate::robot::Configuration;
 
 /// The actuator input a sweep drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize), serde(rename_all = "snake_case", tag = "kind", content = "tube"))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize),
+    serde(rename_all = "snake_case", tag = "kind", content = "tube")
+)]
 pub enum Input {
     /// Rotation α_i of tube i [rad].
     Alpha(usize),

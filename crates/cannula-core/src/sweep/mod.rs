@@ -15,4 +15,4 @@ pub mod ramp;
 pub use continuation::{Continuation, Snap, Sweep, SweepStep};
 pub use design::rotation_check;
 pub use input::Input;
-pub use ramp::ramp;
+pub use ramp::{ramp, ramp_len};

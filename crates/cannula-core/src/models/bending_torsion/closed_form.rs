@@ -51,6 +51,10 @@ pub struct ClosedForm {
 /// Samples per 2π of θ_L in the root scan.
 pub const ROOT_SAMPLES: usize = 256;
 
+/// Largest window of tip values θ_L, in turns, that the root scan covers; a robot whose twist
+/// can exceed it (absurd curvatures or lengths) is refused rather than scanned without bound.
+pub const MAX_TWIST_TURNS: f64 = 1000.0;
+
 /// Derivative step for dh/dθ_L and the Jacobi field [rad].
 const FD: f64 = 1e-6;
 
@@ -66,7 +70,8 @@ impl ClosedForm {
         cfg.validate(robot)?;
         let layout = cfg.layout(robot);
         let t = robot.tubes();
-        let (ei, gj) = ([t[0].bending_stiffness, t[1].bending_stiffness], [t[0].torsional_stiffness, t[1].torsional_stiffness]);
+        let (ei, gj) =
+            ([t[0].bending_stiffness, t[1].bending_stiffness], [t[0].torsional_stiffness, t[1].torsional_stiffness]);
         let (k1, k2) = (t[0].precurvature.abs(), t[1].precurvature.abs());
         let a = 2.0 * k1 * k2 * ei[0] * ei[1] * (gj[0] + gj[1]) / (gj[0] * gj[1] * (ei[0] + ei[1]));
         let start = layout.curve_starts[0].max(layout.curve_starts[1]).max(0.0);
@@ -75,7 +80,8 @@ impl ClosedForm {
         let transmission = [start - cfg.beta[0], start - cfg.beta[1]];
         let l_eff = (gj[0] * transmission[1] + gj[1] * transmission[0]) / (gj[0] + gj[1]);
         let sgn = |k: f64| if k < 0.0 { PI } else { 0.0 };
-        let delta = (t[1].precurvature_angle + sgn(t[1].precurvature)) - (t[0].precurvature_angle + sgn(t[0].precurvature));
+        let delta =
+            (t[1].precurvature_angle + sgn(t[1].precurvature)) - (t[0].precurvature_angle + sgn(t[0].precurvature));
         Ok(ClosedForm {
             a,
             link_start: start,
@@ -184,7 +190,8 @@ impl ClosedForm {
         // Range of the periodic part p = h − x from a coarse pass, widened by the largest change
         // between neighbouring samples (what p can do between them) and a fixed margin.
         let coarse = (per_turn / 4).max(16);
-        let p: Vec<f64> = (0..=coarse).map(|q| 2.0 * PI * q as f64 / coarse as f64).map(|x| self.input_for(x) - x).collect();
+        let p: Vec<f64> =
+            (0..=coarse).map(|q| 2.0 * PI * q as f64 / coarse as f64).map(|x| self.input_for(x) - x).collect();
         let jump = p.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
         let lo = p.iter().cloned().fold(f64::INFINITY, f64::min) - jump;
         let hi = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + jump;
@@ -296,8 +303,8 @@ impl ClosedForm {
         let (shape, energy) = integrate_shape(&self.robot, cfg, &self.layout, max_step, &twist);
         let slope = self.slope(theta_l);
         let min_field = if l > 0.0 { self.jacobi_field_min(theta_l) } else { 1.0 };
-        let residual = self.theta_at(theta_l, l).1.abs()
-            + (self.input_for(theta_l) - (cfg.alpha[1] - cfg.alpha[0])).abs();
+        let residual =
+            self.theta_at(theta_l, l).1.abs() + (self.input_for(theta_l) - (cfg.alpha[1] - cfg.alpha[0])).abs();
         let tip_angles = (0..2).map(|i| shape.tube_tip_angle(i)).collect();
         Equilibrium {
             model: ModelKind::BendingTorsion,
@@ -305,7 +312,11 @@ impl ClosedForm {
             base_twist_rate: vec![dpsi_a[0], dpsi_a[1]],
             tip_angles,
             energy,
-            stability: Stability { stable: slope > 0.0 && min_field > 0.0, measure: slope, min_measure: slope.min(min_field) },
+            stability: Stability {
+                stable: slope > 0.0 && min_field > 0.0,
+                measure: slope,
+                min_measure: slope.min(min_field),
+            },
             convergence: Convergence { converged: residual < CLOSED_FORM_RESIDUAL, residual, iterations: 0 },
             jacobian: Vec::new(),
             shape,

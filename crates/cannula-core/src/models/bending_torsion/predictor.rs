@@ -16,11 +16,8 @@ pub fn rigid_guess(cfg: &Configuration) -> Vec<f64> {
 pub fn predict_from(eq: &Equilibrium, old_alpha: &[f64], new: &Configuration) -> Vec<f64> {
     let n = eq.tip_angles.len();
     let da = DVector::from_iterator(n, new.alpha.iter().zip(old_alpha).map(|(a, b)| a - b));
-    let step = if eq.jacobian.len() == n * n {
-        DMatrix::from_row_slice(n, n, &eq.jacobian).lu().solve(&da)
-    } else {
-        None
-    };
+    let step =
+        if eq.jacobian.len() == n * n { DMatrix::from_row_slice(n, n, &eq.jacobian).lu().solve(&da) } else { None };
     let step = step.unwrap_or(da);
     eq.tip_angles.iter().zip(step.iter()).map(|(t, d)| t + d).collect()
 }

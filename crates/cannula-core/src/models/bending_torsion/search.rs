@@ -55,9 +55,12 @@ impl ShootingSolver {
         let step = 2.0 * std::f64::consts::PI / range.per_turn.max(1) as f64;
         for i in 1..n {
             let w = range.half_width.unwrap_or_else(|| {
-                twist_bound(prob.robot, &prob.layout, cfg, i) + twist_bound(prob.robot, &prob.layout, cfg, 0) + std::f64::consts::PI
+                twist_bound(prob.robot, &prob.layout, cfg, i)
+                    + twist_bound(prob.robot, &prob.layout, cfg, 0)
+                    + std::f64::consts::PI
             });
-            let count = ((2.0 * w / step).ceil() as usize).max(1);
+            // Clamped before allocating: the grid is thinned to `max_starts` below anyway.
+            let count = (2.0 * w / step).ceil().clamp(1.0, range.max_starts.max(1) as f64) as usize;
             axes.push((0..=count).map(|k| -w + 2.0 * w * k as f64 / count as f64).collect());
         }
         // Thin the grid to respect max_starts.

@@ -75,13 +75,9 @@ impl<const N: usize, const SHAPE: bool> System<STATE_MAX> for Backward<'_, N, SH
         let l = sec.local::<N>(&y[..N]);
         let acc = sec.twist_acceleration(&l);
         let jac = sec.twist_jacobian(&l);
-        for i in 0..N {
-            dy[i] = y[idp + i];
-            dy[idp + i] = acc[i];
-        }
-        for q in 0..N * N {
-            dy[iv + q] = y[idv + q];
-        }
+        dy[..N].copy_from_slice(&y[idp..idp + N]);
+        dy[idp..idp + N].copy_from_slice(&acc);
+        dy[iv..iv + N * N].copy_from_slice(&y[idv..idv + N * N]);
         for i in 0..N {
             for j in 0..N {
                 let mut v = 0.0;

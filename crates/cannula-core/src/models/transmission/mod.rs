@@ -25,6 +25,9 @@ use std::f64::consts::PI;
 /// Newton iterations per start.
 const ITERATIONS: usize = 100;
 
+/// Largest number of Newton starts of the search (the grid is thinned for many tubes).
+pub const MAX_STARTS: usize = 4096;
+
 /// A stationary point has converged when the Newton step it would take is below this [rad].
 const STEP_TOLERANCE: f64 = 1e-10;
 
@@ -58,8 +61,14 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
         (gr, hr)
     };
     let mut found: Vec<(Vec<f64>, f64, usize, f64)> = Vec::new();
-    let per = starts.max(1);
-    let combos = per.pow(free.len().saturating_sub(1) as u32);
+    // Starts per relative angle, thinned so that the grid has at most MAX_STARTS points.
+    let dims = free.len().saturating_sub(1) as i32;
+    let per = if dims == 0 {
+        starts.max(1)
+    } else {
+        starts.max(1).min((MAX_STARTS as f64).powf(1.0 / dims as f64) as usize).max(1)
+    };
+    let combos = per.saturating_pow(dims as u32);
     for c in 0..combos.max(1) {
         let mut x = cfg.alpha.clone();
         let mut cc = c;
@@ -127,7 +136,9 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
             model: ModelKind::TransmissionTorsion,
             method: Method::Minimization,
             tip_angles: psi_c.clone(),
-            base_twist_rate: (0..n).map(|i| if d[i] > LENGTH_EPS { (psi_c[i] - cfg.alpha[i]) / d[i] } else { 0.0 }).collect(),
+            base_twist_rate: (0..n)
+                .map(|i| if d[i] > LENGTH_EPS { (psi_c[i] - cfg.alpha[i]) / d[i] } else { 0.0 })
+                .collect(),
             shape,
             energy,
             stability: Stability { stable: min_eig > 0.0, measure: min_eig, min_measure: min_eig },

@@ -1,0 +1,4 @@
+//! Pieces of the command-line front end that touch the outside world: files and standard output.
+
+pub mod files;
+pub mod stdout;

@@ -1,0 +1,45 @@
+//! The report of a calibration (`cannula fit`): a table and a JSON record.
+
+use crate::measurement::fit::{FitOutcome, FitSpec};
+
+/// The human-readable report of a calibration.
+pub fn table(out: &FitOutcome, spec: &FitSpec) -> String {
+    let mut s = format!(
+        "cannula fit: {} training rows, {} test rows, registration inside the loop: {}\n",
+        spec.train.len(),
+        spec.test.len(),
+        spec.register
+    );
+    for k in 0..out.names.len() {
+        s.push_str(&format!(
+            "  {:28} {:>14.6e} → {:>14.6e} ± {:.2e}\n",
+            out.names[k], out.nominal[k], out.fitted[k], out.std_error[k]
+        ));
+    }
+    for (label, e) in [("before", &out.before), ("after", &out.after)] {
+        s.push_str(&format!(
+            "{label}: train raw {:.2} mm, registered {:.2} mm | test raw {:.2}/{:.2}/{:.2} mm, test with training registration {:.2}/{:.2}/{:.2} mm ({:.2} % L mean)\n",
+            e.train_raw.tip_mm.mean,
+            e.train_registered.tip_mm.mean,
+            e.test_raw.tip_mm.mean,
+            e.test_raw.tip_mm.median,
+            e.test_raw.tip_mm.max,
+            e.test_registered.tip_mm.mean,
+            e.test_registered.tip_mm.median,
+            e.test_registered.tip_mm.max,
+            e.test_registered.tip_percent_length.mean
+        ));
+    }
+    s.push_str(&format!("Levenberg–Marquardt: {}; {} residual evaluations\n", out.termination, out.evaluations));
+    s
+}
+
+/// The JSON record of a calibration.
+pub fn json(out: &FitOutcome, spec: &FitSpec) -> serde_json::Value {
+    serde_json::json!({
+        "parameters": out.names, "nominal": out.nominal, "fitted": out.fitted, "std_error": out.std_error,
+        "train_rows": spec.train.len(), "test_rows": spec.test.len(), "register": spec.register,
+        "before": out.before, "after": out.after, "termination": out.termination, "evaluations": out.evaluations,
+        "input_model": out.input,
+    })
+}

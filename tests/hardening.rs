@@ -1,0 +1,344 @@
+//! Hostile and clumsy input against the release binary: every case must end within seconds with
+//! exit status 1 (2 for usage errors), a message that names the file, the key and the value, no
+//! panic, no file left behind and an existing output intact.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cannula-hard-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn scene_text(name: &str) -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(format!("{name}.toml"))).unwrap()
+}
+
+/// Runs the binary with a wall-clock limit (its output is drained while it runs).
+fn run(args: &[&str], limit: Duration) -> Output {
+    use std::io::Read;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let drain = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut v = Vec::new();
+            let _ = r.read_to_end(&mut v);
+            v
+        })
+    };
+    let out = drain(Box::new(child.stdout.take().unwrap()));
+    let err = drain(Box::new(child.stderr.take().unwrap()));
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!("{args:?} ran longer than {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    Output { status, stdout: out.join().unwrap(), stderr: err.join().unwrap() }
+}
+
+/// The case must fail with status 1 and a message containing every `needle`; nothing is left in
+/// `dir` but `keep`.
+fn refused(args: &[&str], needles: &[&str], dir: &Path, keep: &[&str]) {
+    let out = run(args, Duration::from_secs(20));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: status {:?}, stderr {err}", out.status);
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: message lacks {n:?}: {err}");
+    }
+    let left: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !keep.contains(&n.as_str()))
+        .collect();
+    assert!(left.is_empty(), "{args:?} left {left:?}");
+}
+
+/// Writes `text` as `name` in `dir` and returns its path as a string.
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+#[test]
+fn absurd_numbers_are_refused_before_any_work() {
+    let dir = scratch("numbers");
+    let base = scene_text("full-overlap");
+    let out = dir.join("out.rrd").display().to_string();
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        (
+            base.replace("max_step_mm = 0.25", "max_step_mm = 1e-9"),
+            vec!["models.max_step_mm", "1e-9 mm", "max_nodes_per_shape"],
+        ),
+        (
+            base.replace("curvature_per_mm = 0.0099", "curvature_per_mm = 1e30"),
+            vec!["tubes[0] (outer).curvature_per_mm", "1e30 1/mm", "max_bending_turns"],
+        ),
+        (
+            base.replace("inner_diameter_mm = 2.01", "inner_diameter_mm = 2.5"),
+            vec!["tubes[0] (outer).inner_diameter_mm", "= 2.5 mm"],
+        ),
+        (
+            base.replace("youngs_modulus_gpa = 58.0", "youngs_modulus_gpa = 1e308").replacen(
+                "youngs_modulus_gpa = 58.0",
+                "youngs_modulus_gpa = 58.0",
+                1,
+            ),
+            vec!["youngs_modulus_gpa", "not a finite number"],
+        ),
+    ];
+    for (k, (text, needles)) in cases.iter().enumerate() {
+        let s = write(&dir, &format!("s{k}.toml"), text);
+        refused(&["render", &s, "-o", &out], needles, &dir, &[&format!("s{k}.toml")]);
+        std::fs::remove_file(&s).unwrap();
+    }
+}
+
+#[test]
+fn unbounded_lists_and_sweeps_are_refused() {
+    let dir = scratch("sweeps");
+    let sweep = scene_text("snap-sweep");
+    let out = dir.join("out.rrd").display().to_string();
+    let step = |v: &str| sweep.replace("step = 2.0", &format!("step = {v}"));
+    assert_ne!(step("1e-9"), sweep, "the snap-sweep scene has `step = 2.0`");
+    for v in ["1e-9", "1e-300"] {
+        let s = write(&dir, "s.toml", &step(v));
+        refused(&["render", &s, "-o", &out], &["actuation.sweep.step", "max_configurations"], &dir, &["s.toml"]);
+    }
+    let s = write(&dir, "s.toml", &sweep.replace("to = 360.0", "to = 1e300"));
+    refused(&["solve", &s], &["actuation.sweep.step", "max_configurations"], &dir, &["s.toml"]);
+    // 10^5 configurations in a list.
+    let list: Vec<String> = (0..100_000).map(|k| format!("{{ alpha_deg = [0.0, {}] }}", k % 360)).collect();
+    let text = scene_text("full-overlap");
+    let head = &text[..text.find("configurations").unwrap()];
+    let s = write(&dir, "s.toml", &format!("{head}configurations = [{}]\n", list.join(", ")));
+    refused(&["solve", &s], &["actuation.configurations", "100000 entries", "max_configurations"], &dir, &["s.toml"]);
+    // The limit can be raised: 12,000 bending-only configurations pass with [limits].
+    let fast = head
+        .replace(r#"run = ["bending_only", "transmission_torsion", "bending_torsion"]"#, r#"run = ["bending_only"]"#);
+    assert_ne!(fast, head);
+    let list: Vec<String> = (0..12_000).map(|k| format!("{{ alpha_deg = [0.0, {}] }}", k % 360)).collect();
+    let body = format!("{fast}configurations = [{}]\n", list.join(", "));
+    let s = write(&dir, "s.toml", &body);
+    refused(&["solve", &s], &["12000 entries", "max_configurations = 10000"], &dir, &["s.toml"]);
+    let ok = write(&dir, "ok.toml", &format!("{body}\n[limits]\nmax_configurations = 20000\n"));
+    let out = run(&["solve", &ok, "--format", "csv"], Duration::from_secs(120));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 12_001, "header + one row per configuration");
+}
+
+#[test]
+fn only_regular_files_are_read() {
+    let dir = scratch("files");
+    refused(&["solve", "/dev/zero"], &["/dev/zero", "not a regular file"], &dir, &[]);
+    let fifo = dir.join("fifo.toml");
+    let made = Command::new("mkfifo").arg(&fifo).status().map(|s| s.success()).unwrap_or(false);
+    if made {
+        refused(&["solve", &fifo.display().to_string()], &["not a regular file"], &dir, &["fifo.toml"]);
+    }
+    // A misspelt embedded scene names the embedded ones.
+    refused(
+        &["solve", "full-overlp"],
+        &["full-overlp", "embedded: full-overlap, partial-overlap"],
+        &dir,
+        &["fifo.toml"],
+    );
+    // A marker file of zero tangents.
+    let csv = "alpha_deg_outer,alpha_deg_inner,beta_mm_outer,beta_mm_inner,tip_x_mm,tip_y_mm,tip_z_mm,tx,ty,tz\n0,0,-93.5,-208.5,1,2,150,0,0,0\n";
+    write(&dir, "m.csv", csv);
+    let text = scene_text("full-overlap");
+    let head = &text[..text.find("configurations").unwrap()];
+    let s = write(
+        &dir,
+        "m.toml",
+        &format!("{head}\n[markers]\nfile = \"m.csv\"\n[markers.columns]\ntangent = [\"tx\", \"ty\", \"tz\"]\n"),
+    );
+    refused(&["solve", &s], &["m.csv", "row 0", "tangent is zero"], &dir, &["fifo.toml", "m.csv", "m.toml"]);
+    // Row selections beyond the data are errors.
+    let s2 = write(&dir, "r.toml", &format!("{head}\n[markers]\nfile = \"m.csv\"\nregistration_rows = \"0..40\"\n"));
+    refused(
+        &["solve", &s2],
+        &["markers.registration_rows", "selects row 39"],
+        &dir,
+        &["fifo.toml", "m.csv", "m.toml", "r.toml"],
+    );
+    let s3 = write(&dir, "q.toml", &format!("{head}\n[markers]\nfile = \"m.csv\"\nrows = \"0..5\"\n"));
+    refused(
+        &["solve", &s3],
+        &["markers.rows", "selects row 4"],
+        &dir,
+        &["fifo.toml", "m.csv", "m.toml", "r.toml", "q.toml"],
+    );
+}
+
+#[test]
+fn outputs_are_never_clobbered_or_left_half_written() {
+    let dir = scratch("outputs");
+    // A device is not replaced.
+    refused(&["render", "-o", "/dev/null"], &["/dev/null", "not a regular file"], &dir, &[]);
+    assert!(!std::fs::metadata("/dev/null").unwrap().is_file(), "/dev/null must still be a device");
+    // A directory is not an output; an existing output survives a failed run.
+    let sub = dir.join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    refused(&["render", "-o", &sub.display().to_string()], &["is a directory"], &dir, &["sub"]);
+    let keep = dir.join("keep.rrd");
+    std::fs::write(&keep, b"previous").unwrap();
+    let bad = write(&dir, "bad.toml", "name = \"x\"\n");
+    refused(
+        &["render", &bad, "-o", &keep.display().to_string()],
+        &["bad.toml"],
+        &dir,
+        &["sub", "keep.rrd", "bad.toml"],
+    );
+    assert_eq!(std::fs::read(&keep).unwrap(), b"previous");
+    // Usage errors exit with 2.
+    let out = run(&["render", "--no-such-flag"], Duration::from_secs(10));
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn interrupted_render_leaves_no_temporary_file() {
+    let dir = scratch("interrupt");
+    let sweep = scene_text("snap-sweep").replace("step = 2.0", "step = 0.25");
+    let s = write(&dir, "long.toml", &sweep);
+    let out = dir.join("long.rrd");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["render", &s, "-o", &out.display().to_string()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the temporary file exists, then interrupt.
+    let start = Instant::now();
+    while !std::fs::read_dir(&dir).unwrap().any(|e| e.unwrap().file_name().to_string_lossy().contains(".tmp-")) {
+        assert!(start.elapsed() < Duration::from_secs(30), "no temporary file appeared");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    let killed = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "status {status:?}");
+    let left: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(left, vec!["long.toml".to_string()], "left behind: {left:?}");
+}
+
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["solve", "snap-sweep", "--format", "csv"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    {
+        use std::io::Read;
+        let mut first = [0u8; 64];
+        let mut stdout = child.stdout.take().unwrap();
+        stdout.read_exact(&mut first).unwrap();
+        // Dropping the pipe here is `| head -c 64`.
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "status {:?}: {err}", out.status);
+    assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
+}
+
+/// Peak resident memory [kB] of a run of the binary (VmHWM read from /proc while it runs; its
+/// last value before exit), with the status.
+fn peak_kb(args: &[&str]) -> (u64, std::process::ExitStatus) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak = 0;
+    let start = Instant::now();
+    loop {
+        if let Ok(text) = std::fs::read_to_string(&status_file) {
+            if let Some(v) = text.lines().find_map(|l| l.strip_prefix("VmHWM:")) {
+                peak = peak.max(v.trim().trim_end_matches("kB").trim().parse().unwrap_or(0));
+            }
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            return (peak, status);
+        }
+        assert!(start.elapsed() < Duration::from_secs(300), "{args:?} took too long");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// `render` and `solve` stream: 10^4 configurations need about the memory of 10^3.
+#[test]
+fn memory_does_not_grow_with_the_number_of_steps() {
+    if !Path::new("/proc/self/status").exists() {
+        eprintln!("skipped: no /proc to read peak memory from");
+        return;
+    }
+    let dir = scratch("memory");
+    let text = scene_text("full-overlap");
+    let head = text[..text.find("configurations").unwrap()]
+        .replace(r#"run = ["bending_only", "transmission_torsion", "bending_torsion"]"#, r#"run = ["bending_only"]"#);
+    let mut peaks = Vec::new();
+    for n in [1_000usize, 10_000] {
+        let list: Vec<String> = (0..n).map(|k| format!("{{ alpha_deg = [0.0, {}] }}", k % 360)).collect();
+        let s = write(&dir, &format!("n{n}.toml"), &format!("{head}configurations = [{}]\n", list.join(", ")));
+        let out = dir.join(format!("n{n}.rrd")).display().to_string();
+        let (render, st) = peak_kb(&["render", &s, "-o", &out]);
+        assert!(st.success());
+        let (solve, st) = peak_kb(&["solve", &s, "--format", "json"]);
+        assert!(st.success());
+        eprintln!("{n} configurations: peak {render} kB (render), {solve} kB (solve --format json)");
+        peaks.push((render, solve));
+    }
+    let (small, large) = (peaks[0], peaks[1]);
+    // Holding every step took about 120 kB per configuration of this robot (1.26 GB for 10^4).
+    // What remains is the scene itself (its 10^4-entry list, about 2 kB per entry) and Rerun's
+    // writer queue, which depends on how far the file writer lags: under 10 kB per step.
+    let per_step = |a: u64, b: u64| b.saturating_sub(a) as f64 / 9_000.0;
+    assert!(per_step(small.0, large.0) < 10.0, "render: {} kB for 10^4 steps vs {} kB for 10^3", large.0, small.0);
+    assert!(per_step(small.1, large.1) < 10.0, "solve: {} kB for 10^4 steps vs {} kB for 10^3", large.1, small.1);
+}
+
+/// A full disk is said as such, names the requested output and leaves nothing behind (needs
+/// root to mount a small tmpfs; skipped otherwise).
+#[test]
+fn a_full_disk_is_reported_as_such() {
+    let dir = scratch("disk");
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=200k", "tmpfs"])
+        .arg(&dir)
+        .stderr(Stdio::null())
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !mounted {
+        eprintln!("skipped: cannot mount a small tmpfs here (needs root)");
+        return;
+    }
+    let target = dir.join("x.rrd").display().to_string();
+    let out = run(&["render", "-o", &target], Duration::from_secs(60));
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let _ = Command::new("umount").arg(&dir).status();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains(&target) && err.contains("no space left on device"), "{err}");
+    assert!(left.is_empty(), "left {left:?}");
+}
