@@ -8,7 +8,7 @@ mod cli;
 use anyhow::{bail, Context, Result};
 use cannula::measurement::{fit, markers};
 use cannula::recording;
-use cannula::report::{self, Columns, JsonStream, ReportBuilder};
+use cannula::report::{self, Columns, Digest, JsonStream, ReportBuilder};
 use cannula::scene::{self, RunSummary, Scene, StepResult, StepSink};
 use clap::{Parser, Subcommand, ValueEnum};
 use cli::files::{read_text, Output, DEFAULT_MAX_FILE_MIB};
@@ -63,6 +63,9 @@ enum Command {
         /// φ, ψ_i, ψ_i').
         #[arg(long)]
         shape: bool,
+        /// Also write a short markdown digest (tips, snaps, marker errors) to this file.
+        #[arg(long)]
+        summary: Option<PathBuf>,
     },
     /// Calibrate robot and input parameters on the scene's measured markers (Levenberg–Marquardt):
     /// fit on a training subset, report a disjoint test subset, write the calibrated scene.
@@ -259,12 +262,14 @@ struct Printer<'a> {
     shape: bool,
     columns: Columns,
     json: JsonStream,
+    digest: Digest,
     failed: Option<anyhow::Error>,
 }
 
 impl StepSink for Printer<'_> {
     fn step(&mut self, st: &StepResult, _: &RunSummary) -> cannula::Result<()> {
         let rep = self.builder.step(st, self.shape && self.format == Format::Json);
+        self.digest.step(&rep);
         let text = match self.format {
             Format::Json => self.json.step(&rep),
             Format::Csv => report::csv::step(&self.columns, &rep),
@@ -277,7 +282,8 @@ impl StepSink for Printer<'_> {
     }
 }
 
-fn solve(l: &Loaded, format: Format, shape: bool) -> Result<()> {
+fn solve(l: &Loaded, format: Format, shape: bool, summary_file: Option<&Path>) -> Result<()> {
+    let summary_out = summary_file.map(Output::new).transpose()?;
     let markers = read_markers(l)?;
     let plan = scene::plan(&l.scene, markers.as_deref());
     let empty = |plan: &scene::Plan| {
@@ -293,6 +299,7 @@ fn solve(l: &Loaded, format: Format, shape: bool) -> Result<()> {
         shape,
         columns: Columns::of(&l.scene, &plan),
         json: JsonStream::default(),
+        digest: Digest::default(),
         failed: None,
     };
     match format {
@@ -306,10 +313,14 @@ fn solve(l: &Loaded, format: Format, shape: bool) -> Result<()> {
     }
     let rep = p.builder.finish(&summary);
     match format {
-        Format::Json => emit(&p.json.finish(&rep)),
-        Format::Csv => Ok(()),
-        Format::Table => emit(&report::table::tail(&rep, p.columns.swept())),
+        Format::Json => emit(&p.json.finish(&rep))?,
+        Format::Csv => {}
+        Format::Table => emit(&report::table::tail(&rep, p.columns.swept()))?,
     }
+    if let Some(file) = summary_out {
+        file.write_all(&p.digest.markdown(&l.scene.name, &rep, p.columns.swept()))?;
+    }
+    Ok(())
 }
 
 /// `render`: steps logged into the recording as they are solved.
@@ -352,7 +363,9 @@ fn main() -> std::process::ExitCode {
         Command::Render { scene, output, recording_id } => {
             load(scene.as_deref(), max).and_then(|l| render(&l, &output, recording_id))
         }
-        Command::Solve { scene, format, shape } => load(Some(&scene), max).and_then(|l| solve(&l, format, shape)),
+        Command::Solve { scene, format, shape, summary } => {
+            load(Some(&scene), max).and_then(|l| solve(&l, format, shape, summary.as_deref()))
+        }
         Command::Fit { scene, params, register, output, format } => {
             load(Some(&scene), max).and_then(|l| fit(&l, &params, register, output.as_deref(), format))
         }

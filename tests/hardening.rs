@@ -93,11 +93,7 @@ fn absurd_numbers_are_refused_before_any_work() {
             vec!["tubes[0] (outer).inner_diameter_mm", "= 2.5 mm"],
         ),
         (
-            base.replace("youngs_modulus_gpa = 58.0", "youngs_modulus_gpa = 1e308").replacen(
-                "youngs_modulus_gpa = 58.0",
-                "youngs_modulus_gpa = 58.0",
-                1,
-            ),
+            base.replace("youngs_modulus_gpa = 58.0", "youngs_modulus_gpa = 1e308"),
             vec!["youngs_modulus_gpa", "not a finite number"],
         ),
     ];

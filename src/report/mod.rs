@@ -7,10 +7,12 @@ pub mod csv;
 pub mod design;
 pub mod fit;
 pub mod json;
+pub mod markdown;
 pub mod schema;
 pub mod table;
 
 pub use build::{report, ReportBuilder};
 pub use csv::Columns;
 pub use json::JsonStream;
+pub use markdown::Digest;
 pub use schema::{Report, SCHEMA_VERSION};
