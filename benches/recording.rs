@@ -9,7 +9,6 @@ fn write(sc: &scene::Scene, run: &scene::Run, path: &std::path::Path) {
     let rec = rerun::RecordingStreamBuilder::new(recording::APP_ID)
         .recording_id("bench")
         .batcher_config(recording::batcher_config())
-        .with_blueprint(recording::blueprint(&scene::plan(sc, None)))
         .save(path)
         .unwrap();
     rec.set_log_time_enabled(false);

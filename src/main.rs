@@ -23,12 +23,13 @@ use std::path::{Path, PathBuf};
     about = "Shapes of concentric-tube robots (Rucker & Webster 2008 mechanics) as Rerun recordings"
 )]
 #[command(after_help = "Examples:
-  cannula render                                # embedded default scene → cannula.rrd
+  cannula render                                # embedded default scene → full-overlap.rrd
+  cannula render snap-sweep --spawn             # stream to a new viewer
   cannula render scenes/long-cannula.toml -o long.rrd
   cannula solve scenes/snap-sweep.toml --format json > sweep.json
   cannula scenes                                # list the embedded scenes
   cannula fit scenes/dupont-em.toml --params nu,stiffness:tube3,kappa:tube3,offset:tube2,offset:tube3,lag:tube2,lag:tube3 --register -o calibrated.toml
-  rerun cannula.rrd                             # replay (pip install rerun-sdk==0.36.3)
+  rerun full-overlap.rrd                        # replay (pip install rerun-sdk==0.36.3)
 
 Exit status: 0 success; 1 bad input, failed solve or failed write; 2 usage error; 130 interrupted.")]
 struct Cli {
@@ -41,13 +42,22 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Solve a scene and write a Rerun recording (.rrd).
+    /// Solve a scene and write a Rerun recording (.rrd), or stream it to a viewer.
     Render {
         /// Scene file (TOML) or the name of an embedded scene; default: the embedded default.
         scene: Option<String>,
-        /// Output file.
-        #[arg(short, long, default_value = "cannula.rrd")]
-        output: PathBuf,
+        /// Output file (default: `<scene name>.rrd` in the current directory).
+        #[arg(short, long, conflicts_with_all = ["spawn", "connect"])]
+        output: Option<PathBuf>,
+        /// Stream to a new Rerun viewer (the `rerun` executable on PATH) instead of a file.
+        #[arg(long)]
+        spawn: bool,
+        /// Stream to a running Rerun viewer instead of a file (default address: the viewer's own).
+        #[arg(long, num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy", conflicts_with = "spawn")]
+        connect: Option<String>,
+        /// Render only steps 0 ..= K (e.g. to look at the state just before a snap).
+        #[arg(long, value_name = "K")]
+        until_step: Option<usize>,
         /// Fixed recording id (default: `cannula-<scene name>`, so outputs are reproducible).
         #[arg(long)]
         recording_id: Option<String>,
@@ -332,26 +342,59 @@ impl StepSink for Logger<'_> {
     }
 }
 
-fn render(l: &Loaded, output: &Path, id: Option<String>) -> Result<()> {
-    let file = Output::new(output)?;
-    let markers = read_markers(l)?;
-    let plan = scene::plan(&l.scene, markers.as_deref());
+/// Where a recording goes.
+enum Sink {
+    File(PathBuf),
+    Spawn,
+    Connect(String),
+}
+
+fn render(l: &Loaded, sink: Sink, until: Option<usize>, id: Option<String>) -> Result<()> {
+    let file = match &sink {
+        Sink::File(p) => Some(Output::new(p)?),
+        _ => None,
+    };
+    let mut markers = read_markers(l)?;
+    let scene = match until {
+        Some(k) => {
+            if let Some(m) = markers.as_mut() {
+                m.truncate(k + 1);
+            }
+            l.scene.truncated(k + 1)
+        }
+        None => l.scene.clone(),
+    };
+    let plan = scene::plan(&scene, markers.as_deref());
     let id = id.or_else(|| l.scene.recording_id.clone()).unwrap_or_else(|| format!("cannula-{}", l.scene.name));
-    let rec = rerun::RecordingStreamBuilder::new(recording::APP_ID)
+    let builder = rerun::RecordingStreamBuilder::new(recording::APP_ID)
         .recording_id(id)
-        .batcher_config(recording::batcher_config())
-        .with_blueprint(recording::blueprint(&plan))
-        .save(file.tmp())
-        .map_err(|_| file.diagnose())?;
+        .batcher_config(recording::batcher_config());
+    let rec = match (&sink, &file) {
+        (_, Some(file)) => builder.save(file.tmp()).map_err(|_| file.diagnose())?,
+        (Sink::Spawn, _) => builder.spawn().context("cannot start a Rerun viewer (is `rerun` on PATH?)")?,
+        (Sink::Connect(url), _) => builder
+            .connect_grpc_opts(url.clone())
+            .with_context(|| format!("cannot connect to a Rerun viewer at {url}"))?,
+        (Sink::File(_), None) => unreachable!("a file sink has an output"),
+    };
+    let l = &Loaded { scene, origin: l.origin.clone(), dir: l.dir.clone(), text: None, max_file_mib: l.max_file_mib };
     rec.set_log_time_enabled(false);
     let mut logger = Logger(recording::Recorder::begin(&rec, &l.scene, &plan).context("logging failed")?);
     let summary = run(l, markers, &mut logger)?;
     logger.0.finish(&summary).context("logging failed")?;
-    rec.flush_blocking().map_err(|_| file.diagnose())?;
-    drop(rec); // writes the footer
-    let shown = file.target().display().to_string();
-    file.commit()?;
-    eprintln!("wrote {shown} ({} steps, {} models)", summary.plan.steps, l.scene.models.len());
+    match file {
+        Some(file) => {
+            rec.flush_blocking().map_err(|_| file.diagnose())?;
+            drop(rec); // writes the footer
+            let shown = file.target().display().to_string();
+            file.commit()?;
+            eprintln!("wrote {shown} ({} steps, {} models)", summary.plan.steps, l.scene.models.len());
+        }
+        None => {
+            rec.flush_blocking().context("sending to the viewer failed")?;
+            eprintln!("sent {} steps, {} models to the viewer", summary.plan.steps, l.scene.models.len());
+        }
+    }
     Ok(())
 }
 
@@ -360,9 +403,15 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let max = cli.max_file_mib;
     let r = match cli.command {
-        Command::Render { scene, output, recording_id } => {
-            load(scene.as_deref(), max).and_then(|l| render(&l, &output, recording_id))
-        }
+        Command::Render { scene, output, spawn, connect, until_step, recording_id } => load(scene.as_deref(), max)
+            .and_then(|l| {
+                let sink = match (spawn, connect) {
+                    (true, _) => Sink::Spawn,
+                    (_, Some(url)) => Sink::Connect(url),
+                    _ => Sink::File(output.unwrap_or_else(|| PathBuf::from(format!("{}.rrd", l.scene.name)))),
+                };
+                render(&l, sink, until_step, recording_id)
+            }),
         Command::Solve { scene, format, shape, summary } => {
             load(Some(&scene), max).and_then(|l| solve(&l, format, shape, summary.as_deref()))
         }

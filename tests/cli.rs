@@ -1,6 +1,7 @@
 //! End-to-end: the built binary renders every shipped scene; the .rrd is read back with Rerun's
 //! own decoder and holds the expected entities and values; bad input fails cleanly.
 
+use cannula::recording::paths;
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::StoreKind;
@@ -100,8 +101,8 @@ fn every_shipped_scene_renders_and_reads_back() {
                 let p = format!("world/{}/{what}", m.name());
                 assert!(entity(&chunks, &p).next().is_some(), "{}: missing {p}", scene.name);
             }
-            assert!(entity(&chunks, &format!("plots/step/tip_mm/{}", m.name())).next().is_some());
-            assert!(entity(&chunks, &format!("profiles/{}/phi", m.name())).next().is_some());
+            assert!(entity(&chunks, &paths::tip_plot('x', *m)).next().is_some());
+            assert!(entity(&chunks, &paths::profile("phi_deg", m.name())).next().is_some());
         }
         assert!(entity(&chunks, "summary").next().is_some());
         assert!(entity(&chunks, "world").all(|c| c.is_static()));
@@ -144,7 +145,7 @@ fn same_scene_gives_the_same_recording_content() {
     assert!(render(Some(&scene), &b).status.success());
     let (ca, _) = read_chunks(&a);
     let (cb, _) = read_chunks(&b);
-    for path in ["world/bending_torsion/tip", "world/bending_only/tip", "world/snaps"] {
+    for path in ["world/bending_torsion/tip", "world/bending_only/tip", paths::SNAP_TIPS] {
         let (pa, pb) = (points(&ca, path, "alpha_inner"), points(&cb, path, "alpha_inner"));
         assert!(!pa.is_empty(), "{path} is empty");
         assert_eq!(pa, pb, "{path} differs between two runs");
@@ -323,4 +324,141 @@ fn list_branch_changes_agree_with_a_sweep_between_the_entries() {
         )
         .unwrap();
     assert!(sw.snaps.is_empty());
+}
+
+/// Every chunk of the blueprint store.
+fn read_blueprint(path: &Path) -> Vec<Chunk> {
+    let file = std::fs::File::open(path).unwrap();
+    DecoderApp::decode_eager(BufReader::new(file))
+        .unwrap()
+        .filter_map(|m| match m.unwrap() {
+            LogMsg::ArrowMsg(store, a) if store.is_blueprint() => Some(Chunk::from_arrow_msg(&a).unwrap()),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The layout: the camera looks at the robot from outside it, and the profile, hysteresis and
+/// event views exist with the right origins.
+#[test]
+fn the_layout_frames_the_robot_and_has_every_view() {
+    use rerun::external::re_sdk_types::blueprint::archetypes::{EyeControls3D, ViewBlueprint};
+    use rerun::external::re_sdk_types::blueprint::components::{ViewClass, ViewOrigin};
+    let dir = scratch("layout");
+    let out = dir.join("snap.rrd");
+    let o = bin().args(["render", "snap-sweep", "-o"]).arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bp = read_blueprint(&out);
+    let view3d = format!("/view/{}", cannula::recording::blueprint::id(cannula::recording::blueprint::VIEW_3D));
+    let eye = bp
+        .iter()
+        .rev()
+        .find(|c| c.entity_path().to_string() == format!("{view3d}/EyeControls3D"))
+        .expect("the 3D view has a camera");
+    let pos: rerun::components::Position3D =
+        eye.component_mono(EyeControls3D::descriptor_position().component, 0).unwrap().unwrap();
+    let target: rerun::components::Position3D =
+        eye.component_mono(EyeControls3D::descriptor_look_target().component, 0).unwrap().unwrap();
+    // The solver's tips over the sweep: the target is among them, the eye outside their box.
+    let scene = cannula::scene::parse(cannula::scene::embedded("snap-sweep").unwrap()).unwrap();
+    let run = cannula::scene::run(&scene, None, &|_, _| {}).unwrap();
+    let (mut lo, mut hi) = ([0.0f64; 3], [0.0f64; 3]);
+    for st in &run.steps {
+        for sol in &st.models {
+            for p in &sol.selected().shape.position {
+                for i in 0..3 {
+                    lo[i] = lo[i].min(p[i]);
+                    hi[i] = hi[i].max(p[i]);
+                }
+            }
+        }
+    }
+    let t = target.0 .0;
+    let e = pos.0 .0;
+    for i in 0..3 {
+        assert!(
+            (t[i] as f64) >= lo[i] - 1e-6 && (t[i] as f64) <= hi[i] + 1e-6,
+            "look target {t:?} outside {lo:?}..{hi:?}"
+        );
+    }
+    let r = (0..3).map(|i| (hi[i] - lo[i]).powi(2)).sum::<f64>().sqrt() / 2.0;
+    let d = (0..3).map(|i| (e[i] as f64 - t[i] as f64).powi(2)).sum::<f64>().sqrt();
+    assert!(d > r && d < 4.0 * r, "eye {d} m from the target, robot radius {r} m");
+    // Views by class and origin.
+    let mut views: Vec<(String, String)> = Vec::new();
+    for c in &bp {
+        let class: Option<ViewClass> =
+            c.component_mono(ViewBlueprint::descriptor_class_identifier().component, 0).and_then(|r| r.ok());
+        let origin: Option<ViewOrigin> =
+            c.component_mono(ViewBlueprint::descriptor_space_origin().component, 0).and_then(|r| r.ok());
+        if let (Some(class), Some(origin)) = (class, origin) {
+            views.push((class.0.to_string(), origin.0.to_string()));
+        }
+    }
+    for (class, origin) in [
+        ("2D", "/profiles/phi_deg"),
+        ("2D", "/profiles/theta_deg"),
+        ("2D", "/profiles/psi_deg"),
+        ("2D", "/profiles/curvature_per_m"),
+        ("2D", "/hysteresis"),
+        ("TextLog", "/events"),
+        ("2D", "/key"),
+        ("TimeSeries", "/plots/tip_x_mm"),
+        ("TimeSeries", "/plots/snap_energy_j"),
+    ] {
+        assert!(
+            views.iter().any(|(c, o)| c == class && o.trim_start_matches('/') == origin.trim_start_matches('/')),
+            "no {class} view of {origin}: {views:?}"
+        );
+    }
+}
+
+/// The φ(s) profile logged for the last step is the solver's φ(s) at the logged s, and the snap
+/// markers are cleared the step after their snap.
+#[test]
+fn profiles_hold_the_solvers_phi_and_snap_markers_are_cleared() {
+    let dir = scratch("profile");
+    let out = dir.join("snap.rrd");
+    let o = bin().args(["render", "snap-sweep", "-o"]).arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (chunks, _) = read_chunks(&out);
+    let scene = cannula::scene::parse(cannula::scene::embedded("snap-sweep").unwrap()).unwrap();
+    let run = cannula::scene::run(&scene, None, &|_, _| {}).unwrap();
+    let charts = cannula::recording::profiles::charts(&scene);
+    let chart = &charts.iter().find(|c| c.0 == "phi_deg").unwrap().2;
+    // The bending + torsion φ strips at one step (here the last one), mapped back to (s, φ).
+    let tl = rerun::TimelineName::try_new("alpha_inner").unwrap();
+    let id = rerun::LineStrips2D::descriptor_strips().component;
+    let k = run.steps.len() as i64 - 1;
+    let mut logged: Vec<(f64, f64)> = Vec::new();
+    for c in entity(&chunks, &paths::profile("phi_deg", "bending_torsion")) {
+        let times: Vec<i64> = c.iter_component_indices(tl, id).map(|(t, _)| t.as_i64()).collect();
+        for (t, batch) in times.iter().zip(c.iter_component::<rerun::components::LineStrip2D>(id)) {
+            if *t == k {
+                for strip in batch.iter() {
+                    logged.extend(strip.0.iter().map(|p| chart.unmap([p.x(), p.y()])));
+                }
+            }
+        }
+    }
+    let sh = &run.steps[k as usize].models[1].selected().shape;
+    assert!(logged.len() > 50, "{} profile points", logged.len());
+    let phi = sh.phi();
+    for (s_mm, phi_deg) in logged {
+        let j = sh.s.iter().position(|&s| (s * 1e3 - s_mm).abs() < 1e-3).expect("a logged s is a node of the shape");
+        let want = phi[j].to_degrees();
+        let d = ((phi_deg - want + 540.0).rem_euclid(360.0) - 180.0).abs();
+        assert!(d < 1e-3, "φ({s_mm} mm): logged {phi_deg}°, solver {want}°");
+    }
+    // Snap markers: drawn at each snap's step, cleared at the next.
+    assert!(!run.snaps.is_empty());
+    let clear = rerun::Clear::descriptor_is_recursive().component;
+    let cleared: Vec<i64> = entity(&chunks, paths::SNAP_TIPS)
+        .flat_map(|c| c.iter_component_indices(tl, clear).map(|(t, _)| t.as_i64()).collect::<Vec<_>>())
+        .collect();
+    let shown: Vec<i64> = points(&chunks, paths::SNAP_TIPS, "alpha_inner").into_iter().map(|(t, _)| t).collect();
+    for s in &run.snaps {
+        assert!(shown.contains(&(s.step as i64)), "snap at step {} not drawn: {shown:?}", s.step);
+        assert!(cleared.contains(&(s.step as i64 + 1)), "snap at step {} not cleared after: {cleared:?}", s.step);
+    }
 }

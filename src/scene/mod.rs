@@ -96,6 +96,24 @@ pub struct Scene {
     pub limits: Limits,
 }
 
+impl Scene {
+    /// The scene with only its first `n` configurations (list entries or sweep values).
+    pub fn truncated(&self, n: usize) -> Scene {
+        let actuation = match &self.actuation {
+            Actuation::List(l) => Actuation::List(l.iter().take(n.max(1)).cloned().collect()),
+            Actuation::Sweep { base, input, values, name, unit } => Actuation::Sweep {
+                base: base.clone(),
+                input: *input,
+                values: values.iter().take(n.max(1)).copied().collect(),
+                name: name.clone(),
+                unit: unit.clone(),
+            },
+            single => single.clone(),
+        };
+        Scene { actuation, ..self.clone() }
+    }
+}
+
 /// How much work a scene may ask for, checked before anything is solved or allocated; a scene
 /// raises them in its `[limits]` section.
 #[derive(Debug, Clone, Copy, PartialEq)]

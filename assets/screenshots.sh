@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Regenerates every picture of README.md from the current code (headless viewer, lavapipe).
+# Needs the venv with rerun-sdk==0.36.3 that .ci/run creates, and mesa-vulkan-drivers.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+py="${PYTHON:-$HOME/.cache/cannula-venv/bin/python}"
+shot() { "$py" assets/screenshot.py "$@"; }
+shot full-overlap assets/default-scene.png --port 19881
+shot partial-overlap assets/partial-overlap.png --port 19882
+shot long-cannula assets/long-cannula.png --port 19883
+shot three-tube assets/three-tube.png --port 19884
+shot snap-sweep assets/snap-sweep.png --port 19885
+shot snap-sweep assets/snap-before.png --step 139 --port 19886
+shot snap-sweep assets/snap-after.png --step 140 --port 19887
+if [ -d ../shared/data/dupont-ctr-em ]; then shot scenes/dupont-em.toml assets/dupont-em.png --port 19888; fi

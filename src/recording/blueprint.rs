@@ -1,0 +1,215 @@
+//! The viewer layout, written as a blueprint store by hand (the Rust view builders cannot set
+//! view properties in 0.36.3): fixed view ids, the 3D camera framed on the robot, plot legends
+//! placed off the data, the time panel on the step timeline.
+//!
+//! Left: the 3D view over the colour key, the events and the step text. Middle: the profiles
+//! φ(s), θ(s), ψ_i(s), |u|(s) in plots with numbered axes (and the hysteresis loop for
+//! up-and-back sweeps). Right: tip x, y, z, the inputs, snap energies and tip errors, one unit
+//! per plot.
+
+use super::paths;
+use super::RecResult;
+use crate::scene::Plan;
+use rerun::external::re_log_types::BlueprintActivationCommand;
+use rerun::external::re_sdk_types::blueprint::{archetypes as bpa, components as bpc};
+use rerun::external::uuid::Uuid;
+use rerun::log::LogMsg;
+use rerun::RecordingStream;
+
+/// What the layout depends on.
+#[derive(Debug, Clone)]
+pub struct Layout<'a> {
+    /// The run's plan (timeline, markers).
+    pub plan: &'a Plan,
+    /// The profile plots: (entity key, title, view bounds).
+    pub profiles: Vec<(&'static str, &'static str, [f64; 4])>,
+    /// The range of each tip coordinate over the run [mm] (x, y, z), once known.
+    pub tip_ranges: Option<[(f64, f64); 3]>,
+    /// Entries of the colour key.
+    pub key_entries: usize,
+    /// The hysteresis view exists (an up-and-back sweep).
+    pub hysteresis: Option<[f64; 4]>,
+    /// The input plots, as (entity parent, title).
+    pub inputs: Vec<(String, String)>,
+    /// The largest energy a snap released [J], if any snapped.
+    pub snap_energy: Option<f64>,
+    /// The camera: (eye position, look target) [m].
+    pub camera: ([f32; 3], [f32; 3]),
+}
+
+/// A fixed id (the same file gives the same blueprint).
+pub fn id(n: u128) -> Uuid {
+    Uuid::from_u128(0x0ca0_0a1a_0000_4000_8000_0000_0000_0000 | n)
+}
+
+/// The fixed id of the 3D view.
+pub const VIEW_3D: u128 = 1;
+
+/// The fixed id of the root container.
+const ROOT: u128 = 2;
+
+/// A camera that frames the box [lo, hi] [m] from a raised oblique direction (from +x, a little
+/// from +y), so that bending in the y–z plane and out of it both show.
+pub fn camera(lo: [f64; 3], hi: [f64; 3]) -> ([f32; 3], [f32; 3]) {
+    let c = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
+    let r = (0..3).map(|i| (hi[i] - lo[i]).powi(2)).sum::<f64>().sqrt().max(0.02) * 0.5;
+    let d: [f64; 3] = [1.0, 0.55, 0.45];
+    let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    // The view's vertical field is about 50°: r / sin(25°) plus a margin.
+    let dist = 1.9 * r;
+    let eye = [c[0] + dist * d[0] / n, c[1] + dist * d[1] / n, c[2] + dist * d[2] / n];
+    (eye.map(|v| v as f32), c.map(|v| v as f32))
+}
+
+struct Writer<'a> {
+    bp: &'a RecordingStream,
+    next: u128,
+}
+
+impl Writer<'_> {
+    fn view(&mut self, class: &str, name: &str, origin: &str) -> RecResult<String> {
+        self.next += 1;
+        let path = format!("view/{}", id(self.next));
+        self.view_with_id(path.clone(), class, name, origin)?;
+        Ok(path)
+    }
+
+    fn view_with_id(&self, path: String, class: &str, name: &str, origin: &str) -> RecResult<String> {
+        self.bp.log(
+            format!("{path}/ViewContents"),
+            &bpa::ViewContents::new([bpc::QueryExpression("$origin/**".into())]),
+        )?;
+        self.bp.log(
+            path.as_str(),
+            &bpa::ViewBlueprint::new(bpc::ViewClass(class.into())).with_display_name(name).with_space_origin(origin),
+        )?;
+        Ok(path)
+    }
+
+    fn container(&mut self, kind: bpc::ContainerKind, items: &[String], shares: &[f32]) -> RecResult<String> {
+        self.next += 1;
+        self.container_with(self.next, kind, items, shares)
+    }
+
+    fn container_with(&self, n: u128, kind: bpc::ContainerKind, items: &[String], shares: &[f32]) -> RecResult<String> {
+        let path = format!("container/{}", id(n));
+        let mut c = bpa::ContainerBlueprint::new(kind)
+            .with_contents(items.iter().map(|p| bpc::IncludedContent(p.as_str().into())));
+        if !shares.is_empty() {
+            c = match kind {
+                bpc::ContainerKind::Horizontal => c.with_col_shares(shares.to_vec()),
+                _ => c.with_row_shares(shares.to_vec()),
+            };
+        }
+        if kind == bpc::ContainerKind::Grid {
+            c = c.with_grid_columns(2u32);
+        }
+        self.bp.log(path.as_str(), &c)?;
+        Ok(path)
+    }
+
+    /// A time-series view with its legend in the top left corner.
+    fn plot(&mut self, name: &str, origin: &str) -> RecResult<String> {
+        let v = self.view("TimeSeries", name, origin)?;
+        self.bp.log(
+            format!("{v}/PlotLegend"),
+            &bpa::PlotLegend::new().with_corner(bpc::Corner2D::LeftTop).with_visible(true),
+        )?;
+        Ok(v)
+    }
+
+    /// Fixes what a 2D view shows: [x0, x1, y0, y1].
+    fn bounds(&self, view: &str, b: [f64; 4]) -> RecResult<()> {
+        self.bp.log(
+            format!("{view}/VisualBounds2D"),
+            &bpa::VisualBounds2D::new(bpc::VisualBounds2D(rerun::datatypes::Range2D {
+                x_range: [b[0], b[1]].into(),
+                y_range: [b[2], b[3]].into(),
+            })),
+        )
+    }
+}
+
+/// Sends the layout to `rec` (its blueprint store has a fixed id).
+pub fn send(rec: &RecordingStream, l: &Layout) -> RecResult<()> {
+    let (bp, storage) = rerun::RecordingStreamBuilder::new(super::APP_ID)
+        .recording_id(format!("{}-blueprint", super::APP_ID))
+        .blueprint()
+        .memory()?;
+    bp.set_time_sequence("blueprint", 0);
+    let mut w = Writer { bp: &bp, next: 100 };
+    // 3D view with the camera.
+    let v3d = w.view_with_id(format!("view/{}", id(VIEW_3D)), "3D", "3D: backbones (m, Z up)", paths::WORLD)?;
+    bp.log(
+        format!("{v3d}/EyeControls3D"),
+        &bpa::EyeControls3D::new().with_position(l.camera.0).with_look_target(l.camera.1).with_eye_up([0.0, 0.0, 1.0]),
+    )?;
+    let key = w.view("2D", "key", paths::KEY)?;
+    w.bounds(&key, [-9.0, 9.0, -1.0, 2.0 * l.key_entries.max(1) as f64])?;
+    let events = w.view("TextLog", "events (snaps, branch changes)", paths::EVENTS)?;
+    let info = w.view("TextDocument", "this step", paths::INFO)?;
+    let summary = w.view("TextDocument", "summary", paths::SUMMARY)?;
+    let texts = w.container(bpc::ContainerKind::Tabs, &[info, summary], &[])?;
+    let bottom = w.container(bpc::ContainerKind::Horizontal, &[key, events, texts], &[1.0, 1.6, 1.4])?;
+    let left = w.container(bpc::ContainerKind::Vertical, &[v3d, bottom], &[2.4, 1.2])?;
+    // Profiles.
+    let mut profiles = Vec::new();
+    for (key, title, bounds) in &l.profiles {
+        let v = w.view("2D", title, &paths::profile_view(key))?;
+        w.bounds(&v, *bounds)?;
+        profiles.push(v);
+    }
+    let grid = w.container(bpc::ContainerKind::Grid, &profiles, &[])?;
+    let mut middle = vec![grid];
+    let mut middle_shares = vec![2.0];
+    if let Some(bounds) = l.hysteresis {
+        let h = w.view("2D", "hysteresis: tip azimuth vs the swept input", paths::HYSTERESIS)?;
+        w.bounds(&h, bounds)?;
+        middle.push(h);
+        middle_shares.push(1.3);
+    }
+    let middle = w.container(bpc::ContainerKind::Vertical, &middle, &middle_shares)?;
+    // Step plots.
+    let t = &l.plan.timeline;
+    let mut right = Vec::new();
+    for (k, axis) in ['x', 'y', 'z'].into_iter().enumerate() {
+        let v = w.plot(&format!("tip {axis} [mm] vs {t}"), &paths::tip_plot_view(axis))?;
+        // Headroom above the data for the legend.
+        if let Some((lo, hi)) = l.tip_ranges.map(|r| r[k]) {
+            let pad = (hi - lo).max(1.0);
+            bp.log(format!("{v}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([lo - 0.1 * pad, hi + 0.8 * pad]))?;
+        }
+        right.push(v);
+    }
+    for (origin, title) in &l.inputs {
+        right.push(w.plot(&format!("{title} vs {t}"), origin)?);
+    }
+    if let Some(top) = l.snap_energy {
+        let v = w.plot(&format!("energy released by snaps [J] vs {t}"), paths::SNAP_ENERGY)?;
+        bp.log(format!("{v}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([0.0, 1.6 * top]))?;
+        right.push(v);
+    }
+    if l.plan.has_markers {
+        right.push(w.plot(&format!("tip error vs measured [mm] vs {t}"), "plots/tip_error_mm")?);
+    }
+    let right = w.container(bpc::ContainerKind::Vertical, &right, &[])?;
+    w.container_with(ROOT, bpc::ContainerKind::Horizontal, &[left, middle, right], &[1.5, 1.25, 0.9])?;
+    let root = rerun::datatypes::Uuid::from(id(ROOT).into_bytes());
+    bp.log("viewport", &bpa::ViewportBlueprint::new().with_root_container(bpc::RootContainer(root)))?;
+    bp.log(
+        "time_panel",
+        &bpa::TimePanelBlueprint::new()
+            .with_state(bpc::PanelState::Collapsed)
+            .with_timeline(t.as_str())
+            .with_play_state(bpc::PlayState::Following),
+    )?;
+    bp.log("blueprint_panel", &bpa::PanelBlueprint::new().with_state(bpc::PanelState::Collapsed))?;
+    bp.log("selection_panel", &bpa::PanelBlueprint::new().with_state(bpc::PanelState::Collapsed))?;
+    // A memory sink: flushing cannot fail for lack of a writer.
+    let _ = bp.flush_blocking();
+    let msgs: Vec<LogMsg> = storage.take();
+    let Some(info) = bp.store_info() else { return Ok(()) };
+    let blueprint_id = info.store_id.clone();
+    rec.send_blueprint(msgs, BlueprintActivationCommand { blueprint_id, make_active: true, make_default: true });
+    Ok(())
+}
