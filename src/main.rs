@@ -384,7 +384,19 @@ fn render(l: &Loaded, sink: Sink, until: Option<usize>, id: Option<String>) -> R
     logger.0.finish(&summary).context("logging failed")?;
     match file {
         Some(file) => {
-            rec.flush_blocking().map_err(|_| file.diagnose())?;
+            // Rerun's file writer can stop on a write error and leave a flush waiting for it:
+            // wait in short slices, and between them check that the directory still takes data.
+            loop {
+                match rec.flush_with_timeout(std::time::Duration::from_secs(2)) {
+                    Ok(()) => break,
+                    Err(rerun::sink::SinkFlushError::Timeout) if file.writable() => continue,
+                    Err(_) => {
+                        let e = file.diagnose();
+                        std::mem::forget(rec); // its writer is gone; the process ends now
+                        return Err(e);
+                    }
+                }
+            }
             drop(rec); // writes the footer
             let shown = file.target().display().to_string();
             file.commit()?;

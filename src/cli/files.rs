@@ -122,6 +122,14 @@ impl Output {
         anyhow::anyhow!("{}: cannot write: {why}", self.target.display())
     }
 
+    /// Whether the output's directory still takes a small write.
+    pub fn writable(&self) -> bool {
+        let probe = self.tmp.with_extension("probe");
+        let ok = std::fs::write(&probe, [0u8; 4096]).is_ok();
+        let _ = std::fs::remove_file(&probe);
+        ok
+    }
+
     /// Why writing into the output's directory fails, found by writing a probe file (used when
     /// a library reports only that its writer stopped).
     pub fn diagnose(&self) -> anyhow::Error {

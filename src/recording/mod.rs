@@ -172,16 +172,7 @@ impl<'a> Recorder<'a> {
 
 /// Logs a collected run into `rec` (begin, every step, finish).
 pub fn build(rec: &RecordingStream, scene: &Scene, run: &Run) -> RecResult<()> {
-    let summary = RunSummary {
-        plan: Plan {
-            timeline: run.timeline.clone(),
-            input_unit: run.input_unit.clone(),
-            steps: run.steps.len(),
-            has_markers: run.steps.iter().any(|s| s.marker.is_some()),
-        },
-        snaps: run.snaps.clone(),
-        branch_changes: run.branch_changes.clone(),
-    };
+    let summary = run.summary();
     let mut r = Recorder::begin(rec, scene, &summary.plan)?;
     for step in &run.steps {
         r.step(step, &summary)?;

@@ -7,7 +7,7 @@ use crate::measurement::fit::default_split;
 use crate::measurement::markers::{Marker, RowSelection};
 use crate::measurement::registration::{kabsch, Rigid};
 use crate::measurement::stats::stats;
-use crate::scene::{Plan, Run, RunSummary, Scene, StepResult};
+use crate::scene::{Run, RunSummary, Scene, StepResult};
 use crate::units::to_mm;
 use cannula_core::{Equilibrium, Shape};
 
@@ -156,16 +156,7 @@ impl<'a> ReportBuilder<'a> {
 pub fn report(scene: &Scene, run: &Run, with_shape: bool) -> Report {
     let mut b = ReportBuilder::new(scene);
     let steps: Vec<StepReport> = run.steps.iter().map(|st| b.step(st, with_shape)).collect();
-    let summary = RunSummary {
-        plan: Plan {
-            timeline: run.timeline.clone(),
-            input_unit: run.input_unit.clone(),
-            steps: run.steps.len(),
-            has_markers: run.steps.iter().any(|s| s.marker.is_some()),
-        },
-        snaps: run.snaps.clone(),
-        branch_changes: run.branch_changes.clone(),
-    };
+    let summary = run.summary();
     Report { steps, ..b.finish(&summary) }
 }
 

@@ -239,6 +239,22 @@ pub fn run_streaming(
     Ok(summary)
 }
 
+impl Run {
+    /// What a streaming run would have kept of this run: its plan, snaps and branch changes.
+    pub fn summary(&self) -> RunSummary {
+        RunSummary {
+            plan: Plan {
+                timeline: self.timeline.clone(),
+                input_unit: self.input_unit.clone(),
+                steps: self.steps.len(),
+                has_markers: self.steps.iter().any(|s| s.marker.is_some()),
+            },
+            snaps: self.snaps.clone(),
+            branch_changes: self.branch_changes.clone(),
+        }
+    }
+}
+
 /// Collects every step (for library users and tests; the CLI streams).
 struct Collect(Vec<StepResult>);
 
