@@ -124,15 +124,11 @@ impl Output {
 
     /// Whether the output's directory still takes a small write.
     pub fn writable(&self) -> bool {
-        let probe = self.tmp.with_extension("probe");
-        let ok = std::fs::write(&probe, [0u8; 4096]).is_ok();
-        let _ = std::fs::remove_file(&probe);
-        ok
+        self.probe().is_ok()
     }
 
-    /// Why writing into the output's directory fails, found by writing a probe file (used when
-    /// a library reports only that its writer stopped).
-    pub fn diagnose(&self) -> anyhow::Error {
+    /// Writes and removes a 64 KiB probe file beside the output.
+    fn probe(&self) -> std::io::Result<()> {
         let probe = self.tmp.with_extension("probe");
         let result = std::fs::File::create(&probe).and_then(|mut f| {
             use std::io::Write;
@@ -140,7 +136,13 @@ impl Output {
             f.sync_all()
         });
         let _ = std::fs::remove_file(&probe);
-        match result {
+        result
+    }
+
+    /// Why writing into the output's directory fails, found by writing a probe file (used when
+    /// a library reports only that its writer stopped).
+    pub fn diagnose(&self) -> anyhow::Error {
+        match self.probe() {
             Err(e) => self.explain(e),
             Ok(()) => anyhow::anyhow!("{}: cannot write the recording", self.target.display()),
         }

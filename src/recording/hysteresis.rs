@@ -52,7 +52,7 @@ impl Loop {
     }
 
     /// Takes one step (the bending-and-torsion model's tip, else the first model's).
-    pub fn step(&mut self, _rec: &RecordingStream, st: &StepResult) -> RecResult<()> {
+    pub fn step(&mut self, st: &StepResult) {
         let sol = st.models.iter().find(|s| s.model == ModelKind::BendingTorsion).unwrap_or(&st.models[0]);
         let tip = sol.selected().shape.tip_position();
         let mut az = to_deg(tip.y.atan2(tip.x));
@@ -63,7 +63,6 @@ impl Loop {
         if st.snap.is_some() {
             self.snaps.push(st.index);
         }
-        Ok(())
     }
 
     /// The chart of the loop (its ranges known once every step is in).

@@ -135,7 +135,7 @@ impl<'a> Recorder<'a> {
             plots::marker(rec, m, &step.models)?;
         }
         if let Some(h) = &mut self.hysteresis {
-            h.step(rec, step)?;
+            h.step(step);
         }
         text::step(rec, &self.plan, step, summary)?;
         self.summary_rows.push_str(&text::summary_rows(step));

@@ -72,7 +72,16 @@ impl<'a> ReportBuilder<'a> {
             self.points[mi].extend(&point_errors_mm);
             let row = st.marker.as_ref().map(|m| {
                 let pred = Prediction::of(e);
-                self.rows[mi].push((pred, Marker { points: Vec::new(), ..m.clone() }));
+                // The registration needs tips and tangents only: the measured points stay behind.
+                let kept = Marker {
+                    row: m.row,
+                    time: m.time,
+                    config: m.config.clone(),
+                    tip: m.tip,
+                    tangent: m.tangent,
+                    points: Vec::new(),
+                };
+                self.rows[mi].push((pred, kept));
                 pred.error(m, &Rigid::identity())
             });
             if let Some(r) = row {
