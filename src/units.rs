@@ -56,6 +56,16 @@ pub enum Unit {
     Gpa,
     /// N·m².
     Nm2,
+    /// Newton.
+    N,
+    /// N·m.
+    Nm,
+    /// m/s².
+    MPerS2,
+    /// kg/m³.
+    KgPerM3,
+    /// A dimensionless scale factor (the load scale of a load sweep).
+    Scale,
     /// No unit.
     One,
 }
@@ -68,7 +78,15 @@ impl Unit {
             Unit::Deg => from_deg(v),
             Unit::PerMm => from_per_mm(v),
             Unit::Gpa => from_gpa(v),
-            Unit::M | Unit::Rad | Unit::Nm2 | Unit::One => v,
+            Unit::M
+            | Unit::Rad
+            | Unit::Nm2
+            | Unit::N
+            | Unit::Nm
+            | Unit::MPerS2
+            | Unit::KgPerM3
+            | Unit::Scale
+            | Unit::One => v,
         }
     }
 
@@ -79,7 +97,15 @@ impl Unit {
             Unit::Deg => to_deg(v),
             Unit::PerMm => to_per_mm(v),
             Unit::Gpa => v / GPA,
-            Unit::M | Unit::Rad | Unit::Nm2 | Unit::One => v,
+            Unit::M
+            | Unit::Rad
+            | Unit::Nm2
+            | Unit::N
+            | Unit::Nm
+            | Unit::MPerS2
+            | Unit::KgPerM3
+            | Unit::Scale
+            | Unit::One => v,
         }
     }
 
@@ -93,13 +119,18 @@ impl Unit {
             Unit::PerMm => "per_mm",
             Unit::Gpa => "gpa",
             Unit::Nm2 => "nm2",
+            Unit::N => "n",
+            Unit::Nm => "nm",
+            Unit::MPerS2 => "m_per_s2",
+            Unit::KgPerM3 => "kg_per_m3",
+            Unit::Scale => "scale",
             Unit::One => "",
         }
     }
 
     /// The unit spelt `key` (as in [`Self::key`]).
     pub fn from_key(key: &str) -> Option<Unit> {
-        [Unit::Mm, Unit::M, Unit::Deg, Unit::Rad, Unit::PerMm, Unit::Gpa, Unit::Nm2]
+        [Unit::Mm, Unit::M, Unit::Deg, Unit::Rad, Unit::PerMm, Unit::Gpa, Unit::Nm2, Unit::Scale]
             .into_iter()
             .find(|u| u.key() == key)
     }
@@ -114,6 +145,11 @@ impl Unit {
             Unit::PerMm => "1/mm",
             Unit::Gpa => "GPa",
             Unit::Nm2 => "N·m²",
+            Unit::N => "N",
+            Unit::Nm => "N·m",
+            Unit::MPerS2 => "m/s²",
+            Unit::KgPerM3 => "kg/m³",
+            Unit::Scale => "",
             Unit::One => "",
         }
     }

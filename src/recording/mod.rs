@@ -12,6 +12,7 @@
 pub mod blueprint;
 pub mod chart;
 pub mod hysteresis;
+pub mod loads;
 pub mod paths;
 pub mod plots;
 pub mod profiles;
@@ -55,6 +56,8 @@ pub struct Recorder<'a> {
     hysteresis: Option<hysteresis::Loop>,
     snap_shown: bool,
     summary_rows: String,
+    /// Arrow scales of the scene's loads (scenes with `[loads]`).
+    load_scales: Option<loads::Scales>,
 }
 
 impl<'a> Recorder<'a> {
@@ -85,6 +88,7 @@ impl<'a> Recorder<'a> {
             tips: None,
             charts,
             inputs: plots::Inputs::new(scene),
+            load_scales: loads::Scales::of(scene),
             hysteresis,
             snap_shown: false,
             summary_rows: String::new(),
@@ -113,6 +117,16 @@ impl<'a> Recorder<'a> {
             let r = self.tips.get_or_insert([(t.x, t.x), (t.y, t.y), (t.z, t.z)]);
             for (i, v) in [t.x, t.y, t.z].into_iter().enumerate() {
                 r[i] = (r[i].0.min(v), r[i].1.max(v));
+            }
+        }
+        if let (Some(l), Some(scales)) = (&step.loaded, &self.load_scales) {
+            loads::step(rec, self.scene, scales, l)?;
+            let unloaded = l.unloaded.iter().flat_map(|u| u.shape.position.iter().copied());
+            for p in loads::extent(scales, l).into_iter().chain(unloaded) {
+                for i in 0..3 {
+                    self.bounds.0[i] = self.bounds.0[i].min(p[i]);
+                    self.bounds.1[i] = self.bounds.1[i].max(p[i]);
+                }
             }
         }
         plots::step(rec, &self.plan, step, &mut self.inputs)?;

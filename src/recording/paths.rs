@@ -11,6 +11,16 @@ pub const PLATE: &str = "world/plate";
 pub const SNAP_SHAPE: &str = "world/snap/before";
 /// Tips before and after a snap (logged at the snap step, cleared at the next).
 pub const SNAP_TIPS: &str = "world/snap/tips";
+/// The tip force arrow [N, drawn to the recording's force scale].
+pub const LOAD_FORCE: &str = "world/loads/tip_force";
+/// The tip moment arrow [N·m].
+pub const LOAD_MOMENT: &str = "world/loads/tip_moment";
+/// The weights along the backbone [N/m].
+pub const LOAD_WEIGHT: &str = "world/loads/weight";
+/// The tip's compliance ellipsoid.
+pub const COMPLIANCE: &str = "world/loads/compliance";
+/// The unloaded shape at the same inputs, faded.
+pub const UNLOADED: &str = "world/bending_torsion/unloaded";
 /// Measured tip.
 pub const MEASURED: &str = "world/markers/measured";
 /// Measured backbone points.

@@ -63,3 +63,9 @@ pub const DOWN: [u8; 3] = [50, 90, 200];
 pub const MEASURED: [u8; 3] = [235, 235, 235];
 /// Inputs on the step plots.
 pub const INPUT: [u8; 3] = [60, 60, 60];
+/// The tip force arrow.
+pub const LOAD_FORCE: [u8; 3] = [250, 220, 60];
+/// The tip moment arrow.
+pub const LOAD_MOMENT: [u8; 3] = [240, 120, 240];
+/// The weights along the backbone.
+pub const LOAD_WEIGHT: [u8; 3] = [140, 200, 255];

@@ -46,6 +46,21 @@ pub fn key_entries(scene: &Scene) -> Vec<(rerun::Color, String)> {
     if scene.markers.is_some() {
         entries.push((MEASURED.into(), "measured".into()));
     }
+    if let Some(l) = &scene.loads {
+        use super::style::{LOAD_FORCE, LOAD_MOMENT, LOAD_WEIGHT};
+        let [r, g, b] = model_color(ModelKind::BendingTorsion);
+        if l.tip_force.norm() > 0.0 {
+            entries.push((LOAD_FORCE.into(), "tip force (arrow, N)".into()));
+        }
+        if l.tip_moment.norm() > 0.0 {
+            entries.push((LOAD_MOMENT.into(), "tip moment (arrow, N·m)".into()));
+        }
+        if l.distributed.iter().any(|w| w.norm() > 0.0) {
+            entries.push((LOAD_WEIGHT.into(), "weight (N/m)".into()));
+        }
+        entries.push(([255, 255, 255].into(), "tip compliance ellipsoid".into()));
+        entries.push((rerun::Color::from_unmultiplied_rgba(r, g, b, 90), "no load (faded)".into()));
+    }
     entries
 }
 
@@ -76,6 +91,19 @@ pub fn step(rec: &RecordingStream, plan: &Plan, step: &StepResult, summary: &Run
             eq.energy,
             eq.convergence.residual,
             eq.convergence.iterations
+        ));
+    }
+    if let Some(l) = &step.loaded {
+        let f = l.loads.tip_force;
+        let e = &l.equilibrium;
+        let cp = e.sensitivity.position_compliance().symmetric_eigenvalues().map(|v| v * 1e3);
+        info.push_str(&format!(
+            "- **loads** (bending + torsion only): tip force ({:.3}, {:.3}, {:.3}) N, tip moment ({:.4}, {:.4}, {:.4}) N·m; plate reaction ({:.3}, {:.3}, {:.3}) N; tip compliance eigenvalues {:.2} / {:.2} / {:.2} mm/N; unloaded tip moved {}\n",
+            f.x, f.y, f.z,
+            l.loads.tip_moment.x, l.loads.tip_moment.y, l.loads.tip_moment.z,
+            e.base_force.x, e.base_force.y, e.base_force.z,
+            cp[0], cp[1], cp[2],
+            l.unloaded.as_ref().map(|u| format!("{:.2} mm", to_mm((e.equilibrium.shape.tip_position() - u.shape.tip_position()).norm()))).unwrap_or_else(|| "(no unloaded solution)".into())
         ));
     }
     for (_, model) in summary.branch_changes.iter().filter(|(k, _)| *k == step.index) {

@@ -106,6 +106,7 @@ impl<'a> ReportBuilder<'a> {
             models,
             measured_tip_m: st.marker.as_ref().map(|m| [m.tip.x, m.tip.y, m.tip.z]),
             marker_row: st.marker.as_ref().map(|m| m.row),
+            loaded: st.loaded.as_ref().map(loaded_json),
         }
     }
 
@@ -205,5 +206,28 @@ fn shape_json(sh: &Shape) -> ShapeJson {
         phi_rad: sh.phi().into_iter().map(|p| p.is_finite().then_some(p)).collect(),
         psi_rad: sh.psi.clone(),
         dpsi_rad_per_m: sh.dpsi.clone(),
+    }
+}
+
+/// The JSON record of a loaded step.
+fn loaded_json(l: &crate::scene::loaded::LoadedStep) -> LoadedJson {
+    let v = |x: &nalgebra::Vector3<f64>| [x.x, x.y, x.z];
+    let rows = |m: &dyn Fn(usize, usize) -> f64, cols: usize| -> Vec<Vec<f64>> {
+        (0..6).map(|r| (0..cols).map(|c| m(r, c)).collect()).collect()
+    };
+    let e = &l.equilibrium;
+    let s = &e.sensitivity;
+    LoadedJson {
+        tip_force_n: v(&l.loads.tip_force),
+        tip_moment_nm: v(&l.loads.tip_moment),
+        distributed_n_per_m: l.loads.distributed.iter().map(v).collect(),
+        base_force_n: v(&e.base_force),
+        base_moment_nm: v(&e.base_moment),
+        load_work_j: e.load_work(),
+        potential_energy_j: e.potential_energy(),
+        unloaded_tip_m: l.unloaded.as_ref().map(|u| v(&u.shape.tip_position())),
+        tip_jacobian_alpha: rows(&|r, c| s.alpha[(r, c)], s.alpha.ncols()),
+        tip_jacobian_beta: rows(&|r, c| s.beta[(r, c)], s.beta.ncols()),
+        compliance: rows(&|r, c| s.compliance[(r, c)], 6),
     }
 }

@@ -72,6 +72,38 @@ pub struct StepReport {
     pub measured_tip_m: Option<[f64; 3]>,
     /// Source row of the marker.
     pub marker_row: Option<usize>,
+    /// With `[loads]`: the loads and what the loaded bending-and-torsion equilibrium adds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loaded: Option<LoadedJson>,
+}
+
+/// The loaded bending-and-torsion equilibrium of one step (plate = world frame, SI units). The
+/// pose rows of the Jacobians are tip x, y, z [m] and the small rotation of the distal tube's
+/// material frame about x, y, z [rad].
+#[derive(Debug, Serialize)]
+pub struct LoadedJson {
+    /// Force at the distal tip [N].
+    pub tip_force_n: [f64; 3],
+    /// Moment at the distal tip [N·m].
+    pub tip_moment_nm: [f64; 3],
+    /// Force per length carried by each tube (its weight) [N/m].
+    pub distributed_n_per_m: Vec<[f64; 3]>,
+    /// Force the plate exerts on the robot [N].
+    pub base_force_n: [f64; 3],
+    /// Moment the plate exerts on the robot about its origin [N·m].
+    pub base_moment_nm: [f64; 3],
+    /// Work of the tip force and the weights [J] (the tip moment has no potential).
+    pub load_work_j: f64,
+    /// Elastic energy − load work [J].
+    pub potential_energy_j: f64,
+    /// Tip of the unloaded equilibrium at the same inputs [m].
+    pub unloaded_tip_m: Option<[f64; 3]>,
+    /// ∂pose/∂α: 6 rows, one column per tube [m/rad, rad/rad].
+    pub tip_jacobian_alpha: Vec<Vec<f64>>,
+    /// ∂pose/∂β: 6 rows, one column per tube [m/m, rad/m].
+    pub tip_jacobian_beta: Vec<Vec<f64>>,
+    /// ∂pose/∂(F, M): 6 rows; columns F_x, F_y, F_z [per N], M_x, M_y, M_z [per N·m].
+    pub compliance: Vec<Vec<f64>>,
 }
 
 /// One model at one configuration.

@@ -7,6 +7,7 @@ pub const EMBEDDED: &[(&str, &str)] = &[
     ("long-cannula", include_str!("../../scenes/long-cannula.toml")),
     ("three-tube", include_str!("../../scenes/three-tube.toml")),
     ("snap-sweep", include_str!("../../scenes/snap-sweep.toml")),
+    ("tip-load", include_str!("../../scenes/tip-load.toml")),
 ];
 
 /// Name of the default embedded scene.

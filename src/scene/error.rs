@@ -48,6 +48,7 @@ impl SceneError {
 
 /// The scene key (and its unit) that sets a core field.
 fn scene_key(field: &Field, prefix: &str) -> (String, Unit) {
+    use cannula_core::LoadQuantity;
     use TubeQuantity::*;
     match field {
         Field::Tubes => ("tubes".into(), Unit::One),
@@ -71,5 +72,15 @@ fn scene_key(field: &Field, prefix: &str) -> (String, Unit) {
         Field::Beta(None) => (format!("{prefix}.beta_mm"), Unit::Mm),
         Field::Beta(Some(i)) => (format!("{prefix}.beta_mm[{i}]"), Unit::Mm),
         Field::Setting(s) => (s.to_string(), Unit::One),
+        Field::Load { load, axis } => {
+            let c = ["x", "y", "z"].get(*axis).copied().unwrap_or("?");
+            match load {
+                LoadQuantity::TipForce => (format!("loads.tip_force_n ({c})"), Unit::N),
+                LoadQuantity::TipMoment => (format!("loads.tip_moment_nm ({c})"), Unit::Nm),
+                LoadQuantity::Distributed(i) => {
+                    (format!("loads.gravity_m_per_s2 / density_kg_per_m3 (weight of tube {i}, {c})"), Unit::One)
+                }
+            }
+        }
     }
 }

@@ -20,6 +20,7 @@ pub(crate) struct SceneFile {
     pub(crate) models: ModelsFile,
     pub(crate) actuation: ActuationFile,
     pub(crate) markers: Option<MarkersFile>,
+    pub(crate) loads: Option<LoadsFile>,
     #[serde(default)]
     pub(crate) recording: RecordingFile,
     #[serde(default)]
@@ -92,13 +93,31 @@ pub(crate) struct ConfigFile {
 #[serde(deny_unknown_fields)]
 pub(crate) struct SweepFile {
     pub(crate) input: String,
-    pub(crate) tube: String,
+    #[serde(default)]
+    pub(crate) tube: Option<String>,
     pub(crate) unit: String,
     pub(crate) from: f64,
     pub(crate) to: f64,
     pub(crate) step: f64,
     #[serde(default)]
     pub(crate) back: bool,
+}
+
+/// `[loads]`: external loads in the plate frame (the recording's world frame; the robot leaves
+/// the plate along +z), all optional. Dead loads on the bending-and-torsion model.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct LoadsFile {
+    #[serde(default)]
+    pub(crate) tip_force_n: Option<Vec<f64>>,
+    #[serde(default)]
+    pub(crate) tip_moment_nm: Option<Vec<f64>>,
+    /// Gravity: each tube carries its weight ρ A g per length.
+    #[serde(default)]
+    pub(crate) gravity_m_per_s2: Option<Vec<f64>>,
+    /// Per tube; default nitinol (6450 kg/m³).
+    #[serde(default)]
+    pub(crate) density_kg_per_m3: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -6,6 +6,7 @@
 pub mod embedded;
 mod error;
 pub mod file;
+pub mod loaded;
 pub mod parse;
 pub mod run;
 pub mod write;
@@ -17,7 +18,7 @@ pub use run::{plan, run, run_streaming, Plan, Run, RunSummary, SnapReport, StepR
 
 use crate::measurement::input_model::InputModel;
 use crate::measurement::markers::{ColumnMap, RowSelection};
-use cannula_core::sweep::Input;
+use cannula_core::models::loaded::{LoadedInput, Loads};
 use cannula_core::{Configuration, ModelKind, Robot, SolveOptions};
 
 /// What the scene actuates.
@@ -31,8 +32,8 @@ pub enum Actuation {
     Sweep {
         /// Configuration holding every other input.
         base: Configuration,
-        /// The swept input.
-        input: Input,
+        /// The swept input (an actuator, or the scale of the scene's loads).
+        input: LoadedInput,
         /// Input values in sweep order (SI: rad or m).
         values: Vec<f64>,
         /// Timeline-friendly name, e.g. `alpha_inner`.
@@ -48,9 +49,16 @@ impl Actuation {
         match self {
             Actuation::Single(c) => vec![c.clone()],
             Actuation::List(l) => l.clone(),
-            Actuation::Sweep { base, input, values, .. } => values.iter().map(|&v| input.apply(base, v)).collect(),
+            Actuation::Sweep { base, input, values, .. } => {
+                values.iter().map(|&v| sweep_configuration(*input, base, v)).collect()
+            }
         }
     }
+}
+
+/// The configuration of a sweep at input value `v` (a load sweep holds the actuators).
+pub fn sweep_configuration(input: LoadedInput, base: &Configuration, v: f64) -> Configuration {
+    input.configuration(base, v)
 }
 
 /// Where the scene's measured markers come from.
@@ -88,6 +96,8 @@ pub struct Scene {
     pub actuation: Actuation,
     /// Measured markers, if any.
     pub markers: Option<MarkerSource>,
+    /// External loads (`[loads]`), if any: the bending-and-torsion model is then solved loaded.
+    pub loads: Option<Loads>,
     /// Spacing of drawn material frames [m].
     pub frame_spacing: f64,
     /// Fixed recording id, if given.
@@ -97,6 +107,15 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The loads at a step: the scene's loads, scaled by the swept value of a load sweep.
+    pub fn loads_at(&self, input_value: Option<f64>) -> Option<Loads> {
+        let loads = self.loads.as_ref()?;
+        match (&self.actuation, input_value) {
+            (Actuation::Sweep { input: LoadedInput::LoadScale, .. }, Some(t)) => Some(loads.scaled(t)),
+            _ => Some(loads.clone()),
+        }
+    }
+
     /// The scene with only its first `n` configurations (list entries or sweep values).
     pub fn truncated(&self, n: usize) -> Scene {
         let actuation = match &self.actuation {

@@ -2,12 +2,13 @@
 //! value in the key's unit, and the reason ([`SceneError`]).
 
 use super::error::SceneError;
-use super::file::{ActuationFile, LimitsFile, MarkersFile, SceneFile, SweepFile, TubeFile};
-use super::{Actuation, Limits, MarkerSource, Scene};
+use super::file::{ActuationFile, LimitsFile, LoadsFile, MarkersFile, SceneFile, SweepFile, TubeFile};
+use super::{sweep_configuration, Actuation, Limits, MarkerSource, Scene};
 use crate::measurement::input_model::InputModel;
 use crate::measurement::markers::RowSelection;
 use crate::units::{from_deg, from_gpa, from_mm, from_per_mm, number, show, Unit, DEG, MM};
-use cannula_core::sweep::{ramp, ramp_len, Input};
+use cannula_core::models::loaded::{LoadedInput, Loads, NITINOL_DENSITY};
+use cannula_core::sweep::{ramp, ramp_len};
 use cannula_core::{Configuration, Material, Robot, SolveOptions, Tube};
 
 type Result<T> = std::result::Result<T, SceneError>;
@@ -26,7 +27,8 @@ pub fn parse(text: &str) -> Result<Scene> {
         toml::from_str(text).map_err(|e| SceneError::Format { reason: e.to_string().trim_end().to_string() })?;
     let limits = limits(&f.limits)?;
     let robot = robot(&f.tubes, &limits)?;
-    let actuation = actuation(&f.actuation, &robot, &limits)?;
+    let loads = f.loads.as_ref().map(|l| loads(l, &robot)).transpose()?;
+    let actuation = actuation(&f.actuation, &robot, &limits, loads.is_some())?;
     if f.models.run.is_empty() {
         return Err(SceneError::field("models.run", None, "lists no model"));
     }
@@ -56,6 +58,7 @@ pub fn parse(text: &str) -> Result<Scene> {
         options,
         actuation,
         markers,
+        loads,
         frame_spacing,
         recording_id: f.recording.recording_id,
         limits,
@@ -163,7 +166,7 @@ fn configuration(robot: &Robot, alpha_deg: &[f64], beta_mm: &[f64], key: &str) -
 }
 
 /// The base configuration and the single / list / sweep actuation.
-fn actuation(a: &ActuationFile, robot: &Robot, limits: &Limits) -> Result<Actuation> {
+fn actuation(a: &ActuationFile, robot: &Robot, limits: &Limits, has_loads: bool) -> Result<Actuation> {
     let base = configuration(robot, &a.alpha_deg, &a.beta_mm, "actuation")?;
     match (&a.configurations, &a.sweep) {
         (Some(_), Some(_)) => {
@@ -191,35 +194,62 @@ fn actuation(a: &ActuationFile, robot: &Robot, limits: &Limits) -> Result<Actuat
             }
             Ok(Actuation::List(out))
         }
-        (None, Some(s)) => sweep(s, base, robot, limits),
+        (None, Some(s)) => sweep(s, base, robot, limits, has_loads),
         (None, None) => Ok(Actuation::Single(base)),
     }
 }
 
-/// A sweep of one input, every value validated.
-fn sweep(s: &SweepFile, base: Configuration, robot: &Robot, limits: &Limits) -> Result<Actuation> {
+/// A sweep of one input, every value validated. `input = "load"` (unit `scale`) multiplies every
+/// load of `[loads]` by the swept value; it needs a `[loads]` section and no `tube`.
+fn sweep(s: &SweepFile, base: Configuration, robot: &Robot, limits: &Limits, has_loads: bool) -> Result<Actuation> {
     let names: Vec<&str> = robot.tubes().iter().map(|t| t.name.as_str()).collect();
-    let tube = names.iter().position(|&x| x == s.tube).ok_or_else(|| {
-        SceneError::field(
-            "actuation.sweep.tube",
-            Some(format!("{:?}", s.tube)),
-            format!("no such tube (tubes: {})", names.join(", ")),
-        )
-    })?;
+    let tube = || -> Result<usize> {
+        let t = s.tube.as_deref().ok_or_else(|| {
+            SceneError::field("actuation.sweep.tube", None, format!("is missing (tubes: {})", names.join(", ")))
+        })?;
+        names.iter().position(|&x| x == t).ok_or_else(|| {
+            SceneError::field(
+                "actuation.sweep.tube",
+                Some(format!("{t:?}")),
+                format!("no such tube (tubes: {})", names.join(", ")),
+            )
+        })
+    };
     let (input, scale) = match (s.input.as_str(), s.unit.as_str()) {
-        ("alpha", "deg") => (Input::Alpha(tube), DEG),
-        ("alpha", "rad") => (Input::Alpha(tube), 1.0),
-        ("beta", "mm") => (Input::Beta(tube), MM),
-        ("beta", "m") => (Input::Beta(tube), 1.0),
-        ("alpha", u) | ("beta", u) => {
+        ("alpha", "deg") => (LoadedInput::Alpha(tube()?), DEG),
+        ("alpha", "rad") => (LoadedInput::Alpha(tube()?), 1.0),
+        ("beta", "mm") => (LoadedInput::Beta(tube()?), MM),
+        ("beta", "m") => (LoadedInput::Beta(tube()?), 1.0),
+        ("load", "scale") => {
+            if !has_loads {
+                return Err(SceneError::field(
+                    "actuation.sweep.input",
+                    Some("\"load\"".into()),
+                    "needs a [loads] section",
+                ));
+            }
+            if let Some(t) = &s.tube {
+                return Err(SceneError::field(
+                    "actuation.sweep.tube",
+                    Some(format!("{t:?}")),
+                    "does not apply to a load sweep (it scales every load)",
+                ));
+            }
+            (LoadedInput::LoadScale, 1.0)
+        }
+        ("alpha", u) | ("beta", u) | ("load", u) => {
             return Err(SceneError::field(
                 "actuation.sweep.unit",
                 Some(format!("{u:?}")),
-                format!("does not fit input {:?} (alpha: deg|rad, beta: mm|m)", s.input),
+                format!("does not fit input {:?} (alpha: deg|rad, beta: mm|m, load: scale)", s.input),
             ))
         }
         (i, _) => {
-            return Err(SceneError::field("actuation.sweep.input", Some(format!("{i:?}")), "is not alpha or beta"))
+            return Err(SceneError::field(
+                "actuation.sweep.input",
+                Some(format!("{i:?}")),
+                "is not alpha, beta or load",
+            ))
         }
     };
     if !(s.step.is_finite() && s.step > 0.0 && s.from.is_finite() && s.to.is_finite()) {
@@ -247,7 +277,7 @@ fn sweep(s: &SweepFile, base: Configuration, robot: &Robot, limits: &Limits) -> 
     }
     let values: Vec<f64> = ramp(from, to, step, s.back);
     for &v in &values {
-        input.apply(&base, v).validate(robot).map_err(|e| {
+        sweep_configuration(input, &base, v).validate(robot).map_err(|e| {
             let why = SceneError::from_core(e, "actuation");
             SceneError::field(
                 format!("actuation.sweep (value {} {})", number(v / scale), s.unit),
@@ -256,7 +286,11 @@ fn sweep(s: &SweepFile, base: Configuration, robot: &Robot, limits: &Limits) -> 
             )
         })?;
     }
-    Ok(Actuation::Sweep { base, input, values, name: format!("{}_{}", s.input, s.tube), unit: s.unit.clone() })
+    let name = match &s.tube {
+        Some(t) => format!("{}_{t}", s.input),
+        None => s.input.clone(),
+    };
+    Ok(Actuation::Sweep { base, input, values, name, unit: s.unit.clone() })
 }
 
 /// The `[markers]` section: file, columns, rows and the input model.
@@ -293,5 +327,40 @@ fn markers(m: &MarkersFile, n: usize) -> Result<MarkerSource> {
         rows: m.rows.clone(),
         registration_rows,
         input,
+    })
+}
+
+/// The `[loads]` section: three components per vector, finite; densities positive.
+fn loads(l: &LoadsFile, robot: &Robot) -> Result<Loads> {
+    let n = robot.len();
+    let vector = |key: &str, v: &Option<Vec<f64>>, unit: Unit| -> Result<nalgebra::Vector3<f64>> {
+        match v {
+            None => Ok(nalgebra::Vector3::zeros()),
+            Some(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => {
+                Ok(nalgebra::Vector3::new(unit.to_si(v[0]), unit.to_si(v[1]), unit.to_si(v[2])))
+            }
+            Some(v) => Err(SceneError::field(
+                format!("loads.{key}"),
+                Some(format!("{v:?}")),
+                format!("needs 3 finite components x, y, z in {} (plate frame)", unit.symbol()),
+            )),
+        }
+    };
+    let density = match &l.density_kg_per_m3 {
+        None => vec![NITINOL_DENSITY; n],
+        Some(d) if d.len() == n && d.iter().all(|x| x.is_finite() && *x > 0.0) => d.clone(),
+        Some(d) => {
+            return Err(SceneError::field(
+                "loads.density_kg_per_m3",
+                Some(format!("{d:?}")),
+                format!("needs {n} positive values (one per tube, kg/m³)"),
+            ))
+        }
+    };
+    let g = vector("gravity_m_per_s2", &l.gravity_m_per_s2, Unit::MPerS2)?;
+    Ok(Loads {
+        tip_force: vector("tip_force_n", &l.tip_force_n, Unit::N)?,
+        tip_moment: vector("tip_moment_nm", &l.tip_moment_nm, Unit::Nm)?,
+        distributed: Loads::weights(robot, &density, g),
     })
 }

@@ -1,6 +1,7 @@
 //! Runs a scene through the solver core: every configuration, every model, sweeps with
 //! continuation and snaps. Pure computation: no files, no Rerun.
 
+use super::loaded::{solve_loaded, LoadedStep};
 use super::{Actuation, Scene};
 use crate::error::Result;
 use crate::measurement::input_model::{motion_signs, InputModel};
@@ -8,7 +9,9 @@ use crate::measurement::markers::Marker;
 use cannula_core::branch::{Followed, Follower};
 use cannula_core::math::max_abs_diff;
 use cannula_core::models::bending_torsion::{predict_from, Problem};
-use cannula_core::sweep::{Continuation, Snap};
+use cannula_core::models::loaded::LoadedEquilibrium;
+use cannula_core::models::loaded::LoadedInput;
+use cannula_core::sweep::{Continuation, Input, Snap};
 use cannula_core::tolerance::DISTINCT_EQUILIBRIUM;
 use cannula_core::{solve, Configuration, Equilibrium, ModelKind, ModelSolution};
 
@@ -27,6 +30,9 @@ pub struct StepResult {
     pub marker: Option<Marker>,
     /// Index into [`Run::snaps`] if the bending-torsion model snapped on the way here.
     pub snap: Option<usize>,
+    /// With `[loads]`: the loaded bending-and-torsion equilibrium's loads, wrench, Jacobian,
+    /// compliance and the unloaded shape beside it.
+    pub loaded: Option<LoadedStep>,
 }
 
 /// A snap of the bending-and-torsion model during a sweep, with the step it happened on.
@@ -175,18 +181,39 @@ pub fn run_streaming(
     let nm = scene.models.len();
     let mut summary = RunSummary { plan, snaps: Vec::new(), branch_changes: Vec::new() };
     let sweep = match (&scene.actuation, &markers) {
-        (Actuation::Sweep { base, input, .. }, None) => Some((base, *input)),
+        (Actuation::Sweep { base, input: LoadedInput::Alpha(i), .. }, None) => Some((base, Input::Alpha(*i))),
+        (Actuation::Sweep { base, input: LoadedInput::Beta(i), .. }, None) => Some((base, Input::Beta(*i))),
         _ => None,
     };
     let continuation = Continuation { solver: scene.options.shooting(), ..Continuation::default() };
     let all = markers.is_none();
     let mut markers = markers.map(|m| m.into_iter());
-    // The selected equilibrium of the previous step, per model.
+    // The selected equilibrium of the previous step, per model, and the loaded one.
     let mut prev: Vec<Option<Equilibrium>> = vec![None; nm];
+    let mut prev_loaded: Option<LoadedEquilibrium> = None;
     for (k, cfg) in configs.iter().enumerate() {
         let mut models = Vec::with_capacity(nm);
         let mut snap = None;
+        let mut loaded = None;
+        let value = values.as_ref().map(|v| v[k]);
         for (mi, &model) in scene.models.iter().enumerate() {
+            if model == ModelKind::BendingTorsion && scene.loads.is_some() {
+                let before = prev_loaded.as_ref().map(|p| (&configs[k - 1], values.as_ref().map(|v| v[k - 1]), p));
+                let solved = solve_loaded(scene, (k, k + 1 == total), cfg, value, before, all)?;
+                for s in solved.snaps {
+                    summary.snaps.push(SnapReport { step: k, snap: s });
+                    snap = Some(summary.snaps.len() - 1);
+                }
+                if solved.branch_changed {
+                    summary.branch_changes.push((k, model));
+                }
+                prev_loaded = Some(solved.step.equilibrium.clone());
+                prev[mi] = Some(solved.solution.selected().clone());
+                models.push(solved.solution);
+                loaded = Some(solved.step);
+                progress(k * nm + mi + 1, total * nm);
+                continue;
+            }
             let sol = match (model, sweep, &values) {
                 (ModelKind::BendingTorsion, Some((base, input)), Some(values)) => {
                     let eq = match &prev[mi] {
@@ -228,11 +255,12 @@ pub fn run_streaming(
         }
         let step = StepResult {
             index: k,
-            input_value: values.as_ref().map(|v| v[k]),
+            input_value: value,
             config: cfg.clone(),
             models,
             marker: markers.as_mut().and_then(|m| m.next()),
             snap,
+            loaded,
         };
         sink.step(&step, &summary)?;
     }

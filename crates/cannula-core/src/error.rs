@@ -63,6 +63,36 @@ pub enum Field {
     Beta(Option<usize>),
     /// A solver or study setting, by name (e.g. `max_step`) [SI].
     Setting(&'static str),
+    /// An external load: `tip_force` [N], `tip_moment` [N·m] or `distributed` [N/m] (tube
+    /// `tube`, outermost first), component `axis` (0 = x, world frame).
+    Load {
+        /// Which load.
+        load: LoadQuantity,
+        /// World-frame component (0 = x, 1 = y, 2 = z).
+        axis: usize,
+    },
+}
+
+/// An external load that validation can reject.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoadQuantity {
+    /// The force at the distal tip [N].
+    TipForce,
+    /// The moment at the distal tip [N·m].
+    TipMoment,
+    /// The force per length carried by tube `0` [N/m].
+    Distributed(usize),
+}
+
+impl LoadQuantity {
+    /// Name and SI unit, e.g. `("tip_force", "N")`.
+    pub fn name_and_unit(self) -> (&'static str, &'static str) {
+        match self {
+            LoadQuantity::TipForce => ("tip_force", "N"),
+            LoadQuantity::TipMoment => ("tip_moment", "N·m"),
+            LoadQuantity::Distributed(_) => ("distributed", "N/m"),
+        }
+    }
 }
 
 impl std::fmt::Display for Field {
@@ -78,6 +108,14 @@ impl std::fmt::Display for Field {
             Field::Beta(None) => write!(f, "beta [m]"),
             Field::Beta(Some(i)) => write!(f, "beta[{i}] [m]"),
             Field::Setting(s) => write!(f, "{s}"),
+            Field::Load { load, axis } => {
+                let (q, unit) = load.name_and_unit();
+                let c = ["x", "y", "z"].get(*axis).copied().unwrap_or("?");
+                match load {
+                    LoadQuantity::Distributed(t) => write!(f, "loads.{q}[{t}].{c} [{unit}]"),
+                    _ => write!(f, "loads.{q}.{c} [{unit}]"),
+                }
+            }
         }
     }
 }

@@ -17,7 +17,7 @@ pub mod sweep;
 pub mod tolerance;
 
 pub use equilibrium::{Convergence, Equilibrium, Stability};
-pub use error::{Error, Field, Result, TubeQuantity};
+pub use error::{Error, Field, LoadQuantity, Result, TubeQuantity};
 pub use models::{solve, Method, ModelKind, ModelSolution, SolveOptions};
 pub use robot::{Configuration, Layout, Material, Robot, Segment, Tube, MAX_TUBES};
 pub use shape::Shape;

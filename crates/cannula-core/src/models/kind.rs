@@ -38,4 +38,6 @@ pub enum Method {
     Shooting,
     /// The paper's two-tube closed form (Jacobi elliptic functions).
     ClosedForm,
+    /// The loaded model's boundary-value solver (tip frame and tip angles + Newton).
+    LoadedShooting,
 }

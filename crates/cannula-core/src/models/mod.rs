@@ -4,6 +4,7 @@
 pub mod bending_only;
 pub mod bending_torsion;
 mod kind;
+pub mod loaded;
 pub mod transmission;
 
 pub use kind::{Method, ModelKind};

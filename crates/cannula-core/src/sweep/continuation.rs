@@ -14,39 +14,39 @@ const MAX_FOLDS_PER_STEP: usize = 8;
 
 /// A snap: the branch disappeared at a fold and the robot jumped to another stable equilibrium.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Snap {
+pub struct Snap<S = Equilibrium> {
     /// Input value at the fold (last value where the old branch exists) [rad or m].
     pub at: f64,
     /// Bracket width of the fold location [rad or m].
     pub bracket: f64,
     /// Equilibrium at the fold, before the jump.
-    pub before: Equilibrium,
+    pub before: S,
     /// Equilibrium just after the jump.
-    pub after: Equilibrium,
+    pub after: S,
     /// Energy released E_before − E_after [J].
     pub energy_released: f64,
 }
 
 /// One step of a sweep.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SweepStep {
+pub struct SweepStep<S = Equilibrium> {
     /// Input value [rad or m].
     pub value: f64,
     /// The equilibrium the robot is in after this step.
-    pub equilibrium: Equilibrium,
+    pub equilibrium: S,
     /// Index into [`Sweep::snaps`] if the robot snapped during this step.
     pub snap: Option<usize>,
 }
 
 /// A whole sweep.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Sweep {
+pub struct Sweep<S = Equilibrium, I = Input> {
     /// The swept input.
-    pub input: Input,
+    pub input: I,
     /// Steps in sweep order.
-    pub steps: Vec<SweepStep>,
+    pub steps: Vec<SweepStep<S>>,
     /// Snaps in sweep order.
-    pub snaps: Vec<Snap>,
+    pub snaps: Vec<Snap<S>>,
 }
 
 /// Tuning of the continuation.
@@ -118,18 +118,7 @@ impl Continuation {
         start: Equilibrium,
         progress: &dyn Fn(usize),
     ) -> Result<Sweep> {
-        let mut steps = vec![SweepStep { value: values[0], equilibrium: start, snap: None }];
-        let mut snaps = Vec::new();
-        for &v in &values[1..] {
-            let prev = &steps[steps.len() - 1];
-            let (eq, new_snaps) = self.advance(robot, base, input, (prev.value, &prev.equilibrium), v)?;
-            let had = snaps.len();
-            snaps.extend(new_snaps);
-            let snap = (snaps.len() > had).then(|| snaps.len() - 1);
-            steps.push(SweepStep { value: v, equilibrium: eq, snap });
-            progress(steps.len());
-        }
-        Ok(Sweep { input, steps, snaps })
+        sweep_branch(&Unloaded { c: self, robot, base, input }, input, values, start, self.fold_tolerance, progress)
     }
 
     /// One step of a sweep: from the stable equilibrium `from.1` at input `from.0` to input `v`.
@@ -143,50 +132,7 @@ impl Continuation {
         from: (f64, &Equilibrium),
         v: f64,
     ) -> Result<(Equilibrium, Vec<Snap>)> {
-        let (mut v0, mut eq0) = (from.0, from.1.clone());
-        let mut snaps = Vec::new();
-        // Usually one iteration; more only if several folds lie within one step.
-        loop {
-            if let Some(eq) = self.step(robot, base, input, (v0, &eq0), v) {
-                return Ok((eq, snaps));
-            }
-            if snaps.len() >= MAX_FOLDS_PER_STEP {
-                return Err(Error::Continuation {
-                    at: v,
-                    reason: format!("more than {MAX_FOLDS_PER_STEP} folds in one step"),
-                });
-            }
-            // Bisect the fold on [lo, hi] (until the bracket is below the tolerance or cannot
-            // shrink in floating point).
-            let (mut lo, mut hi) = (v0, v);
-            let mut eqlo = eq0.clone();
-            while (hi - lo).abs() > self.fold_tolerance {
-                let mid = 0.5 * (lo + hi);
-                if mid == lo || mid == hi {
-                    break;
-                }
-                match self.step(robot, base, input, (lo, &eqlo), mid) {
-                    Some(e) => {
-                        lo = mid;
-                        eqlo = e;
-                    }
-                    None => hi = mid,
-                }
-            }
-            let after = self.snap_target(robot, base, input, hi, &eqlo.tip_angles)?;
-            snaps.push(Snap {
-                at: lo,
-                bracket: (hi - lo).abs(),
-                energy_released: eqlo.energy - after.energy,
-                before: eqlo,
-                after: after.clone(),
-            });
-            v0 = hi;
-            eq0 = after;
-            if v0 == v {
-                return Ok((eq0, snaps));
-            }
-        }
+        advance(&Unloaded { c: self, robot, base, input }, from, v, self.fold_tolerance)
     }
 
     /// The stable equilibrium at input `v` nearest (max-norm of tip angles) to `x`.
@@ -213,5 +159,120 @@ impl Continuation {
             at: f64::NAN,
             reason: "no stable equilibrium at the start of the sweep".into(),
         })
+    }
+}
+
+/// A family of equilibria that a sweep follows: how to continue a state to another input value,
+/// and where to land after a fold. Implemented for the unloaded model here and for the loaded
+/// model in `models::loaded`.
+pub trait Branch {
+    /// One equilibrium with everything needed to continue from it.
+    type State: Clone;
+    /// Continues `from.1` at input `from.0` to input `to`; `Some` only on the same stable branch.
+    fn step(&self, from: (f64, &Self::State), to: f64) -> Option<Self::State>;
+    /// The stable equilibrium at input `v` nearest to `near` (after a fold).
+    fn snap_target(&self, v: f64, near: &Self::State) -> Result<Self::State>;
+    /// The energy whose drop a snap releases [J].
+    fn energy(state: &Self::State) -> f64;
+}
+
+/// Sweeps `branch` through `values` from `start` at `values[0]`, calling `progress(steps done)`.
+pub fn sweep_branch<B: Branch, I>(
+    branch: &B,
+    input: I,
+    values: &[f64],
+    start: B::State,
+    fold_tolerance: f64,
+    progress: &dyn Fn(usize),
+) -> Result<Sweep<B::State, I>> {
+    let mut steps = vec![SweepStep { value: values[0], equilibrium: start, snap: None }];
+    let mut snaps = Vec::new();
+    for &v in &values[1..] {
+        let prev = &steps[steps.len() - 1];
+        let (eq, new_snaps) = advance(branch, (prev.value, &prev.equilibrium), v, fold_tolerance)?;
+        let had = snaps.len();
+        snaps.extend(new_snaps);
+        let snap = (snaps.len() > had).then(|| snaps.len() - 1);
+        steps.push(SweepStep { value: v, equilibrium: eq, snap });
+        progress(steps.len());
+    }
+    Ok(Sweep { input, steps, snaps })
+}
+
+/// The state reached by one sweep step and the snaps on the way.
+pub type Advanced<S> = (S, Vec<Snap<S>>);
+
+/// One step of a sweep of `branch` from `from.1` at input `from.0` to input `v`: the state at
+/// `v` and the snaps on the way (one per fold crossed), each fold bisected to `fold_tolerance`.
+pub fn advance<B: Branch>(
+    branch: &B,
+    from: (f64, &B::State),
+    v: f64,
+    fold_tolerance: f64,
+) -> Result<Advanced<B::State>> {
+    let (mut v0, mut eq0) = (from.0, from.1.clone());
+    let mut snaps = Vec::new();
+    // Usually one iteration; more only if several folds lie within one step.
+    loop {
+        if let Some(eq) = branch.step((v0, &eq0), v) {
+            return Ok((eq, snaps));
+        }
+        if snaps.len() >= MAX_FOLDS_PER_STEP {
+            return Err(Error::Continuation {
+                at: v,
+                reason: format!("more than {MAX_FOLDS_PER_STEP} folds in one step"),
+            });
+        }
+        // Bisect the fold on [lo, hi] (until the bracket is below the tolerance or cannot
+        // shrink in floating point).
+        let (mut lo, mut hi) = (v0, v);
+        let mut eqlo = eq0.clone();
+        while (hi - lo).abs() > fold_tolerance {
+            let mid = 0.5 * (lo + hi);
+            if mid == lo || mid == hi {
+                break;
+            }
+            match branch.step((lo, &eqlo), mid) {
+                Some(e) => {
+                    lo = mid;
+                    eqlo = e;
+                }
+                None => hi = mid,
+            }
+        }
+        let after = branch.snap_target(hi, &eqlo)?;
+        snaps.push(Snap {
+            at: lo,
+            bracket: (hi - lo).abs(),
+            energy_released: B::energy(&eqlo) - B::energy(&after),
+            before: eqlo,
+            after: after.clone(),
+        });
+        v0 = hi;
+        eq0 = after;
+        if v0 == v {
+            return Ok((eq0, snaps));
+        }
+    }
+}
+
+/// The unloaded model's branches along one actuator input.
+struct Unloaded<'a> {
+    c: &'a Continuation,
+    robot: &'a Robot,
+    base: &'a Configuration,
+    input: Input,
+}
+
+impl Branch for Unloaded<'_> {
+    type State = Equilibrium;
+    fn step(&self, from: (f64, &Equilibrium), to: f64) -> Option<Equilibrium> {
+        self.c.step(self.robot, self.base, self.input, from, to)
+    }
+    fn snap_target(&self, v: f64, near: &Equilibrium) -> Result<Equilibrium> {
+        self.c.snap_target(self.robot, self.base, self.input, v, &near.tip_angles)
+    }
+    fn energy(state: &Equilibrium) -> f64 {
+        state.energy
     }
 }

@@ -12,7 +12,7 @@ pub mod design;
 pub mod input;
 pub mod ramp;
 
-pub use continuation::{Continuation, Snap, Sweep, SweepStep};
+pub use continuation::{advance, sweep_branch, Advanced, Branch, Continuation, Snap, Sweep, SweepStep};
 pub use design::rotation_check;
 pub use input::Input;
 pub use ramp::{ramp, ramp_len};

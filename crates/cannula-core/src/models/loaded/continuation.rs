@@ -1,0 +1,189 @@
+//! Sweeps under load: an actuator input with the loads held, or the load scale t (loads = t ×
+//! the scene's loads) with the actuators held, followed with the same fold bisection and
+//! snapping as the unloaded sweeps ([`crate::sweep::advance`]).
+//!
+//! Equilibria under load are found from the unloaded ones: every equilibrium of the unloaded
+//! search is continued in the load ([`LoadedSolver::solve_ramped`]); branches that do not
+//! connect to an unloaded equilibrium are not found.
+
+use super::loads::Loads;
+use super::solver::{LoadedEquilibrium, LoadedSolver, LoadedStart};
+use crate::error::{Error, Result};
+use crate::math::max_abs_diff;
+use crate::models::bending_torsion::{rigid_guess, Problem, SearchRange};
+use crate::robot::{Configuration, Robot};
+use crate::sweep::{advance, sweep_branch, Advanced, Branch, Input, Sweep};
+
+/// What a loaded sweep drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize),
+    serde(rename_all = "snake_case", tag = "kind", content = "tube")
+)]
+pub enum LoadedInput {
+    /// Rotation α_i of tube i [rad].
+    Alpha(usize),
+    /// Base position β_i of tube i [m].
+    Beta(usize),
+    /// The load scale t [1]: every load of the scene multiplied by t.
+    LoadScale,
+}
+
+impl LoadedInput {
+    /// The configuration with this input set to `v` (a load sweep holds the actuators).
+    pub fn configuration(&self, cfg: &Configuration, v: f64) -> Configuration {
+        match *self {
+            LoadedInput::Alpha(i) => Input::Alpha(i).apply(cfg, v),
+            LoadedInput::Beta(i) => Input::Beta(i).apply(cfg, v),
+            LoadedInput::LoadScale => cfg.clone(),
+        }
+    }
+
+    /// The configuration and loads with this input set to `v`.
+    pub fn apply(&self, cfg: &Configuration, loads: &Loads, v: f64) -> (Configuration, Loads) {
+        let loads = if *self == LoadedInput::LoadScale { loads.scaled(v) } else { loads.clone() };
+        (self.configuration(cfg, v), loads)
+    }
+}
+
+/// Branch following and sweeps of the loaded model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadedSweeper {
+    /// The solver.
+    pub solver: LoadedSolver,
+    /// Largest accepted distance between predicted and corrected tip angles [rad].
+    pub branch_jump: f64,
+    /// Fold location tolerance on the input [rad, m or 1].
+    pub fold_tolerance: f64,
+    /// Where the unloaded search looks for equilibria to continue in the load.
+    pub search: SearchRange,
+}
+
+impl Default for LoadedSweeper {
+    fn default() -> Self {
+        LoadedSweeper {
+            solver: LoadedSolver::default(),
+            branch_jump: 0.5,
+            fold_tolerance: 1e-7,
+            search: SearchRange::default(),
+        }
+    }
+}
+
+impl LoadedSweeper {
+    /// This sweeper with the RK4 step, tolerance and iteration limit of `shooting`.
+    pub fn with_solver(self, shooting: crate::models::bending_torsion::ShootingSolver) -> LoadedSweeper {
+        LoadedSweeper { solver: LoadedSolver { shooting }, ..self }
+    }
+
+    /// Every equilibrium found under `loads` at `cfg`, sorted by potential energy: each
+    /// equilibrium of the unloaded search continued in the load, converged ones only,
+    /// duplicates removed.
+    pub fn equilibria(&self, robot: &Robot, cfg: &Configuration, loads: &Loads) -> Result<Vec<LoadedEquilibrium>> {
+        let prob = Problem::new(robot, cfg)?;
+        let (unloaded, _) = self.solver.shooting.equilibria(&prob, &self.search);
+        let none = Loads::none(robot.len());
+        let mut out: Vec<LoadedEquilibrium> = Vec::new();
+        for e in &unloaded {
+            let le = self.solver.solve_ramped(&prob, loads, (&none, &LoadedStart::from_equilibrium(e)))?;
+            let known = out.iter().any(|o| {
+                max_abs_diff(&o.equilibrium.tip_angles, &le.equilibrium.tip_angles) < crate::tolerance::SAME_EQUILIBRIUM
+            });
+            if le.equilibrium.convergence.converged && !known {
+                out.push(le);
+            }
+        }
+        out.sort_by(|a, b| a.potential_energy().total_cmp(&b.potential_energy()));
+        Ok(out)
+    }
+
+    /// The stable equilibrium to start from at `cfg` under `loads`: the torsionally rigid guess
+    /// corrected without load and continued in the load, else the lowest stable one of
+    /// [`Self::equilibria`].
+    pub fn start(&self, robot: &Robot, cfg: &Configuration, loads: &Loads) -> Result<LoadedEquilibrium> {
+        let prob = Problem::new(robot, cfg)?;
+        let unloaded = self.solver.shooting.solve_from(&prob, &rigid_guess(cfg));
+        if unloaded.convergence.converged && unloaded.stability.stable {
+            let none = Loads::none(robot.len());
+            let le = self.solver.solve_ramped(&prob, loads, (&none, &LoadedStart::from_equilibrium(&unloaded)))?;
+            if le.equilibrium.convergence.converged && le.equilibrium.stability.stable {
+                return Ok(le);
+            }
+        }
+        self.equilibria(robot, cfg, loads)?.into_iter().find(|e| e.equilibrium.stability.stable).ok_or_else(|| {
+            Error::Continuation {
+                at: f64::NAN,
+                reason: "no stable loaded equilibrium at the start of the sweep".into(),
+            }
+        })
+    }
+
+    /// Sweeps `input` through `values` from the stable equilibrium `start` at `values[0]`.
+    pub fn sweep(
+        &self,
+        robot: &Robot,
+        (cfg, loads): (&Configuration, &Loads),
+        input: LoadedInput,
+        values: &[f64],
+        start: LoadedEquilibrium,
+        progress: &dyn Fn(usize),
+    ) -> Result<Sweep<LoadedEquilibrium, LoadedInput>> {
+        let branch = Loaded { s: self, robot, cfg, loads, input };
+        sweep_branch(&branch, input, values, start, self.fold_tolerance, progress)
+    }
+
+    /// One step of a sweep of `input` (base configuration and loads `cfg`, `loads`) from the
+    /// stable equilibrium `from.1` at `from.0` to `v`, with the snaps on the way.
+    pub fn advance(
+        &self,
+        robot: &Robot,
+        (cfg, loads): (&Configuration, &Loads),
+        input: LoadedInput,
+        from: (f64, &LoadedEquilibrium),
+        v: f64,
+    ) -> Result<Advanced<LoadedEquilibrium>> {
+        advance(&Loaded { s: self, robot, cfg, loads, input }, from, v, self.fold_tolerance)
+    }
+}
+
+/// The loaded model's branches along one input.
+struct Loaded<'a> {
+    s: &'a LoadedSweeper,
+    robot: &'a Robot,
+    cfg: &'a Configuration,
+    loads: &'a Loads,
+    input: LoadedInput,
+}
+
+impl Branch for Loaded<'_> {
+    type State = LoadedEquilibrium;
+
+    fn step(&self, (v0, from): (f64, &LoadedEquilibrium), to: f64) -> Option<LoadedEquilibrium> {
+        let (c0, l0) = self.input.apply(self.cfg, self.loads, v0);
+        let (c1, l1) = self.input.apply(self.cfg, self.loads, to);
+        let prob = Problem::new(self.robot, &c1).ok()?;
+        let guess = from.sensitivity.predict(&from.start, (&c0, &l0), (&c1, &l1));
+        let eq = self.s.solver.solve(&prob, &l1, &guess).ok()?;
+        let e = &eq.equilibrium;
+        let jump = max_abs_diff(&e.tip_angles, &guess.tip_angles);
+        (e.convergence.converged && e.stability.stable && jump <= self.s.branch_jump).then_some(eq)
+    }
+
+    fn snap_target(&self, v: f64, near: &LoadedEquilibrium) -> Result<LoadedEquilibrium> {
+        let (c, l) = self.input.apply(self.cfg, self.loads, v);
+        let x = &near.equilibrium.tip_angles;
+        self.s
+            .equilibria(self.robot, &c, &l)?
+            .into_iter()
+            .filter(|e| e.equilibrium.stability.stable)
+            .min_by(|a, b| {
+                max_abs_diff(&a.equilibrium.tip_angles, x).total_cmp(&max_abs_diff(&b.equilibrium.tip_angles, x))
+            })
+            .ok_or_else(|| Error::Continuation { at: v, reason: "no stable loaded equilibrium after the fold".into() })
+    }
+
+    fn energy(state: &LoadedEquilibrium) -> f64 {
+        state.potential_energy()
+    }
+}

@@ -1,0 +1,102 @@
+//! The tip Jacobian and the tip compliance of a loaded equilibrium, from the variational
+//! equations of the converged pass (no finite differences).
+//!
+//! With x = (w, ψ_tip) the unknowns, r(x, q) the plate residuals and q = (α, β, F, M) the
+//! inputs, the implicit function theorem at r = 0 gives dx/dq = −(∂r/∂x)⁻¹ ∂r/∂q and
+//! d(pose)/dq = ∂pose/∂q + ∂pose/∂x · dx/dq. The pose is the tip position [m] and a small
+//! rotation of the tip frame [rad], both in the plate (world) frame.
+
+use super::loads::Loads;
+use super::shooting::LoadedShot;
+use super::solver::LoadedStart;
+use crate::robot::Configuration;
+use nalgebra::{DMatrix, DVector, Matrix6};
+
+/// Derivatives of the tip pose at one loaded equilibrium. Rows of the pose: tip position x, y, z
+/// [m], then the small rotation about x, y, z [rad] (world frame) of the distal tube's material
+/// frame (the Bishop frame turned by the tube's tip angle; with several tubes ending at the
+/// distal tip, by their GJ-weighted mean), the frame a tool at the tip turns with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TipSensitivity {
+    /// ∂pose/∂α, 6 × n [m/rad, rad/rad].
+    pub alpha: DMatrix<f64>,
+    /// ∂pose/∂β, 6 × n [m/m, rad/m]. Where two section ends of different tubes coincide the
+    /// derivative is the one for moving tube j alone.
+    pub beta: DMatrix<f64>,
+    /// Compliance ∂pose/∂(F, M): columns F_x, F_y, F_z [per N], M_x, M_y, M_z [per N·m], world
+    /// frame, at the distal tip. Symmetric at zero load; dead loads make it unsymmetric under
+    /// load (the load stiffness of a follower-free moment is not symmetric).
+    pub compliance: Matrix6<f64>,
+    /// ∂(w, ψ_tip)/∂(α, β, F, M), (3 + n) × (2n + 6): the predictor of warm starts.
+    pub unknowns: DMatrix<f64>,
+}
+
+impl TipSensitivity {
+    /// From a pass with sensitivity tangents at a converged solution.
+    pub(super) fn new(shot: &LoadedShot, n: usize) -> TipSensitivity {
+        let (Some(dres), Some(pose)) = (&shot.residual_loads, &shot.pose_tangents) else {
+            unreachable!("the equilibrium pass carries the sensitivity tangents")
+        };
+        let k = 3 + n;
+        // ∂r/∂q in the column order α, β, F, M.
+        let mut dr = DMatrix::zeros(k, 2 * n + 6);
+        for i in 0..n {
+            dr[(3 + i, i)] = -1.0;
+        }
+        dr.view_mut((0, n), (k, n)).copy_from(&dres.view((0, 6), (k, n)));
+        dr.view_mut((0, 2 * n), (k, 6)).copy_from(&dres.view((0, 0), (k, 6)));
+        let mut dpose = DMatrix::zeros(6, 2 * n + 6);
+        dpose.view_mut((0, n), (6, n)).copy_from(&pose.view((0, k + 6), (6, n)));
+        dpose.view_mut((0, 2 * n), (6, 6)).copy_from(&pose.view((0, k), (6, 6)));
+        let unknowns = match shot.jacobian.clone().try_inverse() {
+            Some(inv) => -inv * dr,
+            None => DMatrix::from_element(k, 2 * n + 6, f64::NAN),
+        };
+        let total = dpose + pose.view((0, 0), (6, k)) * &unknowns;
+        TipSensitivity {
+            alpha: total.columns(0, n).into_owned(),
+            beta: total.columns(n, n).into_owned(),
+            compliance: Matrix6::from_fn(|i, j| total[(i, 2 * n + j)]),
+            unknowns,
+        }
+    }
+
+    /// First-order prediction of the unknowns at another configuration and tip load (the
+    /// distributed loads enter at zero order); the start itself where the sensitivity is not
+    /// finite (at a fold).
+    pub fn predict(
+        &self,
+        start: &LoadedStart,
+        (from_cfg, from_loads): (&Configuration, &Loads),
+        (to_cfg, to_loads): (&Configuration, &Loads),
+    ) -> LoadedStart {
+        let n = from_cfg.alpha.len();
+        let mut dq = DVector::zeros(2 * n + 6);
+        for i in 0..n {
+            dq[i] = to_cfg.alpha[i] - from_cfg.alpha[i];
+            dq[n + i] = to_cfg.beta[i] - from_cfg.beta[i];
+        }
+        for j in 0..3 {
+            dq[2 * n + j] = to_loads.tip_force[j] - from_loads.tip_force[j];
+            dq[2 * n + 3 + j] = to_loads.tip_moment[j] - from_loads.tip_moment[j];
+        }
+        let dx = &self.unknowns * dq;
+        if dx.iter().all(|v| v.is_finite()) {
+            start.moved(dx.as_slice())
+        } else {
+            start.clone()
+        }
+    }
+
+    /// [`Self::predict`] for a change of the loads only.
+    pub fn predict_loads(&self, start: &LoadedStart, from: &Loads, to: &Loads) -> LoadedStart {
+        let n = start.tip_angles.len();
+        let cfg = Configuration { alpha: vec![0.0; n], beta: vec![0.0; n] };
+        self.predict(start, (&cfg, from), (&cfg, to))
+    }
+
+    /// The 3 × 3 position block of the compliance [m/N].
+    pub fn position_compliance(&self) -> nalgebra::Matrix3<f64> {
+        self.compliance.fixed_view::<3, 3>(0, 0).into_owned()
+    }
+}

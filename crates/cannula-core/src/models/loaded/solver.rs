@@ -1,0 +1,233 @@
+//! Newton on the loaded model's unknowns (tip frame and tip angles), the equilibrium with its
+//! stability, and a continuation in the load when a direct start does not converge.
+
+use super::loads::Loads;
+use super::sensitivity::TipSensitivity;
+use super::shooting::{shoot, LoadedSection, LoadedShot, Tangents};
+use crate::equilibrium::{Convergence, Equilibrium, Stability};
+use crate::error::Result;
+use crate::models::bending_torsion::{Problem, ShootingSolver};
+use crate::models::{Method, ModelKind};
+use nalgebra::{DVector, Matrix3, Rotation3, Vector3};
+
+/// Halvings of the Newton step before a step is given up.
+const LINE_SEARCH_HALVINGS: usize = 12;
+
+/// Smallest load increment of [`LoadedSolver::solve_ramped`] (fraction of the load).
+const MIN_LOAD_STEP: f64 = 1.0 / 1024.0;
+
+/// The unknowns of the loaded model: the world tip frame R(ℓ) (the Bishop frame at the distal
+/// tip) and each tube's angle ψ_i at its own tip [rad]. Also the warm start of the next solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedStart {
+    /// R(ℓ), columns x, y, tangent in the world (plate) frame.
+    pub tip_frame: Matrix3<f64>,
+    /// ψ_i(tip_i) [rad].
+    pub tip_angles: Vec<f64>,
+}
+
+impl LoadedStart {
+    /// The unknowns of an unloaded equilibrium (any model with a shape).
+    pub fn from_equilibrium(eq: &Equilibrium) -> LoadedStart {
+        LoadedStart { tip_frame: eq.shape.tip_frame(), tip_angles: eq.tip_angles.clone() }
+    }
+
+    /// This start moved by a Newton-space step δ = (w, δψ_tip): R(ℓ) exp(ŵ), ψ_tip + δψ_tip.
+    pub fn moved(&self, delta: &[f64]) -> LoadedStart {
+        let w = Vector3::new(delta[0], delta[1], delta[2]);
+        let tip_frame = self.tip_frame * Rotation3::new(w).into_inner();
+        LoadedStart { tip_frame, tip_angles: self.tip_angles.iter().zip(&delta[3..]).map(|(a, d)| a + d).collect() }
+    }
+}
+
+/// An equilibrium of the loaded model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedEquilibrium {
+    /// Shape (world frame), elastic energy, stability (det D, conjugate-point test), convergence
+    /// (max residual [rad]).
+    pub equilibrium: Equilibrium,
+    /// The solved unknowns (warm start of a neighbouring solve).
+    pub start: LoadedStart,
+    /// Force the plate exerts on the robot [N] (world); −(F + ∫f) by the force balance.
+    pub base_force: Vector3<f64>,
+    /// Moment the plate exerts on the robot about the plate's origin [N·m] (world).
+    pub base_moment: Vector3<f64>,
+    /// The loads it was solved for.
+    pub loads: Loads,
+    /// Tip Jacobian, compliance and the unknowns' sensitivities.
+    pub sensitivity: TipSensitivity,
+}
+
+/// The loaded model's solver: the RK4 step, tolerance and iteration limit of a
+/// [`ShootingSolver`] (residuals in rad: rotation at the plate and actuator angles).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LoadedSolver {
+    /// Step, tolerance and iteration limit.
+    pub shooting: ShootingSolver,
+}
+
+impl LoadedSolver {
+    /// One pass at `start`.
+    fn shot(
+        &self,
+        prob: &Problem,
+        secs: &[LoadedSection],
+        loads: &Loads,
+        x: &LoadedStart,
+        tangents: Tangents,
+        shape: bool,
+    ) -> LoadedShot {
+        shoot(prob, secs, loads, self.shooting.max_step, (&x.tip_frame, &x.tip_angles), tangents, shape)
+    }
+
+    /// Damped Newton from `start` for `loads` (validated here). Always returns an equilibrium
+    /// when the inputs are valid; check `convergence.converged` and `stability.stable`.
+    pub fn solve(&self, prob: &Problem, loads: &Loads, start: &LoadedStart) -> Result<LoadedEquilibrium> {
+        loads.validate(prob.robot)?;
+        let secs = LoadedSection::all(prob, loads);
+        let mut x = start.clone();
+        let mut shot = self.shot(prob, &secs, loads, &x, Tangents::Newton, false);
+        let mut res = amax(&shot.residual);
+        let mut iterations = 0;
+        while res >= self.shooting.tolerance && iterations < self.shooting.max_iterations && res.is_finite() {
+            iterations += 1;
+            let f = DVector::from_column_slice(&shot.residual);
+            let Some(step) = shot.jacobian.clone().lu().solve(&f) else { break };
+            let mut lambda = 1.0;
+            let mut accepted = false;
+            for _ in 0..LINE_SEARCH_HALVINGS {
+                let xn = x.moved((-&step * lambda).as_slice());
+                let sn = self.shot(prob, &secs, loads, &xn, Tangents::Newton, false);
+                let rn = amax(&sn.residual);
+                if rn.is_finite() && rn < res {
+                    (x, shot, res) = (xn, sn, rn);
+                    accepted = true;
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            if !accepted {
+                break;
+            }
+        }
+        // A rotation residual also vanishes at R(0) = a half turn: not a solution.
+        let upright = shot.residual.len() >= 3 && trace_positive(&x, &shot);
+        let convergence =
+            Convergence { converged: res < self.shooting.tolerance && upright, residual: res, iterations };
+        Ok(self.equilibrium(prob, &secs, loads, x, convergence))
+    }
+
+    /// The equilibrium at converged unknowns `x`: shape, stability and sensitivities.
+    fn equilibrium(
+        &self,
+        prob: &Problem,
+        secs: &[LoadedSection],
+        loads: &Loads,
+        x: LoadedStart,
+        convergence: Convergence,
+    ) -> LoadedEquilibrium {
+        let full = self.shot(prob, secs, loads, &x, Tangents::Sensitivity, true);
+        let det = full.jacobian.determinant();
+        let stable = det > 0.0 && full.min_det > 0.0;
+        let sensitivity = TipSensitivity::new(&full, prob.robot.len());
+        let shape = full.shape.unwrap_or_else(|| unreachable!("a pass with the shape carries one"));
+        LoadedEquilibrium {
+            equilibrium: Equilibrium {
+                model: ModelKind::BendingTorsion,
+                method: Method::LoadedShooting,
+                shape,
+                energy: full.energy,
+                tip_angles: x.tip_angles.clone(),
+                base_twist_rate: full.dpsi0,
+                stability: Stability { stable, measure: det, min_measure: full.min_det.min(det) },
+                convergence,
+                jacobian: Vec::new(),
+            },
+            start: x,
+            base_force: -full.base_wrench.0,
+            base_moment: -full.base_wrench.1,
+            loads: loads.clone(),
+            sensitivity,
+        }
+    }
+
+    /// Solves for `loads` starting from `start`, a solution for `from` (e.g. the unloaded
+    /// equilibrium with `from` = no load): a direct start first, else a continuation in the load
+    /// parameter t ∈ [0, 1] (loads = from + t (loads − from)) with the tangent predictor and
+    /// adaptive steps. Returns the last equilibrium reached (unconverged if the continuation
+    /// stalled: check `convergence.converged`).
+    pub fn solve_ramped(
+        &self,
+        prob: &Problem,
+        loads: &Loads,
+        from: (&Loads, &LoadedStart),
+    ) -> Result<LoadedEquilibrium> {
+        let direct = self.solve(prob, loads, from.1)?;
+        if direct.equilibrium.convergence.converged {
+            return Ok(direct);
+        }
+        let blend = |t: f64| -> Loads {
+            let d = |a: &Vector3<f64>, b: &Vector3<f64>| a + (b - a) * t;
+            Loads {
+                tip_force: d(&from.0.tip_force, &loads.tip_force),
+                tip_moment: d(&from.0.tip_moment, &loads.tip_moment),
+                distributed: from.0.distributed.iter().zip(&loads.distributed).map(|(a, b)| d(a, b)).collect(),
+            }
+        };
+        let mut current = self.solve(prob, from.0, from.1)?;
+        if !current.equilibrium.convergence.converged {
+            return Ok(direct);
+        }
+        let (mut t, mut dt): (f64, f64) = (0.0, 0.25);
+        while t < 1.0 {
+            let tn = (t + dt).min(1.0);
+            let target = blend(tn);
+            let guess = current.sensitivity.predict_loads(&current.start, &current.loads, &target);
+            let next = self.solve(prob, &target, &guess)?;
+            if next.equilibrium.convergence.converged {
+                (t, current) = (tn, next);
+                dt *= 1.5;
+            } else if dt > MIN_LOAD_STEP {
+                dt *= 0.5;
+            } else {
+                return Ok(next);
+            }
+        }
+        Ok(current)
+    }
+}
+
+fn amax(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) })
+}
+
+/// R(0) is near the identity rather than a half turn (tr R(0) > 0): the pass carries R(0) only
+/// implicitly, so it is recovered from the tip frame and the tip frame relative to the plate.
+fn trace_positive(x: &LoadedStart, shot: &LoadedShot) -> bool {
+    // tip_frame (plate frame) = R(0)ᵀ R(ℓ) ⇒ R(0) = R(ℓ) tip_frameᵀ.
+    (x.tip_frame * shot.tip_frame.transpose()).trace() > 0.0
+}
+
+impl LoadedEquilibrium {
+    /// Work of the tip force and the distributed forces from the straight, unloaded reference
+    /// (p = 0 at the plate): F·p(ℓ) + ∫ f(s)·p(s) ds [J] (trapezoid on the shape's nodes). The
+    /// tip moment is left out: a dead moment has no potential.
+    pub fn load_work(&self) -> f64 {
+        let sh = &self.equilibrium.shape;
+        let force_at = |s: f64| -> Vector3<f64> {
+            sh.tube_tips.iter().zip(&self.loads.distributed).filter(|(tip, _)| s < **tip).map(|(_, f)| *f).sum()
+        };
+        let mut w = self.loads.tip_force.dot(&sh.tip_position());
+        for k in 1..sh.s.len() {
+            let h = sh.s[k] - sh.s[k - 1];
+            let f = force_at(0.5 * (sh.s[k] + sh.s[k - 1]));
+            w += 0.5 * h * f.dot(&(sh.position[k] + sh.position[k - 1]));
+        }
+        w
+    }
+
+    /// Total potential energy: stored elastic energy − [`Self::load_work`] [J].
+    pub fn potential_energy(&self) -> f64 {
+        self.equilibrium.energy - self.load_work()
+    }
+}

@@ -1,0 +1,399 @@
+//! The loaded model against references independent of its code: the unloaded model (its own
+//! limit), the large-deflection elastica of a straight cantilever (elliptic integrals), the
+//! force and moment balance along the backbone, central finite differences of whole solves
+//! (Jacobians, compliance), the linear response to small loads, and the total potential energy
+//! evaluated from the shape alone (its first variation vanishes; its Hessian decides
+//! stability).
+
+use cannula_core::catalogue::{cross_check, nitinol, paper, three_tube};
+use cannula_core::models::bending_torsion::{Problem, SearchRange, ShootingSolver};
+use cannula_core::models::loaded::{LoadedEquilibrium, LoadedInput, LoadedSolver, LoadedStart, LoadedSweeper, Loads};
+use cannula_core::section::Section;
+use cannula_core::sweep::{Continuation, Input};
+use cannula_core::{Configuration, Robot, Tube};
+use nalgebra::{DMatrix, Matrix3, Rotation3, Vector2, Vector3};
+use std::f64::consts::PI;
+
+const STEP: f64 = 2.5e-4;
+
+fn solver() -> LoadedSolver {
+    LoadedSolver { shooting: ShootingSolver { max_step: STEP, ..Default::default() } }
+}
+
+/// The stable unloaded equilibrium nearest the rigid guess, then continued in the load.
+fn loaded(robot: &Robot, cfg: &Configuration, loads: &Loads) -> LoadedEquilibrium {
+    let sweeper = LoadedSweeper { solver: solver(), ..Default::default() };
+    let eq = sweeper.start(robot, cfg, loads).expect("a stable loaded equilibrium");
+    assert!(eq.equilibrium.convergence.converged, "{:?}", eq.equilibrium.convergence);
+    eq
+}
+
+#[test]
+fn without_load_it_is_the_unloaded_model() {
+    for (robot, cfg) in [cross_check(), three_tube()] {
+        let prob = Problem::new(&robot, &cfg).unwrap();
+        let shooting = ShootingSolver { max_step: STEP, ..Default::default() };
+        let (eqs, _) = shooting.equilibria(&prob, &SearchRange::default());
+        for e in &eqs {
+            // From a deliberately wrong start: the tip frame turned by 0.2 rad, tip angles off.
+            let start = LoadedStart::from_equilibrium(e).moved(&[0.1, -0.15, 0.05, 0.1, -0.1, 0.05][..3 + robot.len()]);
+            let le = solver().solve(&prob, &Loads::none(robot.len()), &start).unwrap();
+            let l = &le.equilibrium;
+            assert!(l.convergence.converged, "{:?}", l.convergence);
+            let d = (l.shape.tip_position() - e.shape.tip_position()).norm();
+            assert!(d < 1e-9, "tip differs by {d} m");
+            let worst = l.shape.position.iter().zip(&e.shape.position).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+            assert!(worst < 1e-9, "shape differs by {worst} m");
+            assert!((l.energy - e.energy).abs() < 1e-12 + 1e-9 * e.energy);
+            assert_eq!(l.stability.stable, e.stability.stable, "stability label");
+            assert!(le.base_force.norm() < 1e-15 && le.base_moment.norm() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn unstable_equilibria_keep_their_label_without_load() {
+    let (robot, cfg) = paper(10.0);
+    let c = Configuration { alpha: vec![0.0, PI], ..cfg };
+    let sweeper = LoadedSweeper { solver: solver(), ..Default::default() };
+    let eqs = sweeper.equilibria(&robot, &c, &Loads::none(2)).unwrap();
+    let stable = eqs.iter().filter(|e| e.equilibrium.stability.stable).count();
+    assert!(stable >= 2 && eqs.len() > stable, "{} equilibria, {stable} stable", eqs.len());
+}
+
+/// Tip (lateral, axial) of a straight cantilever of length L, stiffness EI under a dead tip
+/// force P perpendicular to its axis: with m = k², sin φ₁ = 1/(√2 k),
+/// L √(P/EI) = K(m) − F(φ₁|m), lateral = √(EI/P) (K − F(φ₁) − 2 (E(m) − E(φ₁|m))),
+/// axial = √(2 EI/P) √(2k² − 1).
+fn elastica(ei: f64, l: f64, p: f64) -> (f64, f64) {
+    let lhs = l * (p / ei).sqrt();
+    let f = |k: f64| {
+        let m = k * k;
+        let phi1 = (1.0 / (2f64.sqrt() * k)).asin();
+        ellip::ellipk(m).unwrap() - ellip::ellipf(phi1, m).unwrap()
+    };
+    let (mut lo, mut hi) = (1.0 / 2f64.sqrt() + 1e-15, 1.0 - 1e-15);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < lhs {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    let k = 0.5 * (lo + hi);
+    let m = k * k;
+    let phi1 = (1.0 / (2f64.sqrt() * k)).asin();
+    let kf = ellip::ellipk(m).unwrap() - ellip::ellipf(phi1, m).unwrap();
+    let ke = ellip::ellipe(m).unwrap() - ellip::ellipeinc(phi1, m).unwrap();
+    ((ei / p).sqrt() * (kf - 2.0 * ke), (2.0 * ei / p).sqrt() * (2.0 * m - 1.0).sqrt())
+}
+
+#[test]
+fn straight_cantilever_under_a_tip_force_is_the_elastica() {
+    let tube = Tube::from_material("rod", 1.0e-3, 0.6e-3, 0.2, 0.0, 0.0, nitinol(50.0, 0.3));
+    let (ei, l) = (tube.bending_stiffness, 0.2);
+    let robot = Robot::new(vec![tube]).unwrap();
+    let cfg = Configuration { alpha: vec![0.3], beta: vec![0.0] };
+    for load in [0.2, 2.0, 8.0] {
+        let p = load * ei / (l * l);
+        let (lateral, axial) = elastica(ei, l, p);
+        // Small-load check of the reference itself: P L³ / 3EI.
+        if load < 0.5 {
+            assert!((lateral / (p * l.powi(3) / (3.0 * ei)) - 1.0).abs() < 0.1 * load);
+        }
+        let eq = loaded(&robot, &cfg, &Loads::tip_force(1, Vector3::new(p, 0.0, 0.0)));
+        let tip = eq.equilibrium.shape.tip_position();
+        let err = (tip - Vector3::new(lateral, 0.0, axial)).norm();
+        assert!(err < 1e-9, "PL²/EI = {load}: tip {tip:?} vs elastica ({lateral}, 0, {axial}), error {err} m");
+        assert!(eq.equilibrium.stability.stable);
+    }
+}
+
+/// Loads of every kind on the three-tube robot: a tip force, a tip moment and weights.
+fn mixed_loads(robot: &Robot, scale: f64) -> Loads {
+    let weights = Loads::weights(robot, &vec![6450.0; robot.len()], Vector3::new(0.0, -9.81 * 50.0, 0.0));
+    Loads {
+        tip_force: Vector3::new(0.05, -0.08, 0.02) * scale,
+        tip_moment: Vector3::new(0.002, 0.001, -0.003) * scale,
+        distributed: weights.iter().map(|w| w * scale).collect(),
+    }
+}
+
+#[test]
+fn force_and_moment_balance_along_the_backbone() {
+    let (robot, cfg) = three_tube();
+    let loads = mixed_loads(&robot, 1.0);
+    let eq = loaded(&robot, &cfg, &loads);
+    let sh = &eq.equilibrium.shape;
+    // Resultant of the loads and their moment about the plate, from the shape alone.
+    let mut f = loads.tip_force;
+    let mut m = loads.tip_moment + sh.tip_position().cross(&loads.tip_force);
+    for k in 1..sh.s.len() {
+        let (h, mid) = (sh.s[k] - sh.s[k - 1], 0.5 * (sh.s[k] + sh.s[k - 1]));
+        let w: Vector3<f64> =
+            sh.tube_tips.iter().zip(&loads.distributed).filter(|(t, _)| mid < **t).map(|(_, w)| *w).sum();
+        f += w * h;
+        m += 0.5 * (sh.position[k] + sh.position[k - 1]).cross(&w) * h;
+    }
+    assert!((eq.base_force + f).norm() < 1e-12 * f.norm().max(1.0), "{:?} vs {:?}", eq.base_force, -f);
+    // The trapezoid is second order in the node spacing (≤ 0.25 mm).
+    assert!((eq.base_moment + m).norm() < 1e-6 * m.norm(), "{:?} vs {:?}", eq.base_moment, -m);
+    assert!(eq.load_work().abs() > 0.0 && eq.equilibrium.tip_angles.len() == 3);
+}
+
+/// Tip pose of a full solve, warm-started from `from`: position [m] and the distal tube's
+/// material frame (the Bishop tip frame turned by the distal tube's tip angle).
+fn pose(robot: &Robot, cfg: &Configuration, loads: &Loads, from: &LoadedEquilibrium) -> (Vector3<f64>, Matrix3<f64>) {
+    let prob = Problem::new(robot, cfg).unwrap();
+    let e = solver().solve(&prob, loads, &from.start).unwrap();
+    assert!(e.equilibrium.convergence.converged);
+    let sh = &e.equilibrium.shape;
+    let distal = (0..robot.len()).max_by(|&a, &b| sh.tube_tips[a].total_cmp(&sh.tube_tips[b])).unwrap();
+    let roll = Rotation3::from_axis_angle(&Vector3::z_axis(), e.equilibrium.tip_angles[distal]).into_inner();
+    (sh.tip_position(), sh.tip_frame() * roll)
+}
+
+/// Central difference of the pose (position, world small rotation) for a change `apply(h)`.
+fn central(robot: &Robot, eq: &LoadedEquilibrium, h: f64, apply: &dyn Fn(f64) -> (Configuration, Loads)) -> [f64; 6] {
+    let (c1, l1) = apply(h);
+    let (c0, l0) = apply(-h);
+    let (p1, r1) = pose(robot, &c1, &l1, eq);
+    let (p0, r0) = pose(robot, &c0, &l0, eq);
+    let dp = (p1 - p0) / (2.0 * h);
+    let w = Rotation3::from_matrix(&(r1 * r0.transpose())).scaled_axis() / (2.0 * h);
+    [dp.x, dp.y, dp.z, w.x, w.y, w.z]
+}
+
+fn assert_column(what: &str, analytic: &[f64], fd: &[f64], tol: f64) {
+    let scale = fd.iter().map(|v| v.abs()).fold(0.0, f64::max).max(1e-12);
+    for (a, b) in analytic.iter().zip(fd) {
+        assert!((a - b).abs() < tol * scale, "{what}: variational {analytic:?} vs central differences {fd:?}");
+    }
+}
+
+#[test]
+fn tip_jacobian_and_compliance_match_central_differences() {
+    // Section ends all distinct and in front of the plate (where two coincide, or a curve
+    // starts exactly at the plate, the β derivative is one-sided).
+    let (robot, cfg) = three_tube();
+    let cfg = Configuration { beta: vec![-0.095, -0.128, -0.153], ..cfg };
+    let loads = mixed_loads(&robot, 1.0);
+    let eq = loaded(&robot, &cfg, &loads);
+    let s = &eq.sensitivity;
+    for i in 0..3 {
+        let fd = central(&robot, &eq, 1e-5, &|h| {
+            let mut c = cfg.clone();
+            c.alpha[i] += h;
+            (c, loads.clone())
+        });
+        assert_column(&format!("∂pose/∂α_{i}"), s.alpha.column(i).as_slice(), &fd, 1e-5);
+        let fd = central(&robot, &eq, 1e-6, &|h| {
+            let mut c = cfg.clone();
+            c.beta[i] += h;
+            (c, loads.clone())
+        });
+        assert_column(&format!("∂pose/∂β_{i}"), s.beta.column(i).as_slice(), &fd, 1e-4);
+    }
+    for j in 0..6 {
+        let fd = central(&robot, &eq, if j < 3 { 1e-4 } else { 1e-5 }, &|h| {
+            let mut l = loads.clone();
+            if j < 3 {
+                l.tip_force[j] += h
+            } else {
+                l.tip_moment[j - 3] += h
+            }
+            (cfg.clone(), l)
+        });
+        assert_column(&format!("compliance column {j}"), s.compliance.column(j).as_slice(), &fd, 1e-5);
+    }
+}
+
+#[test]
+fn compliance_is_symmetric_without_load_and_predicts_small_loads() {
+    let (robot, cfg) = three_tube();
+    let eq = loaded(&robot, &cfg, &Loads::none(3));
+    let c = eq.sensitivity.compliance;
+    let asym = (c - c.transpose()).abs().max();
+    assert!(asym < 1e-8 * c.abs().max(), "reciprocity: |C − Cᵀ| = {asym}, |C| = {}", c.abs().max());
+    let cp = eq.sensitivity.position_compliance();
+    assert!(cp.symmetric_eigenvalues().min() > 0.0, "position compliance must be positive definite");
+    // Linear response: the tip moves by C δF, with an error quadratic in δF.
+    let dir = Vector3::new(0.3, -0.5, 0.2);
+    let err = |scale: f64| {
+        let f = dir * scale;
+        let (p, _) = pose(&robot, &cfg, &Loads::tip_force(3, f), &eq);
+        (p - eq.equilibrium.shape.tip_position() - cp * f).norm() / (cp * f).norm()
+    };
+    let (e1, e2) = (err(1e-3), err(2e-3));
+    assert!(e1 < 1e-3, "relative error of the linear response {e1}");
+    assert!((e2 / e1 - 2.0).abs() < 0.2, "relative error must grow linearly with the load: {e1}, {e2}");
+}
+
+/// Total potential energy from the shape alone, for perturbations of the backbone curvature
+/// δu(s) and of the tube angles δψ_i(s) (zero at each actuator): the elastic energy of the
+/// perturbed fields minus the work of the tip force and the distributed forces. Curvatures
+/// come from the relative rotation of neighbouring frames, positions from the midpoint rule.
+fn potential(
+    robot: &Robot,
+    cfg: &Configuration,
+    eq: &LoadedEquilibrium,
+    du: &dyn Fn(f64) -> Vector2<f64>,
+    dpsi: &dyn Fn(usize, f64) -> (f64, f64),
+) -> f64 {
+    let layout = cfg.layout(robot);
+    let sections: Vec<Section> = layout.segments.iter().map(|g| Section::new(robot, g)).collect();
+    let sh = &eq.equilibrium.shape;
+    let n = robot.len();
+    let mut total = 0.0;
+    for i in 0..n {
+        let gj = robot.tubes()[i].torsional_stiffness;
+        let m = 400;
+        let h = -cfg.beta[i] / m as f64;
+        for q in 0..m {
+            let d = sh.dpsi[i][0] + dpsi(i, cfg.beta[i] + (q as f64 + 0.5) * h).1;
+            total += 0.5 * gj * d * d * h;
+        }
+    }
+    let (mut r, mut p): (Matrix3<f64>, Vector3<f64>) = (Matrix3::identity(), Vector3::zeros());
+    for k in 1..sh.s.len() {
+        let (h, mid) = (sh.s[k] - sh.s[k - 1], 0.5 * (sh.s[k] + sh.s[k - 1]));
+        let seg = layout.segments.iter().position(|g| mid < g.s1).unwrap_or(layout.segments.len() - 1);
+        let w = Rotation3::from_matrix(&(sh.frame[k - 1].transpose() * sh.frame[k])).scaled_axis() / h;
+        let u = Vector2::new(w.x, w.y) + du(mid);
+        let psi: Vec<f64> = (0..n).map(|i| 0.5 * (sh.psi[i][k] + sh.psi[i][k - 1]) + dpsi(i, mid).0).collect();
+        let rate: Vec<f64> = (0..n).map(|i| (sh.psi[i][k] - sh.psi[i][k - 1]) / h + dpsi(i, mid).1).collect();
+        let sec = &sections[seg];
+        for i in 0..n {
+            if sec.present[i] {
+                let z = cannula_core::math::rotation::rot2(psi[i], sec.precurvature[i]);
+                total += h * (0.5 * sec.ei[i] * (u - z).norm_squared() + 0.5 * sec.gj[i] * rate[i] * rate[i]);
+            }
+        }
+        let step = Rotation3::new(Vector3::new(u.x, u.y, w.z) * h).into_inner();
+        let half = Rotation3::new(Vector3::new(u.x, u.y, w.z) * (0.5 * h)).into_inner();
+        let pm = p + 0.5 * h * (r * half).column(2);
+        let f: Vector3<f64> = (0..n).filter(|&i| sec.present[i]).map(|i| eq.loads.distributed[i]).sum();
+        total -= h * f.dot(&pm);
+        p += h * (r * half).column(2);
+        r *= step;
+    }
+    total - eq.loads.tip_force.dot(&p)
+}
+
+/// Gradient and Hessian of [`potential`] by central differences in a basis: cos(kπs/ℓ) for
+/// each curvature component, sin((k + ½)π(s − β_i)/(tip_i − β_i)) for each tube angle.
+fn energy_derivatives(robot: &Robot, cfg: &Configuration, eq: &LoadedEquilibrium, nb: usize) -> (f64, f64) {
+    let n = robot.len();
+    let layout = cfg.layout(robot);
+    let ell = layout.length();
+    let dim = (2 + n) * nb;
+    let en = |v: &[f64]| {
+        let du = |s: f64| {
+            let mut d = Vector2::zeros();
+            for k in 0..nb {
+                let c = (k as f64 * PI * s / ell).cos();
+                d += Vector2::new(v[k], v[nb + k]) * c;
+            }
+            d
+        };
+        let dpsi = |i: usize, s: f64| {
+            let l = layout.tips[i] - cfg.beta[i];
+            let mut d = (0.0, 0.0);
+            if s < layout.tips[i] {
+                for k in 0..nb {
+                    let w = (k as f64 + 0.5) * PI / l;
+                    let c = v[(2 + i) * nb + k];
+                    d.0 += c * (w * (s - cfg.beta[i])).sin();
+                    d.1 += c * w * (w * (s - cfg.beta[i])).cos();
+                }
+            }
+            d
+        };
+        potential(robot, cfg, eq, &du, &dpsi)
+    };
+    let (eps_u, eps_psi) = (0.05, 1e-3);
+    let eps: Vec<f64> = (0..dim).map(|a| if a < 2 * nb { eps_u } else { eps_psi }).collect();
+    let at = |pairs: &[(usize, f64)]| {
+        let mut v = vec![0.0; dim];
+        for &(a, s) in pairs {
+            v[a] += s * eps[a];
+        }
+        en(&v)
+    };
+    let e0 = at(&[]);
+    let mut grad = 0.0f64;
+    let mut hess = DMatrix::zeros(dim, dim);
+    for a in 0..dim {
+        grad = grad.max(((at(&[(a, 1.0)]) - at(&[(a, -1.0)])) / (2.0 * eps[a])).abs() * eps[a]);
+        for b in a..dim {
+            let val = if a == b {
+                (at(&[(a, 1.0)]) - 2.0 * e0 + at(&[(a, -1.0)])) / (eps[a] * eps[a])
+            } else {
+                (at(&[(a, 1.0), (b, 1.0)]) - at(&[(a, 1.0), (b, -1.0)]) - at(&[(a, -1.0), (b, 1.0)])
+                    + at(&[(a, -1.0), (b, -1.0)]))
+                    / (4.0 * eps[a] * eps[b])
+            };
+            hess[(a, b)] = val * eps[a] * eps[b];
+            hess[(b, a)] = val * eps[a] * eps[b];
+        }
+    }
+    (grad, hess.symmetric_eigenvalues().min())
+}
+
+#[test]
+fn loaded_equilibria_are_stationary_and_stability_matches_the_energy_hessian() {
+    let (robot, cfg) = paper(10.0);
+    let c = Configuration { alpha: vec![0.0, PI], ..cfg };
+    let loads = Loads::tip_force(2, Vector3::new(0.15, 0.1, -0.05));
+    let sweeper = LoadedSweeper { solver: solver(), ..Default::default() };
+    let eqs = sweeper.equilibria(&robot, &c, &loads).unwrap();
+    let mut seen = (false, false);
+    for e in &eqs {
+        let (grad, min_eig) = energy_derivatives(&robot, &c, e, 3);
+        // The unloaded shape under the same load is not an equilibrium: its first variation is
+        // the yardstick of "vanishes".
+        let prob = Problem::new(&robot, &c).unwrap();
+        let unloaded = solver().solve(&prob, &Loads::none(2), &e.start).unwrap();
+        let off = LoadedEquilibrium { loads: loads.clone(), ..unloaded };
+        let (grad_off, _) = energy_derivatives(&robot, &c, &off, 3);
+        assert!(grad < 1e-3 * grad_off, "first variation {grad} J vs {grad_off} J off equilibrium");
+        assert_eq!(
+            e.equilibrium.stability.stable,
+            min_eig > 0.0,
+            "conjugate-point test (det {}) vs Hessian λ_min {min_eig}",
+            e.equilibrium.stability.measure
+        );
+        if e.equilibrium.stability.stable {
+            seen.0 = true
+        } else {
+            seen.1 = true
+        }
+    }
+    assert!(seen.0 && seen.1, "need stable and unstable loaded equilibria, got {}", eqs.len());
+}
+
+#[test]
+fn an_unloaded_sweep_through_the_loaded_model_finds_the_same_fold() {
+    let (robot, cfg) = paper(10.0);
+    let values = cannula_core::sweep::ramp(0.0, 2.0 * PI, 5f64.to_radians(), false);
+    let reference = {
+        let c = Continuation { solver: ShootingSolver { max_step: STEP, ..Default::default() }, ..Default::default() };
+        let start = c.start(&robot, &Input::Alpha(1).apply(&cfg, values[0])).unwrap();
+        c.sweep(&robot, &cfg, Input::Alpha(1), &values, start).unwrap()
+    };
+    let sweeper = LoadedSweeper { solver: solver(), ..Default::default() };
+    let none = Loads::none(2);
+    let (c0, _) = LoadedInput::Alpha(1).apply(&cfg, &none, values[0]);
+    let start = sweeper.start(&robot, &c0, &none).unwrap();
+    let sweep = sweeper.sweep(&robot, (&cfg, &none), LoadedInput::Alpha(1), &values, start, &|_| {}).unwrap();
+    assert!(!reference.snaps.is_empty(), "the paper's robot snaps on this sweep");
+    assert_eq!(sweep.snaps.len(), reference.snaps.len());
+    let (a, b) = (sweep.snaps[0].at, reference.snaps[0].at);
+    assert!((a - b).abs() < 1e-6, "fold at {a} (loaded model) vs {b} (unloaded)");
+    // Under a load the fold moves.
+    let f = Loads::tip_force(2, Vector3::new(0.0, 0.3, 0.0));
+    let start = sweeper.start(&robot, &c0, &f).unwrap();
+    let pushed = sweeper.sweep(&robot, (&cfg, &f), LoadedInput::Alpha(1), &values, start, &|_| {}).unwrap();
+    assert!(pushed.snaps.iter().all(|s| (s.at - b).abs() > 1e-4), "a 0.3 N load moves the fold");
+}

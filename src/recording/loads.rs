@@ -1,0 +1,162 @@
+//! External loads in 3D: the tip force and moment as arrows labelled in N and N·m, the weights
+//! along the backbone, the tip's compliance ellipsoid, and the unloaded shape at the same inputs
+//! drawn faded beside the loaded one. Arrow lengths follow one scale per recording (the scene's
+//! full loads get a fixed fraction of the robot's length), so a load sweep shows the arrow grow.
+
+use super::paths;
+use super::style::{model_color, LOAD_FORCE, LOAD_MOMENT, LOAD_WEIGHT};
+use super::{f32v, RecResult};
+use crate::scene::loaded::LoadedStep;
+use crate::scene::Scene;
+use cannula_core::ModelKind;
+use nalgebra::{UnitQuaternion, Vector3};
+use rerun::RecordingStream;
+
+/// The scene's full tip force is drawn this long, as a fraction of the longest tube in front of
+/// the plate.
+const FORCE_ARROW: f64 = 0.3;
+/// The largest weight per length is drawn this long (same fraction).
+const WEIGHT_ARROW: f64 = 0.06;
+/// The compliance ellipsoid shows the tip displacements under every tip force of this size [N]
+/// (scaled down if the scene's force is smaller).
+const PROBE_FORCE: f64 = 0.1;
+
+/// Arrow scales [m per N, m per N·m, m per N/m] for a scene.
+#[derive(Debug, Clone, Copy)]
+pub struct Scales {
+    force: f64,
+    moment: f64,
+    weight: f64,
+    probe: f64,
+}
+
+impl Scales {
+    /// From the scene's loads at full scale.
+    pub fn of(scene: &Scene) -> Option<Scales> {
+        let loads = scene.loads.as_ref()?;
+        let reach = scene.robot.tubes().iter().map(|t| t.length()).fold(0.0, f64::max) * 0.5;
+        let per = |mag: f64, frac: f64| if mag > 0.0 { frac * reach / mag } else { 0.0 };
+        let weight = loads.distributed.iter().map(|w| w.norm()).fold(0.0, f64::max);
+        let force = loads.tip_force.norm();
+        Some(Scales {
+            force: per(force, FORCE_ARROW),
+            moment: per(loads.tip_moment.norm(), FORCE_ARROW),
+            weight: per(weight, WEIGHT_ARROW),
+            probe: if force > 0.0 { PROBE_FORCE.min(force) } else { PROBE_FORCE },
+        })
+    }
+}
+
+fn arrow(origin: &Vector3<f64>, v: Vector3<f64>, color: [u8; 3], label: String) -> rerun::Arrows3D {
+    rerun::Arrows3D::from_vectors([f32v(&v)])
+        .with_origins([f32v(origin)])
+        .with_colors([color])
+        .with_radii([rerun::Radius::new_ui_points(2.5)])
+        .with_labels([label])
+}
+
+/// The points the camera must see besides the backbones: the arrow heads.
+pub fn extent(scales: &Scales, l: &LoadedStep) -> Vec<Vector3<f64>> {
+    let tip = l.equilibrium.equilibrium.shape.tip_position();
+    vec![tip + l.loads.tip_force * scales.force, tip + l.loads.tip_moment * scales.moment]
+}
+
+/// Logs the loads of one step.
+pub fn step(rec: &RecordingStream, scene: &Scene, scales: &Scales, l: &LoadedStep) -> RecResult<()> {
+    let eq = &l.equilibrium.equilibrium;
+    let sh = &eq.shape;
+    let tip = sh.tip_position();
+    let f = l.loads.tip_force;
+    if f.norm() > 0.0 {
+        let label = format!("tip force {:.3} N ({:.3}, {:.3}, {:.3})", f.norm(), f.x, f.y, f.z);
+        rec.log(paths::LOAD_FORCE, &arrow(&tip, f * scales.force, LOAD_FORCE, label))?;
+    } else {
+        rec.log(paths::LOAD_FORCE, &rerun::Clear::flat())?;
+    }
+    let m = l.loads.tip_moment;
+    if m.norm() > 0.0 {
+        let label = format!("tip moment {:.4} N·m ({:.4}, {:.4}, {:.4})", m.norm(), m.x, m.y, m.z);
+        rec.log(paths::LOAD_MOMENT, &arrow(&tip, m * scales.moment, LOAD_MOMENT, label))?;
+    } else {
+        rec.log(paths::LOAD_MOMENT, &rerun::Clear::flat())?;
+    }
+    weights(rec, scene, scales, l)?;
+    // Compliance: the tip displacements C_p f for |f| ≤ probe, an ellipsoid with the singular
+    // values of C_p (times the probe force) along its left singular vectors.
+    let cp = l.equilibrium.sensitivity.position_compliance();
+    let svd = cp.svd(true, false);
+    if let Some(mut u) = svd.u {
+        if u.determinant() < 0.0 {
+            u.column_mut(2).neg_mut();
+        }
+        let q = UnitQuaternion::from_matrix(&u);
+        let half = svd.singular_values * scales.probe;
+        let c = q.coords;
+        rec.log(
+            paths::COMPLIANCE,
+            &rerun::Ellipsoids3D::from_centers_and_half_sizes([f32v(&tip)], [f32v(&half)])
+                .with_quaternions([rerun::Quaternion::from_xyzw([c.x as f32, c.y as f32, c.z as f32, c.w as f32])])
+                .with_colors([rerun::Color::from_unmultiplied_rgba(255, 255, 255, 140)])
+                .with_line_radii([rerun::Radius::new_ui_points(0.5)])
+                .with_labels([format!(
+                    "compliance at {:.2} N: {:.2} / {:.2} / {:.2} mm",
+                    scales.probe,
+                    half[0] * 1e3,
+                    half[1] * 1e3,
+                    half[2] * 1e3
+                )])
+                .with_show_labels(false),
+        )?;
+    }
+    match &l.unloaded {
+        Some(u) => {
+            let [r, g, b] = model_color(ModelKind::BendingTorsion);
+            let pts: Vec<[f32; 3]> = u.shape.position.iter().map(f32v).collect();
+            rec.log(
+                paths::UNLOADED,
+                &rerun::LineStrips3D::new([pts])
+                    .with_colors([rerun::Color::from_unmultiplied_rgba(r, g, b, 90)])
+                    .with_radii([rerun::Radius::new_ui_points(2.0)])
+                    .with_labels(["bending + torsion without load (same inputs)"])
+                    .with_show_labels(false),
+            )?;
+        }
+        None => rec.log(paths::UNLOADED, &rerun::Clear::flat())?,
+    }
+    Ok(())
+}
+
+/// The weight per length along the backbone, every `frame_spacing`, one label.
+fn weights(rec: &RecordingStream, scene: &Scene, scales: &Scales, l: &LoadedStep) -> RecResult<()> {
+    let sh = &l.equilibrium.equilibrium.shape;
+    let (mut origins, mut vectors) = (Vec::new(), Vec::new());
+    let mut next = 0.0;
+    let mut largest: f64 = 0.0;
+    for k in 0..sh.s.len() {
+        if sh.s[k] + 1e-12 < next {
+            continue;
+        }
+        next = sh.s[k] + scene.frame_spacing;
+        let w: Vector3<f64> =
+            sh.tube_tips.iter().zip(&l.loads.distributed).filter(|(t, _)| sh.s[k] < **t).map(|(_, w)| *w).sum();
+        if w.norm() > 0.0 {
+            largest = largest.max(w.norm());
+            origins.push(f32v(&sh.position[k]));
+            vectors.push(f32v(&(w * scales.weight)));
+        }
+    }
+    if origins.is_empty() {
+        return rec.log(paths::LOAD_WEIGHT, &rerun::Clear::flat());
+    }
+    let labels: Vec<String> = (0..origins.len())
+        .map(|i| if i == 0 { format!("weight up to {:.4} N/m", largest) } else { String::new() })
+        .collect();
+    rec.log(
+        paths::LOAD_WEIGHT,
+        &rerun::Arrows3D::from_vectors(vectors)
+            .with_origins(origins)
+            .with_colors([LOAD_WEIGHT])
+            .with_radii([rerun::Radius::new_ui_points(1.0)])
+            .with_labels(labels),
+    )
+}

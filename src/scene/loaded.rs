@@ -1,0 +1,99 @@
+//! The bending-and-torsion model under the scene's `[loads]`: the loaded model along a list or a
+//! sweep (including a sweep of the load scale), with the unloaded shape at the same inputs beside
+//! each loaded one. Pure computation, like [`super::run`].
+
+use super::{Actuation, Scene};
+use crate::error::Result;
+use cannula_core::math::max_abs_diff;
+use cannula_core::models::bending_torsion::Problem;
+use cannula_core::models::loaded::{LoadedEquilibrium, LoadedSweeper, Loads};
+use cannula_core::sweep::Snap;
+use cannula_core::tolerance::DISTINCT_EQUILIBRIUM;
+use cannula_core::{Configuration, Equilibrium, ModelKind, ModelSolution};
+
+/// What a loaded step adds to the model's equilibria.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedStep {
+    /// The loads at this step [SI, plate frame].
+    pub loads: Loads,
+    /// The selected loaded equilibrium with its wrench, Jacobian and compliance.
+    pub equilibrium: LoadedEquilibrium,
+    /// The unloaded equilibrium at the same inputs (Newton from the loaded tip angles), if it
+    /// converged: the shape drawn faded beside the loaded one.
+    pub unloaded: Option<Equilibrium>,
+}
+
+/// The outcome of one loaded step.
+pub(super) struct Solved {
+    pub(super) solution: ModelSolution,
+    pub(super) step: LoadedStep,
+    /// Snaps on the way here (sweeps), shown with the loaded equilibria's elastic states.
+    pub(super) snaps: Vec<Snap>,
+    /// A list's branch ended before this step (the warm start did not continue it).
+    pub(super) branch_changed: bool,
+}
+
+fn sweeper(scene: &Scene) -> LoadedSweeper {
+    LoadedSweeper { search: scene.options.search, ..LoadedSweeper::default() }.with_solver(scene.options.shooting())
+}
+
+/// Solves step `k` at `cfg` (input value `value` for sweeps) from the previous step's loaded
+/// equilibrium `prev`. With `all`, the first and last steps list every other loaded equilibrium.
+pub(super) fn solve_loaded(
+    scene: &Scene,
+    (k, last): (usize, bool),
+    cfg: &Configuration,
+    value: Option<f64>,
+    prev: Option<(&Configuration, Option<f64>, &LoadedEquilibrium)>,
+    all: bool,
+) -> Result<Solved> {
+    let loads = scene.loads_at(value).unwrap_or_else(|| Loads::none(scene.robot.len()));
+    let sw = sweeper(scene);
+    let mut snaps = Vec::new();
+    let mut branch_changed = false;
+    let eq = match (prev, &scene.actuation, value) {
+        (None, _, _) => sw.start(&scene.robot, cfg, &loads)?,
+        (Some((_, Some(v0), p)), Actuation::Sweep { base, input, .. }, Some(v)) => {
+            let base_loads = scene.loads.clone().unwrap_or_else(|| Loads::none(scene.robot.len()));
+            let (eq, found) = sw.advance(&scene.robot, (base, &base_loads), *input, (v0, p), v)?;
+            snaps.extend(found.into_iter().map(|s| Snap {
+                at: s.at,
+                bracket: s.bracket,
+                energy_released: s.energy_released,
+                before: s.before.equilibrium,
+                after: s.after.equilibrium,
+            }));
+            eq
+        }
+        (Some((pcfg, _, p)), _, _) => {
+            let prob = Problem::new(&scene.robot, cfg)?;
+            let guess = p.sensitivity.predict(&p.start, (pcfg, &p.loads), (cfg, &loads));
+            let e = sw.solver.solve(&prob, &loads, &guess)?;
+            if e.equilibrium.convergence.converged && e.equilibrium.stability.stable {
+                e
+            } else {
+                branch_changed = true;
+                sw.start(&scene.robot, cfg, &loads)?
+            }
+        }
+    };
+    let mut solution = ModelSolution {
+        model: ModelKind::BendingTorsion,
+        equilibria: vec![eq.equilibrium.clone()],
+        selected: 0,
+        failed_starts: 0,
+    };
+    if all && (k == 0 || last) {
+        let branch = eq.equilibrium.tip_angles.clone();
+        solution.equilibria.extend(
+            sw.equilibria(&scene.robot, cfg, &loads)?
+                .into_iter()
+                .map(|e| e.equilibrium)
+                .filter(|e| max_abs_diff(&e.tip_angles, &branch) > DISTINCT_EQUILIBRIUM),
+        );
+    }
+    let prob = Problem::new(&scene.robot, cfg)?;
+    let unloaded = sw.solver.shooting.solve_from(&prob, &eq.equilibrium.tip_angles);
+    let unloaded = unloaded.convergence.converged.then_some(unloaded);
+    Ok(Solved { solution, step: LoadedStep { loads, equilibrium: eq, unloaded }, snaps, branch_changed })
+}
