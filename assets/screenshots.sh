@@ -12,4 +12,5 @@ shot three-tube assets/three-tube.png --port 19884
 shot snap-sweep assets/snap-sweep.png --port 19885
 shot snap-sweep assets/snap-before.png --step 139 --port 19886
 shot snap-sweep assets/snap-after.png --step 140 --port 19887
+shot tip-load assets/tip-load.png --step 10 --port 19889
 if [ -d ../shared/data/dupont-ctr-em ]; then shot scenes/dupont-em.toml assets/dupont-em.png --port 19888; fi

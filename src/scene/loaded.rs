@@ -86,7 +86,7 @@ pub(super) fn solve_loaded(
     if all && (k == 0 || last) {
         let branch = eq.equilibrium.tip_angles.clone();
         solution.equilibria.extend(
-            sw.equilibria(&scene.robot, cfg, &loads)?
+            sw.equilibria(&scene.robot, cfg, &loads, None)?
                 .into_iter()
                 .map(|e| e.equilibrium)
                 .filter(|e| max_abs_diff(&e.tip_angles, &branch) > DISTINCT_EQUILIBRIUM),

@@ -56,7 +56,7 @@ fn unstable_equilibria_keep_their_label_without_load() {
     let (robot, cfg) = paper(10.0);
     let c = Configuration { alpha: vec![0.0, PI], ..cfg };
     let sweeper = LoadedSweeper { solver: solver(), ..Default::default() };
-    let eqs = sweeper.equilibria(&robot, &c, &Loads::none(2)).unwrap();
+    let eqs = sweeper.equilibria(&robot, &c, &Loads::none(2), None).unwrap();
     let stable = eqs.iter().filter(|e| e.equilibrium.stability.stable).count();
     assert!(stable >= 2 && eqs.len() > stable, "{} equilibria, {stable} stable", eqs.len());
 }
@@ -347,7 +347,7 @@ fn loaded_equilibria_are_stationary_and_stability_matches_the_energy_hessian() {
     let c = Configuration { alpha: vec![0.0, PI], ..cfg };
     let loads = Loads::tip_force(2, Vector3::new(0.15, 0.1, -0.05));
     let sweeper = LoadedSweeper { solver: solver(), ..Default::default() };
-    let eqs = sweeper.equilibria(&robot, &c, &loads).unwrap();
+    let eqs = sweeper.equilibria(&robot, &c, &loads, None).unwrap();
     let mut seen = (false, false);
     for e in &eqs {
         let (grad, min_eig) = energy_derivatives(&robot, &c, e, 3);
@@ -396,4 +396,34 @@ fn an_unloaded_sweep_through_the_loaded_model_finds_the_same_fold() {
     let start = sweeper.start(&robot, &c0, &f).unwrap();
     let pushed = sweeper.sweep(&robot, (&cfg, &f), LoadedInput::Alpha(1), &values, start, &|_| {}).unwrap();
     assert!(pushed.snaps.iter().all(|s| (s.at - b).abs() > 1e-4), "a 0.3 N load moves the fold");
+}
+
+/// A twisting moment at the tip of the paper's bistable robot, ramped up and back: the robot
+/// snaps when its branch ends (the fold bisected in the load scale) and stays on the other
+/// branch when the moment is removed.
+#[test]
+fn a_load_sweep_snaps_at_a_fold_and_keeps_the_other_branch() {
+    let (robot, cfg) = paper(10.0);
+    let values = cannula_core::sweep::ramp(0.0, 2.0 * PI, 5f64.to_radians(), false);
+    let c = Continuation { solver: ShootingSolver { max_step: STEP, ..Default::default() }, ..Default::default() };
+    let start = c.start(&robot, &Input::Alpha(1).apply(&cfg, values[0])).unwrap();
+    let fold = c.sweep(&robot, &cfg, Input::Alpha(1), &values, start).unwrap().snaps[0].at;
+    let sweeper = LoadedSweeper { solver: solver(), ..Default::default() };
+    let at = Input::Alpha(1).apply(&cfg, fold - 0.1);
+    let none = Loads::none(2);
+    let s0 = sweeper.start(&robot, &at, &none).unwrap();
+    let tangent = s0.equilibrium.shape.tip_frame().column(2).into_owned();
+    let loads = Loads { tip_moment: -0.2 * tangent, ..none };
+    let scale = cannula_core::sweep::ramp(0.0, 1.0, 0.05, true);
+    let first = s0.equilibrium.shape.tip_position();
+    let sw = sweeper.sweep(&robot, (&at, &loads), LoadedInput::LoadScale, &scale, s0, &|_| {}).unwrap();
+    assert_eq!(sw.snaps.len(), 1, "one snap on the way up, none back");
+    let snap = &sw.snaps[0];
+    assert!(snap.bracket <= sweeper.fold_tolerance && snap.at > 0.0 && snap.at < 1.0, "fold at t = {}", snap.at);
+    assert!(snap.after.equilibrium.stability.stable && snap.before.equilibrium.stability.stable);
+    assert!(snap.energy_released.is_nan(), "a dead moment has no potential: the energy change is undefined");
+    let last = sw.steps.last().unwrap();
+    assert_eq!(last.value, 0.0);
+    let moved = (last.equilibrium.equilibrium.shape.tip_position() - first).norm();
+    assert!(moved > 1e-3, "unloaded again, the robot stays on the other branch ({moved} m from the start)");
 }

@@ -78,20 +78,44 @@ impl LoadedSweeper {
     }
 
     /// Every equilibrium found under `loads` at `cfg`, sorted by potential energy: each
-    /// equilibrium of the unloaded search continued in the load, converged ones only,
-    /// duplicates removed.
-    pub fn equilibria(&self, robot: &Robot, cfg: &Configuration, loads: &Loads) -> Result<Vec<LoadedEquilibrium>> {
+    /// equilibrium of the unloaded search continued in the load, and with `near` (a nearby
+    /// loaded state, e.g. at a fold) Newton from `near`'s tip frame with its tip angles moved on a
+    /// grid of `search.per_turn` points per turn for each tube (at most `search.max_starts`
+    /// starts). Converged ones only, duplicates removed.
+    pub fn equilibria(
+        &self,
+        robot: &Robot,
+        cfg: &Configuration,
+        loads: &Loads,
+        near: Option<&LoadedStart>,
+    ) -> Result<Vec<LoadedEquilibrium>> {
         let prob = Problem::new(robot, cfg)?;
         let (unloaded, _) = self.solver.shooting.equilibria(&prob, &self.search);
         let none = Loads::none(robot.len());
         let mut out: Vec<LoadedEquilibrium> = Vec::new();
-        for e in &unloaded {
-            let le = self.solver.solve_ramped(&prob, loads, (&none, &LoadedStart::from_equilibrium(e)))?;
+        let mut keep = |le: LoadedEquilibrium, out: &mut Vec<LoadedEquilibrium>| {
             let known = out.iter().any(|o| {
                 max_abs_diff(&o.equilibrium.tip_angles, &le.equilibrium.tip_angles) < crate::tolerance::SAME_EQUILIBRIUM
             });
             if le.equilibrium.convergence.converged && !known {
                 out.push(le);
+            }
+        };
+        for e in &unloaded {
+            keep(self.solver.solve_ramped(&prob, loads, (&none, &LoadedStart::from_equilibrium(e)))?, &mut out);
+        }
+        if let Some(near) = near {
+            let n = robot.len();
+            let per = self.search.per_turn.max(1);
+            let total = per.saturating_pow(n as u32).min(self.search.max_starts.max(1));
+            for code in 0..total {
+                let mut x = near.clone();
+                let mut c = code;
+                for a in x.tip_angles.iter_mut() {
+                    *a += std::f64::consts::TAU * (c % per) as f64 / per as f64;
+                    c /= per;
+                }
+                keep(self.solver.solve(&prob, loads, &x)?, &mut out);
             }
         }
         out.sort_by(|a, b| a.potential_energy().total_cmp(&b.potential_energy()));
@@ -111,7 +135,7 @@ impl LoadedSweeper {
                 return Ok(le);
             }
         }
-        self.equilibria(robot, cfg, loads)?.into_iter().find(|e| e.equilibrium.stability.stable).ok_or_else(|| {
+        self.equilibria(robot, cfg, loads, None)?.into_iter().find(|e| e.equilibrium.stability.stable).ok_or_else(|| {
             Error::Continuation {
                 at: f64::NAN,
                 reason: "no stable loaded equilibrium at the start of the sweep".into(),
@@ -174,7 +198,7 @@ impl Branch for Loaded<'_> {
         let (c, l) = self.input.apply(self.cfg, self.loads, v);
         let x = &near.equilibrium.tip_angles;
         self.s
-            .equilibria(self.robot, &c, &l)?
+            .equilibria(self.robot, &c, &l, Some(&near.start))?
             .into_iter()
             .filter(|e| e.equilibrium.stability.stable)
             .min_by(|a, b| {
@@ -183,7 +207,13 @@ impl Branch for Loaded<'_> {
             .ok_or_else(|| Error::Continuation { at: v, reason: "no stable loaded equilibrium after the fold".into() })
     }
 
+    /// The potential energy; NaN under a tip moment (a dead moment has no potential, so the
+    /// energy a snap releases is undefined).
     fn energy(state: &LoadedEquilibrium) -> f64 {
-        state.potential_energy()
+        if state.loads.tip_moment == nalgebra::Vector3::zeros() {
+            state.potential_energy()
+        } else {
+            f64::NAN
+        }
     }
 }
