@@ -71,22 +71,15 @@ pub enum Unit {
 }
 
 impl Unit {
-    /// SI value of `v` written in this unit.
+    /// SI value of `v` written in this unit (m, rad, N·m², N, N·m, m/s², kg/m³ and plain numbers
+    /// are SI already).
     pub fn to_si(self, v: f64) -> f64 {
         match self {
             Unit::Mm => from_mm(v),
             Unit::Deg => from_deg(v),
             Unit::PerMm => from_per_mm(v),
             Unit::Gpa => from_gpa(v),
-            Unit::M
-            | Unit::Rad
-            | Unit::Nm2
-            | Unit::N
-            | Unit::Nm
-            | Unit::MPerS2
-            | Unit::KgPerM3
-            | Unit::Scale
-            | Unit::One => v,
+            _ => v,
         }
     }
 
@@ -97,15 +90,7 @@ impl Unit {
             Unit::Deg => to_deg(v),
             Unit::PerMm => to_per_mm(v),
             Unit::Gpa => v / GPA,
-            Unit::M
-            | Unit::Rad
-            | Unit::Nm2
-            | Unit::N
-            | Unit::Nm
-            | Unit::MPerS2
-            | Unit::KgPerM3
-            | Unit::Scale
-            | Unit::One => v,
+            _ => v,
         }
     }
 

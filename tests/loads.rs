@@ -152,6 +152,11 @@ fn bad_loads_name_the_key_and_the_reason() {
         "loads.density_kg_per_m3",
     );
     expect_failure("unknown", &good.replace("[loads]", "[loads]\nwind = 3"), "unknown field `wind`");
+    expect_failure(
+        "huge",
+        &good.replace("tip_force_n = [0.3, 0.0, 0.0]", "tip_force_n = [3e6, 0.0, 0.0]"),
+        "limits.max_load_number",
+    );
     let three = std::fs::read_to_string(repo("scenes/three-tube.toml")).unwrap();
     let no_loads = three.replace(
         "[actuation]",

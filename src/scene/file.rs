@@ -162,6 +162,7 @@ pub(crate) struct LimitsFile {
     pub(crate) max_configurations: u64,
     pub(crate) max_nodes_per_shape: u64,
     pub(crate) max_bending_turns: f64,
+    pub(crate) max_load_number: f64,
 }
 
 impl Default for LimitsFile {
@@ -171,6 +172,7 @@ impl Default for LimitsFile {
             max_configurations: d.max_configurations as u64,
             max_nodes_per_shape: d.max_nodes_per_shape as u64,
             max_bending_turns: d.max_bending_turns,
+            max_load_number: d.max_load_number,
         }
     }
 }

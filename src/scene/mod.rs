@@ -143,10 +143,18 @@ pub struct Limits {
     pub max_nodes_per_shape: usize,
     /// Turns of precurvature of one tube, κ × curved length / 2π.
     pub max_bending_turns: f64,
+    /// Largest dimensionless load on the softest tube, with L its length in front of the plate at
+    /// β = 0: F L²/EI (tip force), M L/EI (tip moment), w L³/EI (all weights together).
+    pub max_load_number: f64,
 }
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_configurations: 10_000, max_nodes_per_shape: 20_000, max_bending_turns: 10.0 }
+        Limits {
+            max_configurations: 10_000,
+            max_nodes_per_shape: 20_000,
+            max_bending_turns: 10.0,
+            max_load_number: 100.0,
+        }
     }
 }

@@ -27,7 +27,7 @@ pub fn parse(text: &str) -> Result<Scene> {
         toml::from_str(text).map_err(|e| SceneError::Format { reason: e.to_string().trim_end().to_string() })?;
     let limits = limits(&f.limits)?;
     let robot = robot(&f.tubes, &limits)?;
-    let loads = f.loads.as_ref().map(|l| loads(l, &robot)).transpose()?;
+    let loads = f.loads.as_ref().map(|l| loads(l, &robot, &limits)).transpose()?;
     let actuation = actuation(&f.actuation, &robot, &limits, loads.is_some())?;
     if f.models.run.is_empty() {
         return Err(SceneError::field("models.run", None, "lists no model"));
@@ -77,6 +77,7 @@ fn limits(l: &LimitsFile) -> Result<Limits> {
         max_configurations: count("max_configurations", l.max_configurations)?,
         max_nodes_per_shape: count("max_nodes_per_shape", l.max_nodes_per_shape)?,
         max_bending_turns: positive("limits.max_bending_turns", l.max_bending_turns, Unit::One)?,
+        max_load_number: positive("limits.max_load_number", l.max_load_number, Unit::One)?,
     })
 }
 
@@ -331,7 +332,7 @@ fn markers(m: &MarkersFile, n: usize) -> Result<MarkerSource> {
 }
 
 /// The `[loads]` section: three components per vector, finite; densities positive.
-fn loads(l: &LoadsFile, robot: &Robot) -> Result<Loads> {
+fn loads(l: &LoadsFile, robot: &Robot, limits: &Limits) -> Result<Loads> {
     let n = robot.len();
     let vector = |key: &str, v: &Option<Vec<f64>>, unit: Unit| -> Result<nalgebra::Vector3<f64>> {
         match v {
@@ -358,9 +359,34 @@ fn loads(l: &LoadsFile, robot: &Robot) -> Result<Loads> {
         }
     };
     let g = vector("gravity_m_per_s2", &l.gravity_m_per_s2, Unit::MPerS2)?;
-    Ok(Loads {
+    let loads = Loads {
         tip_force: vector("tip_force_n", &l.tip_force_n, Unit::N)?,
         tip_moment: vector("tip_moment_nm", &l.tip_moment_nm, Unit::Nm)?,
         distributed: Loads::weights(robot, &density, g),
-    })
+    };
+    // Bounded work: a load that would fold the softest tube many times over is refused.
+    let (ei, len) = robot
+        .tubes()
+        .iter()
+        .map(|t| (t.bending_stiffness, t.length()))
+        .fold((f64::INFINITY, 0.0_f64), |(e, l), (te, tl)| (e.min(te), l.max(tl)));
+    let weight: f64 = loads.distributed.iter().map(|w| w.norm()).sum();
+    for (key, unit, v, number) in [
+        ("tip_force_n", Unit::N, loads.tip_force.norm(), loads.tip_force.norm() * len * len / ei),
+        ("tip_moment_nm", Unit::Nm, loads.tip_moment.norm(), loads.tip_moment.norm() * len / ei),
+        ("gravity_m_per_s2", Unit::MPerS2, g.norm(), weight * len.powi(3) / ei),
+    ] {
+        if number > limits.max_load_number {
+            return Err(SceneError::field(
+                format!("loads.{key}"),
+                Some(format!("|{}| = {}", key, show(v, unit))),
+                format!(
+                    "is {number:.3e} in units of the softest tube's stiffness (F L²/EI, M L/EI or w L³/EI with L = {}), more than limits.max_load_number = {}; raise the limit in [limits] if this is meant",
+                    show(len, Unit::Mm),
+                    limits.max_load_number
+                ),
+            ));
+        }
+    }
+    Ok(loads)
 }

@@ -93,7 +93,7 @@ impl LoadedSweeper {
         let (unloaded, _) = self.solver.shooting.equilibria(&prob, &self.search);
         let none = Loads::none(robot.len());
         let mut out: Vec<LoadedEquilibrium> = Vec::new();
-        let mut keep = |le: LoadedEquilibrium, out: &mut Vec<LoadedEquilibrium>| {
+        let keep = |le: LoadedEquilibrium, out: &mut Vec<LoadedEquilibrium>| {
             let known = out.iter().any(|o| {
                 max_abs_diff(&o.equilibrium.tip_angles, &le.equilibrium.tip_angles) < crate::tolerance::SAME_EQUILIBRIUM
             });
@@ -135,12 +135,12 @@ impl LoadedSweeper {
                 return Ok(le);
             }
         }
-        self.equilibria(robot, cfg, loads, None)?.into_iter().find(|e| e.equilibrium.stability.stable).ok_or_else(|| {
-            Error::Continuation {
+        self.equilibria(robot, cfg, loads, None)?.into_iter().find(|e| e.equilibrium.stability.stable).ok_or_else(
+            || Error::Continuation {
                 at: f64::NAN,
                 reason: "no stable loaded equilibrium at the start of the sweep".into(),
-            }
-        })
+            },
+        )
     }
 
     /// Sweeps `input` through `values` from the stable equilibrium `start` at `values[0]`.
