@@ -6,6 +6,7 @@
 mod cli;
 
 use anyhow::{bail, Context, Result};
+use cannula::measurement::registration::Rigid;
 use cannula::measurement::{fit, markers};
 use cannula::recording;
 use cannula::report::{self, Columns, Digest, JsonStream, ReportBuilder};
@@ -85,9 +86,18 @@ enum Command {
         /// Comma-separated parameters: nu, kappa:<tube>, stiffness:<tube>, offset:<tube>, lag:<tube>, beta_lag:<tube>.
         #[arg(long, value_delimiter = ',', required = true)]
         params: Vec<String>,
-        /// Fit a rigid registration inside the loop (test errors use the training registration).
+        /// Fit a rigid registration inside the loop (test errors use the training registration);
+        /// without it a `[markers.registration]` of the scene is held fixed.
         #[arg(long)]
         register: bool,
+        /// Training rows (`a..b` or `i,j,k`, indices into the selected marker rows); default
+        /// `markers.train_rows`, else every ~10th row (or the rows --test leaves).
+        #[arg(long)]
+        train: Option<String>,
+        /// Test rows (same syntax); default `markers.test_rows`, else the row 5 after each
+        /// training row (or the rows --train leaves).
+        #[arg(long)]
+        test: Option<String>,
         /// Calibrated scene to write.
         #[arg(short, long)]
         output: Option<PathBuf>,
@@ -162,14 +172,30 @@ fn read_markers(l: &Loaded) -> Result<Option<Vec<markers::Marker>>> {
         l.scene.limits.max_configurations,
     )
     .with_context(|| l.origin.clone())?;
-    if let Some(sel) = &m.registration_rows {
-        sel.within(rows.len(), "the selected marker rows")
-            .map_err(|r| anyhow::anyhow!("{}: markers.registration_rows {r}", l.origin))?;
+    for (key, sel) in
+        [("registration_rows", &m.registration_rows), ("train_rows", &m.train_rows), ("test_rows", &m.test_rows)]
+    {
+        if let Some(sel) = sel {
+            sel.within(rows.len(), "the selected marker rows")
+                .map_err(|r| anyhow::anyhow!("{}: markers.{key} {r}", l.origin))?;
+        }
     }
+    // A fixed registration: from here on the markers are in the robot's frame.
+    let rows = match &m.registration {
+        Some(reg) => rows.iter().map(|r| r.in_model_frame(reg)).collect(),
+        None => rows,
+    };
     Ok(Some(rows))
 }
 
-fn fit(l: &Loaded, params: &[String], register: bool, output: Option<&Path>, format: Format) -> Result<()> {
+fn fit(
+    l: &Loaded,
+    params: &[String],
+    register: bool,
+    (train, test): (Option<&str>, Option<&str>),
+    output: Option<&Path>,
+    format: Format,
+) -> Result<()> {
     let markers = read_markers(l)?.with_context(|| format!("{}: the scene has no [markers] section", l.origin))?;
     let (Some(original), Some(source)) = (&l.text, &l.scene.markers) else {
         bail!("{}: fit needs a scene file with a [markers] section", l.origin);
@@ -177,7 +203,23 @@ fn fit(l: &Loaded, params: &[String], register: bool, output: Option<&Path>, for
     // Checked before the fit runs: a bad output is not found out after minutes of work.
     let out_file = output.map(Output::new).transpose()?;
     let params = params.iter().map(|p| fit::Param::parse(p.trim(), &l.scene.robot)).collect::<Result<Vec<_>, _>>()?;
-    let (train, test) = fit::default_split(markers.len());
+    let chosen = |flag: &str,
+                  cli: Option<&str>,
+                  scene: &Option<markers::RowSelection>|
+     -> Result<Option<markers::RowSelection>> {
+        let sel = match cli {
+            Some(t) => Some(markers::RowSelection::parse(t).map_err(|r| anyhow::anyhow!("--{flag} {t:?}: {r}"))?),
+            None => scene.clone(),
+        };
+        if let Some(s) = &sel {
+            s.within(markers.len(), "the selected marker rows")
+                .map_err(|r| anyhow::anyhow!("--{flag} / markers.{flag}_rows {r}"))?;
+        }
+        Ok(sel)
+    };
+    let (train_sel, test_sel) = (chosen("train", train, &source.train_rows)?, chosen("test", test, &source.test_rows)?);
+    let (train, test) =
+        fit::split(markers.len(), train_sel.as_ref(), test_sel.as_ref()).with_context(|| l.origin.clone())?;
     let spec = fit::FitSpec { params, train, test, register, max_step: l.scene.options.max_step };
     let out = fit::fit(&l.scene.robot, &source.input, &markers, &spec)
         .with_context(|| format!("{}: fit failed", l.origin))?;
@@ -190,7 +232,17 @@ fn fit(l: &Loaded, params: &[String], register: bool, output: Option<&Path>, for
         // The marker path is made absolute: the calibrated scene may live elsewhere.
         let markers_path = l.dir.clone().unwrap_or_default().join(&source.file);
         let markers_path = markers_path.canonicalize().ok().map(|p| p.display().to_string());
-        let toml = scene::write::calibrated_toml(original, &out.robot, &out.input, markers_path.as_deref(), &text)?;
+        // The registration the comparison needs: the fitted one after the scene's fixed one.
+        let fixed = source.registration.unwrap_or_else(Rigid::identity);
+        let registration = if register { Some(out.after.registration.then(&fixed)) } else { source.registration };
+        let calibrated = scene::write::Calibrated {
+            robot: &out.robot,
+            input: &out.input,
+            markers_file: markers_path.as_deref(),
+            registration: registration.as_ref(),
+            rows: (&spec.train, &spec.test),
+        };
+        let toml = scene::write::calibrated_toml(original, &calibrated, &text)?;
         let shown = file.target().display().to_string();
         file.write_all(&toml)?;
         eprintln!("wrote {shown}");
@@ -427,9 +479,8 @@ fn main() -> std::process::ExitCode {
         Command::Solve { scene, format, shape, summary } => {
             load(Some(&scene), max).and_then(|l| solve(&l, format, shape, summary.as_deref()))
         }
-        Command::Fit { scene, params, register, output, format } => {
-            load(Some(&scene), max).and_then(|l| fit(&l, &params, register, output.as_deref(), format))
-        }
+        Command::Fit { scene, params, register, train, test, output, format } => load(Some(&scene), max)
+            .and_then(|l| fit(&l, &params, register, (train.as_deref(), test.as_deref()), output.as_deref(), format)),
         Command::Scenes => {
             let mut text = String::new();
             for (name, body) in scene::EMBEDDED {

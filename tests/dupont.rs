@@ -116,8 +116,8 @@ fn a_fit_on_training_rows_improves_the_test_rows() {
     let (train, test) = fit::default_split(markers.len());
     assert!(train.iter().all(|t| !test.contains(t)));
     let params =
-        ["nu", "stiffness:tube3", "kappa:tube3"].iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
-    let spec = fit::FitSpec { params, train, test, register: false, max_step: 1e-3 };
+        ["ratio", "stiffness:tube3", "kappa:tube3"].iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
+    let spec = fit::FitSpec { params, train: train.clone(), test: test.clone(), register: false, max_step: 1e-3 };
     let out = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
     eprintln!(
         "test raw mean {:.3} → {:.3} mm; fitted {:?} ± {:?}",
@@ -125,8 +125,15 @@ fn a_fit_on_training_rows_improves_the_test_rows() {
     );
     assert!(out.after.test_raw.tip_mm.mean < out.before.test_raw.tip_mm.mean - 0.3);
     assert!(out.std_error.iter().all(|s| s.is_finite() && *s > 0.0));
-    // The data README's F1 fit wants a torsionally stiffer robot (ν < 0) and a softer tube 3.
-    assert!(out.fitted[0] < 0.0 && out.fitted[1] < 0.2857);
+    // The data README's F1 fit wants a torsionally stiffer robot (EI/GJ < 1, i.e. "ν < 0") and a
+    // softer tube 3; asked for ν itself, the fit keeps it admissible, pinned at 0, and says so.
+    assert!(out.fitted[0] < 1.0 && out.fitted[1] < 0.2857);
+    let params =
+        ["nu", "stiffness:tube3", "kappa:tube3"].iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
+    let spec = fit::FitSpec { params, train, test, register: false, max_step: 1e-3 };
+    let nu = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
+    assert!(nu.fitted[0] >= 0.0 && nu.fitted[0] < 1e-6, "ν = {}", nu.fitted[0]);
+    assert!(nu.warnings.iter().any(|w| w.starts_with("nu") && w.contains("pinned")), "{:?}", nu.warnings);
 }
 
 #[test]
@@ -173,5 +180,28 @@ fn fit_command_writes_a_calibrated_scene_that_loads() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // ... and reproduces the fit's test errors: the registration and the row split are in it.
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let bt = s["marker_summary"].as_array().unwrap().iter().find(|m| m["model"] == "bending_torsion").unwrap();
+    let solved = bt["registration"]["test_raw"]["tip_mm"]["mean"].as_f64().unwrap();
+    let fitted = v["after"]["test_registered"]["tip_mm"]["mean"].as_f64().unwrap();
+    assert!((solved - fitted).abs() < 1e-9, "solve gives {solved} mm on the test rows, the fit reported {fitted} mm");
+    assert!(cal.markers.as_ref().unwrap().registration.is_some());
+    assert!(!text.contains("poisson_ratio"), "explicit stiffnesses replace the material constants");
+    // A user's split: train on the first half of the trajectory, test on the second.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["fit", scene, "--params", "lag:tube2", "--register", "--format", "json", "--train", "0..435"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["train_row_indices"].as_array().unwrap().len(), 435);
+    assert_eq!(v["test_row_indices"].as_array().unwrap().len(), 435);
+    assert_eq!(v["test_row_indices"][0], 435);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["fit", scene, "--params", "lag:tube2,lag:tube2"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("twice"));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -25,9 +25,11 @@ pub enum Param {
     Curvature(usize),
     /// Bending stiffness EI of tube i (GJ follows with the tube's EI/GJ ratio) [N·m²].
     Stiffness(usize),
-    /// Common torsional compliance ν with EI/GJ = 1 + ν for every tube (an effective Poisson's
-    /// ratio; it may leave the physical range and absorb unmodelled effects).
+    /// Poisson's ratio ν of every tube (EI/GJ = 1 + ν), kept in its physical range (0, 0.5).
     Poisson,
+    /// The *effective* ratio EI/GJ of every tube, any positive value (asked for explicitly:
+    /// `ratio`; a value below 1 or above 1.5 is no Poisson's ratio of an isotropic tube).
+    EffectiveRatio,
     /// Zero offset of α_i [rad].
     AlphaOffset(usize),
     /// Direction-dependent lag of α_i [rad].
@@ -44,6 +46,9 @@ impl Param {
         if s == "nu" {
             return Ok(Param::Poisson);
         }
+        if s == "ratio" {
+            return Ok(Param::EffectiveRatio);
+        }
         let (kind, tube) = s.split_once(':').ok_or_else(|| bad(format!("{s:?}: expected nu or kind:tube")))?;
         let i = robot
             .tubes()
@@ -57,7 +62,9 @@ impl Param {
             "lag" => Param::AlphaLag(i),
             "beta_lag" => Param::BetaLag(i),
             k => {
-                return Err(bad(format!("{s:?}: unknown kind {k:?} (kappa, stiffness, offset, lag, beta_lag, or nu)")))
+                return Err(bad(format!(
+                    "{s:?}: unknown kind {k:?} (kappa, stiffness, offset, lag, beta_lag, or nu, ratio)"
+                )))
             }
         })
     }
@@ -69,6 +76,7 @@ impl Param {
             Param::Curvature(i) => format!("kappa:{} [1/m]", t(i)),
             Param::Stiffness(i) => format!("stiffness:{} [N m^2]", t(i)),
             Param::Poisson => "nu [-]".into(),
+            Param::EffectiveRatio => "ratio EI/GJ (effective) [-]".into(),
             Param::AlphaOffset(i) => format!("offset:{} [rad]", t(i)),
             Param::AlphaLag(i) => format!("lag:{} [rad]", t(i)),
             Param::BetaLag(i) => format!("beta_lag:{} [m]", t(i)),
@@ -81,19 +89,42 @@ impl Param {
             Param::Curvature(i) => t[i].precurvature,
             Param::Stiffness(i) => t[i].bending_stiffness,
             Param::Poisson => t[0].bending_stiffness / t[0].torsional_stiffness - 1.0,
+            Param::EffectiveRatio => t[0].bending_stiffness / t[0].torsional_stiffness,
             Param::AlphaOffset(i) => input.alpha_offset[i],
             Param::AlphaLag(i) => input.alpha_lag[i],
             Param::BetaLag(i) => input.beta_lag[i],
         }
     }
 
-    /// Typical magnitude, for scaling the LM variables.
-    fn scale(&self, nominal: f64) -> f64 {
+    /// The admissible range as a map from the free LM variable u (u = 0 at `nominal`):
+    /// positive quantities as nominal·e^u, ν as 0.5/(1 + e^−u) ∈ (0, 0.5), input offsets and lags
+    /// linearly on their typical scale. Returns (value, dvalue/du).
+    fn value(&self, u: f64, nominal: f64) -> (f64, f64) {
         match *self {
-            Param::Curvature(_) | Param::Stiffness(_) => nominal.abs().max(1e-12),
-            Param::Poisson => 1.0,
-            Param::AlphaOffset(_) | Param::AlphaLag(_) => 0.1,
-            Param::BetaLag(_) => 1e-3,
+            Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio => {
+                let v = nominal * u.exp();
+                (v, v)
+            }
+            Param::Poisson => {
+                let z = u + (2.0 * nominal / (1.0 - 2.0 * nominal)).ln();
+                let v = 0.5 / (1.0 + (-z).exp());
+                (v, 2.0 * v * (0.5 - v))
+            }
+            Param::AlphaOffset(_) | Param::AlphaLag(_) => (nominal + 0.1 * u, 0.1),
+            Param::BetaLag(_) => (nominal + 1e-3 * u, 1e-3),
+        }
+    }
+
+    /// Why `nominal` cannot start a fit of this parameter in its admissible form, if it cannot.
+    fn inadmissible(&self, nominal: f64) -> Option<String> {
+        match *self {
+            Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio if nominal.is_nan() || nominal <= 0.0 => {
+                Some(format!("starts at {nominal}: only a positive value can be fitted (it stays positive)"))
+            }
+            Param::Poisson if nominal.is_nan() || nominal <= 0.0 || nominal >= 0.5 => Some(format!(
+                "the scene's stiffnesses give ν = EI/GJ − 1 = {nominal:.4}, outside (0, 0.5); fit `ratio` (the effective EI/GJ) instead"
+            )),
+            _ => None,
         }
     }
 }
@@ -113,18 +144,23 @@ pub fn apply(params: &[Param], values: &[f64], robot: &Robot, input: &InputModel
             Param::AlphaOffset(i) => inp.alpha_offset[i] = v,
             Param::AlphaLag(i) => inp.alpha_lag[i] = v,
             Param::BetaLag(i) => inp.beta_lag[i] = v,
-            Param::Poisson => {}
+            Param::Poisson | Param::EffectiveRatio => {}
         }
     }
-    if let Some(k) = params.iter().position(|p| *p == Param::Poisson) {
-        if values[k] <= -1.0 {
+    let ratio = params.iter().zip(values).find_map(|(p, &v)| match p {
+        Param::Poisson => Some(1.0 + v),
+        Param::EffectiveRatio => Some(v),
+        _ => None,
+    });
+    if let Some(r) = ratio {
+        if r.is_nan() || r <= 0.0 {
             return Err(MeasurementError::Parameter {
-                param: "nu".into(),
-                reason: format!("{} gives a negative torsional stiffness", values[k]),
+                param: "ratio".into(),
+                reason: format!("EI/GJ = {r} is not positive"),
             });
         }
         for t in tubes.iter_mut() {
-            t.torsional_stiffness = t.bending_stiffness / (1.0 + values[k]);
+            t.torsional_stiffness = t.bending_stiffness / r;
         }
     }
     Ok((Robot::new(tubes)?, inp))
@@ -202,6 +238,28 @@ pub fn default_split(n: usize) -> (Vec<usize>, Vec<usize>) {
     (train, test)
 }
 
+/// The training and test rows among `n` marker rows: as selected (each defaulting to the rows
+/// the other leaves), or the default split when neither is given. Overlap is an error.
+pub fn split(
+    n: usize,
+    train: Option<&super::markers::RowSelection>,
+    test: Option<&super::markers::RowSelection>,
+) -> Result<(Vec<usize>, Vec<usize>)> {
+    let (train, test) = match (train, test) {
+        (None, None) => default_split(n),
+        (Some(a), None) => (a.indices(n), (0..n).filter(|&i| !a.contains(i)).collect()),
+        (None, Some(b)) => ((0..n).filter(|&i| !b.contains(i)).collect(), b.indices(n)),
+        (Some(a), Some(b)) => (a.indices(n), b.indices(n)),
+    };
+    if let Some(r) = train.iter().find(|r| test.contains(r)) {
+        return Err(MeasurementError::Fit { reason: format!("training and test rows overlap (row {r} is in both)") });
+    }
+    if train.len() < 3 {
+        return Err(MeasurementError::Fit { reason: format!("{} training rows: need at least 3", train.len()) });
+    }
+    Ok((train, test))
+}
+
 /// Errors of a parameter set on both subsets.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SubsetErrors {
@@ -217,6 +275,9 @@ pub struct SubsetErrors {
     pub registration_angle_deg: f64,
     /// Translation of the training registration [mm].
     pub registration_translation_mm: [f64; 3],
+    /// The training registration (model frame → the markers' frame).
+    #[serde(skip)]
+    pub registration: Rigid,
 }
 
 /// Outcome of a fit.
@@ -242,6 +303,45 @@ pub struct FitOutcome {
     pub termination: String,
     /// Residual evaluations.
     pub evaluations: usize,
+    /// Parameters the rows do not determine: a standard error above the value, or a pair
+    /// correlated beyond [`MAX_CORRELATION`].
+    pub warnings: Vec<String>,
+}
+
+/// Correlations beyond this are reported: the two parameters trade off against each other.
+pub const MAX_CORRELATION: f64 = 0.95;
+
+/// The identifiability warnings of a fit.
+fn identifiability(
+    names: &[String],
+    values: &[f64],
+    se: &[f64],
+    cov: Option<&DMatrix<f64>>,
+    pinned: &[bool],
+) -> Vec<String> {
+    let mut w = Vec::new();
+    for k in (0..names.len()).filter(|&k| !pinned[k]) {
+        if se[k].is_nan() || se[k] > values[k].abs() {
+            w.push(format!(
+                "{}: standard error {:.3e} exceeds the value {:.3e}: not determined by these rows (drop it or add rows that excite it)",
+                names[k], se[k], values[k]
+            ));
+        }
+    }
+    if let Some(c) = cov {
+        for a in (0..names.len()).filter(|&k| !pinned[k]) {
+            for b in (a + 1..names.len()).filter(|&k| !pinned[k]) {
+                let rho = c[(a, b)] / (c[(a, a)] * c[(b, b)]).sqrt();
+                if rho.abs() > MAX_CORRELATION {
+                    w.push(format!(
+                        "{} and {} correlate at {rho:.3}: the rows do not tell them apart",
+                        names[a], names[b]
+                    ));
+                }
+            }
+        }
+    }
+    w
 }
 
 /// Evaluates a parameter set on both subsets.
@@ -259,6 +359,7 @@ pub fn evaluate(pred: &Predictor, robot: &Robot, input: &InputModel, spec: &FitS
         test_registered: errors(&te, &mte, &reg),
         registration_angle_deg: reg.angle_deg(),
         registration_translation_mm: reg.translation.map(to_mm).into(),
+        registration: reg,
     })
 }
 
@@ -268,7 +369,7 @@ struct Calibration<'p, 'a> {
     spec: &'p FitSpec,
     robot: &'p Robot,
     input: &'p InputModel,
-    scale: Vec<f64>,
+    nominal: Vec<f64>,
     x: DVector<f64>,
     evaluations: RefCell<usize>,
 }
@@ -276,7 +377,8 @@ struct Calibration<'p, 'a> {
 impl Calibration<'_, '_> {
     fn residuals_at(&self, x: &DVector<f64>) -> Option<DVector<f64>> {
         *self.evaluations.borrow_mut() += 1;
-        let values: Vec<f64> = x.iter().zip(&self.scale).map(|(a, s)| a * s).collect();
+        let values: Vec<f64> =
+            self.spec.params.iter().zip(x.iter()).zip(&self.nominal).map(|((p, u), v0)| p.value(*u, *v0).0).collect();
         let (robot, input) = apply(&self.spec.params, &values, self.robot, self.input).ok()?;
         let p = self.pred.predict(&robot, &input, &self.spec.train).ok()?;
         let meas: Vec<_> = self.spec.train.iter().map(|&r| self.pred.markers[r].tip).collect();
@@ -314,7 +416,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Calibration<'_, '_> {
     }
 
     fn jacobian(&self) -> Option<DMatrix<f64>> {
-        // Central differences in the scaled variables.
+        // Central differences in the free variables.
         let h = 1e-5;
         let r0 = self.residuals_at(&self.x)?;
         let mut j = DMatrix::zeros(r0.len(), self.x.len());
@@ -368,15 +470,28 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
     }
     let pred = Predictor::new(markers, spec.max_step);
     let nominal: Vec<f64> = spec.params.iter().map(|p| p.get(robot, input)).collect();
-    let scale: Vec<f64> = spec.params.iter().zip(&nominal).map(|(p, v)| p.scale(*v)).collect();
+    for (p, v) in spec.params.iter().zip(&nominal) {
+        if let Some(reason) = p.inadmissible(*v) {
+            return Err(MeasurementError::Parameter { param: p.name(robot), reason });
+        }
+    }
+    if spec.params.contains(&Param::Poisson) && spec.params.contains(&Param::EffectiveRatio) {
+        return Err(MeasurementError::Parameter {
+            param: "nu, ratio".into(),
+            reason: "both set EI/GJ of every tube: fit one of them".into(),
+        });
+    }
     let before = evaluate(&pred, robot, input, spec)?;
-    let x0 = DVector::from_iterator(nominal.len(), nominal.iter().zip(&scale).map(|(v, s)| v / s));
+    let x0 = DVector::zeros(nominal.len());
     let problem =
-        Calibration { pred: &pred, spec, robot, input, scale: scale.clone(), x: x0, evaluations: RefCell::new(0) };
+        Calibration { pred: &pred, spec, robot, input, nominal: nominal.clone(), x: x0, evaluations: RefCell::new(0) };
     let (problem, report) = LevenbergMarquardt::new().with_patience(30).minimize(problem);
     let xs = problem.x.clone();
-    let fitted: Vec<f64> = xs.iter().zip(&scale).map(|(a, s)| a * s).collect();
-    // Uncertainty: covariance s² (JᵀJ)⁻¹ in scaled variables, mapped back.
+    let mapped: Vec<(f64, f64)> =
+        spec.params.iter().zip(xs.iter()).zip(&nominal).map(|((p, u), v0)| p.value(*u, *v0)).collect();
+    let fitted: Vec<f64> = mapped.iter().map(|m| m.0).collect();
+    // Uncertainty: covariance s² (JᵀJ)⁻¹ in the free variables, mapped to the values by the
+    // derivative of the map (delta method).
     let r = problem
         .residuals()
         .ok_or_else(|| MeasurementError::Fit { reason: "residuals failed at the solution".into() })?;
@@ -384,14 +499,54 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
         problem.jacobian().ok_or_else(|| MeasurementError::Fit { reason: "Jacobian failed at the solution".into() })?;
     let dof = (r.len() as f64 - xs.len() as f64 - if spec.register { 6.0 } else { 0.0 }).max(1.0);
     let s2 = r.norm_squared() / dof;
-    let cov = (j.transpose() * &j).try_inverse().map(|m| m * s2);
-    let std_error: Vec<f64> =
-        (0..xs.len()).map(|c| cov.as_ref().map(|m| m[(c, c)].max(0.0).sqrt() * scale[c]).unwrap_or(f64::NAN)).collect();
+    // A parameter pinned at the edge of its admissible range (ν → 0 or 0.5, a positive quantity
+    // → 0) has no sensitivity left: it is reported as such and left out of the covariance.
+    let pinned: Vec<bool> = spec
+        .params
+        .iter()
+        .zip(&mapped)
+        .zip(&nominal)
+        .map(|((p, (v, _)), v0)| match p {
+            Param::Poisson => *v < 1e-6 || *v > 0.5 - 1e-6,
+            Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio => *v < 1e-6 * v0,
+            _ => false,
+        })
+        .collect();
+    let free: Vec<usize> = (0..xs.len()).filter(|&c| !pinned[c]).collect();
+    let jf = DMatrix::from_fn(j.nrows(), free.len(), |r, c| j[(r, free[c])]);
+    let cov_free = (jf.transpose() * &jf).try_inverse().map(|m| m * s2);
+    let cov = cov_free.map(|cf| {
+        let mut c = DMatrix::from_element(xs.len(), xs.len(), f64::NAN);
+        for (a, &fa) in free.iter().enumerate() {
+            for (b, &fb) in free.iter().enumerate() {
+                c[(fa, fb)] = cf[(a, b)];
+            }
+        }
+        c
+    });
+    let std_error: Vec<f64> = (0..xs.len())
+        .map(|c| match &cov {
+            Some(m) if !pinned[c] => m[(c, c)].max(0.0).sqrt() * mapped[c].1.abs(),
+            _ => f64::NAN,
+        })
+        .collect();
+    let names: Vec<String> = spec.params.iter().map(|p| p.name(robot)).collect();
+    let mut warnings: Vec<String> = (0..xs.len())
+        .filter(|&c| pinned[c])
+        .map(|c| {
+            format!(
+                "{} = {:.3e} is pinned at the edge of its admissible range: the rows push it beyond (for ν: fit the effective `ratio` to see where)",
+                names[c], fitted[c]
+            )
+        })
+        .collect();
+    warnings.extend(identifiability(&names, &fitted, &std_error, cov.as_ref(), &pinned));
     let (robot_fit, input_fit) = apply(&spec.params, &fitted, robot, input)?;
     let after = evaluate(&pred, &robot_fit, &input_fit, spec)?;
     let evaluations = *problem.evaluations.borrow();
     Ok(FitOutcome {
-        names: spec.params.iter().map(|p| p.name(robot)).collect(),
+        names,
+        warnings,
         nominal,
         fitted,
         std_error,
@@ -402,4 +557,31 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
         termination: termination_text(&report.termination),
         evaluations,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Param;
+
+    /// Every map starts at its nominal value, and ν, stiffness and curvature stay admissible for
+    /// any free variable.
+    #[test]
+    fn admissible_maps_start_at_nominal_and_stay_in_range() {
+        let all =
+            [Param::Poisson, Param::Stiffness(0), Param::Curvature(0), Param::EffectiveRatio, Param::AlphaOffset(0)];
+        for p in all {
+            let v0 = if p == Param::Poisson { 0.3 } else { 2.5 };
+            assert!((p.value(0.0, v0).0 - v0).abs() < 1e-15, "{p:?}");
+            // The derivative is the map's slope.
+            let (h, (_, d)) = (1e-6, p.value(0.3, v0));
+            let fd = (p.value(0.3 + h, v0).0 - p.value(0.3 - h, v0).0) / (2.0 * h);
+            assert!((fd - d).abs() < 1e-6 * d.abs().max(1.0), "{p:?}: {fd} vs {d}");
+        }
+        for u in [-30.0, -5.0, 0.0, 5.0, 30.0] {
+            let nu = Param::Poisson.value(u, 0.3).0;
+            assert!((0.0..0.5).contains(&nu), "ν = {nu} at u = {u}");
+            assert!(Param::Stiffness(0).value(u, 0.2).0 > 0.0 && Param::Curvature(0).value(u, 4.0).0 > 0.0);
+        }
+        assert!(Param::Poisson.inadmissible(-0.3).is_some() && Param::Curvature(0).inadmissible(0.0).is_some());
+    }
 }

@@ -73,6 +73,20 @@ pub struct Marker {
     pub points: Vec<MeasuredPoint>,
 }
 
+impl Marker {
+    /// This row expressed in the model (robot) frame, for a registration `reg` that maps the
+    /// model frame onto the measurement frame: positions through reg⁻¹, the tangent rotated.
+    pub fn in_model_frame(&self, reg: &super::registration::Rigid) -> Marker {
+        let inv = reg.inverse();
+        Marker {
+            tip: inv.apply(&self.tip),
+            tangent: self.tangent.map(|t| inv.rotation * t),
+            points: self.points.iter().map(|p| MeasuredPoint { s: p.s, position: inv.apply(&p.position) }).collect(),
+            ..self.clone()
+        }
+    }
+}
+
 /// Parses rows `rows` (all if `None`; syntax `a..b` or `i,j,k`) of a marker CSV; more than
 /// `max_rows` selected rows, or a selection beyond the file's rows, is an error.
 pub fn parse(
@@ -242,6 +256,22 @@ impl RowSelection {
         match self.last() {
             Some(l) if l >= len => Err(format!("selects row {l}, but {what} has {len} rows (0..{len})")),
             _ => Ok(()),
+        }
+    }
+
+    /// The selected rows among `0..len`, ascending.
+    pub fn indices(&self, len: usize) -> Vec<usize> {
+        (0..len).filter(|&i| self.contains(i)).collect()
+    }
+
+    /// The selection of exactly `rows`, written as the scene syntax parses it (`a..b` when
+    /// contiguous, else `i,j,k`).
+    pub fn text_of(rows: &[usize]) -> String {
+        match (rows.first(), rows.last()) {
+            (Some(&a), Some(&b)) if b + 1 - a == rows.len() && rows.windows(2).all(|w| w[1] == w[0] + 1) => {
+                format!("{a}..{}", b + 1)
+            }
+            _ => rows.iter().map(|r| r.to_string()).collect::<Vec<_>>().join(","),
         }
     }
 

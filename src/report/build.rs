@@ -113,7 +113,9 @@ impl<'a> ReportBuilder<'a> {
     /// The report without its steps (they were returned one by one): snaps, branch changes,
     /// the design check and the marker summaries.
     pub fn finish(self, summary: &RunSummary) -> Report {
-        let registration_rows = self.scene.markers.as_ref().and_then(|m| m.registration_rows.as_ref());
+        let markers = self.scene.markers.as_ref();
+        let registration_rows = markers.and_then(|m| m.registration_rows.as_ref().or(m.train_rows.as_ref()));
+        let test_rows = markers.and_then(|m| m.test_rows.as_ref());
         let marker_summary = if summary.plan.has_markers {
             self.scene
                 .models
@@ -128,7 +130,7 @@ impl<'a> ReportBuilder<'a> {
                         tip_error_mm: s.tip_mm,
                         tip_error_percent_length: s.tip_percent_length,
                         tangent_error_deg: s.tangent_deg,
-                        registration: registration_summary(&self.rows[mi], registration_rows),
+                        registration: registration_summary(&self.rows[mi], registration_rows, test_rows),
                     }
                 })
                 .collect()
@@ -171,13 +173,19 @@ pub fn report(scene: &Scene, run: &Run, with_shape: bool) -> Report {
 }
 
 /// The registration fitted on the chosen rows of one model's marker rows, and its test errors.
-fn registration_summary(pairs: &[(Prediction, Marker)], rows: Option<&RowSelection>) -> Option<RegistrationSummary> {
+/// Test rows: `test` if given, else the rows the registration rows leave.
+fn registration_summary(
+    pairs: &[(Prediction, Marker)],
+    rows: Option<&RowSelection>,
+    test: Option<&RowSelection>,
+) -> Option<RegistrationSummary> {
     if pairs.len() < 10 {
         return None;
     }
-    let (train, test) = match rows {
-        Some(sel) => (0..pairs.len()).partition(|&i| sel.contains(i)),
-        None => default_split(pairs.len()),
+    let (train, test) = match (rows, test) {
+        (Some(sel), Some(t)) => (sel.indices(pairs.len()), t.indices(pairs.len())),
+        (Some(sel), None) => (0..pairs.len()).partition(|&i| sel.contains(i)),
+        (None, _) => default_split(pairs.len()),
     };
     if train.len() < 3 || test.is_empty() {
         return None;

@@ -5,9 +5,11 @@ use crate::measurement::fit::{FitOutcome, FitSpec};
 /// The human-readable report of a calibration.
 pub fn table(out: &FitOutcome, spec: &FitSpec) -> String {
     let mut s = format!(
-        "cannula fit: {} training rows, {} test rows, registration inside the loop: {}\n",
+        "cannula fit: {} training rows ({}), {} test rows ({}), registration inside the loop: {}\n",
         spec.train.len(),
+        crate::measurement::markers::RowSelection::text_of(&spec.train),
         spec.test.len(),
+        crate::measurement::markers::RowSelection::text_of(&spec.test),
         spec.register
     );
     for k in 0..out.names.len() {
@@ -30,6 +32,9 @@ pub fn table(out: &FitOutcome, spec: &FitSpec) -> String {
             e.test_registered.tip_percent_length.mean
         ));
     }
+    for w in &out.warnings {
+        s.push_str(&format!("warning: {w}\n"));
+    }
     s.push_str(&format!("Levenberg–Marquardt: {}; {} residual evaluations\n", out.termination, out.evaluations));
     s
 }
@@ -39,6 +44,7 @@ pub fn json(out: &FitOutcome, spec: &FitSpec) -> serde_json::Value {
     serde_json::json!({
         "parameters": out.names, "nominal": out.nominal, "fitted": out.fitted, "std_error": out.std_error,
         "train_rows": spec.train.len(), "test_rows": spec.test.len(), "register": spec.register,
+        "train_row_indices": spec.train, "test_row_indices": spec.test, "warnings": out.warnings,
         "before": out.before, "after": out.after, "termination": out.termination, "evaluations": out.evaluations,
         "input_model": out.input,
     })

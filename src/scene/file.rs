@@ -103,6 +103,15 @@ pub(crate) struct SweepFile {
     pub(crate) back: bool,
 }
 
+/// `[markers.registration]`: p_measured = R p_model + t, R from a rotation vector.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RegistrationFile {
+    /// Axis × angle [deg].
+    pub(crate) rotation_vector_deg: Vec<f64>,
+    pub(crate) translation_mm: Vec<f64>,
+}
+
 /// `[loads]`: external loads in the plate frame (the recording's world frame; the robot leaves
 /// the plate along +z), all optional. Dead loads on the bending-and-torsion model.
 #[derive(Debug, Deserialize)]
@@ -131,6 +140,14 @@ pub(crate) struct MarkersFile {
     /// Rows (indices into the selected rows) on which the reported registration is fitted.
     #[serde(default)]
     pub(crate) registration_rows: Option<String>,
+    /// Rows (indices into the selected rows) `fit` trains on, and tests on.
+    #[serde(default)]
+    pub(crate) train_rows: Option<String>,
+    #[serde(default)]
+    pub(crate) test_rows: Option<String>,
+    /// A fixed registration (model frame → measurement frame), e.g. written by `fit`.
+    #[serde(default)]
+    pub(crate) registration: Option<RegistrationFile>,
     pub(crate) alpha_offset_deg: Option<Vec<f64>>,
     pub(crate) alpha_lag_deg: Option<Vec<f64>>,
     pub(crate) beta_lag_mm: Option<Vec<f64>>,

@@ -73,6 +73,13 @@ pub struct MarkerSource {
     /// Rows (indices into the selected rows) to fit the reported registration on; default:
     /// every ~10th row, tested on the row 5 later.
     pub registration_rows: Option<RowSelection>,
+    /// Rows (of the selection) `fit` trains on; default: every ~10th row.
+    pub train_rows: Option<RowSelection>,
+    /// Rows (of the selection) `fit` tests on; default: the row 5 after each training row.
+    pub test_rows: Option<RowSelection>,
+    /// A fixed registration of the model frame onto the measurement frame: the markers are
+    /// mapped into the model frame with its inverse as soon as they are read.
+    pub registration: Option<crate::measurement::registration::Rigid>,
     /// Input model applied to the marker rows (offsets, direction-dependent lag).
     pub input: InputModel,
 }

@@ -321,12 +321,37 @@ fn markers(m: &MarkersFile, n: usize) -> Result<MarkerSource> {
             .map_err(|r| SceneError::field(format!("markers.{key}"), text.clone(), r))
     };
     let registration_rows = selection("registration_rows", &m.registration_rows)?;
+    let train_rows = selection("train_rows", &m.train_rows)?;
+    let test_rows = selection("test_rows", &m.test_rows)?;
     selection("rows", &m.rows)?;
+    let registration = m
+        .registration
+        .as_ref()
+        .map(|r| -> Result<crate::measurement::registration::Rigid> {
+            let three = |key: &str, v: &[f64], unit: Unit| -> Result<nalgebra::Vector3<f64>> {
+                if v.len() == 3 && v.iter().all(|x| x.is_finite()) {
+                    Ok(nalgebra::Vector3::new(unit.to_si(v[0]), unit.to_si(v[1]), unit.to_si(v[2])))
+                } else {
+                    Err(SceneError::field(
+                        format!("markers.registration.{key}"),
+                        Some(format!("{v:?}")),
+                        "needs 3 finite values",
+                    ))
+                }
+            };
+            let rv = three("rotation_vector_deg", &r.rotation_vector_deg, Unit::One)?;
+            let t = three("translation_mm", &r.translation_mm, Unit::Mm)?;
+            Ok(crate::measurement::registration::Rigid::from_rotation_vector_deg(rv, t))
+        })
+        .transpose()?;
     Ok(MarkerSource {
         file: m.file.clone(),
         columns: m.columns.clone(),
         rows: m.rows.clone(),
         registration_rows,
+        train_rows,
+        test_rows,
+        registration,
         input,
     })
 }

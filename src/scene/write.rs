@@ -2,18 +2,32 @@
 
 use super::error::SceneError;
 use crate::measurement::input_model::InputModel;
+use crate::measurement::markers::RowSelection;
+use crate::measurement::registration::Rigid;
 use crate::units::{to_per_mm, Unit};
 use cannula_core::Robot;
 
-/// The scene text with calibrated tubes and input model written in (for `cannula fit`).
+/// What `cannula fit` writes back into a scene.
+pub struct Calibrated<'a> {
+    /// The calibrated robot (stiffnesses written explicitly).
+    pub robot: &'a Robot,
+    /// The calibrated input model.
+    pub input: &'a InputModel,
+    /// The marker file, absolute.
+    pub markers_file: Option<&'a str>,
+    /// The registration (model → marker frame) the comparison needs, if any.
+    pub registration: Option<&'a Rigid>,
+    /// Training and test rows (indices into the selected marker rows).
+    pub rows: (&'a [usize], &'a [usize]),
+}
+
+/// The scene text with calibrated tubes, input model, registration and row split written in (for
+/// `cannula fit`): `solve` on it reproduces the fit's errors. Each tube gets explicit
+/// `bending_stiffness_nm2` / `torsional_stiffness_nm2` and loses `youngs_modulus_gpa`,
+/// `poisson_ratio` and `shear_modulus_gpa` (they would contradict the fitted stiffnesses).
 /// Comments of the original are not kept; `header` is prepended as comment lines.
-pub fn calibrated_toml(
-    original: &str,
-    robot: &Robot,
-    input: &InputModel,
-    markers_file: Option<&str>,
-    header: &str,
-) -> Result<String, SceneError> {
+pub fn calibrated_toml(original: &str, c: &Calibrated, header: &str) -> Result<String, SceneError> {
+    let (robot, input, markers_file) = (c.robot, c.input, c.markers_file);
     let mut doc: toml::Table =
         original.parse().map_err(|e: toml::de::Error| SceneError::Format { reason: e.to_string() })?;
     let tubes = doc
@@ -25,6 +39,9 @@ pub fn calibrated_toml(
         t.insert("curvature_per_mm".into(), toml::Value::Float(to_per_mm(tube.precurvature)));
         t.insert("bending_stiffness_nm2".into(), toml::Value::Float(tube.bending_stiffness));
         t.insert("torsional_stiffness_nm2".into(), toml::Value::Float(tube.torsional_stiffness));
+        for key in ["youngs_modulus_gpa", "poisson_ratio", "shear_modulus_gpa"] {
+            t.remove(key);
+        }
     }
     if let Some(m) = doc.get_mut("markers").and_then(|m| m.as_table_mut()) {
         let arr =
@@ -34,6 +51,23 @@ pub fn calibrated_toml(
         m.insert("beta_lag_mm".into(), arr(&input.beta_lag, Unit::Mm));
         if let Some(f) = markers_file {
             m.insert("file".into(), toml::Value::String(f.to_string()));
+        }
+        let (train, test) = c.rows;
+        m.insert("train_rows".into(), toml::Value::String(RowSelection::text_of(train)));
+        m.insert("test_rows".into(), toml::Value::String(RowSelection::text_of(test)));
+        m.insert("registration_rows".into(), toml::Value::String(RowSelection::text_of(train)));
+        match c.registration {
+            Some(reg) => {
+                let v =
+                    |x: nalgebra::Vector3<f64>| toml::Value::Array(x.iter().map(|&a| toml::Value::Float(a)).collect());
+                let mut r = toml::Table::new();
+                r.insert("rotation_vector_deg".into(), v(reg.rotation_vector_deg()));
+                r.insert("translation_mm".into(), v(reg.translation.map(crate::units::to_mm)));
+                m.insert("registration".into(), toml::Value::Table(r));
+            }
+            None => {
+                m.remove("registration");
+            }
         }
     }
     if let Some(name) = doc.get_mut("name") {
