@@ -29,7 +29,8 @@ use std::path::{Path, PathBuf};
   cannula render scenes/long-cannula.toml -o long.rrd
   cannula solve scenes/snap-sweep.toml --format json > sweep.json
   cannula scenes                                # list the embedded scenes
-  cannula fit scenes/dupont-em.toml --params nu,stiffness:tube3,kappa:tube3,offset:tube2,offset:tube3,lag:tube2,lag:tube3 --register -o calibrated.toml
+  cannula fit scenes/dupont-em.toml --params ratio,stiffness:tube3,kappa:tube3,lag:tube2,lag:tube3 --register -o calibrated.toml
+  cannula fit scenes/dupont-em.toml --params lag:tube2 --train 0..435   # test on the rest
   rerun full-overlap.rrd                        # replay (pip install rerun-sdk==0.36.3)
 
 Exit status: 0 success; 1 bad input, failed solve or failed write; 2 usage error; 130 interrupted.")]
@@ -83,7 +84,7 @@ enum Command {
     Fit {
         /// Scene file with a [markers] section.
         scene: String,
-        /// Comma-separated parameters: nu, kappa:<tube>, stiffness:<tube>, offset:<tube>, lag:<tube>, beta_lag:<tube>.
+        /// Comma-separated parameters: nu (kept in (0, 0.5)), ratio (effective EI/GJ), kappa:<tube>, stiffness:<tube>, offset:<tube>, lag:<tube>, beta_lag:<tube>.
         #[arg(long, value_delimiter = ',', required = true)]
         params: Vec<String>,
         /// Fit a rigid registration inside the loop (test errors use the training registration);

@@ -2,14 +2,24 @@
 
 use crate::measurement::fit::{FitOutcome, FitSpec};
 
+/// Rows as the scene syntax writes them, shortened past 60 characters (the JSON has them all).
+fn rows_text(rows: &[usize]) -> String {
+    let t = crate::measurement::markers::RowSelection::text_of(rows);
+    if t.len() <= 60 {
+        return t;
+    }
+    let head: Vec<String> = rows.iter().take(5).map(|r| r.to_string()).collect();
+    format!("{}, …, {}", head.join(","), rows.last().copied().unwrap_or(0))
+}
+
 /// The human-readable report of a calibration.
 pub fn table(out: &FitOutcome, spec: &FitSpec) -> String {
     let mut s = format!(
         "cannula fit: {} training rows ({}), {} test rows ({}), registration inside the loop: {}\n",
         spec.train.len(),
-        crate::measurement::markers::RowSelection::text_of(&spec.train),
+        rows_text(&spec.train),
         spec.test.len(),
-        crate::measurement::markers::RowSelection::text_of(&spec.test),
+        rows_text(&spec.test),
         spec.register
     );
     for k in 0..out.names.len() {
