@@ -99,6 +99,10 @@ enum Command {
         /// training row (or the rows --train leaves).
         #[arg(long)]
         test: Option<String>,
+        /// Weight of the tip orientation (tangent and roll errors) in the fit's residual [mm per
+        /// degree]; 0 (default): tip positions only.
+        #[arg(long, default_value_t = 0.0)]
+        orientation_weight: f64,
         /// Calibrated scene to write.
         #[arg(short, long)]
         output: Option<PathBuf>,
@@ -192,7 +196,7 @@ fn read_markers(l: &Loaded) -> Result<Option<Vec<markers::Marker>>> {
 fn fit(
     l: &Loaded,
     params: &[String],
-    register: bool,
+    (register, orientation_weight): (bool, f64),
     (train, test): (Option<&str>, Option<&str>),
     output: Option<&Path>,
     format: Format,
@@ -221,7 +225,10 @@ fn fit(
     let (train_sel, test_sel) = (chosen("train", train, &source.train_rows)?, chosen("test", test, &source.test_rows)?);
     let (train, test) =
         fit::split(markers.len(), train_sel.as_ref(), test_sel.as_ref()).with_context(|| l.origin.clone())?;
-    let spec = fit::FitSpec { params, train, test, register, max_step: l.scene.options.max_step };
+    if !(orientation_weight.is_finite() && orientation_weight >= 0.0) {
+        bail!("--orientation-weight {orientation_weight}: must be a finite number ≥ 0 [mm per degree]");
+    }
+    let spec = fit::FitSpec { params, train, test, register, max_step: l.scene.options.max_step, orientation_weight };
     let out = fit::fit(&l.scene.robot, &source.input, &markers, &spec)
         .with_context(|| format!("{}: fit failed", l.origin))?;
     let text = report::fit::table(&out, &spec);
@@ -480,8 +487,12 @@ fn main() -> std::process::ExitCode {
         Command::Solve { scene, format, shape, summary } => {
             load(Some(&scene), max).and_then(|l| solve(&l, format, shape, summary.as_deref()))
         }
-        Command::Fit { scene, params, register, train, test, output, format } => load(Some(&scene), max)
-            .and_then(|l| fit(&l, &params, register, (train.as_deref(), test.as_deref()), output.as_deref(), format)),
+        Command::Fit { scene, params, register, train, test, orientation_weight, output, format } => {
+            load(Some(&scene), max).and_then(|l| {
+                let split = (train.as_deref(), test.as_deref());
+                fit(&l, &params, (register, orientation_weight), split, output.as_deref(), format)
+            })
+        }
         Command::Scenes => {
             let mut text = String::new();
             for (name, body) in scene::EMBEDDED {

@@ -117,7 +117,14 @@ fn a_fit_on_training_rows_improves_the_test_rows() {
     assert!(train.iter().all(|t| !test.contains(t)));
     let params =
         ["ratio", "stiffness:tube3", "kappa:tube3"].iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
-    let spec = fit::FitSpec { params, train: train.clone(), test: test.clone(), register: false, max_step: 1e-3 };
+    let spec = fit::FitSpec {
+        params,
+        train: train.clone(),
+        test: test.clone(),
+        register: false,
+        max_step: 1e-3,
+        orientation_weight: 0.0,
+    };
     let out = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
     eprintln!(
         "test raw mean {:.3} → {:.3} mm; fitted {:?} ± {:?}",
@@ -130,7 +137,7 @@ fn a_fit_on_training_rows_improves_the_test_rows() {
     assert!(out.fitted[0] < 1.0 && out.fitted[1] < 0.2857);
     let params =
         ["nu", "stiffness:tube3", "kappa:tube3"].iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
-    let spec = fit::FitSpec { params, train, test, register: false, max_step: 1e-3 };
+    let spec = fit::FitSpec { params, train, test, register: false, max_step: 1e-3, orientation_weight: 0.0 };
     let nu = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
     assert!(nu.fitted[0] >= 0.0 && nu.fitted[0] < 1e-6, "ν = {}", nu.fitted[0]);
     assert!(nu.warnings.iter().any(|w| w.starts_with("nu") && w.contains("pinned")), "{:?}", nu.warnings);
@@ -142,7 +149,7 @@ fn the_direction_dependent_lag_helps_on_the_test_rows() {
     let (sc, markers) = load(&dir);
     let (train, test) = fit::default_split(markers.len());
     let params = vec![fit::Param::parse("lag:tube2", &sc.robot).unwrap()];
-    let spec = fit::FitSpec { params, train, test, register: true, max_step: 1e-3 };
+    let spec = fit::FitSpec { params, train, test, register: true, max_step: 1e-3, orientation_weight: 0.0 };
     let out = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
     eprintln!(
         "lag h2 = {:.4} rad; test (training registration) {:.3} → {:.3} mm",
@@ -204,4 +211,43 @@ fn fit_command_writes_a_calibrated_scene_that_loads() {
         .unwrap();
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("twice"));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn tip_roll_matches_the_data_readme_and_orientation_can_join_the_fit() {
+    let Some(_) = data_dir() else { return };
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dupont-em.toml");
+    let run = |args: &[&str]| -> serde_json::Value {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula")).args(args).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let v = run(&["solve", scene, "--format", "json"]);
+    let by =
+        |model: &str| v["marker_summary"].as_array().unwrap().iter().find(|m| m["model"] == model).unwrap().clone();
+    let (bt, bo) = (by("bending_torsion"), by("bending_only"));
+    // The data README (section 5): the sensor's y axis sits ~55° (circular mean 55.3°) from
+    // tube 3's material frame, and torsion explains the roll better than rigid tubes.
+    let mount = bt["roll_mount_deg"].as_f64().unwrap();
+    assert!((mount - 55.3).abs() < 1.5, "mounting roll {mount}°");
+    let roll = |m: &serde_json::Value| m["roll_error_deg"]["mean"].as_f64().unwrap();
+    assert!(roll(&bt) < roll(&bo), "roll error: bending + torsion {} vs bending-only {}", roll(&bt), roll(&bo));
+    assert!(bt["orientation_error_deg"]["mean"].as_f64().unwrap() >= bt["tangent_error_deg"]["mean"].as_f64().unwrap());
+    // Orientation in the residual (mm per degree) lowers the test rows' tangent error.
+    let tangent = |w: &str| {
+        let f = run(&[
+            "fit",
+            scene,
+            "--params",
+            "ratio,stiffness:tube3,kappa:tube1,kappa:tube2,kappa:tube3,lag:tube2",
+            "--register",
+            "--format",
+            "json",
+            "--orientation-weight",
+            w,
+        ]);
+        f["after"]["test_registered"]["tangent_deg"]["mean"].as_f64().unwrap()
+    };
+    let (t0, t1) = (tangent("0"), tangent("0.3"));
+    assert!(t1 < t0 - 0.3, "test tangent error {t0}° without, {t1}° with orientation in the fit");
 }

@@ -4,7 +4,7 @@
 //! registration fitted inside the loop (variable projection: Kabsch at every evaluation).
 
 use super::error::MeasurementError;
-use super::errors::{errors, ErrorStats, Prediction};
+use super::errors::{errors, ErrorStats, Prediction, RowError};
 use super::input_model::{motion_signs, InputModel, MotionSigns};
 use super::markers::Marker;
 use super::registration::{kabsch, Rigid};
@@ -227,6 +227,10 @@ pub struct FitSpec {
     pub register: bool,
     /// RK4 step of the solver [m].
     pub max_step: f64,
+    /// Weight of the tip orientation in the residual [mm per degree]: each training row with a
+    /// measured tangent adds its tangent error, and with a roll axis its roll error (mounting
+    /// roll removed), times this weight. 0: tip positions only.
+    pub orientation_weight: f64,
 }
 
 /// The training/test split of the data set's README (section 8) scaled to `n` rows: every
@@ -387,13 +391,26 @@ impl Calibration<'_, '_> {
         } else {
             Rigid::identity()
         };
-        let mut r = DVector::zeros(3 * p.len());
-        for (k, (q, m)) in p.iter().zip(&meas).enumerate() {
+        let mut r: Vec<f64> = Vec::with_capacity(5 * p.len());
+        for (q, m) in p.iter().zip(&meas) {
             let d = (reg.apply(&q.tip) - m).map(to_mm);
-            r[3 * k] = d.x;
-            r[3 * k + 1] = d.y;
-            r[3 * k + 2] = d.z;
+            r.extend([d.x, d.y, d.z]);
         }
+        let w = self.spec.orientation_weight;
+        if w > 0.0 {
+            let rows: Vec<RowError> =
+                p.iter().zip(&self.spec.train).map(|(q, &k)| q.error(&self.pred.markers[k], &reg)).collect();
+            let mount = super::errors::summarize(&rows).roll_mount_deg;
+            for e in &rows {
+                if let Some(t) = e.tangent_deg {
+                    r.push(w * t);
+                }
+                if let (Some(roll), Some(mu)) = (e.roll_deg, mount) {
+                    r.push(w * ((roll - mu + 180.0).rem_euclid(360.0) - 180.0));
+                }
+            }
+        }
+        let r = DVector::from_vec(r);
         Some(r)
     }
 }

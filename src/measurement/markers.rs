@@ -28,6 +28,9 @@ pub struct ColumnMap {
     pub tip_mm: Option<Vec<String>>,
     /// Measured tip tangent columns (unit vector; `-col` negates).
     pub tangent: Option<Vec<String>>,
+    /// A measured axis fixed to the distal tube, across the tangent (unit vector; `-col`
+    /// negates), e.g. an EM sensor's y axis: gives the tip's roll.
+    pub roll_axis: Option<Vec<String>>,
     /// Time column [s] (used for direction of motion).
     pub time_s: Option<String>,
     /// Measured points along the backbone (besides the tip).
@@ -69,6 +72,8 @@ pub struct Marker {
     pub tip: Vector3<f64>,
     /// Measured unit tip tangent, if given.
     pub tangent: Option<Vector3<f64>>,
+    /// Measured unit axis fixed to the distal tube (its roll), if given.
+    pub roll_axis: Option<Vector3<f64>>,
     /// Measured points at known arc lengths.
     pub points: Vec<MeasuredPoint>,
 }
@@ -81,6 +86,7 @@ impl Marker {
         Marker {
             tip: inv.apply(&self.tip),
             tangent: self.tangent.map(|t| inv.rotation * t),
+            roll_axis: self.roll_axis.map(|t| inv.rotation * t),
             points: self.points.iter().map(|p| MeasuredPoint { s: p.s, position: inv.apply(&p.position) }).collect(),
             ..self.clone()
         }
@@ -130,11 +136,15 @@ pub fn parse(
     };
     let idx = |cols: &[String]| cols.iter().map(|c| col(c)).collect::<Result<Vec<_>>>();
     let (ia, ib, it) = (idx(&alpha_cols)?, idx(&beta_cols)?, idx(&tip_cols)?);
-    let itan = match &map.tangent {
-        Some(c) if c.len() == 3 => Some(idx(c)?),
-        Some(c) => return Err(err(format!("column map tangent has {} entries, need 3", c.len()))),
-        None => None,
+    let triple = |key: &str, c: &Option<Vec<String>>| -> Result<Option<Vec<(usize, f64)>>> {
+        match c {
+            Some(c) if c.len() == 3 => Ok(Some(idx(c)?)),
+            Some(c) => Err(err(format!("column map {key} has {} entries, need 3", c.len()))),
+            None => Ok(None),
+        }
     };
+    let itan = triple("tangent", &map.tangent)?;
+    let iroll = triple("roll_axis", &map.roll_axis)?;
     let itime = map.time_s.as_deref().map(col).transpose()?;
     let mut ipoints = Vec::new();
     for (k, p) in map.points.iter().flatten().enumerate() {
@@ -177,17 +187,17 @@ pub fn parse(
         let config = Configuration { alpha, beta };
         config.validate(robot).map_err(|e| err(format!("row {r}: {e}")))?;
         let tip = Vector3::new(get(it[0])?, get(it[1])?, get(it[2])?) * from_mm(1.0);
-        let tangent = match &itan {
-            Some(c) => {
-                let v = Vector3::new(get(c[0])?, get(c[1])?, get(c[2])?);
-                if v.norm() == 0.0 || !v.norm().is_finite() {
-                    let cols: Vec<&str> = c.iter().map(|&(i, _)| header[i].as_str()).collect();
-                    return Err(err(format!("row {r}, columns {}: the tangent is zero", cols.join(", "))));
-                }
-                Some(v.normalize())
+        let unit = |what: &str, cols: &Option<Vec<(usize, f64)>>| -> Result<Option<Vector3<f64>>> {
+            let Some(c) = cols else { return Ok(None) };
+            let v = Vector3::new(get(c[0])?, get(c[1])?, get(c[2])?);
+            if v.norm() == 0.0 || !v.norm().is_finite() {
+                let names: Vec<&str> = c.iter().map(|&(i, _)| header[i].as_str()).collect();
+                return Err(err(format!("row {r}, columns {}: the {what} is zero", names.join(", "))));
             }
-            None => None,
+            Ok(Some(v.normalize()))
         };
+        let tangent = unit("tangent", &itan)?;
+        let roll_axis = unit("roll axis", &iroll)?;
         let time = itime.map(get).transpose()?;
         let mut points = Vec::new();
         for (s, c) in &ipoints {
@@ -206,7 +216,7 @@ pub fn parse(
             }
             points.push(MeasuredPoint { s, position: Vector3::new(get(c[0])?, get(c[1])?, get(c[2])?) * from_mm(1.0) });
         }
-        out.push(Marker { row: r, time, config, tip, tangent, points });
+        out.push(Marker { row: r, time, config, tip, tangent, roll_axis, points });
     }
     if let Some(w) = &wanted {
         w.within(data_rows, "the file").map_err(|r| err(format!("markers.rows {r}")))?;

@@ -79,6 +79,7 @@ impl<'a> ReportBuilder<'a> {
                     config: m.config.clone(),
                     tip: m.tip,
                     tangent: m.tangent,
+                    roll_axis: m.roll_axis,
                     points: Vec::new(),
                 };
                 self.rows[mi].push((pred, kept));
@@ -130,6 +131,9 @@ impl<'a> ReportBuilder<'a> {
                         tip_error_mm: s.tip_mm,
                         tip_error_percent_length: s.tip_percent_length,
                         tangent_error_deg: s.tangent_deg,
+                        roll_error_deg: s.roll_deg,
+                        roll_mount_deg: s.roll_mount_deg,
+                        orientation_error_deg: s.orientation_deg,
                         registration: registration_summary(&self.rows[mi], registration_rows, test_rows),
                     }
                 })

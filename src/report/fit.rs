@@ -41,6 +41,19 @@ pub fn table(out: &FitOutcome, spec: &FitSpec) -> String {
             e.test_registered.tip_mm.max,
             e.test_registered.tip_percent_length.mean
         ));
+        let o = &e.test_registered;
+        if let (Some(t), Some(r), Some(f)) = (&o.tangent_deg, &o.roll_deg, &o.orientation_deg) {
+            s.push_str(&format!(
+                "       test orientation: tangent {:.2}°, roll {:.2}° (mount {:.1}°), tip frame {:.2}° mean\n",
+                t.mean,
+                r.mean,
+                o.roll_mount_deg.unwrap_or(f64::NAN),
+                f.mean
+            ));
+        }
+    }
+    if spec.orientation_weight > 0.0 {
+        s.push_str(&format!("orientation in the residual: {} mm per degree\n", spec.orientation_weight));
     }
     for w in &out.warnings {
         s.push_str(&format!("warning: {w}\n"));
@@ -55,6 +68,7 @@ pub fn json(out: &FitOutcome, spec: &FitSpec) -> serde_json::Value {
         "parameters": out.names, "nominal": out.nominal, "fitted": out.fitted, "std_error": out.std_error,
         "train_rows": spec.train.len(), "test_rows": spec.test.len(), "register": spec.register,
         "train_row_indices": spec.train, "test_row_indices": spec.test, "warnings": out.warnings,
+        "orientation_weight_mm_per_deg": spec.orientation_weight,
         "before": out.before, "after": out.after, "termination": out.termination, "evaluations": out.evaluations,
         "input_model": out.input,
     })

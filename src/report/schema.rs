@@ -206,6 +206,13 @@ pub struct MarkerSummary {
     pub tip_error_percent_length: Stats,
     /// Tip tangent error [deg] (rows with a tangent).
     pub tangent_error_deg: Option<Stats>,
+    /// Tip roll error about the tangent [deg], the sensor's mounting roll removed (rows with a
+    /// tangent and a roll axis).
+    pub roll_error_deg: Option<Stats>,
+    /// The mounting roll estimated on these rows (circular mean) [deg].
+    pub roll_mount_deg: Option<f64>,
+    /// Angle between the measured and the model's tip frame (mount removed) [deg].
+    pub orientation_error_deg: Option<Stats>,
     /// Error at the measured backbone points [mm] (files with points).
     pub point_error_mm: Option<Stats>,
     /// Rigid registration fitted (Kabsch) on the chosen training rows (see [`super::build::report`]).

@@ -87,6 +87,12 @@ pub fn tail(r: &Report, swept: Option<Unit>) -> String {
                 .map(|t| format!(", tangent {:.1}/{:.1}/{:.1}°", t.mean, t.median, t.max))
                 .unwrap_or_default()
         ));
+        if let (Some(r), Some(o), Some(mu)) = (&m.roll_error_deg, &m.orientation_error_deg, m.roll_mount_deg) {
+            s.push_str(&format!(
+                "  roll about the tangent (mount {:.1}° removed): {:.1}/{:.1}/{:.1}°; tip frame {:.1}/{:.1}/{:.1}°\n",
+                mu, r.mean, r.median, r.max, o.mean, o.median, o.max
+            ));
+        }
         if let Some(p) = &m.point_error_mm {
             s.push_str(&format!("  backbone points: mean/median/max {:.2}/{:.2}/{:.2} mm\n", p.mean, p.median, p.max));
         }
