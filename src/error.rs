@@ -18,6 +18,9 @@ pub enum Error {
     /// Logging into a recording failed.
     #[error("recording: {0}")]
     Record(#[from] rerun::RecordingStreamError),
+    /// The consumer of the steps stopped the run (e.g. the output stopped taking data).
+    #[error("stopped: {0}")]
+    Stopped(String),
 }
 
 /// Result type of the application library.

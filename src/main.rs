@@ -393,12 +393,46 @@ fn solve(l: &Loaded, format: Format, shape: bool, summary_file: Option<&Path>) -
     Ok(())
 }
 
+/// Steps between waits for Rerun's file writer: the recording held in memory stays bounded by
+/// this many steps however slowly the writer drains (chunks are cut at fixed step counts, so the
+/// content does not depend on timing).
+const DRAIN_EVERY: usize = 256;
+
 /// `render`: steps logged into the recording as they are solved.
-struct Logger<'a>(recording::Recorder<'a>);
+struct Logger<'a> {
+    recorder: recording::Recorder<'a>,
+    stream: &'a rerun::RecordingStream,
+    file: Option<&'a Output>,
+    steps: usize,
+    /// Why the output stopped taking data, if it did.
+    failed: Option<anyhow::Error>,
+}
 
 impl StepSink for Logger<'_> {
     fn step(&mut self, st: &StepResult, summary: &RunSummary) -> cannula::Result<()> {
-        Ok(self.0.step(st, summary)?)
+        self.recorder.step(st, summary)?;
+        self.steps += 1;
+        if let (Some(file), 0) = (self.file, self.steps % DRAIN_EVERY) {
+            if let Err(e) = drain(self.stream, file) {
+                let msg = e.to_string();
+                self.failed = Some(e);
+                return Err(cannula::Error::Stopped(msg));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Waits until Rerun's file writer has written everything logged so far. Its writer can stop on
+/// a write error and leave a flush waiting for it: wait in short slices, and between them check
+/// that the directory still takes data; if it does not, the diagnosis (the stream is then dead).
+fn drain(rec: &rerun::RecordingStream, file: &Output) -> Result<()> {
+    loop {
+        match rec.flush_with_timeout(std::time::Duration::from_secs(2)) {
+            Ok(()) => return Ok(()),
+            Err(rerun::sink::SinkFlushError::Timeout) if file.writable() => continue,
+            Err(_) => return Err(file.diagnose()),
+        }
     }
 }
 
@@ -439,23 +473,20 @@ fn render(l: &Loaded, sink: Sink, until: Option<usize>, id: Option<String>) -> R
     };
     let l = &Loaded { scene, origin: l.origin.clone(), dir: l.dir.clone(), text: None, max_file_mib: l.max_file_mib };
     rec.set_log_time_enabled(false);
-    let mut logger = Logger(recording::Recorder::begin(&rec, &l.scene, &plan).context("logging failed")?);
-    let summary = run(l, markers, &mut logger)?;
-    logger.0.finish(&summary).context("logging failed")?;
+    let recorder = recording::Recorder::begin(&rec, &l.scene, &plan).context("logging failed")?;
+    let mut logger = Logger { recorder, stream: &rec, file: file.as_ref(), steps: 0, failed: None };
+    let ran = run(l, markers, &mut logger);
+    if let Some(e) = logger.failed.take() {
+        std::mem::forget(rec); // its writer is gone; the process ends now
+        return Err(e);
+    }
+    let summary = ran?;
+    logger.recorder.finish(&summary).context("logging failed")?;
     match file {
         Some(file) => {
-            // Rerun's file writer can stop on a write error and leave a flush waiting for it:
-            // wait in short slices, and between them check that the directory still takes data.
-            loop {
-                match rec.flush_with_timeout(std::time::Duration::from_secs(2)) {
-                    Ok(()) => break,
-                    Err(rerun::sink::SinkFlushError::Timeout) if file.writable() => continue,
-                    Err(_) => {
-                        let e = file.diagnose();
-                        std::mem::forget(rec); // its writer is gone; the process ends now
-                        return Err(e);
-                    }
-                }
+            if let Err(e) = drain(&rec, &file) {
+                std::mem::forget(rec); // its writer is gone; the process ends now
+                return Err(e);
             }
             drop(rec); // writes the footer
             let shown = file.target().display().to_string();
