@@ -72,7 +72,12 @@ fn motion_signs_follow_unwrapped_rotation() {
     assert!(s.iter().all(|x| x.alpha[1] == 1.0 && x.alpha[0] == 0.0));
     assert_eq!(s[1].beta[1], -1.0);
     assert_eq!(s[3].beta[1], 0.0);
-    let model = InputModel { alpha_offset: vec![0.0, 0.1], alpha_lag: vec![0.0, 0.05], beta_lag: vec![0.0, 0.001] };
+    let model = InputModel {
+        alpha_offset: vec![0.0, 0.1],
+        alpha_lag: vec![0.0, 0.05],
+        beta_lag: vec![0.0, 0.001],
+        ..InputModel::none(2)
+    };
     let c: Configuration = model.apply(&m[1].config, &s[1]);
     assert!((c.alpha[1] - (179f64.to_radians() + 0.1 - 0.05)).abs() < 1e-15);
     assert!((c.beta[1] - (-0.081 + 0.001)).abs() < 1e-15);
@@ -151,4 +156,35 @@ beta_mm = [-50.0, -80.0]
     let far = csv.replacen(",20,", ",500,", 1);
     let e = parse(&far, "synthetic.csv", &map, &sc.robot, None, 100_000).unwrap_err().to_string();
     assert!(e.contains("row 0") && e.contains("beyond the tip"), "{e}");
+}
+
+/// Backlash: after a reversal the output stays put until the command has travelled twice the
+/// play, then follows it at a distance h behind (the play operator's known answer); the wrap of
+/// the rotation at ±180° does not disturb it.
+#[test]
+fn play_holds_the_output_through_a_reversal() {
+    // α_b (deg): 170 → 190 (wrapped to −170) in steps of 5, then back down to 160.
+    let up = [170.0, 175.0, 180.0, -175.0, -170.0];
+    let down = [-175.0, 180.0, 175.0, 170.0, 165.0, 160.0];
+    let mut text = String::from("alpha_deg_a,alpha_deg_b,beta_mm_a,beta_mm_b,tip_x_mm,tip_y_mm,tip_z_mm\n");
+    for a in up.iter().chain(&down) {
+        text.push_str(&format!("0,{a},-50,-80,0,0,90\n"));
+    }
+    let m = parse(&text, "m.csv", &ColumnMap::default(), &robot(), None, 100_000).unwrap();
+    let h = 7.5f64.to_radians();
+    let model = InputModel { alpha_play: vec![0.0, h], ..InputModel::none(2) };
+    let eff = model.effective(&m, &motion_signs(&m));
+    let deg = |k: usize| {
+        let d = (eff[k].alpha[1] - m[k].config.alpha[1]).to_degrees();
+        (d + 180.0).rem_euclid(360.0) - 180.0
+    };
+    // Going up the output trails by h; at the top (190°) the command turns: the output stays at
+    // 182.5° while the command comes down through 185°, 180° (offset −2.5°, +2.5°), and follows
+    // h above the command from 175° on.
+    for (k, want) in [(0, -7.5), (4, -7.5), (5, -2.5), (6, 2.5), (7, 7.5), (10, 7.5)] {
+        assert!((deg(k) - want).abs() < 1e-9, "row {k}: offset {} deg, want {want}", deg(k));
+    }
+    // Without play the model is the per-row one.
+    let none = InputModel::none(2).effective(&m, &motion_signs(&m));
+    assert!(none.iter().zip(&m).all(|(e, r)| e.alpha == r.config.alpha));
 }

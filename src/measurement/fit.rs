@@ -36,6 +36,10 @@ pub enum Param {
     AlphaLag(usize),
     /// Direction-dependent lag of β_i [m].
     BetaLag(usize),
+    /// Play (backlash half-width) of α_i [rad], kept ≥ 0.
+    AlphaPlay(usize),
+    /// Play of β_i [m], kept ≥ 0.
+    BetaPlay(usize),
 }
 
 impl Param {
@@ -61,9 +65,11 @@ impl Param {
             "offset" => Param::AlphaOffset(i),
             "lag" => Param::AlphaLag(i),
             "beta_lag" => Param::BetaLag(i),
+            "play" => Param::AlphaPlay(i),
+            "beta_play" => Param::BetaPlay(i),
             k => {
                 return Err(bad(format!(
-                    "{s:?}: unknown kind {k:?} (kappa, stiffness, offset, lag, beta_lag, or nu, ratio)"
+                    "{s:?}: unknown kind {k:?} (kappa, stiffness, offset, lag, beta_lag, play, beta_play, or nu, ratio)"
                 )))
             }
         })
@@ -80,6 +86,8 @@ impl Param {
             Param::AlphaOffset(i) => format!("offset:{} [rad]", t(i)),
             Param::AlphaLag(i) => format!("lag:{} [rad]", t(i)),
             Param::BetaLag(i) => format!("beta_lag:{} [m]", t(i)),
+            Param::AlphaPlay(i) => format!("play:{} [rad]", t(i)),
+            Param::BetaPlay(i) => format!("beta_play:{} [m]", t(i)),
         }
     }
 
@@ -93,6 +101,8 @@ impl Param {
             Param::AlphaOffset(i) => input.alpha_offset[i],
             Param::AlphaLag(i) => input.alpha_lag[i],
             Param::BetaLag(i) => input.beta_lag[i],
+            Param::AlphaPlay(i) => input.alpha_play[i],
+            Param::BetaPlay(i) => input.beta_play[i],
         }
     }
 
@@ -112,6 +122,14 @@ impl Param {
             }
             Param::AlphaOffset(_) | Param::AlphaLag(_) => (nominal + 0.1 * u, 0.1),
             Param::BetaLag(_) => (nominal + 1e-3 * u, 1e-3),
+            // h = scale·u² keeps the play ≥ 0 and smooth at 0 (started at a small positive
+            // value when the nominal is 0, so the derivative does not vanish there).
+            Param::AlphaPlay(_) | Param::BetaPlay(_) => {
+                let scale = if matches!(self, Param::AlphaPlay(_)) { 0.1 } else { 1e-3 };
+                let u0 = (nominal.max(1e-4 * scale) / scale).sqrt();
+                let w = u0 + u;
+                (scale * w * w, 2.0 * scale * w)
+            }
         }
     }
 
@@ -144,6 +162,8 @@ pub fn apply(params: &[Param], values: &[f64], robot: &Robot, input: &InputModel
             Param::AlphaOffset(i) => inp.alpha_offset[i] = v,
             Param::AlphaLag(i) => inp.alpha_lag[i] = v,
             Param::BetaLag(i) => inp.beta_lag[i] = v,
+            Param::AlphaPlay(i) => inp.alpha_play[i] = v,
+            Param::BetaPlay(i) => inp.beta_play[i] = v,
             Param::Poisson | Param::EffectiveRatio => {}
         }
     }
@@ -190,8 +210,9 @@ impl<'a> Predictor<'a> {
     pub fn predict(&self, robot: &Robot, input: &InputModel, rows: &[usize]) -> Result<Vec<Prediction>> {
         let mut out = Vec::with_capacity(rows.len());
         let mut cache = self.cache.borrow_mut();
+        let effective = input.effective(self.markers, &self.signs);
         for &r in rows {
-            let cfg = input.apply(&self.markers[r].config, &self.signs[r]);
+            let cfg = effective[r].clone();
             let prob = Problem::new(robot, &cfg)?;
             let mut guesses = Vec::new();
             if let Some(x) = &cache[r] {

@@ -1,10 +1,15 @@
-//! The direction-dependent input model for time-ordered data: zero offsets and lag.
+//! The input model for time-ordered data: zero offsets, a direction-dependent lag, and backlash
+//! (a play operator with memory of the motion history) in the transmissions.
 
 use super::markers::Marker;
 use cannula_core::Configuration;
 
-/// Direction-dependent input model for time-ordered data (per tube, SI units):
-/// α_eff = α + offset − lag_α · sign(α̇), β_eff = β − lag_β · sign(β̇).
+/// Input model for time-ordered data (per tube, SI units):
+/// α_eff = P_h(α) + offset − lag_α · sign(α̇), β_eff = P_h(β) − lag_β · sign(β̇), where P_h is the
+/// play (backlash) operator of half-width h: the output stays where it is until the command has
+/// moved h past it, e_k = clamp(e_{k−1}, x_k − h, x_k + h), from e_0 = x_0 − h · sign(ẋ_0) (as if
+/// the robot had been moving that way). The lag jumps by 2·lag the moment the motion reverses;
+/// the play takes up its 2h over the first 2h of travel after a reversal.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
 pub struct InputModel {
     /// Zero offsets of the rotations [rad].
@@ -13,15 +18,59 @@ pub struct InputModel {
     pub alpha_lag: Vec<f64>,
     /// Translation lag [m].
     pub beta_lag: Vec<f64>,
+    /// Rotation play (backlash half-width) [rad].
+    pub alpha_play: Vec<f64>,
+    /// Translation play [m].
+    pub beta_play: Vec<f64>,
 }
 
 impl InputModel {
     /// No offsets, no lag, for `n` tubes.
     pub fn none(n: usize) -> InputModel {
-        InputModel { alpha_offset: vec![0.0; n], alpha_lag: vec![0.0; n], beta_lag: vec![0.0; n] }
+        InputModel {
+            alpha_offset: vec![0.0; n],
+            alpha_lag: vec![0.0; n],
+            beta_lag: vec![0.0; n],
+            alpha_play: vec![0.0; n],
+            beta_play: vec![0.0; n],
+        }
     }
 
-    /// The effective configuration of a row with motion signs `signs`.
+    /// The effective configurations of time-ordered rows (`signs` from [`motion_signs`]).
+    pub fn effective(&self, markers: &[Marker], signs: &[MotionSigns]) -> Vec<Configuration> {
+        let n = markers.first().map(|m| m.config.alpha.len()).unwrap_or(0);
+        let alpha = unwrapped_alpha(markers);
+        // Play: the output's offset from the command, per row and tube (0 without play).
+        let play = |h: &[f64], x: &dyn Fn(usize, usize) -> f64, s0: &dyn Fn(usize) -> f64| -> Vec<Vec<f64>> {
+            let mut out = vec![vec![0.0; n]; markers.len()];
+            for i in (0..n).filter(|&i| h[i] > 0.0) {
+                let mut e = x(0, i) - h[i] * s0(i);
+                for k in 0..markers.len() {
+                    e = e.clamp(x(k, i) - h[i], x(k, i) + h[i]);
+                    out[k][i] = e - x(k, i);
+                }
+            }
+            out
+        };
+        let first = signs.first();
+        let pa = play(&self.alpha_play, &|k, i| alpha[k][i], &|i| first.map(|s| s.alpha[i]).unwrap_or(0.0));
+        let pb = play(&self.beta_play, &|k, i| markers[k].config.beta[i], &|i| first.map(|s| s.beta[i]).unwrap_or(0.0));
+        markers
+            .iter()
+            .zip(signs)
+            .enumerate()
+            .map(|(k, (m, sg))| {
+                let c = self.apply(&m.config, sg);
+                Configuration {
+                    alpha: c.alpha.iter().zip(&pa[k]).map(|(a, p)| a + p).collect(),
+                    beta: c.beta.iter().zip(&pb[k]).map(|(b, p)| b + p).collect(),
+                }
+            })
+            .collect()
+    }
+
+    /// The effective configuration of a row with motion signs `signs`, without the play (which
+    /// needs the history: [`Self::effective`]).
     pub fn apply(&self, cfg: &Configuration, signs: &MotionSigns) -> Configuration {
         let n = cfg.alpha.len();
         Configuration {
@@ -45,14 +94,7 @@ pub struct MotionSigns {
 pub fn motion_signs(markers: &[Marker]) -> Vec<MotionSigns> {
     let n = markers.first().map(|m| m.config.alpha.len()).unwrap_or(0);
     let len = markers.len();
-    // Unwrap rotations (the data wrap them to (−π, π]).
-    let mut alpha: Vec<Vec<f64>> = markers.iter().map(|m| m.config.alpha.clone()).collect();
-    for k in 1..len {
-        for i in 0..n {
-            let d = alpha[k][i] - alpha[k - 1][i];
-            alpha[k][i] -= 2.0 * std::f64::consts::PI * (d / (2.0 * std::f64::consts::PI)).round();
-        }
-    }
+    let alpha = unwrapped_alpha(markers);
     let sign = |d: f64| {
         if d > 1e-9 {
             1.0
@@ -71,4 +113,16 @@ pub fn motion_signs(markers: &[Marker]) -> Vec<MotionSigns> {
             }
         })
         .collect()
+}
+
+/// The rows' rotations unwrapped along the rows (the data wrap them to (−π, π]).
+fn unwrapped_alpha(markers: &[Marker]) -> Vec<Vec<f64>> {
+    let mut alpha: Vec<Vec<f64>> = markers.iter().map(|m| m.config.alpha.clone()).collect();
+    for k in 1..alpha.len() {
+        for i in 0..alpha[k].len() {
+            let d = alpha[k][i] - alpha[k - 1][i];
+            alpha[k][i] -= 2.0 * std::f64::consts::PI * (d / (2.0 * std::f64::consts::PI)).round();
+        }
+    }
+    alpha
 }

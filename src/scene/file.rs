@@ -151,6 +151,8 @@ pub(crate) struct MarkersFile {
     pub(crate) alpha_offset_deg: Option<Vec<f64>>,
     pub(crate) alpha_lag_deg: Option<Vec<f64>>,
     pub(crate) beta_lag_mm: Option<Vec<f64>>,
+    pub(crate) alpha_play_deg: Option<Vec<f64>>,
+    pub(crate) beta_play_mm: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Deserialize)]

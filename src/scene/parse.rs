@@ -313,7 +313,20 @@ fn markers(m: &MarkersFile, n: usize) -> Result<MarkerSource> {
         alpha_offset: per_tube(&m.alpha_offset_deg, "alpha_offset_deg", Unit::Deg)?,
         alpha_lag: per_tube(&m.alpha_lag_deg, "alpha_lag_deg", Unit::Deg)?,
         beta_lag: per_tube(&m.beta_lag_mm, "beta_lag_mm", Unit::Mm)?,
+        alpha_play: per_tube(&m.alpha_play_deg, "alpha_play_deg", Unit::Deg)?,
+        beta_play: per_tube(&m.beta_play_mm, "beta_play_mm", Unit::Mm)?,
     };
+    for (key, v, unit) in
+        [("alpha_play_deg", &input.alpha_play, Unit::Deg), ("beta_play_mm", &input.beta_play, Unit::Mm)]
+    {
+        if let Some(x) = v.iter().find(|x| **x < 0.0) {
+            return Err(SceneError::field(
+                format!("markers.{key}"),
+                Some(show(*x, unit)),
+                "a play (backlash half-width) cannot be negative",
+            ));
+        }
+    }
     let selection = |key: &str, text: &Option<String>| -> Result<Option<RowSelection>> {
         text.as_deref()
             .map(RowSelection::parse)

@@ -145,7 +145,7 @@ fn configurations(scene: &Scene, markers: Option<&[Marker]>) -> (Vec<Configurati
             let input =
                 scene.markers.as_ref().map(|s| s.input.clone()).unwrap_or_else(|| InputModel::none(scene.robot.len()));
             let signs = motion_signs(m);
-            (m.iter().zip(&signs).map(|(m, s)| input.apply(&m.config, s)).collect(), None, "config".to_string(), None)
+            (input.effective(m, &signs), None, "config".to_string(), None)
         }
         (None, Actuation::Sweep { values, name, unit, .. }) => {
             (scene.actuation.configurations(), Some(values.clone()), name.clone(), Some(unit.clone()))

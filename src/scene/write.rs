@@ -49,6 +49,8 @@ pub fn calibrated_toml(original: &str, c: &Calibrated, header: &str) -> Result<S
         m.insert("alpha_offset_deg".into(), arr(&input.alpha_offset, Unit::Deg));
         m.insert("alpha_lag_deg".into(), arr(&input.alpha_lag, Unit::Deg));
         m.insert("beta_lag_mm".into(), arr(&input.beta_lag, Unit::Mm));
+        m.insert("alpha_play_deg".into(), arr(&input.alpha_play, Unit::Deg));
+        m.insert("beta_play_mm".into(), arr(&input.beta_play, Unit::Mm));
         if let Some(f) = markers_file {
             m.insert("file".into(), toml::Value::String(f.to_string()));
         }
