@@ -137,8 +137,7 @@ fn weights(rec: &RecordingStream, scene: &Scene, scales: &Scales, l: &LoadedStep
             continue;
         }
         next = sh.s[k] + scene.frame_spacing;
-        let w: Vector3<f64> =
-            sh.tube_tips.iter().zip(&l.loads.distributed).filter(|(t, _)| sh.s[k] < **t).map(|(_, w)| *w).sum();
+        let w = l.loads.line_force(&sh.tube_tips, sh.s[k]);
         if w.norm() > 0.0 {
             largest = largest.max(w.norm());
             origins.push(f32v(&sh.position[k]));

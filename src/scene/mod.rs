@@ -50,15 +50,10 @@ impl Actuation {
             Actuation::Single(c) => vec![c.clone()],
             Actuation::List(l) => l.clone(),
             Actuation::Sweep { base, input, values, .. } => {
-                values.iter().map(|&v| sweep_configuration(*input, base, v)).collect()
+                values.iter().map(|&v| input.configuration(base, v)).collect()
             }
         }
     }
-}
-
-/// The configuration of a sweep at input value `v` (a load sweep holds the actuators).
-pub fn sweep_configuration(input: LoadedInput, base: &Configuration, v: f64) -> Configuration {
-    input.configuration(base, v)
 }
 
 /// Where the scene's measured markers come from.
@@ -118,7 +113,7 @@ impl Scene {
     pub fn loads_at(&self, input_value: Option<f64>) -> Option<Loads> {
         let loads = self.loads.as_ref()?;
         match (&self.actuation, input_value) {
-            (Actuation::Sweep { input: LoadedInput::LoadScale, .. }, Some(t)) => Some(loads.scaled(t)),
+            (Actuation::Sweep { input, base, .. }, Some(v)) => Some(input.apply(base, loads, v).1),
             _ => Some(loads.clone()),
         }
     }

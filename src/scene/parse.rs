@@ -3,7 +3,7 @@
 
 use super::error::SceneError;
 use super::file::{ActuationFile, LimitsFile, LoadsFile, MarkersFile, SceneFile, SweepFile, TubeFile};
-use super::{sweep_configuration, Actuation, Limits, MarkerSource, Scene};
+use super::{Actuation, Limits, MarkerSource, Scene};
 use crate::measurement::input_model::InputModel;
 use crate::measurement::markers::RowSelection;
 use crate::units::{from_deg, from_gpa, from_mm, from_per_mm, number, show, Unit, DEG, MM};
@@ -278,7 +278,7 @@ fn sweep(s: &SweepFile, base: Configuration, robot: &Robot, limits: &Limits, has
     }
     let values: Vec<f64> = ramp(from, to, step, s.back);
     for &v in &values {
-        sweep_configuration(input, &base, v).validate(robot).map_err(|e| {
+        input.configuration(&base, v).validate(robot).map_err(|e| {
             let why = SceneError::from_core(e, "actuation");
             SceneError::field(
                 format!("actuation.sweep (value {} {})", number(v / scale), s.unit),

@@ -66,6 +66,12 @@ impl Loads {
             .collect()
     }
 
+    /// The distributed force per length at arc length `s` [N/m]: the sum over the tubes present
+    /// there (tube i reaches to `tube_tips[i]`; in front of the plate, s ≥ 0).
+    pub fn line_force(&self, tube_tips: &[f64], s: f64) -> Vector3<f64> {
+        tube_tips.iter().zip(&self.distributed).filter(|(tip, _)| s < **tip).map(|(_, f)| *f).sum()
+    }
+
     /// Checks every component is finite and there is one distributed load per tube.
     pub fn validate(&self, robot: &Robot) -> Result<()> {
         let bad = |load, axis, v: f64, why: &str| Err(Error::invalid(Field::Load { load, axis }, v, why));

@@ -346,7 +346,7 @@ fn shoot_n<const N: usize, const SHAPE: bool>(
             Pass::<N, SHAPE> { section: &secs[k], cols, segment: k, steps, nodes: &mut nodes, min_det: &mut min_det };
         rk.integrate(&mut y, dim, (seg.s1, seg.s0), steps, &mut sys);
     }
-    finish::<N, SHAPE>(prob, secs, &y[..], at, cols, tip_frame, nodes, min_det)
+    finish::<N, SHAPE>(prob, &y[..], at, cols, tip_frame, nodes, min_det)
 }
 
 /// Each tube's share GJ_i / Σ GJ of the tubes ending at the distal tip (0 for the others): how
@@ -388,10 +388,8 @@ fn beta_jumps<const N: usize>(
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 fn finish<const N: usize, const SHAPE: bool>(
     prob: &Problem,
-    secs: &[LoadedSection],
     y: &[f64],
     at: At,
     cols: usize,
@@ -454,7 +452,7 @@ fn finish<const N: usize, const SHAPE: bool>(
             let t = lowest * q as f64 / 16.0;
             min_det = min_det.min(conjugate_det(y, at, Some((t, &cfg.beta))));
         }
-        assemble(prob, secs, nodes, &r0, &p0, at)
+        assemble(prob, nodes, &r0, &p0, at)
     });
     LoadedShot {
         residual,
@@ -472,14 +470,7 @@ fn finish<const N: usize, const SHAPE: bool>(
 }
 
 /// The shape from nodes recorded tip → base, in the plate frame.
-fn assemble(
-    prob: &Problem,
-    _secs: &[LoadedSection],
-    mut nodes: Vec<Recorded>,
-    r0: &Matrix3<f64>,
-    p0: &Vector3<f64>,
-    at: At,
-) -> Shape {
+fn assemble(prob: &Problem, mut nodes: Vec<Recorded>, r0: &Matrix3<f64>, p0: &Vector3<f64>, at: At) -> Shape {
     let n = at.n;
     nodes.reverse();
     let mut shape = Shape::with_capacity(n, nodes.len(), prob.layout.tips.clone());

@@ -214,13 +214,10 @@ impl LoadedEquilibrium {
     /// tip moment is left out: a dead moment has no potential.
     pub fn load_work(&self) -> f64 {
         let sh = &self.equilibrium.shape;
-        let force_at = |s: f64| -> Vector3<f64> {
-            sh.tube_tips.iter().zip(&self.loads.distributed).filter(|(tip, _)| s < **tip).map(|(_, f)| *f).sum()
-        };
         let mut w = self.loads.tip_force.dot(&sh.tip_position());
         for k in 1..sh.s.len() {
             let h = sh.s[k] - sh.s[k - 1];
-            let f = force_at(0.5 * (sh.s[k] + sh.s[k - 1]));
+            let f = self.loads.line_force(&sh.tube_tips, 0.5 * (sh.s[k] + sh.s[k - 1]));
             w += 0.5 * h * f.dot(&(sh.position[k] + sh.position[k - 1]));
         }
         w
