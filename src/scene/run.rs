@@ -10,8 +10,7 @@ use cannula_core::branch::{Followed, Follower};
 use cannula_core::math::max_abs_diff;
 use cannula_core::models::bending_torsion::{predict_from, Problem};
 use cannula_core::models::loaded::LoadedEquilibrium;
-use cannula_core::models::loaded::LoadedInput;
-use cannula_core::sweep::{Continuation, Input, Snap};
+use cannula_core::sweep::{Continuation, Snap};
 use cannula_core::tolerance::DISTINCT_EQUILIBRIUM;
 use cannula_core::{solve, Configuration, Equilibrium, ModelKind, ModelSolution};
 
@@ -181,8 +180,7 @@ pub fn run_streaming(
     let nm = scene.models.len();
     let mut summary = RunSummary { plan, snaps: Vec::new(), branch_changes: Vec::new() };
     let sweep = match (&scene.actuation, &markers) {
-        (Actuation::Sweep { base, input: LoadedInput::Alpha(i), .. }, None) => Some((base, Input::Alpha(*i))),
-        (Actuation::Sweep { base, input: LoadedInput::Beta(i), .. }, None) => Some((base, Input::Beta(*i))),
+        (Actuation::Sweep { base, input, .. }, None) => input.actuator().map(|i| (base, i)),
         _ => None,
     };
     let continuation = Continuation { solver: scene.options.shooting(), ..Continuation::default() };

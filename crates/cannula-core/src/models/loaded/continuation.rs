@@ -31,12 +31,20 @@ pub enum LoadedInput {
 }
 
 impl LoadedInput {
+    /// The actuator input this is, if it is one (not the load scale).
+    pub fn actuator(&self) -> Option<Input> {
+        match *self {
+            LoadedInput::Alpha(i) => Some(Input::Alpha(i)),
+            LoadedInput::Beta(i) => Some(Input::Beta(i)),
+            LoadedInput::LoadScale => None,
+        }
+    }
+
     /// The configuration with this input set to `v` (a load sweep holds the actuators).
     pub fn configuration(&self, cfg: &Configuration, v: f64) -> Configuration {
-        match *self {
-            LoadedInput::Alpha(i) => Input::Alpha(i).apply(cfg, v),
-            LoadedInput::Beta(i) => Input::Beta(i).apply(cfg, v),
-            LoadedInput::LoadScale => cfg.clone(),
+        match self.actuator() {
+            Some(input) => input.apply(cfg, v),
+            None => cfg.clone(),
         }
     }
 
