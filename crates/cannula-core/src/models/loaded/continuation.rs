@@ -14,6 +14,13 @@ use crate::models::bending_torsion::{rigid_guess, Problem, SearchRange};
 use crate::robot::{Configuration, Robot};
 use crate::sweep::{advance, sweep_branch, Advanced, Branch, Input, Sweep};
 
+/// Grid points per turn of each tip angle around a fold state.
+pub const NEAR_PER_TURN: usize = 8;
+/// Most Newton starts around a fold state.
+pub const NEAR_STARTS: usize = 256;
+/// Newton steps a start around a fold state gets.
+pub const NEAR_ITERATIONS: usize = 20;
+
 /// What a loaded sweep drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(
@@ -113,21 +120,49 @@ impl LoadedSweeper {
             keep(self.solver.solve_ramped(&prob, loads, (&none, &LoadedStart::from_equilibrium(e)))?, &mut out);
         }
         if let Some(near) = near {
-            let n = robot.len();
-            let per = self.search.per_turn.max(1);
-            let total = per.saturating_pow(n as u32).min(self.search.max_starts.max(1));
-            for code in 0..total {
-                let mut x = near.clone();
-                let mut c = code;
-                for a in x.tip_angles.iter_mut() {
-                    *a += std::f64::consts::TAU * (c % per) as f64 / per as f64;
-                    c /= per;
-                }
-                keep(self.solver.solve(&prob, loads, &x)?, &mut out);
+            for le in self.near(robot, cfg, loads, near)? {
+                keep(le, &mut out);
             }
         }
         out.sort_by(|a, b| a.potential_energy().total_cmp(&b.potential_energy()));
         Ok(out)
+    }
+
+    /// Equilibria near a state: Newton (at most [`NEAR_ITERATIONS`] steps, no shape) from
+    /// `near`'s tip frame with its tip angles moved on a grid of [`NEAR_PER_TURN`] points per
+    /// turn for each tube (at most [`NEAR_STARTS`] starts); the full equilibrium only for the
+    /// distinct converged ones.
+    pub fn near(
+        &self,
+        robot: &Robot,
+        cfg: &Configuration,
+        loads: &Loads,
+        near: &LoadedStart,
+    ) -> Result<Vec<LoadedEquilibrium>> {
+        let prob = Problem::new(robot, cfg)?;
+        let n = robot.len();
+        let total = NEAR_PER_TURN.saturating_pow(n as u32).min(NEAR_STARTS);
+        let mut found: Vec<LoadedStart> = Vec::new();
+        for code in 0..total {
+            let mut x = near.clone();
+            let mut c = code;
+            for a in x.tip_angles.iter_mut() {
+                // Offsets 0, +1, −1, +2, … steps of the grid, nearest first.
+                let j = (c % NEAR_PER_TURN) as i64;
+                let k = if j % 2 == 1 { (j + 1) / 2 } else { -(j / 2) };
+                *a += std::f64::consts::TAU * k as f64 / NEAR_PER_TURN as f64;
+                c /= NEAR_PER_TURN;
+            }
+            if let Some(x) = self.solver.converge(&prob, loads, &x, NEAR_ITERATIONS)? {
+                if !found
+                    .iter()
+                    .any(|f| max_abs_diff(&f.tip_angles, &x.tip_angles) < crate::tolerance::SAME_EQUILIBRIUM)
+                {
+                    found.push(x);
+                }
+            }
+        }
+        found.iter().map(|x| self.solver.solve(&prob, loads, x)).collect()
     }
 
     /// The stable equilibrium to start from at `cfg` under `loads`: the torsionally rigid guess
@@ -202,16 +237,20 @@ impl Branch for Loaded<'_> {
         (e.convergence.converged && e.stability.stable && jump <= self.s.branch_jump).then_some(eq)
     }
 
+    /// The nearest stable equilibrium among those around the fold state; only if there is none,
+    /// the whole search (every unloaded equilibrium continued in the load, and the grid).
     fn snap_target(&self, v: f64, near: &LoadedEquilibrium) -> Result<LoadedEquilibrium> {
         let (c, l) = self.input.apply(self.cfg, self.loads, v);
         let x = &near.equilibrium.tip_angles;
-        self.s
-            .equilibria(self.robot, &c, &l, Some(&near.start))?
-            .into_iter()
-            .filter(|e| e.equilibrium.stability.stable)
-            .min_by(|a, b| {
+        let nearest = |eqs: Vec<LoadedEquilibrium>| {
+            eqs.into_iter().filter(|e| e.equilibrium.stability.stable).min_by(|a, b| {
                 max_abs_diff(&a.equilibrium.tip_angles, x).total_cmp(&max_abs_diff(&b.equilibrium.tip_angles, x))
             })
+        };
+        if let Some(e) = nearest(self.s.near(self.robot, &c, &l, &near.start)?) {
+            return Ok(e);
+        }
+        nearest(self.s.equilibria(self.robot, &c, &l, Some(&near.start))?)
             .ok_or_else(|| Error::Continuation { at: v, reason: "no stable loaded equilibrium after the fold".into() })
     }
 

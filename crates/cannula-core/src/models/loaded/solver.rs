@@ -16,6 +16,9 @@ const LINE_SEARCH_HALVINGS: usize = 12;
 /// Smallest load increment of [`LoadedSolver::solve_ramped`] (fraction of the load).
 const MIN_LOAD_STEP: f64 = 1.0 / 1024.0;
 
+/// Most solves one [`LoadedSolver::solve_ramped`] continuation may take (accepted or not).
+const MAX_RAMP_SOLVES: usize = 48;
+
 /// The unknowns of the loaded model: the world tip frame R(ℓ) (the Bishop frame at the distal
 /// tip) and each tube's angle ψ_i at its own tip [rad]. Also the warm start of the next solve.
 #[derive(Debug, Clone, PartialEq)]
@@ -85,11 +88,39 @@ impl LoadedSolver {
     pub fn solve(&self, prob: &Problem, loads: &Loads, start: &LoadedStart) -> Result<LoadedEquilibrium> {
         loads.validate(prob.robot)?;
         let secs = LoadedSection::all(prob, loads);
+        let (x, convergence) = self.newton(prob, &secs, loads, start, self.shooting.max_iterations);
+        Ok(self.equilibrium(prob, &secs, loads, x, convergence))
+    }
+
+    /// Newton only, at most `max_iterations` steps (no shape, stability or sensitivities): the
+    /// screening pass of a search. `Some` with the unknowns if it converged.
+    pub fn converge(
+        &self,
+        prob: &Problem,
+        loads: &Loads,
+        start: &LoadedStart,
+        max_iterations: usize,
+    ) -> Result<Option<LoadedStart>> {
+        loads.validate(prob.robot)?;
+        let secs = LoadedSection::all(prob, loads);
+        let (x, c) = self.newton(prob, &secs, loads, start, max_iterations);
+        Ok(c.converged.then_some(x))
+    }
+
+    /// Damped Newton with a backtracking line search on the max-norm of the plate residuals.
+    fn newton(
+        &self,
+        prob: &Problem,
+        secs: &[LoadedSection],
+        loads: &Loads,
+        start: &LoadedStart,
+        max_iterations: usize,
+    ) -> (LoadedStart, Convergence) {
         let mut x = start.clone();
-        let mut shot = self.shot(prob, &secs, loads, &x, Tangents::Newton, false);
+        let mut shot = self.shot(prob, secs, loads, &x, Tangents::Newton, false);
         let mut res = amax(&shot.residual);
         let mut iterations = 0;
-        while res >= self.shooting.tolerance && iterations < self.shooting.max_iterations && res.is_finite() {
+        while res >= self.shooting.tolerance && iterations < max_iterations && res.is_finite() {
             iterations += 1;
             let f = DVector::from_column_slice(&shot.residual);
             let Some(step) = shot.jacobian.clone().lu().solve(&f) else { break };
@@ -97,7 +128,7 @@ impl LoadedSolver {
             let mut accepted = false;
             for _ in 0..LINE_SEARCH_HALVINGS {
                 let xn = x.moved((-&step * lambda).as_slice());
-                let sn = self.shot(prob, &secs, loads, &xn, Tangents::Newton, false);
+                let sn = self.shot(prob, secs, loads, &xn, Tangents::Newton, false);
                 let rn = amax(&sn.residual);
                 if rn.is_finite() && rn < res {
                     (x, shot, res) = (xn, sn, rn);
@@ -112,9 +143,7 @@ impl LoadedSolver {
         }
         // A rotation residual also vanishes at R(0) = a half turn: not a solution.
         let upright = shot.residual.len() >= 3 && trace_positive(&x, &shot);
-        let convergence =
-            Convergence { converged: res < self.shooting.tolerance && upright, residual: res, iterations };
-        Ok(self.equilibrium(prob, &secs, loads, x, convergence))
+        (x, Convergence { converged: res < self.shooting.tolerance && upright, residual: res, iterations })
     }
 
     /// The equilibrium at converged unknowns `x`: shape, stability and sensitivities.
@@ -154,8 +183,9 @@ impl LoadedSolver {
     /// Solves for `loads` starting from `start`, a solution for `from` (e.g. the unloaded
     /// equilibrium with `from` = no load): a direct start first, else a continuation in the load
     /// parameter t ∈ [0, 1] (loads = from + t (loads − from)) with the tangent predictor and
-    /// adaptive steps. Returns the last equilibrium reached (unconverged if the continuation
-    /// stalled: check `convergence.converged`).
+    /// adaptive steps (at most [`MAX_RAMP_SOLVES`] solves). Returns the last
+    /// equilibrium reached (unconverged if the continuation stalled: check
+    /// `convergence.converged`).
     pub fn solve_ramped(
         &self,
         prob: &Problem,
@@ -179,7 +209,9 @@ impl LoadedSolver {
             return Ok(direct);
         }
         let (mut t, mut dt): (f64, f64) = (0.0, 0.25);
+        let mut solves = 0;
         while t < 1.0 {
+            solves += 1;
             let tn = (t + dt).min(1.0);
             let target = blend(tn);
             let guess = current.sensitivity.predict_loads(&current.start, &current.loads, &target);
@@ -187,7 +219,7 @@ impl LoadedSolver {
             if next.equilibrium.convergence.converged {
                 (t, current) = (tn, next);
                 dt *= 1.5;
-            } else if dt > MIN_LOAD_STEP {
+            } else if dt > MIN_LOAD_STEP && solves < MAX_RAMP_SOLVES {
                 dt *= 0.5;
             } else {
                 return Ok(next);
