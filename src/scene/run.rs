@@ -237,7 +237,7 @@ pub fn run_streaming(
                     let before = prev[mi].as_ref().map(|e| (&configs[k - 1], e));
                     let sol = solve_following(scene, cfg, model, before, all)?;
                     if let Some((pcfg, peq)) = before {
-                        let predicted = predict_from(peq, &pcfg.alpha, cfg);
+                        let predicted = predict_from(peq, pcfg, cfg);
                         let d = max_abs_diff(&sol.selected().tip_angles, &predicted);
                         let da = max_abs_diff(&cfg.alpha, &pcfg.alpha);
                         if d > BRANCH_JUMP + 2.0 * da {

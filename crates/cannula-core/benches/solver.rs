@@ -2,7 +2,7 @@
 //! medians go to BENCHMARKS.md. Robots come from the catalogue.
 
 use cannula_core::catalogue::{cross_check as two_tube, n_tubes};
-use cannula_core::models::bending_torsion::{predict_from, ClosedForm, Problem, SearchRange, ShootingSolver};
+use cannula_core::models::bending_torsion::{predict_from, ClosedForm, Pass, Problem, SearchRange, ShootingSolver};
 use cannula_core::sweep::Input;
 use cannula_core::{Configuration, Robot};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -69,12 +69,12 @@ fn bench_n_tube(c: &mut Criterion) {
         let eprev = solver.solve_from(&pprev, &prev.alpha);
         g.bench_with_input(BenchmarkId::new("warm_solve_1e-9m", n), &n, |b, _| {
             b.iter(|| {
-                let guess = predict_from(&eprev, &prev.alpha, &cfg);
+                let guess = predict_from(&eprev, &prev, &cfg);
                 black_box(solver.solve_from(&prob, &guess))
             })
         });
         g.bench_with_input(BenchmarkId::new("one_integration_1e-9m", n), &n, |b, _| {
-            b.iter(|| black_box(solver.shoot(&prob, &sol.tip_angles, false)))
+            b.iter(|| black_box(solver.shoot(&prob, &sol.tip_angles, Pass::Newton)))
         });
     }
     g.finish();
@@ -89,7 +89,7 @@ fn sweep_chunk(robot: &Robot, base: &Configuration, values: &[f64], solver: &Sho
     let mut acc = 0.0;
     for &v in &values[1..] {
         let next = input.apply(base, v);
-        let guess = predict_from(&eq, &cfg.alpha, &next);
+        let guess = predict_from(&eq, &cfg, &next);
         eq = solver.solve_from(&Problem::new(robot, &next).unwrap(), &guess);
         assert!(eq.convergence.converged);
         acc += eq.tip_angles[1];
@@ -124,7 +124,7 @@ fn bench_resolution(c: &mut Criterion) {
         let solver = ShootingSolver { max_step: h_mm * 1e-3, ..Default::default() };
         let x = solver.solve_from(&prob, &cfg.alpha).tip_angles;
         g.bench_with_input(BenchmarkId::new("integration_with_shape_step_mm", h_mm), &h_mm, |b, _| {
-            b.iter(|| black_box(solver.shoot(&prob, &x, true)))
+            b.iter(|| black_box(solver.shoot(&prob, &x, Pass::Shape)))
         });
     }
     g.finish();

@@ -2,7 +2,7 @@
 //! +z), integrated forward with RK4 together with the stored energy. Used by every model whose
 //! twist is known in closed form (bending-only, transmission torsion, the two-tube closed form).
 
-use crate::math::rk4::{steps_for, Rk4, System};
+use crate::math::runge_kutta::{steps_for, Rk4, System};
 use crate::robot::{Configuration, Layout, Robot};
 use crate::section::{sections, transmission_energy, Section};
 use crate::shape::{Node, Shape};

@@ -53,6 +53,6 @@ impl Follower {
     /// Continues equilibrium `from` at `from_cfg` to `prob`'s configuration: the first-order
     /// predictor ([`predict_from`]), then [`Self::correct`].
     pub fn follow(&self, prob: &Problem, from_cfg: &Configuration, from: &Equilibrium) -> Followed {
-        self.correct(prob, &predict_from(from, &from_cfg.alpha, prob.cfg))
+        self.correct(prob, &predict_from(from, from_cfg, prob.cfg))
     }
 }

@@ -75,6 +75,28 @@ pub fn n_tubes(n: usize) -> (Robot, Configuration) {
     (robot(tubes), Configuration { alpha: (0..n).map(|i| 0.9 * i as f64).collect(), beta: vec![-0.10; n] })
 }
 
+/// `count` configurations of [`n_tubes`] along a seeded random walk in which every actuator
+/// moves at every step: α_i by up to ±3°, β_i by up to ±1 mm, β_i kept within ±10 mm of
+/// −100 mm and behind the actuator around it (the speed benchmarks' and tests' walk).
+pub fn random_walk(n: usize, count: usize, seed: u64) -> (Robot, Vec<Configuration>) {
+    let (robot, mut cfg) = n_tubes(n);
+    let mut out = Vec::with_capacity(count);
+    let mut draw = 0u64;
+    let mut next = || {
+        draw += 1;
+        2.0 * crate::math::random::unit(seed, draw) - 1.0
+    };
+    for _ in 0..count {
+        out.push(cfg.clone());
+        for i in 0..n {
+            cfg.alpha[i] += 3f64.to_radians() * next();
+            let b = (cfg.beta[i] + 1e-3 * next()).clamp(-0.110, -0.090);
+            cfg.beta[i] = if i > 0 { b.min(cfg.beta[i - 1]) } else { b };
+        }
+    }
+    (robot, out)
+}
+
 /// One tube, 20 mm straight in front of the plate then a 100 mm arc of κ = 8 /m, turned by α.
 pub fn single_tube(alpha: f64) -> (Robot, Configuration) {
     let t = Tube::from_material("only", 1.0e-3, 0.6e-3, 0.05, 0.10, 8.0, nitinol(50.0, 0.3));

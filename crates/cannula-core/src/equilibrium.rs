@@ -52,6 +52,9 @@ pub struct Equilibrium {
     pub convergence: Convergence,
     /// ∂α/∂ψ_tip row-major (numerical solver only; empty otherwise), for warm starts.
     pub jacobian: Vec<f64>,
+    /// ∂α/∂β at fixed tip angles, row-major [rad/m] (numerical solver only; empty otherwise),
+    /// for warm starts when the actuators translate.
+    pub beta_jacobian: Vec<f64>,
 }
 
 impl Equilibrium {

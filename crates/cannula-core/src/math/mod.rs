@@ -1,11 +1,12 @@
 //! Numerical building blocks with no mechanics in them: Jacobi elliptic functions for any
-//! parameter m ≥ 0, scalar root finding, the RK4 integrator, small determinants and rotations.
+//! parameter m ≥ 0, scalar root finding, the Runge–Kutta integrators, small determinants and rotations.
 
 pub mod det;
 pub mod elliptic;
-pub mod rk4;
+pub mod random;
 pub mod roots;
 pub mod rotation;
+pub mod runge_kutta;
 
 /// max_i |a_i − b_i| (the max-norm distance between two angle vectors, e.g. tip angles).
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {

@@ -26,5 +26,6 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64) -> Result<Equili
         stability: Stability { stable: true, measure: 1.0, min_measure: 1.0 },
         convergence: Convergence { converged: true, residual: 0.0, iterations: 0 },
         jacobian: Vec::new(),
+        beta_jacobian: Vec::new(),
     })
 }

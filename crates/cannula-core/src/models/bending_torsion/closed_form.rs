@@ -17,8 +17,8 @@ use crate::backbone::integrate_shape;
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::error::{Error, Result};
 use crate::math::elliptic::{complete_k, jacobi, jacobi_sequence};
-use crate::math::rk4::steps_for;
 use crate::math::roots::{all_roots, brent};
+use crate::math::runge_kutta::steps_for;
 use crate::models::{Method, ModelKind};
 use crate::robot::{Configuration, Layout, Robot};
 use crate::tolerance::{CLOSED_FORM_RESIDUAL, SAME_TIP_ROOT, TIP_ROOT_XTOL};
@@ -319,6 +319,7 @@ impl ClosedForm {
             },
             convergence: Convergence { converged: residual < CLOSED_FORM_RESIDUAL, residual, iterations: 0 },
             jacobian: Vec::new(),
+            beta_jacobian: Vec::new(),
             shape,
         }
     }

@@ -5,6 +5,7 @@
 //!   equilibrium [`search`] and the warm-start [`predictor`];
 //! - [`closed_form`]: the paper's two-tube solution with Jacobi elliptic functions.
 
+pub mod accuracy;
 pub mod closed_form;
 pub mod newton;
 pub mod predictor;
@@ -13,8 +14,10 @@ pub mod search;
 pub mod shooting;
 pub mod state;
 
+pub use accuracy::StepChoice;
 pub use closed_form::ClosedForm;
-pub use predictor::{predict_from, rigid_guess};
+pub use newton::TipSolution;
+pub use predictor::{predict_from, rigid_guess, Linearisation};
 pub use problem::Problem;
 pub use search::{twist_bound, SearchRange};
-pub use shooting::{ShootingSolver, Shot};
+pub use shooting::{Integrator, Pass, ShootingSolver, Shot, TipPose};

@@ -1,47 +1,108 @@
-//! Newton on the tip angles: α(ψ_tip) = α with a backtracking line search, and the full
-//! equilibrium (shape, energy, stability) at its root.
+//! Newton on the tip angles: α(ψ_tip) = α with a backtracking line search, and the solution at
+//! its root — the full equilibrium (shape, energy, stability) or the tip alone.
 
+use super::predictor::Linearisation;
 use super::problem::Problem;
-use super::shooting::{ShootingSolver, Shot};
+use super::shooting::{Pass, ShootingSolver, Shot, TipPose};
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::math::max_abs_diff;
 use crate::models::{Method, ModelKind};
+use crate::robot::Configuration;
 use crate::tolerance::{NEAR_CANDIDATE, QUADRATIC_REGION};
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 /// Halvings of the Newton step before a step is given up.
 const LINE_SEARCH_HALVINGS: usize = 12;
 
+/// A solution without the shape: the tip, energy, stability and the Jacobians a warm start
+/// needs (what a study of many configurations keeps).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TipSolution {
+    /// Tip pose in the plate (world) frame.
+    pub tip: TipPose,
+    /// ψ_i at each tube's own tip [rad].
+    pub tip_angles: Vec<f64>,
+    /// Stored elastic energy [J], transmissions included.
+    pub energy: f64,
+    /// Stability (conjugate-point test, as for [`Equilibrium`]).
+    pub stability: Stability,
+    /// Convergence.
+    pub convergence: Convergence,
+    /// ∂α/∂ψ_tip, row-major.
+    pub jacobian: Vec<f64>,
+    /// ∂α/∂β at fixed tip angles, row-major [rad/m].
+    pub beta_jacobian: Vec<f64>,
+}
+
+impl TipSolution {
+    /// Its linearisation, for [`Linearisation::predict`].
+    pub fn linearisation(&self) -> Linearisation<'_> {
+        Linearisation { tip_angles: &self.tip_angles, jacobian: &self.jacobian, beta_jacobian: &self.beta_jacobian }
+    }
+
+    /// Tip angles predicted at `new` from this solution at `old`.
+    pub fn predict(&self, old: &Configuration, new: &Configuration) -> Vec<f64> {
+        self.linearisation().predict(old, new)
+    }
+}
+
+/// Stability from a tip or shape pass: det ∂α/∂ψ_tip > 0 and det V(s) > 0 along the whole
+/// backbone and the transmissions (no conjugate point).
+fn stability(shot: &Shot) -> Stability {
+    let det = shot.jacobian.determinant();
+    Stability { stable: det > 0.0 && shot.min_det > 0.0, measure: det, min_measure: shot.min_det.min(det) }
+}
+
+fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
+    m.transpose().as_slice().to_vec()
+}
+
 impl ShootingSolver {
-    /// Newton from a guess of the tip angles. Always returns an equilibrium; check
-    /// `convergence.converged` and `stability.stable` (the caller decides what to do with an
-    /// unconverged or unstable one).
+    /// Newton from a guess of the tip angles, then the full equilibrium. Always returns an
+    /// equilibrium; check `convergence.converged` and `stability.stable` (the caller decides
+    /// what to do with an unconverged or unstable one).
     pub fn solve_from(&self, prob: &Problem, guess: &[f64]) -> Equilibrium {
-        let (x, convergence, shot) = self.newton_shots(prob, guess, true, &[]);
+        let (x, convergence, shot) = self.newton_shots(prob, guess, Pass::Shape, &[]);
         self.equilibrium_from(prob, &x, convergence, shot)
+    }
+
+    /// Newton from a guess, then the tip pass only (no shape nodes): the same tip, energy and
+    /// stability as [`Self::solve_from`] at a fraction of the cost.
+    pub fn solve_tip(&self, prob: &Problem, guess: &[f64]) -> TipSolution {
+        let (x, convergence, shot) = self.newton_shots(prob, guess, Pass::Tip, &[]);
+        let shot = if shot.tip.is_some() { shot } else { self.shoot(prob, &x, Pass::Tip) };
+        let stability = stability(&shot);
+        TipSolution {
+            tip: shot.tip.unwrap_or_else(|| unreachable!("a tip pass carries the tip")),
+            tip_angles: x,
+            energy: shot.energy,
+            stability,
+            convergence,
+            jacobian: row_major(&shot.jacobian),
+            beta_jacobian: shot.beta_jacobian.as_ref().map(row_major).unwrap_or_default(),
+        }
     }
 
     /// Damped Newton on α(ψ_tip) = α; returns the last iterate and its convergence report.
     pub fn newton(&self, prob: &Problem, guess: &[f64]) -> (Vec<f64>, Convergence) {
-        let (x, c, _) = self.newton_shots(prob, guess, false, &[]);
+        let (x, c, _) = self.newton_shots(prob, guess, Pass::Newton, &[]);
         (x, c)
     }
 
-    /// Newton with line search. With `want_shape`, steps taken inside the quadratic region
-    /// integrate the shape too, so the converging shot doubles as the shape/stability pass.
-    /// Iterates that come within [`NEAR_CANDIDATE`] of one of `known` stop early (unconverged:
-    /// the search already has that equilibrium). Returns the iterate, the report and the shot
-    /// at the iterate.
+    /// Newton with line search. Full steps taken inside the quadratic region run `last` (the
+    /// converging shot doubles as the tip or shape pass). Iterates that come within
+    /// [`NEAR_CANDIDATE`] of one of `known` stop early (unconverged: the search already has that
+    /// equilibrium). Returns the iterate, the report and the shot at the iterate.
     pub(super) fn newton_shots(
         &self,
         prob: &Problem,
         guess: &[f64],
-        want_shape: bool,
+        last: Pass,
         known: &[Vec<f64>],
     ) -> (Vec<f64>, Convergence, Shot) {
         let target = DVector::from_column_slice(&prob.cfg.alpha);
         let mut x = DVector::from_column_slice(guess);
-        let mut shot = self.shoot(prob, x.as_slice(), false);
+        let mut shot = self.shoot(prob, x.as_slice(), Pass::Newton);
         let mut f = DVector::from_column_slice(&shot.alpha) - &target;
         let mut res = f.amax();
         let mut iterations = 0;
@@ -52,7 +113,8 @@ impl ShootingSolver {
             let mut accepted = false;
             for _ in 0..LINE_SEARCH_HALVINGS {
                 let xn = &x - &step * lambda;
-                let sn = self.shoot(prob, xn.as_slice(), want_shape && res < QUADRATIC_REGION && lambda == 1.0);
+                let pass = if res < QUADRATIC_REGION && lambda == 1.0 { last } else { Pass::Newton };
+                let sn = self.shoot(prob, xn.as_slice(), pass);
                 let fnew = DVector::from_column_slice(&sn.alpha) - &target;
                 let rn = fnew.amax();
                 if rn.is_finite() && rn < res {
@@ -73,15 +135,13 @@ impl ShootingSolver {
     /// The full equilibrium (shape, energy, stability) at tip angles `x`, with the convergence
     /// report of the Newton run that produced them.
     pub fn equilibrium(&self, prob: &Problem, x: &[f64], convergence: Convergence) -> Equilibrium {
-        self.equilibrium_from(prob, x, convergence, self.shoot(prob, x, true))
+        self.equilibrium_from(prob, x, convergence, self.shoot(prob, x, Pass::Shape))
     }
 
-    /// [`Self::equilibrium`] reusing a shot at `x` if it carries the shape. Stable iff
-    /// det ∂α/∂ψ_tip > 0 and det V(s) > 0 along the whole backbone (no conjugate point).
+    /// [`Self::equilibrium`] reusing a shot at `x` if it carries the shape.
     fn equilibrium_from(&self, prob: &Problem, x: &[f64], convergence: Convergence, shot: Shot) -> Equilibrium {
-        let full = if shot.shape.is_some() { shot } else { self.shoot(prob, x, true) };
-        let det = full.jacobian.determinant();
-        let stable = det > 0.0 && full.min_det > 0.0;
+        let full = if shot.shape.is_some() { shot } else { self.shoot(prob, x, Pass::Shape) };
+        let stability = stability(&full);
         Equilibrium {
             model: ModelKind::BendingTorsion,
             method: Method::Shooting,
@@ -89,9 +149,10 @@ impl ShootingSolver {
             energy: full.energy,
             tip_angles: x.to_vec(),
             base_twist_rate: full.dpsi0,
-            stability: Stability { stable, measure: det, min_measure: full.min_det.min(det) },
+            stability,
             convergence,
-            jacobian: full.jacobian.transpose().as_slice().to_vec(),
+            jacobian: row_major(&full.jacobian),
+            beta_jacobian: full.beta_jacobian.as_ref().map(row_major).unwrap_or_default(),
         }
     }
 }

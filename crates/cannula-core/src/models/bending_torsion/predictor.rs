@@ -1,5 +1,5 @@
 //! Warm starts for the shooting solver: the torsionally rigid guess and the first-order
-//! predictor from a neighbouring equilibrium.
+//! predictor from a neighbouring solution, in α and β.
 
 use crate::equilibrium::Equilibrium;
 use crate::robot::Configuration;
@@ -10,14 +10,44 @@ pub fn rigid_guess(cfg: &Configuration) -> Vec<f64> {
     cfg.alpha.clone()
 }
 
-/// Warm start from equilibrium `eq` at actuator angles `old_alpha`, using its stored Jacobian
-/// (δψ_tip = J⁻¹ δα, no integration); shifts by δα if it has none. A change of β alone
-/// predicts no change.
-pub fn predict_from(eq: &Equilibrium, old_alpha: &[f64], new: &Configuration) -> Vec<f64> {
-    let n = eq.tip_angles.len();
-    let da = DVector::from_iterator(n, new.alpha.iter().zip(old_alpha).map(|(a, b)| a - b));
-    let step =
-        if eq.jacobian.len() == n * n { DMatrix::from_row_slice(n, n, &eq.jacobian).lu().solve(&da) } else { None };
-    let step = step.unwrap_or(da);
-    eq.tip_angles.iter().zip(step.iter()).map(|(t, d)| t + d).collect()
+/// A solution's first-order dependence on the actuators: α(ψ_tip, β) near its tip angles.
+#[derive(Debug, Clone, Copy)]
+pub struct Linearisation<'a> {
+    /// Tip angles [rad].
+    pub tip_angles: &'a [f64],
+    /// ∂α/∂ψ_tip, row-major (empty: unknown).
+    pub jacobian: &'a [f64],
+    /// ∂α/∂β at fixed tip angles, row-major [rad/m] (empty: unknown).
+    pub beta_jacobian: &'a [f64],
+}
+
+impl<'a> Linearisation<'a> {
+    /// The linearisation an equilibrium carries (numerical solver only; otherwise empty).
+    pub fn of(eq: &'a Equilibrium) -> Linearisation<'a> {
+        Linearisation { tip_angles: &eq.tip_angles, jacobian: &eq.jacobian, beta_jacobian: &eq.beta_jacobian }
+    }
+
+    /// Tip angles predicted at `new` from the solution at `old`: δψ_tip = (∂α/∂ψ_tip)⁻¹ (δα −
+    /// ∂α/∂β δβ), no integration. Without a Jacobian the tip angles shift by δα; without a β
+    /// Jacobian a change of β predicts no change.
+    pub fn predict(&self, old: &Configuration, new: &Configuration) -> Vec<f64> {
+        let n = self.tip_angles.len();
+        let mut rhs = DVector::from_iterator(n, new.alpha.iter().zip(&old.alpha).map(|(a, b)| a - b));
+        if self.beta_jacobian.len() == n * n {
+            let db = DVector::from_iterator(n, new.beta.iter().zip(&old.beta).map(|(a, b)| a - b));
+            rhs -= DMatrix::from_row_slice(n, n, self.beta_jacobian) * db;
+        }
+        let step = if self.jacobian.len() == n * n {
+            DMatrix::from_row_slice(n, n, self.jacobian).lu().solve(&rhs)
+        } else {
+            None
+        };
+        let step = step.unwrap_or(rhs);
+        self.tip_angles.iter().zip(step.iter()).map(|(t, d)| t + d).collect()
+    }
+}
+
+/// Warm start at `new` from equilibrium `eq` at configuration `old` ([`Linearisation::predict`]).
+pub fn predict_from(eq: &Equilibrium, old: &Configuration, new: &Configuration) -> Vec<f64> {
+    Linearisation::of(eq).predict(old, new)
 }

@@ -83,6 +83,7 @@ impl ShootingSolver {
             max_iterations: self.max_iterations.min(SEARCH_ITERATIONS),
             max_step: self.max_step.max(SEARCH_STEP),
             tolerance: self.tolerance.max(SEARCH_TOLERANCE),
+            integrator: self.integrator,
         };
         let mut candidates: Vec<Vec<f64>> = Vec::new();
         let mut idx = vec![0usize; n.saturating_sub(1)];
@@ -91,7 +92,7 @@ impl ShootingSolver {
             for i in 1..n {
                 guess[i] = cfg.alpha[0] + (cfg.alpha[i] - cfg.alpha[0]) + axes[i - 1][idx[i - 1]];
             }
-            let (x, conv, _) = search.newton_shots(prob, &guess, false, &candidates);
+            let (x, conv, _) = search.newton_shots(prob, &guess, super::shooting::Pass::Newton, &candidates);
             if candidates.iter().any(|k| max_abs_diff(k, &x) < NEAR_CANDIDATE) {
                 // Heading for a candidate already found.
             } else if !conv.converged {

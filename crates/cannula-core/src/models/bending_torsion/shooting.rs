@@ -1,37 +1,92 @@
 //! Integration from the tips (`model.md`, "integrate from the tips"): given every tube's angle at
 //! its own tip (ψ_i' = 0 there: no torque at a free end), integrate the torsion equations towards
-//! the plate with RK4 on a grid with a node at every section boundary, and read the actuator
-//! angles α_i = ψ_i(0) + β_i ψ_i'(0) off the straight transmissions.
+//! the plate on a grid with a node at every section boundary (Butcher's RK6 by default, RK4 on
+//! request), and read the actuator angles α_i = ψ_i(0) + β_i ψ_i'(0) off the straight
+//! transmissions.
 //!
 //! The variational equations V' = ∂ψ'/∂ψ_tip ride along, so the Jacobian ∂α/∂ψ_tip is exact for
-//! the discretisation. With the shape, the same pass integrates R' = R û, p' = R e_z from R(L) = I;
-//! the shape is then re-based so that R(0) = I, p(0) = 0 (the equations are left-invariant).
-//! V(s) also gives the conjugate-point test of stability: det V > 0 all the way to the actuators.
+//! the discretisation. Three passes ([`Pass`]): Newton's (twist and V only); the tip pass, which
+//! adds the frame R' = R û, p' = R e_z from R(ℓ) = I (re-based so that R(0) = I, p(0) = 0: the
+//! equations are left-invariant), the conjugate-point test (det V > 0 all the way to the
+//! actuators) and ∂α/∂β; and the shape pass, which also records every node.
+//!
+//! ∂α/∂β at fixed tip angles: moving actuator j by δβ_j moves tube j's tip and curve start by
+//! δβ_j. Integrating towards the plate, a boundary at s_b moved distally changes the state there
+//! by δβ_j (f_above − f_moved) (the right-hand side of the section above minus the one that holds
+//! there after the move); the fundamental matrix Φ = [[V, W], [V', W']] from the tip carries it to
+//! the plate: δy(0) = Φ(0) Φ(s_b)⁻¹ δy(s_b). With ∂α/∂ψ_tip this is the predictor's β column.
 
 use super::problem::Problem;
 use super::state::{StateLayout, STATE_MAX};
 use crate::backbone::frame_rates;
 use crate::math::det::det_small;
-use crate::math::rk4::{steps_for, Rk4, System};
+use crate::math::runge_kutta::{steps_for, Butcher6, Classical4, Explicit, System, Tableau};
+use crate::robot::{Segment, MAX_TUBES};
 use crate::section::{transmission_energy, Section};
 use crate::shape::{Node, Shape};
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use crate::tolerance::LENGTH_EPS;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
+
+/// The integrator of the shooting solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Classical fourth-order Runge–Kutta.
+    Rk4,
+    /// Butcher's sixth-order, seven-stage Runge–Kutta (the default).
+    #[default]
+    Rk6,
+}
+
+impl Integrator {
+    /// Order of accuracy.
+    pub fn order(self) -> i32 {
+        match self {
+            Integrator::Rk4 => Classical4::ORDER,
+            Integrator::Rk6 => Butcher6::ORDER,
+        }
+    }
+}
 
 /// Tuning of the numerical boundary-value solver of the bending-and-torsion model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShootingSolver {
-    /// Largest RK4 step along the backbone [m].
+    /// Largest integration step along the backbone [m] (see [`ShootingSolver::for_accuracy`] to
+    /// choose it from a tip accuracy in metres).
     pub max_step: f64,
     /// Newton stops when max |α(ψ_tip) − α| < `tolerance` [rad].
     pub tolerance: f64,
     /// Newton iteration limit.
     pub max_iterations: usize,
+    /// The integrator.
+    pub integrator: Integrator,
 }
 
 impl Default for ShootingSolver {
+    /// RK6 with 1 mm steps: tips within about 1e-12 m of the converged answer on the catalogue's
+    /// robots.
     fn default() -> Self {
-        ShootingSolver { max_step: 2.5e-4, tolerance: 1e-12, max_iterations: 60 }
+        ShootingSolver { max_step: 1e-3, tolerance: 1e-12, max_iterations: 60, integrator: Integrator::Rk6 }
     }
+}
+
+/// What one integration from the tips computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pass {
+    /// α(ψ_tip) and ∂α/∂ψ_tip (Newton's steps).
+    Newton,
+    /// Also the tip pose, the conjugate-point test and ∂α/∂β.
+    Tip,
+    /// Also every node of the shape.
+    Shape,
+}
+
+/// The tip pose of a shot, in the plate (world) frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TipPose {
+    /// Tip position [m].
+    pub position: Vector3<f64>,
+    /// Bishop frame at the tip (columns x, y, tangent).
+    pub frame: Matrix3<f64>,
 }
 
 /// Result of one integration from the tips.
@@ -47,9 +102,13 @@ pub struct Shot {
     pub dpsi0: Vec<f64>,
     /// Stored energy [J].
     pub energy: f64,
-    /// Smallest det V(s) on the way (only with the shape).
+    /// Smallest det V(s) on the way to the actuators (tip and shape passes; NaN otherwise).
     pub min_det: f64,
-    /// Shape (only with the shape).
+    /// Tip pose (tip and shape passes).
+    pub tip: Option<TipPose>,
+    /// ∂α/∂β at fixed tip angles [rad/m] (tip and shape passes).
+    pub beta_jacobian: Option<DMatrix<f64>>,
+    /// Shape (shape pass only).
     pub shape: Option<Shape>,
 }
 
@@ -57,8 +116,12 @@ pub struct Shot {
 /// ends at it; segment 0 for s = 0).
 type Recorded = (f64, Vec<f64>, usize);
 
+/// A section boundary moved by an actuator: tube, Φ(s_b) (2n×2n) and the state jump δy(s_b)
+/// per unit δβ (2n).
+type MovedBoundary = (usize, DMatrix<f64>, DVector<f64>);
+
 /// The torsion equations with their variational equations on one section, tip → base.
-struct Backward<'a, const N: usize, const SHAPE: bool> {
+struct Backward<'a, const N: usize, const FRAME: bool, const RECORD: bool> {
     section: &'a Section,
     at: StateLayout,
     segment: usize,
@@ -67,10 +130,24 @@ struct Backward<'a, const N: usize, const SHAPE: bool> {
     min_det: &'a mut f64,
 }
 
-impl<const N: usize, const SHAPE: bool> System<STATE_MAX> for Backward<'_, N, SHAPE> {
+/// C = A·B for row-major N×N blocks of `y` at `a` (an N×N array) and `b`.
+#[inline(always)]
+fn times<const N: usize>(jac: &[[f64; N]; N], y: &[f64; STATE_MAX], b: usize, dy: &mut [f64; STATE_MAX], c: usize) {
+    for i in 0..N {
+        for j in 0..N {
+            let mut v = 0.0;
+            for q in 0..N {
+                v += jac[i][q] * y[b + q * N + j];
+            }
+            dy[c + i * N + j] = v;
+        }
+    }
+}
+
+impl<const N: usize, const FRAME: bool, const RECORD: bool> System<STATE_MAX> for Backward<'_, N, FRAME, RECORD> {
     #[inline(always)]
     fn rhs(&mut self, _s: f64, y: &[f64; STATE_MAX], dy: &mut [f64; STATE_MAX]) {
-        let StateLayout { dpsi: idp, v: iv, dv: idv, energy: ie, r: ir, p: ipos } = self.at;
+        let StateLayout { dpsi: idp, v: iv, dv: idv, energy: ie, w: iw, dw: idw, r: ir, p: ipos } = self.at;
         let sec = self.section;
         let l = sec.local::<N>(&y[..N]);
         let acc = sec.twist_acceleration(&l);
@@ -78,61 +155,74 @@ impl<const N: usize, const SHAPE: bool> System<STATE_MAX> for Backward<'_, N, SH
         dy[..N].copy_from_slice(&y[idp..idp + N]);
         dy[idp..idp + N].copy_from_slice(&acc);
         dy[iv..iv + N * N].copy_from_slice(&y[idv..idv + N * N]);
-        for i in 0..N {
-            for j in 0..N {
-                let mut v = 0.0;
-                for q in 0..N {
-                    v += jac[i][q] * y[iv + q * N + j];
-                }
-                dy[idv + i * N + j] = v;
-            }
-        }
+        times::<N>(&jac, y, iv, dy, idv);
         dy[ie] = sec.energy_density(&l, &y[idp..idp + N]);
-        if SHAPE {
+        if FRAME {
+            dy[iw..iw + N * N].copy_from_slice(&y[idw..idw + N * N]);
+            times::<N>(&jac, y, iw, dy, idw);
             frame_rates(y, dy, ir, ipos, &l.u);
         }
     }
 
     fn node(&mut self, j: usize, s: f64, y: &[f64; STATE_MAX]) {
-        if SHAPE {
-            let owner = if j + 1 == self.steps { self.segment.saturating_sub(1) } else { self.segment };
+        if FRAME {
             *self.min_det = self.min_det.min(det_small(N, &y[self.at.v..self.at.v + N * N]));
+        }
+        if RECORD {
+            let owner = if j + 1 == self.steps { self.segment.saturating_sub(1) } else { self.segment };
             self.nodes.push((s, y[..self.at.dim(true)].to_vec(), owner));
         }
     }
 }
 
 impl ShootingSolver {
-    /// Integrates from the tips for given tip angles [rad]; with the shape, also the backbone
-    /// and the conjugate-point test.
-    pub fn shoot(&self, prob: &Problem, tips: &[f64], with_shape: bool) -> Shot {
-        crate::with_tube_count!(prob.robot.len(), N => if with_shape {
-            self.shoot_n::<N, true>(prob, tips)
-        } else {
-            self.shoot_n::<N, false>(prob, tips)
+    /// Integrates from the tips for given tip angles [rad]; see [`Pass`] for what is computed.
+    pub fn shoot(&self, prob: &Problem, tips: &[f64], pass: Pass) -> Shot {
+        match self.integrator {
+            Integrator::Rk4 => self.shoot_with::<4, Classical4>(prob, tips, pass),
+            Integrator::Rk6 => self.shoot_with::<7, Butcher6>(prob, tips, pass),
+        }
+    }
+
+    fn shoot_with<const S: usize, T: Tableau<S>>(&self, prob: &Problem, tips: &[f64], pass: Pass) -> Shot {
+        crate::with_tube_count!(prob.robot.len(), N => match pass {
+            Pass::Newton => self.shoot_n::<N, false, false, S, T>(prob, tips),
+            Pass::Tip => self.shoot_n::<N, true, false, S, T>(prob, tips),
+            Pass::Shape => self.shoot_n::<N, true, true, S, T>(prob, tips),
         })
     }
 
-    fn shoot_n<const N: usize, const SHAPE: bool>(&self, prob: &Problem, tips: &[f64]) -> Shot {
+    fn shoot_n<const N: usize, const FRAME: bool, const RECORD: bool, const S: usize, T: Tableau<S>>(
+        &self,
+        prob: &Problem,
+        tips: &[f64],
+    ) -> Shot {
         let at = StateLayout::new(N);
-        let StateLayout { dpsi: idp, v: iv, dv: idv, energy: ie, r: ir, .. } = at;
+        let StateLayout { dpsi: idp, v: iv, dv: idv, energy: ie, r: ir, p: ipos, .. } = at;
         let nv = N * N;
         let mut y = [0.0; STATE_MAX];
         y[..N].copy_from_slice(&tips[..N]);
         for i in 0..N {
             y[iv + i * N + i] = 1.0;
+            y[at.dw + i * N + i] = 1.0;
         }
         (y[ir], y[ir + 4], y[ir + 8]) = (1.0, 1.0, 1.0);
         let mut nodes: Vec<Recorded> = Vec::new();
-        let mut min_det = f64::INFINITY;
-        if SHAPE {
-            nodes.push((prob.layout.length(), y[..at.dim(true)].to_vec(), prob.layout.segments.len() - 1));
-            min_det = det_small(N, &y[iv..iv + nv]);
+        let mut min_det = if FRAME { det_small(N, &y[iv..iv + nv]) } else { f64::NAN };
+        let mut moved: Vec<MovedBoundary> = Vec::new();
+        let last = prob.layout.segments.len() - 1;
+        if RECORD {
+            nodes.reserve(2 + (prob.layout.length() / self.max_step) as usize + prob.layout.segments.len());
+            nodes.push((prob.layout.length(), y[..at.dim(true)].to_vec(), last));
         }
-        let mut rk = Rk4::<STATE_MAX>::default();
+        let mut rk = Explicit::<STATE_MAX, S, T>::default();
         for (k, seg) in prob.layout.segments.iter().enumerate().rev() {
+            if FRAME {
+                let above = (k < last).then_some(k + 1);
+                record_moved_boundaries::<N>(prob, (above, Some(k)), seg.s1, &y, at, &mut moved);
+            }
             let steps = steps_for(seg.s0, seg.s1, self.max_step);
-            let mut sys = Backward::<N, SHAPE> {
+            let mut sys = Backward::<N, FRAME, RECORD> {
                 section: &prob.sections[k],
                 at,
                 segment: k,
@@ -140,7 +230,10 @@ impl ShootingSolver {
                 nodes: &mut nodes,
                 min_det: &mut min_det,
             };
-            rk.integrate(&mut y, at.dim(SHAPE), (seg.s1, seg.s0), steps, &mut sys);
+            rk.integrate(&mut y, at.dim(FRAME), (seg.s1, seg.s0), steps, &mut sys);
+        }
+        if FRAME {
+            record_moved_boundaries::<N>(prob, (Some(0), None), 0.0, &y, at, &mut moved);
         }
         let cfg = prob.cfg;
         let alpha: Vec<f64> = (0..N).map(|i| y[i] + cfg.beta[i] * y[idp + i]).collect();
@@ -148,18 +241,113 @@ impl ShootingSolver {
         let psi0 = y[..N].to_vec();
         let dpsi0 = y[idp..idp + N].to_vec();
         let energy = -y[ie] + transmission_energy(prob.robot, cfg, &dpsi0);
-        let shape = SHAPE.then(|| {
+        let (mut tip, mut beta_jacobian) = (None, None);
+        if FRAME {
             // Behind the plate: tube i's Jacobi field continues linearly until its actuator.
             let lowest = cfg.beta.iter().cloned().fold(0.0, f64::min);
+            let mut m = [0.0; MAX_TUBES * MAX_TUBES];
             for q in 1..=16 {
                 let t = lowest * q as f64 / 16.0;
-                let m = DMatrix::from_fn(N, N, |i, j| y[iv + i * N + j] + t.max(cfg.beta[i]) * y[idv + i * N + j]);
-                min_det = min_det.min(m.determinant());
+                for i in 0..N {
+                    for j in 0..N {
+                        m[i * N + j] = y[iv + i * N + j] + t.max(cfg.beta[i]) * y[idv + i * N + j];
+                    }
+                }
+                min_det = min_det.min(det_small(N, &m));
             }
-            assemble_shape(prob, &mut nodes, at)
-        });
-        Shot { alpha, jacobian, psi0, dpsi0, energy, min_det, shape }
+            let r0 = Matrix3::from_column_slice(&y[ir..ir + 9]).transpose();
+            let p0 = Vector3::from_column_slice(&y[ipos..ipos + 3]);
+            tip = Some(TipPose { position: -(r0 * p0), frame: r0 });
+            beta_jacobian = Some(beta_columns::<N>(prob, &y, at, &moved));
+        }
+        let shape = RECORD.then(|| assemble_shape(prob, &mut nodes, at));
+        Shot { alpha, jacobian, psi0, dpsi0, energy, min_det, tip, beta_jacobian, shape }
     }
+}
+
+/// The fundamental matrix [[V, W], [V', W']] of the twist equations in state `y`.
+fn fundamental<const N: usize>(y: &[f64; STATE_MAX], at: StateLayout) -> DMatrix<f64> {
+    DMatrix::from_fn(2 * N, 2 * N, |r, c| {
+        let (block, i, j) = match (r < N, c < N) {
+            (true, true) => (at.v, r, c),
+            (true, false) => (at.w, r, c - N),
+            (false, true) => (at.dv, r - N, c),
+            (false, false) => (at.dw, r - N, c - N),
+        };
+        y[block + i * N + j]
+    })
+}
+
+/// At the boundary s_b between segments `above` and `below` (`None`: beyond the distal tip, or
+/// the straight transmissions behind the plate), in state `y`, records every tube whose tip or
+/// curve start lies there: Φ(s_b) and the jump δy(s_b) per unit δβ (only ψ'' changes: ψ' is
+/// continuous). A boundary exactly at the plate moves only distally: one-sided derivative.
+fn record_moved_boundaries<const N: usize>(
+    prob: &Problem,
+    (above, below): (Option<usize>, Option<usize>),
+    s_b: f64,
+    y: &[f64; STATE_MAX],
+    at: StateLayout,
+    moved: &mut Vec<MovedBoundary>,
+) {
+    let layout = &prob.layout;
+    let at_boundary = |b: f64| (b - s_b).abs() <= LENGTH_EPS;
+    for j in 0..N {
+        if !(at_boundary(layout.tips[j]) || at_boundary(layout.curve_starts[j])) {
+            continue;
+        }
+        // The section just above s_b once tube j's boundary has moved past it: the section above
+        // with tube j as it is below.
+        let mut seg = match above {
+            Some(k) => layout.segments[k].clone(),
+            None => Segment {
+                s0: s_b,
+                s1: s_b,
+                present: vec![false; N],
+                curved: vec![false; N],
+                precurvature: vec![Vector2::zeros(); N],
+            },
+        };
+        match below {
+            Some(k) => {
+                let b = &layout.segments[k];
+                (seg.present[j], seg.curved[j], seg.precurvature[j]) = (b.present[j], b.curved[j], b.precurvature[j]);
+            }
+            None => (seg.present[j], seg.curved[j], seg.precurvature[j]) = (true, false, Vector2::zeros()),
+        }
+        let after = Section::new(prob.robot, &seg);
+        let acc_moved = after.twist_acceleration(&after.local::<N>(&y[..N]));
+        let acc_above = match above {
+            Some(k) => {
+                let sec = &prob.sections[k];
+                sec.twist_acceleration(&sec.local::<N>(&y[..N]))
+            }
+            None => [0.0; N],
+        };
+        let jump = DVector::from_fn(2 * N, |r, _| if r < N { 0.0 } else { acc_above[r - N] - acc_moved[r - N] });
+        moved.push((j, fundamental::<N>(y, at), jump));
+    }
+}
+
+/// ∂α/∂β at fixed tip angles from the boundaries moved by each actuator and the explicit
+/// β_i ψ_i'(0) of the transmissions.
+fn beta_columns<const N: usize>(
+    prob: &Problem,
+    y: &[f64; STATE_MAX],
+    at: StateLayout,
+    moved: &[MovedBoundary],
+) -> DMatrix<f64> {
+    let beta = &prob.cfg.beta;
+    let phi0 = fundamental::<N>(y, at);
+    let mut d = DMatrix::from_fn(N, N, |i, j| if i == j { y[at.dpsi + i] } else { 0.0 });
+    for (j, phi_b, jump) in moved {
+        let Some(x) = phi_b.clone().lu().solve(jump) else { continue };
+        let dy0 = &phi0 * x;
+        for i in 0..N {
+            d[(i, *j)] += dy0[i] + beta[i] * dy0[N + i];
+        }
+    }
+    d
 }
 
 /// The shape from nodes recorded tip → base, re-based so that R(0) = I and p(0) = 0.

@@ -2,11 +2,13 @@
 
 use crate::robot::MAX_TUBES;
 
-/// Largest state: 2n + 2n² + 13 for n = MAX_TUBES.
-pub const STATE_MAX: usize = 2 * MAX_TUBES + 2 * MAX_TUBES * MAX_TUBES + 13;
+/// Largest state: 2n + 4n² + 13 for n = MAX_TUBES.
+pub const STATE_MAX: usize = 2 * MAX_TUBES + 4 * MAX_TUBES * MAX_TUBES + 13;
 
-/// Offsets into the shooting state for n tubes: ψ (n, from 0), ψ' (n), V = ∂ψ/∂ψ_tip (n×n,
-/// row-major), V' (n×n), stored energy (1), R (9, column-major), p (3).
+/// Offsets into the shooting state for n tubes: ψ (n, from 0), ψ' (n), V = ∂ψ/∂ψ(ℓ) (n×n,
+/// row-major), V' (n×n), stored energy (1), W = ∂ψ/∂ψ'(ℓ) (n×n), W' (n×n), R (9,
+/// column-major), p (3). [[V, W], [V', W']] is the fundamental matrix of the twist equations
+/// from the distal tip ℓ; the Newton passes carry only V, V'.
 #[derive(Clone, Copy)]
 pub struct StateLayout {
     /// ψ'.
@@ -17,6 +19,10 @@ pub struct StateLayout {
     pub dv: usize,
     /// Energy.
     pub energy: usize,
+    /// W.
+    pub w: usize,
+    /// W'.
+    pub dw: usize,
     /// R.
     pub r: usize,
     /// p.
@@ -32,14 +38,16 @@ impl StateLayout {
             v: 2 * n,
             dv: 2 * n + nv,
             energy: 2 * n + 2 * nv,
-            r: 2 * n + 2 * nv + 1,
-            p: 2 * n + 2 * nv + 10,
+            w: 2 * n + 2 * nv + 1,
+            dw: 2 * n + 3 * nv + 1,
+            r: 2 * n + 4 * nv + 1,
+            p: 2 * n + 4 * nv + 10,
         }
     }
 
-    /// Entries integrated: through the energy, or through p with the shape.
-    pub const fn dim(&self, with_shape: bool) -> usize {
-        if with_shape {
+    /// Entries integrated: through the energy, or through p with the frame.
+    pub const fn dim(&self, with_frame: bool) -> usize {
+        if with_frame {
             self.p + 3
         } else {
             self.energy + 1

@@ -23,7 +23,7 @@
 //! B(s), ψ(s))/∂(w, ψ_tip), D(ℓ) = I.
 
 use super::loads::Loads;
-use crate::math::rk4::{steps_for, Rk4, System};
+use crate::math::runge_kutta::{steps_for, Rk4, System};
 use crate::models::bending_torsion::Problem;
 use crate::section::{transmission_energy, Local, Section};
 use crate::shape::{Node, Shape};

@@ -171,6 +171,7 @@ impl LoadedSolver {
                 stability: Stability { stable, measure: det, min_measure: full.min_det.min(det) },
                 convergence,
                 jacobian: Vec::new(),
+                beta_jacobian: Vec::new(),
             },
             start: x,
             base_force: -full.base_wrench.0,

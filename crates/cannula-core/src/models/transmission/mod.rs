@@ -144,6 +144,7 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
             stability: Stability { stable: min_eig > 0.0, measure: min_eig, min_measure: min_eig },
             convergence: Convergence { converged: true, residual: gnorm, iterations: it },
             jacobian: Vec::new(),
+            beta_jacobian: Vec::new(),
         });
     }
     out.sort_by(|a, b| a.energy.total_cmp(&b.energy));

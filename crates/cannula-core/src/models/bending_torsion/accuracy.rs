@@ -1,0 +1,103 @@
+//! Choosing the integration step from a tip accuracy in metres.
+//!
+//! The step is taken from the ladder h_k = ℓ · 2^(−k/4) (ℓ the backbone length), coarsest
+//! first, starting at half the longest section (so that refining the step refines every long
+//! section: a section shorter than the step gets one step whatever the step). The tip error of
+//! step h is estimated against h/4 (eight rungs down; its own error is 4^p times smaller for an
+//! integrator of order p): e(h) ≈ |tip(h) − tip(h/4)|. The first rung whose estimate and the next
+//! rung's are both within half the requested accuracy is chosen (the factor 2 covers nearby
+//! configurations; two rungs guard against an accidental cancellation at one step).
+
+use super::problem::Problem;
+use super::shooting::ShootingSolver;
+use crate::error::Result;
+use crate::robot::{Configuration, Robot};
+use nalgebra::Vector3;
+
+/// Configurations of a list that [`ShootingSolver::for_accuracy_on`] probes.
+pub const PROBES: usize = 8;
+
+/// Smallest step the search will try [m].
+pub const MIN_STEP: f64 = 1e-5;
+
+/// Rungs per halving of the step.
+const RUNGS_PER_HALVING: i32 = 4;
+
+/// A step chosen for a tip accuracy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepChoice {
+    /// The solver with the chosen step.
+    pub solver: ShootingSolver,
+    /// Estimated tip error at the chosen step [m] (Richardson).
+    pub estimated_error: f64,
+    /// The accuracy was reached with a step ≥ [`MIN_STEP`]; otherwise `solver` has the finest
+    /// step tried and `estimated_error` what it reaches.
+    pub reached: bool,
+}
+
+impl ShootingSolver {
+    /// This solver with the coarsest step whose tip lies within `accuracy` [m] of the converged
+    /// answer at `prob`'s configuration (Richardson estimate with a safety factor 2; see the
+    /// module doc). Costs a few tip solves.
+    pub fn for_accuracy(&self, prob: &Problem, accuracy: f64) -> StepChoice {
+        let len = prob.layout.length();
+        let step = |k: i32| len * 2f64.powf(-(k as f64) / RUNGS_PER_HALVING as f64);
+        let longest = prob.layout.segments.iter().map(|g| g.s1 - g.s0).fold(0.0, f64::max);
+        let first = (0..).find(|&k| step(k) <= 0.5 * longest).unwrap_or(0) as usize;
+        let mut guess = prob.cfg.alpha.clone();
+        let mut tips: Vec<Option<Vector3<f64>>> = Vec::new();
+        let mut tip = |k: usize, guess: &mut Vec<f64>| -> Option<Vector3<f64>> {
+            while tips.len() <= k {
+                let solver = ShootingSolver { max_step: step(tips.len() as i32), ..*self };
+                let sol = solver.solve_tip(prob, guess);
+                let ok = sol.convergence.converged;
+                if ok {
+                    *guess = sol.tip_angles.clone();
+                }
+                tips.push(ok.then_some(sol.tip.position));
+            }
+            tips[k]
+        };
+        let mut estimate = |k: usize, guess: &mut Vec<f64>| -> f64 {
+            let quarter = k + 2 * RUNGS_PER_HALVING as usize;
+            match (tip(quarter, guess), tip(k, guess)) {
+                (Some(fine), Some(coarse)) => (coarse - fine).norm(),
+                _ => f64::INFINITY,
+            }
+        };
+        let target = 0.5 * accuracy;
+        let mut k = first;
+        loop {
+            let h = step(k as i32);
+            let e = estimate(k, &mut guess);
+            let finest = step(k as i32 + 1) < MIN_STEP;
+            if (e <= target && estimate(k + 1, &mut guess) <= target) || finest {
+                return StepChoice {
+                    solver: ShootingSolver { max_step: h, ..*self },
+                    estimated_error: e,
+                    reached: e <= target,
+                };
+            }
+            k += 1;
+        }
+    }
+
+    /// [`Self::for_accuracy`] over a list of configurations: the finest of the steps chosen at
+    /// up to [`PROBES`] configurations spread evenly over the list (the tip error of a step
+    /// varies with the configuration by a factor of a few).
+    pub fn for_accuracy_on(&self, robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<StepChoice> {
+        let count = cfgs.len().min(PROBES);
+        let mut best: Option<StepChoice> = None;
+        for q in 0..count {
+            let cfg = &cfgs[q * cfgs.len() / count.max(1)];
+            let choice = self.for_accuracy(&Problem::new(robot, cfg)?, accuracy);
+            best = match best {
+                Some(b) if b.solver.max_step <= choice.solver.max_step => {
+                    Some(StepChoice { reached: b.reached && choice.reached, ..b })
+                }
+                _ => Some(StepChoice { reached: choice.reached && best.is_none_or(|b| b.reached), ..choice }),
+            };
+        }
+        Ok(best.unwrap_or(StepChoice { solver: *self, estimated_error: f64::NAN, reached: false }))
+    }
+}

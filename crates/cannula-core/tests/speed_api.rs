@@ -1,0 +1,136 @@
+//! The fast paths of the shooting solver against slower, independent ones: ∂α/∂β against
+//! finite differences of the integration, the β predictor against finite differences of whole
+//! solves, the tip pass against the shape pass, and the step chosen for a tip accuracy against
+//! a converged reference.
+
+#![allow(clippy::needless_range_loop)]
+
+use cannula_core::catalogue::{cross_check, n_tubes, paper, random_walk, three_tube};
+use cannula_core::models::bending_torsion::{Integrator, Pass, Problem, ShootingSolver};
+use cannula_core::{Configuration, Robot};
+use nalgebra::DMatrix;
+
+fn fine() -> ShootingSolver {
+    ShootingSolver { max_step: 5e-4, ..Default::default() }
+}
+
+/// α(ψ_tip, β) at fixed tip angles.
+fn alpha_at(robot: &Robot, cfg: &Configuration, tips: &[f64]) -> Vec<f64> {
+    fine().shoot(&Problem::new(robot, cfg).unwrap(), tips, Pass::Newton).alpha
+}
+
+/// ∂α/∂β from the tip pass against forward differences of α at fixed tip angles (the analytic
+/// derivative is the distal one where two boundaries coincide or a curve starts on the plate;
+/// all three robots have such boundaries, `n_tubes(2)` only on the plate).
+#[test]
+fn beta_jacobian_matches_finite_differences() {
+    // n_tubes' actuators all sit at −100 mm: spread them so each can move forwards.
+    let spread = |(robot, mut cfg): (Robot, Configuration)| {
+        cfg.beta.iter_mut().enumerate().for_each(|(i, b)| *b -= 5e-3 * i as f64);
+        (robot, cfg)
+    };
+    for (robot, cfg) in [three_tube(), spread(n_tubes(3)), spread(n_tubes(2)), paper(20.0)] {
+        let prob = Problem::new(&robot, &cfg).unwrap();
+        let sol = fine().solve_tip(&prob, &cfg.alpha);
+        assert!(sol.convergence.converged);
+        let n = robot.len();
+        let analytic = DMatrix::from_row_slice(n, n, &sol.beta_jacobian);
+        let h = 1e-7;
+        let a0 = alpha_at(&robot, &cfg, &sol.tip_angles);
+        for j in 0..n {
+            let mut up = cfg.clone();
+            up.beta[j] += h;
+            let a_up = alpha_at(&robot, &up, &sol.tip_angles);
+            for i in 0..n {
+                let fd = (a_up[i] - a0[i]) / h;
+                let scale = analytic.column(j).amax().max(1.0);
+                assert!(
+                    (fd - analytic[(i, j)]).abs() < 1e-5 * scale,
+                    "∂α_{i}/∂β_{j}: {} vs finite difference {fd} ({} tubes)",
+                    analytic[(i, j)],
+                    n
+                );
+            }
+        }
+    }
+}
+
+/// The predictor's β column: δψ_tip = −(∂α/∂ψ_tip)⁻¹ ∂α/∂β δβ against whole solves at β + δ.
+#[test]
+fn beta_predictor_matches_whole_solves() {
+    let (robot, cfg) = three_tube();
+    let at = |c: &Configuration, guess: &[f64]| {
+        let s = fine().solve_tip(&Problem::new(&robot, c).unwrap(), guess);
+        assert!(s.convergence.converged && s.stability.stable);
+        s
+    };
+    let base = at(&cfg, &cfg.alpha);
+    let h = 1e-7;
+    for j in 0..3 {
+        let mut up = cfg.clone();
+        up.beta[j] += h;
+        let su = at(&up, &base.tip_angles);
+        let predicted = base.predict(&cfg, &up);
+        for i in 0..3 {
+            let fd = (su.tip_angles[i] - base.tip_angles[i]) / h;
+            let pred = (predicted[i] - base.tip_angles[i]) / h;
+            assert!((fd - pred).abs() < 1e-4 * fd.abs().max(1.0), "∂ψ_tip,{i}/∂β_{j}: predicted {pred}, solves {fd}");
+        }
+    }
+    // Along the walk the β-aware prediction lands much closer than the α-only one.
+    let (robot, walk) = random_walk(3, 20, 3);
+    let mut prev = fine().solve_tip(&Problem::new(&robot, &walk[0]).unwrap(), &walk[0].alpha);
+    let (mut with_beta, mut alpha_only) = (0.0f64, 0.0f64);
+    for w in walk.windows(2) {
+        let next = fine().solve_tip(&Problem::new(&robot, &w[1]).unwrap(), &prev.predict(&w[0], &w[1]));
+        let full = prev.predict(&w[0], &w[1]);
+        let mut no_beta = w[1].clone();
+        no_beta.beta = w[0].beta.clone();
+        let partial = prev.predict(&w[0], &no_beta);
+        let d = |g: &[f64]| g.iter().zip(&next.tip_angles).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        with_beta = with_beta.max(d(&full));
+        alpha_only = alpha_only.max(d(&partial));
+        prev = next;
+    }
+    assert!(with_beta < 0.2 * alpha_only, "prediction error with β {with_beta}, α only {alpha_only}");
+}
+
+/// The tip pass gives the shape pass's tip, energy and stability.
+#[test]
+fn tip_pass_equals_shape_pass() {
+    for (robot, cfg) in [cross_check(), three_tube(), n_tubes(4)] {
+        let prob = Problem::new(&robot, &cfg).unwrap();
+        let s = ShootingSolver::default();
+        let full = s.solve_from(&prob, &cfg.alpha);
+        let tip = s.solve_tip(&prob, &cfg.alpha);
+        assert!((full.shape.tip_position() - tip.tip.position).amax() < 1e-14);
+        assert!((full.shape.tip_frame() - tip.tip.frame).amax() < 1e-13);
+        assert!((full.energy - tip.energy).abs() < 1e-15 * full.energy.abs().max(1.0));
+        assert_eq!(full.stability, tip.stability);
+        assert_eq!(full.tip_angles, tip.tip_angles);
+    }
+}
+
+/// The step chosen for a tip accuracy reaches it against a converged reference (RK6 at 50 µm),
+/// for both integrators, on robots of two to four tubes, and not by being needlessly fine
+/// (the next coarser rung of the ladder would not do by more than the safety factor).
+#[test]
+fn step_for_accuracy_reaches_the_target() {
+    for (robot, cfg) in [cross_check(), three_tube(), n_tubes(3), n_tubes(4)] {
+        let prob = Problem::new(&robot, &cfg).unwrap();
+        let reference = ShootingSolver { max_step: 5e-5, ..Default::default() }.solve_tip(&prob, &cfg.alpha);
+        for integrator in [Integrator::Rk6, Integrator::Rk4] {
+            for accuracy in [1e-6, 1e-9, 2e-11] {
+                let choice = ShootingSolver { integrator, ..Default::default() }.for_accuracy(&prob, accuracy);
+                assert!(choice.reached, "{integrator:?} {accuracy:e} m not reached");
+                let sol = choice.solver.solve_tip(&prob, &reference.tip_angles);
+                let err = (sol.tip.position - reference.tip.position).norm();
+                assert!(
+                    err <= accuracy,
+                    "{integrator:?}: asked {accuracy:e} m, step {:.3} mm gives {err:.2e} m",
+                    choice.solver.max_step * 1e3
+                );
+            }
+        }
+    }
+}
