@@ -150,6 +150,14 @@ pub enum Error {
         /// What happened.
         reason: String,
     },
+    /// Configuration `index` of a batch (0-based) is invalid.
+    #[error("configuration {index}: {source}")]
+    Configuration {
+        /// 0-based position in the list.
+        index: usize,
+        /// Why.
+        source: Box<Error>,
+    },
 }
 
 impl Error {

@@ -4,6 +4,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod backbone;
+pub mod batch;
 pub mod branch;
 pub mod catalogue;
 pub mod equilibrium;

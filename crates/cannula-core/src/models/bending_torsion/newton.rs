@@ -46,6 +46,21 @@ impl TipSolution {
     }
 }
 
+impl From<&Equilibrium> for TipSolution {
+    /// The tip solution of a full equilibrium of the shooting solver (its shape's tip).
+    fn from(eq: &Equilibrium) -> TipSolution {
+        TipSolution {
+            tip: TipPose { position: eq.shape.tip_position(), frame: eq.shape.tip_frame() },
+            tip_angles: eq.tip_angles.clone(),
+            energy: eq.energy,
+            stability: eq.stability,
+            convergence: eq.convergence,
+            jacobian: eq.jacobian.clone(),
+            beta_jacobian: eq.beta_jacobian.clone(),
+        }
+    }
+}
+
 /// Stability from a tip or shape pass: det ∂α/∂ψ_tip > 0 and det V(s) > 0 along the whole
 /// backbone and the transmissions (no conjugate point).
 fn stability(shot: &Shot) -> Stability {

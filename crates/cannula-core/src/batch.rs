@@ -1,0 +1,206 @@
+//! Many solves: a list of configurations (α and β moving) solved along the stable branch of the
+//! bending-and-torsion model (shooting solver, any number of tubes), tip only or with the shape,
+//! in parallel over chunks.
+//!
+//! Each row is warm-started from the previous row's solution with the predictor in α and β
+//! ([`Linearisation::predict`]) and kept if Newton converges to a stable state within
+//! `max_jump` of the prediction ([`Follow::Continued`]). Otherwise the branch has ended there (a
+//! fold, or the list jumped too far): the full equilibrium search runs and the stable
+//! equilibrium nearest to the prediction is taken ([`Follow::Restarted`]); if there is none, the
+//! row carries the unconverged or unstable attempt ([`Follow::Lost`]: check it). The first row of
+//! every chunk starts from the rigid guess, or from the search if that is not stable
+//! ([`Follow::Started`]).
+//!
+//! The list is cut into chunks of `chunk` rows whatever the thread count, so
+//! [`BatchSolver::solve`] and [`BatchSolver::solve_parallel`] return the same rows.
+//!
+//! ```
+//! use cannula_core::batch::{BatchSolver, Follow, Output};
+//! use cannula_core::catalogue::random_walk;
+//!
+//! // 400 configurations of a three-tube robot along a walk moving every α_i and β_i.
+//! let (robot, cfgs) = random_walk(3, 400, 1);
+//! let batch = BatchSolver::for_accuracy(&robot, &cfgs, 1e-9)?; // tip within 1 nm
+//! let rows = batch.solve_parallel(&robot, &cfgs)?;
+//! assert_eq!(rows.len(), 400);
+//! assert!(rows.iter().all(|r| r.solution.convergence.converged && r.solution.stability.stable));
+//! // Each chunk starts its own branch; every other row continued the previous one.
+//! let started = rows.iter().filter(|r| r.follow == Follow::Started).count();
+//! assert_eq!(started, 400usize.div_ceil(batch.chunk));
+//! assert_eq!(rows.iter().filter(|r| r.follow == Follow::Continued).count(), 400 - started);
+//! let tip = rows[17].solution.tip.position; // [m], plate frame
+//! assert!(tip.z > 0.05);
+//! // The same rows on one thread.
+//! assert_eq!(batch.solve(&robot, &cfgs)?, rows);
+//! # Ok::<(), cannula_core::Error>(())
+//! ```
+
+use crate::error::{Error, Result};
+use crate::math::max_abs_diff;
+use crate::models::bending_torsion::{
+    rigid_guess, Linearisation, Problem, SearchRange, ShootingSolver, StepChoice, TipSolution,
+};
+use crate::robot::{Configuration, Robot};
+use crate::shape::Shape;
+use rayon::prelude::*;
+
+/// What each row carries besides the tip.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Output {
+    /// Tip pose, energy, stability, convergence (no shape: the fast mode).
+    #[default]
+    Tip,
+    /// Also the whole shape.
+    Shape,
+}
+
+/// How a row's solution relates to the previous row's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Follow {
+    /// First row of a chunk: rigid guess, or the search's lowest-energy stable equilibrium.
+    Started,
+    /// The previous row's stable branch, continued.
+    Continued,
+    /// The branch ended before this row (fold or a long jump); the search's stable equilibrium
+    /// nearest to the prediction.
+    Restarted,
+    /// No stable equilibrium was found: the row holds the attempt (check its convergence and
+    /// stability).
+    Lost,
+}
+
+/// One solved row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The solution (tip, tip angles, energy, stability, convergence, Jacobians).
+    pub solution: TipSolution,
+    /// The shape ([`Output::Shape`] only).
+    pub shape: Option<Shape>,
+    /// Its relation to the previous row.
+    pub follow: Follow,
+}
+
+/// Solves lists of configurations along the stable branch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BatchSolver {
+    /// The shooting solver (step, tolerance, integrator).
+    pub solver: ShootingSolver,
+    /// Where the search looks when a chunk starts or a branch ends.
+    pub search: SearchRange,
+    /// Tip only or with the shape.
+    pub output: Output,
+    /// Rows per chunk (the unit of parallel work; results do not depend on the thread count).
+    pub chunk: usize,
+    /// Largest accepted distance between prediction and solution (max-norm of tip angles) [rad].
+    pub max_jump: f64,
+}
+
+impl Default for BatchSolver {
+    fn default() -> Self {
+        BatchSolver {
+            solver: ShootingSolver::default(),
+            search: SearchRange::default(),
+            output: Output::Tip,
+            chunk: 64,
+            max_jump: 0.5,
+        }
+    }
+}
+
+impl BatchSolver {
+    /// The default batch solver with the step that reaches `accuracy` [m] on the tip at the
+    /// list's probe configurations ([`ShootingSolver::for_accuracy_on`]); an error if it cannot.
+    pub fn for_accuracy(robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<BatchSolver> {
+        let choice: StepChoice = ShootingSolver::default().for_accuracy_on(robot, cfgs, accuracy)?;
+        if !choice.reached {
+            return Err(Error::invalid(
+                crate::error::Field::Setting("accuracy"),
+                accuracy,
+                format!("is not reached with steps ≥ 10 µm (estimated {:.1e} m)", choice.estimated_error),
+            ));
+        }
+        Ok(BatchSolver { solver: choice.solver, ..BatchSolver::default() })
+    }
+
+    /// Solves every configuration on this thread, chunk after chunk.
+    pub fn solve(&self, robot: &Robot, cfgs: &[Configuration]) -> Result<Vec<Row>> {
+        validate(robot, cfgs)?;
+        Ok(cfgs.chunks(self.chunk.max(1)).flat_map(|c| self.solve_chunk(robot, c)).collect())
+    }
+
+    /// Solves every configuration, chunks in parallel on rayon's pool. Same rows as
+    /// [`Self::solve`].
+    pub fn solve_parallel(&self, robot: &Robot, cfgs: &[Configuration]) -> Result<Vec<Row>> {
+        validate(robot, cfgs)?;
+        let parts: Vec<Vec<Row>> = cfgs.par_chunks(self.chunk.max(1)).map(|c| self.solve_chunk(robot, c)).collect();
+        Ok(parts.into_iter().flatten().collect())
+    }
+
+    /// One chunk along its branch (configurations already validated).
+    pub fn solve_chunk(&self, robot: &Robot, cfgs: &[Configuration]) -> Vec<Row> {
+        let mut rows: Vec<Row> = Vec::with_capacity(cfgs.len());
+        for (k, cfg) in cfgs.iter().enumerate() {
+            let prev = k.checked_sub(1).map(|j| (&cfgs[j], rows[j].solution.linearisation()));
+            let row = self.next(robot, prev, cfg).unwrap_or_else(|e| unreachable!("validated before: {e}"));
+            rows.push(row);
+        }
+        rows
+    }
+
+    /// The row at `cfg` following `prev` (its configuration and linearisation), or starting a
+    /// branch without one.
+    pub fn next(
+        &self,
+        robot: &Robot,
+        prev: Option<(&Configuration, Linearisation)>,
+        cfg: &Configuration,
+    ) -> Result<Row> {
+        let prob = Problem::new(robot, cfg)?;
+        let guess = match &prev {
+            Some((pcfg, lin)) => lin.predict(pcfg, cfg),
+            None => rigid_guess(cfg),
+        };
+        let attempt = self.solve_at(&prob, &guess);
+        let ok = attempt.solution.convergence.converged && attempt.solution.stability.stable;
+        let near = max_abs_diff(&attempt.solution.tip_angles, &guess) <= self.max_jump;
+        if ok && (near || prev.is_none()) {
+            let follow = if prev.is_some() { Follow::Continued } else { Follow::Started };
+            return Ok(Row { follow, ..attempt });
+        }
+        // The branch ended (or the rigid guess found an unstable state): the full search.
+        let (found, _) = self.solver.equilibria(&prob, &self.search);
+        let stable = found.iter().filter(|e| e.stability.stable);
+        let pick = match prev {
+            Some(_) => stable
+                .min_by(|a, b| max_abs_diff(&a.tip_angles, &guess).total_cmp(&max_abs_diff(&b.tip_angles, &guess))),
+            None => stable.min_by(|a, b| a.energy.total_cmp(&b.energy)),
+        };
+        Ok(match pick {
+            Some(eq) => {
+                let follow = if prev.is_some() { Follow::Restarted } else { Follow::Started };
+                match self.output {
+                    Output::Tip => Row { follow, ..self.solve_at(&prob, &eq.tip_angles) },
+                    Output::Shape => Row { solution: TipSolution::from(eq), shape: Some(eq.shape.clone()), follow },
+                }
+            }
+            None => Row { follow: Follow::Lost, ..attempt },
+        })
+    }
+
+    fn solve_at(&self, prob: &Problem, guess: &[f64]) -> Row {
+        match self.output {
+            Output::Tip => Row { solution: self.solver.solve_tip(prob, guess), shape: None, follow: Follow::Continued },
+            Output::Shape => {
+                let eq = self.solver.solve_from(prob, guess);
+                Row { solution: TipSolution::from(&eq), shape: Some(eq.shape), follow: Follow::Continued }
+            }
+        }
+    }
+}
+
+fn validate(robot: &Robot, cfgs: &[Configuration]) -> Result<()> {
+    for (index, c) in cfgs.iter().enumerate() {
+        c.validate(robot).map_err(|e| Error::Configuration { index, source: Box::new(e) })?;
+    }
+    Ok(())
+}
