@@ -36,6 +36,7 @@ pub mod measurement;
 pub mod recording;
 pub mod report;
 pub mod scene;
+pub mod study;
 pub mod units;
 
 pub use error::{Error, Result};

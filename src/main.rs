@@ -31,6 +31,8 @@ use std::path::{Path, PathBuf};
   cannula scenes                                # list the embedded scenes
   cannula fit scenes/dupont-em.toml --params ratio,stiffness:tube3,kappa:tube3,lag:tube2,lag:tube3 --register -o calibrated.toml
   cannula fit scenes/dupont-em.toml --params lag:tube2 --train 0..435   # test on the rest
+  cannula sample three-tube --count 1000000 --beta-span-mm 10 --shard 0/4 -o part-0.parquet
+  cannula sample snap-sweep --grid 12 --design kappa_per_m:inner=5..20 --snap-check --recording study.rrd
   rerun full-overlap.rrd                        # replay (pip install rerun-sdk==0.36.3)
 
 Exit status: 0 success; 1 bad input, failed solve or failed write; 2 usage error; 130 interrupted.")]
@@ -110,6 +112,9 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Table)]
         format: Format,
     },
+    /// A study: the scene's robot over many configurations (random or grid over α, β and
+    /// design parameters), one deterministic shard per process, written as Parquet.
+    Sample(cli::sample::SampleArgs),
     /// List the embedded scenes.
     Scenes,
 }
@@ -523,6 +528,9 @@ fn main() -> std::process::ExitCode {
                 let split = (train.as_deref(), test.as_deref());
                 fit(&l, &params, (register, orientation_weight), split, output.as_deref(), format)
             })
+        }
+        Command::Sample(args) => {
+            load(Some(&args.scene), max).and_then(|l| cli::sample::run(&l.scene, &l.origin, &args))
         }
         Command::Scenes => {
             let mut text = String::new();

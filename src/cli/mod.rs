@@ -1,4 +1,5 @@
 //! Pieces of the command-line front end that touch the outside world: files and standard output.
 
 pub mod files;
+pub mod sample;
 pub mod stdout;

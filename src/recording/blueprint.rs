@@ -46,7 +46,7 @@ pub fn id(n: u128) -> Uuid {
 pub const VIEW_3D: u128 = 1;
 
 /// The fixed id of the root container.
-const ROOT: u128 = 2;
+pub const ROOT: u128 = 2;
 
 /// A camera that frames the box [lo, hi] [m] from a raised oblique direction (from +x, a little
 /// from +y), so that bending in the y–z plane and out of it both show.
@@ -61,20 +61,23 @@ pub fn camera(lo: [f64; 3], hi: [f64; 3]) -> ([f32; 3], [f32; 3]) {
     (eye.map(|v| v as f32), c.map(|v| v as f32))
 }
 
-struct Writer<'a> {
+/// Writes views and containers into a blueprint store.
+pub struct Writer<'a> {
     bp: &'a RecordingStream,
     next: u128,
 }
 
 impl Writer<'_> {
-    fn view(&mut self, class: &str, name: &str, origin: &str) -> RecResult<String> {
+    /// A view of `class` showing `origin`.
+    pub fn view(&mut self, class: &str, name: &str, origin: &str) -> RecResult<String> {
         self.next += 1;
         let path = format!("view/{}", id(self.next));
         self.view_with_id(path.clone(), class, name, origin)?;
         Ok(path)
     }
 
-    fn view_with_id(&self, path: String, class: &str, name: &str, origin: &str) -> RecResult<String> {
+    /// A view with a given entity path.
+    pub fn view_with_id(&self, path: String, class: &str, name: &str, origin: &str) -> RecResult<String> {
         self.bp.log(
             format!("{path}/ViewContents"),
             &bpa::ViewContents::new([bpc::QueryExpression("$origin/**".into())]),
@@ -86,12 +89,20 @@ impl Writer<'_> {
         Ok(path)
     }
 
-    fn container(&mut self, kind: bpc::ContainerKind, items: &[String], shares: &[f32]) -> RecResult<String> {
+    /// A container of `items`.
+    pub fn container(&mut self, kind: bpc::ContainerKind, items: &[String], shares: &[f32]) -> RecResult<String> {
         self.next += 1;
         self.container_with(self.next, kind, items, shares)
     }
 
-    fn container_with(&self, n: u128, kind: bpc::ContainerKind, items: &[String], shares: &[f32]) -> RecResult<String> {
+    /// A container with a fixed id.
+    pub fn container_with(
+        &self,
+        n: u128,
+        kind: bpc::ContainerKind,
+        items: &[String],
+        shares: &[f32],
+    ) -> RecResult<String> {
         let path = format!("container/{}", id(n));
         let mut c = bpa::ContainerBlueprint::new(kind)
             .with_contents(items.iter().map(|p| bpc::IncludedContent(p.as_str().into())));
@@ -119,7 +130,7 @@ impl Writer<'_> {
     }
 
     /// Fixes what a 2D view shows: [x0, x1, y0, y1].
-    fn bounds(&self, view: &str, b: [f64; 4]) -> RecResult<()> {
+    pub fn bounds(&self, view: &str, b: [f64; 4]) -> RecResult<()> {
         self.bp.log(
             format!("{view}/VisualBounds2D"),
             &bpa::VisualBounds2D::new(bpc::VisualBounds2D(rerun::datatypes::Range2D {
@@ -132,75 +143,97 @@ impl Writer<'_> {
 
 /// Sends the layout to `rec` (its blueprint store has a fixed id).
 pub fn send(rec: &RecordingStream, l: &Layout) -> RecResult<()> {
+    store(rec, &l.plan.timeline, |w| {
+        let bp = w.bp;
+        // 3D view with the camera.
+        let v3d = w.view_with_id(format!("view/{}", id(VIEW_3D)), "3D", "3D: backbones (m, Z up)", paths::WORLD)?;
+        eye(w, &v3d, l.camera)?;
+        let key = w.view("2D", "key", paths::KEY)?;
+        w.bounds(&key, [-9.0, 9.0, -1.0, 2.0 * l.key_entries.max(1) as f64])?;
+        let events = w.view("TextLog", "events (snaps, branch changes)", paths::EVENTS)?;
+        let info = w.view("TextDocument", "this step", paths::INFO)?;
+        let summary = w.view("TextDocument", "summary", paths::SUMMARY)?;
+        let texts = w.container(bpc::ContainerKind::Tabs, &[info, summary], &[])?;
+        let bottom = w.container(bpc::ContainerKind::Horizontal, &[key, events, texts], &[1.0, 1.6, 1.4])?;
+        let left = w.container(bpc::ContainerKind::Vertical, &[v3d, bottom], &[2.4, 1.2])?;
+        // Profiles.
+        let mut profiles = Vec::new();
+        for (key, title, bounds) in &l.profiles {
+            let v = w.view("2D", title, &paths::profile_view(key))?;
+            w.bounds(&v, *bounds)?;
+            profiles.push(v);
+        }
+        let grid = w.container(bpc::ContainerKind::Grid, &profiles, &[])?;
+        let mut middle = vec![grid];
+        let mut middle_shares = vec![2.0];
+        if let Some(bounds) = l.hysteresis {
+            let h = w.view("2D", "hysteresis: tip azimuth vs the swept input", paths::HYSTERESIS)?;
+            w.bounds(&h, bounds)?;
+            middle.push(h);
+            middle_shares.push(1.3);
+        }
+        let middle = w.container(bpc::ContainerKind::Vertical, &middle, &middle_shares)?;
+        // Step plots.
+        let t = &l.plan.timeline;
+        let mut right = Vec::new();
+        for (k, axis) in ['x', 'y', 'z'].into_iter().enumerate() {
+            let v = w.plot(&format!("tip {axis} [mm] vs {t}"), &paths::tip_plot_view(axis))?;
+            // Headroom above the data for the legend.
+            if let Some((lo, hi)) = l.tip_ranges.map(|r| r[k]) {
+                let pad = (hi - lo).max(1.0);
+                bp.log(
+                    format!("{v}/ScalarAxis"),
+                    &bpa::ScalarAxis::new().with_range([lo - 0.1 * pad, hi + 0.8 * pad]),
+                )?;
+            }
+            right.push(v);
+        }
+        for (origin, title) in &l.inputs {
+            right.push(w.plot(&format!("{title} vs {t}"), origin)?);
+        }
+        if let Some(top) = l.snap_energy {
+            let v = w.plot(&format!("energy released by snaps [J] vs {t}"), paths::SNAP_ENERGY)?;
+            bp.log(format!("{v}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([0.0, 1.6 * top]))?;
+            right.push(v);
+        }
+        if l.plan.has_markers {
+            right.push(w.plot(&format!("tip error vs measured [mm] vs {t}"), "plots/tip_error_mm")?);
+        }
+        let right = w.container(bpc::ContainerKind::Vertical, &right, &[])?;
+        w.container_with(ROOT, bpc::ContainerKind::Horizontal, &[left, middle, right], &[1.5, 1.25, 0.9])?;
+        Ok(ROOT)
+    })
+}
+
+/// Points the 3D view `view`'s camera: (eye position, look target) [m], Z up.
+pub fn eye(w: &Writer, view: &str, camera: ([f32; 3], [f32; 3])) -> RecResult<()> {
+    w.bp.log(
+        format!("{view}/EyeControls3D"),
+        &bpa::EyeControls3D::new().with_position(camera.0).with_look_target(camera.1).with_eye_up([0.0, 0.0, 1.0]),
+    )
+}
+
+/// Builds a blueprint with `build` (which returns the id of the root container it wrote), with
+/// the time panel on `timeline` and the side panels collapsed, and sends it to `rec`.
+pub fn store(
+    rec: &RecordingStream,
+    timeline: &str,
+    build: impl FnOnce(&mut Writer) -> RecResult<u128>,
+) -> RecResult<()> {
     let (bp, storage) = rerun::RecordingStreamBuilder::new(super::APP_ID)
         .recording_id(format!("{}-blueprint", super::APP_ID))
         .blueprint()
         .memory()?;
     bp.set_time_sequence("blueprint", 0);
     let mut w = Writer { bp: &bp, next: 100 };
-    // 3D view with the camera.
-    let v3d = w.view_with_id(format!("view/{}", id(VIEW_3D)), "3D", "3D: backbones (m, Z up)", paths::WORLD)?;
-    bp.log(
-        format!("{v3d}/EyeControls3D"),
-        &bpa::EyeControls3D::new().with_position(l.camera.0).with_look_target(l.camera.1).with_eye_up([0.0, 0.0, 1.0]),
-    )?;
-    let key = w.view("2D", "key", paths::KEY)?;
-    w.bounds(&key, [-9.0, 9.0, -1.0, 2.0 * l.key_entries.max(1) as f64])?;
-    let events = w.view("TextLog", "events (snaps, branch changes)", paths::EVENTS)?;
-    let info = w.view("TextDocument", "this step", paths::INFO)?;
-    let summary = w.view("TextDocument", "summary", paths::SUMMARY)?;
-    let texts = w.container(bpc::ContainerKind::Tabs, &[info, summary], &[])?;
-    let bottom = w.container(bpc::ContainerKind::Horizontal, &[key, events, texts], &[1.0, 1.6, 1.4])?;
-    let left = w.container(bpc::ContainerKind::Vertical, &[v3d, bottom], &[2.4, 1.2])?;
-    // Profiles.
-    let mut profiles = Vec::new();
-    for (key, title, bounds) in &l.profiles {
-        let v = w.view("2D", title, &paths::profile_view(key))?;
-        w.bounds(&v, *bounds)?;
-        profiles.push(v);
-    }
-    let grid = w.container(bpc::ContainerKind::Grid, &profiles, &[])?;
-    let mut middle = vec![grid];
-    let mut middle_shares = vec![2.0];
-    if let Some(bounds) = l.hysteresis {
-        let h = w.view("2D", "hysteresis: tip azimuth vs the swept input", paths::HYSTERESIS)?;
-        w.bounds(&h, bounds)?;
-        middle.push(h);
-        middle_shares.push(1.3);
-    }
-    let middle = w.container(bpc::ContainerKind::Vertical, &middle, &middle_shares)?;
-    // Step plots.
-    let t = &l.plan.timeline;
-    let mut right = Vec::new();
-    for (k, axis) in ['x', 'y', 'z'].into_iter().enumerate() {
-        let v = w.plot(&format!("tip {axis} [mm] vs {t}"), &paths::tip_plot_view(axis))?;
-        // Headroom above the data for the legend.
-        if let Some((lo, hi)) = l.tip_ranges.map(|r| r[k]) {
-            let pad = (hi - lo).max(1.0);
-            bp.log(format!("{v}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([lo - 0.1 * pad, hi + 0.8 * pad]))?;
-        }
-        right.push(v);
-    }
-    for (origin, title) in &l.inputs {
-        right.push(w.plot(&format!("{title} vs {t}"), origin)?);
-    }
-    if let Some(top) = l.snap_energy {
-        let v = w.plot(&format!("energy released by snaps [J] vs {t}"), paths::SNAP_ENERGY)?;
-        bp.log(format!("{v}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([0.0, 1.6 * top]))?;
-        right.push(v);
-    }
-    if l.plan.has_markers {
-        right.push(w.plot(&format!("tip error vs measured [mm] vs {t}"), "plots/tip_error_mm")?);
-    }
-    let right = w.container(bpc::ContainerKind::Vertical, &right, &[])?;
-    w.container_with(ROOT, bpc::ContainerKind::Horizontal, &[left, middle, right], &[1.5, 1.25, 0.9])?;
-    let root = rerun::datatypes::Uuid::from(id(ROOT).into_bytes());
+    let root = build(&mut w)?;
+    let root = rerun::datatypes::Uuid::from(id(root).into_bytes());
     bp.log("viewport", &bpa::ViewportBlueprint::new().with_root_container(bpc::RootContainer(root)))?;
     bp.log(
         "time_panel",
         &bpa::TimePanelBlueprint::new()
             .with_state(bpc::PanelState::Collapsed)
-            .with_timeline(t.as_str())
+            .with_timeline(timeline)
             .with_play_state(bpc::PlayState::Following),
     )?;
     bp.log("blueprint_panel", &bpa::PanelBlueprint::new().with_state(bpc::PanelState::Collapsed))?;

@@ -17,6 +17,7 @@ pub mod paths;
 pub mod plots;
 pub mod profiles;
 pub mod robot;
+pub mod study;
 pub mod style;
 pub mod text;
 

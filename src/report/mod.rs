@@ -8,6 +8,7 @@ pub mod design;
 pub mod fit;
 pub mod json;
 pub mod markdown;
+pub mod parquet;
 pub mod schema;
 pub mod table;
 

@@ -9,6 +9,7 @@
 //! configurations; two rungs guard against an accidental cancellation at one step).
 
 use super::problem::Problem;
+use super::search::SearchRange;
 use super::shooting::ShootingSolver;
 use crate::error::Result;
 use crate::robot::{Configuration, Robot};
@@ -44,7 +45,7 @@ impl ShootingSolver {
         let step = |k: i32| len * 2f64.powf(-(k as f64) / RUNGS_PER_HALVING as f64);
         let longest = prob.layout.segments.iter().map(|g| g.s1 - g.s0).fold(0.0, f64::max);
         let first = (0..).find(|&k| step(k) <= 0.5 * longest).unwrap_or(0) as usize;
-        let mut guess = prob.cfg.alpha.clone();
+        let mut guess = self.start(prob);
         let mut tips: Vec<Option<Vector3<f64>>> = Vec::new();
         let mut tip = |k: usize, guess: &mut Vec<f64>| -> Option<Vector3<f64>> {
             while tips.len() <= k {
@@ -80,6 +81,18 @@ impl ShootingSolver {
             }
             k += 1;
         }
+    }
+
+    /// Tip angles to start the ladder from: a converged solve at a fine step from the rigid
+    /// guess, else the search's lowest-energy equilibrium, else the rigid guess.
+    fn start(&self, prob: &Problem) -> Vec<f64> {
+        let fine = ShootingSolver { max_step: prob.layout.length() / 64.0, ..*self };
+        let (x, c) = fine.newton(prob, &prob.cfg.alpha);
+        if c.converged {
+            return x;
+        }
+        let (found, _) = fine.equilibria(prob, &SearchRange::default());
+        found.into_iter().next().map(|e| e.tip_angles).unwrap_or_else(|| prob.cfg.alpha.clone())
     }
 
     /// [`Self::for_accuracy`] over a list of configurations: the finest of the steps chosen at

@@ -2,7 +2,7 @@
 //! angles inside the twist bound, on a coarse step first, every distinct root polished.
 
 use super::problem::Problem;
-use super::shooting::ShootingSolver;
+use super::shooting::{Integrator, ShootingSolver};
 use crate::equilibrium::Equilibrium;
 use crate::math::max_abs_diff;
 use crate::robot::{Configuration, Layout, Robot};
@@ -11,8 +11,15 @@ use crate::tolerance::{NEAR_CANDIDATE, SAME_EQUILIBRIUM, SEARCH_TOLERANCE};
 /// Newton iterations allowed per start of the equilibrium search.
 pub const SEARCH_ITERATIONS: usize = 20;
 
-/// RK4 step of the equilibrium search before polishing [m].
-pub const SEARCH_STEP: f64 = 2e-3;
+/// Integration step of the equilibrium search before polishing [m], per integrator: RK4 2 mm,
+/// RK6 10 mm (both put the coarse roots within about 1e-6 rad of the fine ones, far inside the
+/// basins).
+pub fn search_step(integrator: Integrator) -> f64 {
+    match integrator {
+        Integrator::Rk4 => 2e-3,
+        Integrator::Rk6 => 1e-2,
+    }
+}
 
 /// Where to look for equilibria: a grid of relative tip-angle offsets.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,7 +88,7 @@ impl ShootingSolver {
         // than the basins' size) and every distinct candidate is then polished at `max_step`.
         let search = ShootingSolver {
             max_iterations: self.max_iterations.min(SEARCH_ITERATIONS),
-            max_step: self.max_step.max(SEARCH_STEP),
+            max_step: self.max_step.max(search_step(self.integrator)),
             tolerance: self.tolerance.max(SEARCH_TOLERANCE),
             integrator: self.integrator,
         };

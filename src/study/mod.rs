@@ -1,0 +1,188 @@
+//! Studies: a scene's robot evaluated over many configurations — random or on a grid over every
+//! α_i and β_i, optionally over design parameters — in deterministic shards. No files here: the
+//! caller writes the [`Block`]s it gets (Parquet: `report::parquet`) and the recording.
+//!
+//! Row `r` of a study is a pure function of (scene, study, r): random rows draw from the
+//! counter-based stream of the seed (`cannula_core::math::random`), grid rows from their index.
+//! Rows are solved in chunks (random: one row per chunk, each from the rigid guess; grid: one
+//! grid line per chunk, warm-started along it) and shards are cut on chunk boundaries, so the
+//! shards of a study together are exactly the study, whatever their number.
+
+pub mod design;
+pub mod sampling;
+
+pub use design::{DesignAxis, DesignParam};
+pub use sampling::Sampling;
+
+use cannula_core::batch::{BatchSolver, Follow, Row};
+use cannula_core::models::bending_torsion::{Problem, SearchRange};
+use cannula_core::sweep::{rotation_check, Continuation};
+use cannula_core::{Configuration, Robot};
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// Where a study row looks for a stable equilibrium when the rigid guess is not one: a coarse
+/// grid (8 starts per turn, at most 64), about 40× cheaper than the default search; a row where
+/// it finds none is reported as `lost`. `--equilibria` counts with the default search.
+pub const ROW_SEARCH: SearchRange = SearchRange { per_turn: 8, half_width: None, max_starts: 64 };
+
+/// Steps of the full turn of the innermost tube that decides `snap_free` per row.
+pub const SNAP_CHECK_STEPS: usize = 72;
+
+/// A study of one scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Study {
+    /// How rows are drawn.
+    pub sampling: Sampling,
+    /// Seed of the random stream.
+    pub seed: u64,
+    /// Range of every α_i [rad].
+    pub alpha: (f64, f64),
+    /// Half-width of every β_i's range around the scene's β_i [m] (0: β fixed).
+    pub beta_span: f64,
+    /// Design parameters varied with the configuration.
+    pub design: Vec<DesignAxis>,
+    /// Count every equilibrium of each row (the full search: slow).
+    pub equilibria: bool,
+    /// Decide per row whether a full turn of the innermost tube snaps (slow).
+    pub snap_check: bool,
+    /// The solver (its step chosen for the study's tip accuracy).
+    pub batch: BatchSolver,
+}
+
+/// One row's inputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RowInput {
+    /// Row index in the study.
+    pub index: u64,
+    /// Design values, in the order of [`Study::design`] [SI].
+    pub design: Vec<f64>,
+    /// The configuration.
+    pub cfg: Configuration,
+}
+
+/// One evaluated row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluated {
+    /// Inputs.
+    pub input: RowInput,
+    /// The batch solver's row (tip, stability, convergence, branch relation).
+    pub row: Row,
+    /// Number of equilibria (with [`Study::equilibria`]).
+    pub equilibria: Option<u32>,
+    /// A full turn of the innermost tube is snap-free (with [`Study::snap_check`]).
+    pub snap_free: Option<bool>,
+}
+
+/// A block of evaluated rows, in row order.
+pub type Block = Vec<Evaluated>;
+
+impl Study {
+    /// Number of rows.
+    pub fn count(&self, robot: &Robot) -> u64 {
+        self.sampling.count(self.axes(robot))
+    }
+
+    /// Sampled axes: α_i, then β_i (if `beta_span` > 0), then design parameters.
+    fn axes(&self, robot: &Robot) -> usize {
+        robot.len() * if self.beta_span > 0.0 { 2 } else { 1 } + self.design.len()
+    }
+
+    /// Rows per chunk (the unit of warm starts, parallel work and sharding).
+    pub fn chunk(&self) -> u64 {
+        match self.sampling {
+            Sampling::Random { .. } => 1,
+            Sampling::Grid { per_axis } => per_axis as u64,
+        }
+    }
+
+    /// The rows of shard `k` of `n` (0-based): whole chunks, the chunks split as evenly as
+    /// possible.
+    pub fn shard(&self, robot: &Robot, k: u64, n: u64) -> Range<u64> {
+        let count = self.count(robot);
+        let chunks = count.div_ceil(self.chunk());
+        let at = |j: u64| ((chunks as u128 * j as u128 / n as u128) as u64 * self.chunk()).min(count);
+        at(k)..at(k + 1)
+    }
+
+    /// The inputs of row `index`: unit coordinates u ∈ [0, 1) per axis mapped onto the ranges;
+    /// β_{i+1} is clamped behind β_i (nested actuators) and in front of nothing (β ≤ 0).
+    pub fn input(&self, robot: &Robot, base: &Configuration, index: u64) -> RowInput {
+        let n = robot.len();
+        let u = self.sampling.unit(self.seed, index, self.axes(robot));
+        let (lo, hi) = self.alpha;
+        let alpha: Vec<f64> = (0..n).map(|i| lo + (hi - lo) * u[i]).collect();
+        let mut beta = base.beta.clone();
+        if self.beta_span > 0.0 {
+            for i in 0..n {
+                let b = base.beta[i] + self.beta_span * (2.0 * u[n + i] - 1.0);
+                beta[i] = if i > 0 { b.min(beta[i - 1]) } else { b.min(0.0) };
+            }
+        }
+        let first = self.axes(robot) - self.design.len();
+        let design = self.design.iter().enumerate().map(|(d, a)| a.lo + (a.hi - a.lo) * u[first + d]).collect();
+        RowInput { index, design, cfg: Configuration { alpha, beta } }
+    }
+
+    /// Evaluates rows `rows` (whole chunks; parallel over chunks), calling `progress(done)` as
+    /// chunks finish.
+    pub fn evaluate(
+        &self,
+        robot: &Robot,
+        base: &Configuration,
+        rows: Range<u64>,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> cannula_core::Result<Block> {
+        let starts: Vec<u64> = (rows.start..rows.end).step_by(self.chunk() as usize).collect();
+        let parts: cannula_core::Result<Vec<Block>> = starts
+            .par_iter()
+            .map(|&s| {
+                let end = (s + self.chunk()).min(rows.end);
+                let out = self.evaluate_chunk(robot, base, s..end);
+                progress(end - s);
+                out
+            })
+            .collect();
+        Ok(parts?.into_iter().flatten().collect())
+    }
+
+    fn evaluate_chunk(&self, robot: &Robot, base: &Configuration, rows: Range<u64>) -> cannula_core::Result<Block> {
+        let mut out: Block = Vec::with_capacity((rows.end - rows.start) as usize);
+        for index in rows {
+            let input = self.input(robot, base, index);
+            let at_row = |e: cannula_core::Error| cannula_core::Error::Configuration {
+                index: index as usize,
+                source: Box::new(e),
+            };
+            let designed = design::apply(robot, &self.design, &input.design).map_err(at_row)?;
+            input.cfg.validate(&designed).map_err(at_row)?;
+            let prev = out.last().map(|e: &Evaluated| (&e.input.cfg, e.row.solution.linearisation()));
+            // A new design starts a new branch.
+            let prev = prev.filter(|_| out.last().is_some_and(|e| e.input.design == input.design));
+            let row = self.batch.next(&designed, prev, &input.cfg)?;
+            let equilibria = self.equilibria.then(|| {
+                let prob = Problem::new(&designed, &input.cfg).expect("validated above");
+                self.batch.solver.equilibria(&prob, &SearchRange::default()).0.len() as u32
+            });
+            let snap_free = if self.snap_check {
+                let c = Continuation { solver: self.batch.solver, ..Continuation::default() };
+                let (_, snaps) = rotation_check(&c, &designed, &input.cfg, designed.len() - 1, SNAP_CHECK_STEPS)?;
+                Some(snaps == 0)
+            } else {
+                None
+            };
+            out.push(Evaluated { input, row, equilibria, snap_free });
+        }
+        Ok(out)
+    }
+}
+
+/// Label of a row's branch relation, as written in the results.
+pub fn follow_label(f: Follow) -> &'static str {
+    match f {
+        Follow::Started => "started",
+        Follow::Continued => "continued",
+        Follow::Restarted => "restarted",
+        Follow::Lost => "lost",
+    }
+}
