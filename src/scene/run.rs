@@ -6,9 +6,9 @@ use super::{Actuation, Scene};
 use crate::error::Result;
 use crate::measurement::input_model::{motion_signs, InputModel};
 use crate::measurement::markers::Marker;
-use cannula_core::branch::{Followed, Follower};
+use cannula_core::batch::{BatchSolver, Output};
 use cannula_core::math::max_abs_diff;
-use cannula_core::models::bending_torsion::{predict_from, Problem};
+use cannula_core::models::bending_torsion::{predict_from, Linearisation};
 use cannula_core::models::loaded::LoadedEquilibrium;
 use cannula_core::sweep::{Continuation, Snap};
 use cannula_core::tolerance::DISTINCT_EQUILIBRIUM;
@@ -80,9 +80,15 @@ fn solve_following(
     let opts = &scene.options;
     let numeric = model == ModelKind::BendingTorsion && !opts.uses_closed_form(&scene.robot);
     if let (true, Some((pcfg, peq))) = (numeric, prev) {
-        let follower = Follower { solver: opts.shooting(), max_jump: f64::INFINITY };
-        let p_new = Problem::new(&scene.robot, cfg)?;
-        if let Followed::Continued(eq) = follower.follow(&p_new, pcfg, peq) {
+        let batch = BatchSolver {
+            solver: opts.shooting(),
+            search: opts.search,
+            output: Output::Shape,
+            max_jump: f64::INFINITY,
+            ..BatchSolver::default()
+        };
+        let row = batch.follow(&scene.robot, (pcfg, Linearisation::of(peq)), cfg)?;
+        if let Some(eq) = row.and_then(|r| r.equilibrium) {
             let mut sol = ModelSolution { model, equilibria: vec![eq], selected: 0, failed_starts: 0 };
             if all {
                 let found = solve(&scene.robot, cfg, model, opts, None)?;

@@ -32,6 +32,22 @@ fn bench_two_tube(c: &mut Criterion) {
     g.bench_function("closed_form_all_equilibria_shape_1mm", |b| {
         b.iter(|| black_box(ClosedForm::new(&robot, &cfg).unwrap().equilibria(1e-3)))
     });
+    // The tip-only closed form at the coarsest link step within 1e-9 m of a 50 µm reference.
+    let cf = ClosedForm::new(&robot, &cfg).unwrap();
+    let want = cf.tips(5e-5)[0].tip.position;
+    let mut hc = 0.1;
+    while (cf.tips(hc)[0].tip.position - want).norm() > 1e-9 {
+        hc /= 1.25;
+    }
+    eprintln!("two_tube: closed-form link step for 1e-9 m: {:.2} mm", hc * 1e3);
+    g.bench_function("closed_form_tips_1e-9m", |b| {
+        b.iter(|| black_box(ClosedForm::new(&robot, &cfg).unwrap().tips(hc)))
+    });
+    let (bi, bcfg) = cannula_core::catalogue::paper(10.0);
+    let bcfg = Configuration { alpha: vec![0.0, std::f64::consts::PI], ..bcfg };
+    g.bench_function("closed_form_tips_bistable_1e-9m", |b| {
+        b.iter(|| black_box(ClosedForm::new(&bi, &bcfg).unwrap().tips(hc)))
+    });
     let h = step_for_accuracy(&robot, &cfg, 1e-9);
     eprintln!("two_tube: RK4 step for 1e-9 m tip accuracy: {:.3} mm", h * 1e3);
     let solver = ShootingSolver { max_step: h, ..Default::default() };

@@ -35,13 +35,13 @@
 //! # Ok::<(), cannula_core::Error>(())
 //! ```
 
+use crate::equilibrium::Equilibrium;
 use crate::error::{Error, Result};
 use crate::math::max_abs_diff;
 use crate::models::bending_torsion::{
     rigid_guess, Linearisation, Problem, SearchRange, ShootingSolver, StepChoice, TipSolution,
 };
 use crate::robot::{Configuration, Robot};
-use crate::shape::Shape;
 use rayon::prelude::*;
 
 /// What each row carries besides the tip.
@@ -50,7 +50,7 @@ pub enum Output {
     /// Tip pose, energy, stability, convergence (no shape: the fast mode).
     #[default]
     Tip,
-    /// Also the whole shape.
+    /// Also the whole equilibrium (shape, base twist rates).
     Shape,
 }
 
@@ -74,8 +74,8 @@ pub enum Follow {
 pub struct Row {
     /// The solution (tip, tip angles, energy, stability, convergence, Jacobians).
     pub solution: TipSolution,
-    /// The shape ([`Output::Shape`] only).
-    pub shape: Option<Shape>,
+    /// The full equilibrium with its shape ([`Output::Shape`] only).
+    pub equilibrium: Option<Equilibrium>,
     /// Its relation to the previous row.
     pub follow: Follow,
 }
@@ -147,8 +147,28 @@ impl BatchSolver {
         rows
     }
 
-    /// The row at `cfg` following `prev` (its configuration and linearisation), or starting a
-    /// branch without one.
+    /// The warm start alone: the row at `cfg` continuing `prev` (its configuration and
+    /// linearisation) if Newton from the prediction converges to a stable state within
+    /// `max_jump`, else `None` (the branch ended; no search is run).
+    pub fn follow(
+        &self,
+        robot: &Robot,
+        prev: (&Configuration, Linearisation),
+        cfg: &Configuration,
+    ) -> Result<Option<Row>> {
+        let prob = Problem::new(robot, cfg)?;
+        let guess = prev.1.predict(prev.0, cfg);
+        let row = self.solve_at(&prob, &guess, Follow::Continued);
+        Ok(self.accepts(&row, &guess).then_some(row))
+    }
+
+    fn accepts(&self, row: &Row, guess: &[f64]) -> bool {
+        let s = &row.solution;
+        s.convergence.converged && s.stability.stable && max_abs_diff(&s.tip_angles, guess) <= self.max_jump
+    }
+
+    /// The row at `cfg` following `prev` ([`Self::follow`]), or starting a branch without one;
+    /// where the branch ended, the search decides (see the module doc).
     pub fn next(
         &self,
         robot: &Robot,
@@ -156,43 +176,37 @@ impl BatchSolver {
         cfg: &Configuration,
     ) -> Result<Row> {
         let prob = Problem::new(robot, cfg)?;
-        let guess = match &prev {
-            Some((pcfg, lin)) => lin.predict(pcfg, cfg),
-            None => rigid_guess(cfg),
+        let (guess, first) = match &prev {
+            Some((pcfg, lin)) => (lin.predict(pcfg, cfg), Follow::Continued),
+            None => (rigid_guess(cfg), Follow::Started),
         };
-        let attempt = self.solve_at(&prob, &guess);
-        let ok = attempt.solution.convergence.converged && attempt.solution.stability.stable;
-        let near = max_abs_diff(&attempt.solution.tip_angles, &guess) <= self.max_jump;
-        if ok && (near || prev.is_none()) {
-            let follow = if prev.is_some() { Follow::Continued } else { Follow::Started };
-            return Ok(Row { follow, ..attempt });
+        let attempt = self.solve_at(&prob, &guess, first);
+        let s = &attempt.solution;
+        if self.accepts(&attempt, &guess) || (prev.is_none() && s.convergence.converged && s.stability.stable) {
+            return Ok(attempt);
         }
-        // The branch ended (or the rigid guess found an unstable state): the full search.
+        // The branch ended (or the rigid guess found an unstable state): the search.
         let (found, _) = self.solver.equilibria(&prob, &self.search);
-        let stable = found.iter().filter(|e| e.stability.stable);
+        let stable = found.into_iter().filter(|e| e.stability.stable);
         let pick = match prev {
             Some(_) => stable
                 .min_by(|a, b| max_abs_diff(&a.tip_angles, &guess).total_cmp(&max_abs_diff(&b.tip_angles, &guess))),
             None => stable.min_by(|a, b| a.energy.total_cmp(&b.energy)),
         };
-        Ok(match pick {
-            Some(eq) => {
-                let follow = if prev.is_some() { Follow::Restarted } else { Follow::Started };
-                match self.output {
-                    Output::Tip => Row { follow, ..self.solve_at(&prob, &eq.tip_angles) },
-                    Output::Shape => Row { solution: TipSolution::from(eq), shape: Some(eq.shape.clone()), follow },
-                }
-            }
-            None => Row { follow: Follow::Lost, ..attempt },
+        let follow = if prev.is_some() { Follow::Restarted } else { Follow::Started };
+        Ok(match (pick, self.output) {
+            (Some(eq), Output::Tip) => self.solve_at(&prob, &eq.tip_angles, follow),
+            (Some(eq), Output::Shape) => Row { solution: TipSolution::from(&eq), equilibrium: Some(eq), follow },
+            (None, _) => Row { follow: Follow::Lost, ..attempt },
         })
     }
 
-    fn solve_at(&self, prob: &Problem, guess: &[f64]) -> Row {
+    fn solve_at(&self, prob: &Problem, guess: &[f64], follow: Follow) -> Row {
         match self.output {
-            Output::Tip => Row { solution: self.solver.solve_tip(prob, guess), shape: None, follow: Follow::Continued },
+            Output::Tip => Row { solution: self.solver.solve_tip(prob, guess), equilibrium: None, follow },
             Output::Shape => {
                 let eq = self.solver.solve_from(prob, guess);
-                Row { solution: TipSolution::from(&eq), shape: Some(eq.shape), follow: Follow::Continued }
+                Row { solution: TipSolution::from(&eq), equilibrium: Some(eq), follow }
             }
         }
     }

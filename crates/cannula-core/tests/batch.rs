@@ -48,10 +48,9 @@ fn tip_only_equals_with_shape_and_parallel_equals_serial() {
     for (x, y) in a.iter().zip(&b) {
         assert_eq!(x.follow, y.follow);
         assert!((x.solution.tip.position - y.solution.tip.position).norm() < 1e-13);
-        assert!(
-            x.shape.is_none()
-                && y.shape.as_ref().is_some_and(|s| (s.tip_position() - y.solution.tip.position).norm() == 0.0)
-        );
+        assert!(x.equilibrium.is_none());
+        let e = y.equilibrium.as_ref().expect("rows with the shape carry the equilibrium");
+        assert_eq!((e.shape.tip_position() - y.solution.tip.position).norm(), 0.0);
     }
 }
 

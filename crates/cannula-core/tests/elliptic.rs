@@ -130,3 +130,23 @@ fn addition_theorem_sequence_matches_direct_evaluation() {
         }
     }
 }
+
+/// Bulirsch's sn, cn, dn agree with the Landen scheme's to 1e-14 over m ∈ [0, 1) and u over
+/// several periods, and satisfy sn² + cn² = 1, dn² + m sn² = 1.
+#[test]
+fn bulirsch_matches_landen() {
+    use cannula_core::math::elliptic::{jacobi, sncndn};
+    for mi in 0..=40 {
+        let m = (mi as f64 / 40.0).min(0.999_999);
+        for ui in -60..=60 {
+            let u = ui as f64 * 0.173;
+            let (s, c, d) = sncndn(u, m);
+            let j = jacobi(u, m);
+            assert!(
+                (s - j.sn).abs() < 1e-14 && (c - j.cn).abs() < 1e-14 && (d - j.dn).abs() < 1e-14,
+                "m {m} u {u}: ({s}, {c}, {d}) vs {j:?}"
+            );
+            assert!((s * s + c * c - 1.0).abs() < 1e-14 && (d * d + m * s * s - 1.0).abs() < 1e-14);
+        }
+    }
+}

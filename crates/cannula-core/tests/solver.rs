@@ -350,9 +350,12 @@ fn closed_form_finds_root_pairs_closer_than_its_sample_spacing() {
     let (robot, cfg) = paper(10.0);
     let tt = ClosedForm::new(&robot, &cfg).unwrap();
     let (theta_fold, da_fold) = tt.folds(-PI, 2000)[0];
-    let at = |da: f64| ClosedForm::new(&robot, &Configuration { alpha: vec![0.0, da], ..cfg.clone() }).unwrap();
+    let roots = |da: f64| {
+        let c = Configuration { alpha: vec![0.0, da], ..cfg.clone() };
+        ClosedForm::new(&robot, &c).unwrap().tip_roots(256)
+    };
     let eps = 1e-7;
-    let (before, after) = (at(da_fold - eps).tip_roots(256), at(da_fold + eps).tip_roots(256));
+    let (before, after) = (roots(da_fold - eps), roots(da_fold + eps));
     let near = |r: &[f64]| r.iter().filter(|x| (**x - theta_fold).abs() < 0.01).count();
     // The pair exists on one side of the fold only (which side depends on its orientation).
     let (nb, na) = (near(&before), near(&after));

@@ -29,13 +29,65 @@ pub fn jacobi(u: f64, m: f64) -> Jacobi {
         return Jacobi { sn: f64::NAN, cn: f64::NAN, dn: f64::NAN, am: f64::NAN };
     }
     if m > 1.0 {
+        // Reciprocal modulus (DLMF 22.17.2–4): am stays in (−π/2, π/2), so the inner functions
+        // need no amplitude and come from the trigonometry-light [`sncndn`].
         let r = m.sqrt();
-        let inner = jacobi_unit(r * u, 1.0 / m);
-        let sn = inner.sn / r;
-        Jacobi { sn, cn: inner.dn, dn: inner.cn, am: sn.atan2(inner.dn) }
+        let (isn, icn, idn) = sncndn(r * u, 1.0 / m);
+        let sn = isn / r;
+        Jacobi { sn, cn: idn, dn: icn, am: sn.atan2(idn) }
     } else {
         jacobi_unit(u, m)
     }
+}
+
+/// sn, cn, dn for 0 ≤ m ≤ 1 by Bulirsch's algorithm (R. Bulirsch, *Numerical calculation of
+/// elliptic integrals and elliptic functions*, Numer. Math. 7, 1965): the AGM sequence, one sine
+/// and cosine, and a backward recurrence of rational steps (no inverse trigonometry).
+pub fn sncndn(u: f64, m: f64) -> (f64, f64, f64) {
+    let mc = 1.0 - m;
+    if mc < 1e-16 {
+        let sech = 1.0 / u.cosh();
+        return (u.tanh(), sech, sech);
+    }
+    if m == 0.0 {
+        let (s, c) = libm::sincos(u);
+        return (s, c, 1.0);
+    }
+    const N: usize = 16;
+    let mut em = [0.0f64; N];
+    let mut en = [0.0f64; N];
+    let (mut a, mut emc) = (1.0f64, mc);
+    let mut c = 1.0;
+    let mut levels = 0;
+    for i in 0..N {
+        levels = i + 1;
+        em[i] = a;
+        emc = emc.sqrt();
+        en[i] = emc;
+        c = 0.5 * (a + emc);
+        if (a - emc).abs() <= 1e-9 * a {
+            break;
+        }
+        emc *= a;
+        a = c;
+    }
+    let (sn0, cn0) = libm::sincos(u * c);
+    if sn0 == 0.0 {
+        return (sn0, cn0, 1.0);
+    }
+    let mut a = cn0 / sn0;
+    let mut c = c * a;
+    let mut dn = 1.0;
+    for i in (0..levels).rev() {
+        let b = em[i];
+        a *= c;
+        c *= dn;
+        dn = (en[i] + a) / (b + a);
+        a = c / b;
+    }
+    let a = 1.0 / (c * c + 1.0).sqrt();
+    let sn = if sn0 >= 0.0 { a } else { -a };
+    (sn, c * sn, dn)
 }
 
 /// 0 ≤ m ≤ 1 by the AGM (descending Landen) scheme, with m = 1 handled in closed form.
@@ -101,28 +153,61 @@ pub fn incomplete_f(phi: f64, m: f64) -> f64 {
     ellip::ellipf(phi, m).unwrap_or(f64::NAN)
 }
 
-/// sn, cn, dn and am at equally spaced arguments u_0 + jδ, j = 0..=n, by the addition theorems
-/// (DLMF 22.8.1–3, valid for every m), re-anchored with a direct evaluation every
-/// `REANCHOR` points to keep the rounding error at the level of a direct evaluation.
-pub fn jacobi_sequence(u0: f64, delta: f64, n: usize, m: f64) -> Vec<Jacobi> {
-    const REANCHOR: usize = 16;
-    let d = jacobi(delta, m);
-    let mut out = Vec::with_capacity(n + 1);
-    let mut cur = jacobi(u0, m);
-    out.push(cur);
-    for j in 1..=n {
-        cur = if j % REANCHOR == 0 {
-            jacobi(u0 + j as f64 * delta, m)
+/// sn, cn and dn (am only at the anchors, else 0) at equally spaced arguments u_0 + jδ, j = 0..=n, by the
+/// addition theorems (DLMF 22.8.1–3, valid for every m), re-anchored with a direct evaluation
+/// every `REANCHOR` points to keep the rounding error at the level of a direct evaluation.
+pub struct JacobiSteps {
+    u0: f64,
+    delta: f64,
+    m: f64,
+    d: Jacobi,
+    cur: Jacobi,
+    j: usize,
+}
+
+const REANCHOR: usize = 32;
+
+impl JacobiSteps {
+    /// The sequence starting at u0 with step delta.
+    pub fn new(u0: f64, delta: f64, m: f64) -> JacobiSteps {
+        JacobiSteps { u0, delta, m, d: jacobi(delta, m), cur: jacobi(u0, m), j: 0 }
+    }
+
+    /// The current point (index j) and its am-free value; then advances.
+    pub fn next_value(&mut self) -> Jacobi {
+        let out = self.cur;
+        self.j += 1;
+        let (cur, d, m) = (self.cur, self.d, self.m);
+        self.cur = if self.j.is_multiple_of(REANCHOR) {
+            jacobi(self.u0 + self.j as f64 * self.delta, m)
         } else {
             let den = 1.0 - m * cur.sn * cur.sn * d.sn * d.sn;
-            let sn = (cur.sn * d.cn * d.dn + d.sn * cur.cn * cur.dn) / den;
-            let cn = (cur.cn * d.cn - cur.sn * d.sn * cur.dn * d.dn) / den;
-            let dn = (cur.dn * d.dn - m * cur.sn * d.sn * cur.cn * d.cn) / den;
-            // am is continuous: add the principal increment of the angle.
-            let step = (sn * cur.cn - cn * cur.sn).atan2(cn * cur.cn + sn * cur.sn);
-            Jacobi { sn, cn, dn, am: cur.am + step }
+            Jacobi {
+                sn: (cur.sn * d.cn * d.dn + d.sn * cur.cn * cur.dn) / den,
+                cn: (cur.cn * d.cn - cur.sn * d.sn * cur.dn * d.dn) / den,
+                dn: (cur.dn * d.dn - m * cur.sn * d.sn * cur.cn * d.cn) / den,
+                am: 0.0,
+            }
         };
-        out.push(cur);
+        out
+    }
+}
+
+/// sn, cn, dn and am at equally spaced arguments u_0 + jδ, j = 0..=n ([`JacobiSteps`]; am is
+/// continued by the principal increment of the angle between points, exact at the anchors).
+pub fn jacobi_sequence(u0: f64, delta: f64, n: usize, m: f64) -> Vec<Jacobi> {
+    let mut steps = JacobiSteps::new(u0, delta, m);
+    let mut out: Vec<Jacobi> = Vec::with_capacity(n + 1);
+    for j in 0..=n {
+        let mut v = steps.next_value();
+        // At the anchors (and j = 0) the value is a direct evaluation, am included.
+        v.am = if j.is_multiple_of(REANCHOR) {
+            v.am
+        } else {
+            let prev = out[j - 1];
+            prev.am + (v.sn * prev.cn - v.cn * prev.sn).atan2(v.cn * prev.cn + v.sn * prev.sn)
+        };
+        out.push(v);
     }
     out
 }

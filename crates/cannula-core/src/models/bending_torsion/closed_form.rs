@@ -27,7 +27,7 @@ use std::f64::consts::PI;
 
 /// The closed-form two-tube problem for one configuration.
 #[derive(Debug, Clone)]
-pub struct ClosedForm {
+pub struct ClosedForm<'a> {
     /// A of eq. 14 [1/m²] (with |κ_i|).
     pub a: f64,
     /// Start of the doubly curved link [m].
@@ -43,8 +43,8 @@ pub struct ClosedForm {
     /// Δα̃ = α_2 − α_1 + δ [rad].
     pub delta_alpha: f64,
     gj: [f64; 2],
-    robot: Robot,
-    cfg: Configuration,
+    robot: &'a Robot,
+    cfg: &'a Configuration,
     layout: Layout,
 }
 
@@ -58,9 +58,9 @@ pub const MAX_TWIST_TURNS: f64 = 1000.0;
 /// Derivative step for dh/dθ_L and the Jacobi field [rad].
 const FD: f64 = 1e-6;
 
-impl ClosedForm {
+impl<'a> ClosedForm<'a> {
     /// Sets up the closed form; needs exactly two tubes.
-    pub fn new(robot: &Robot, cfg: &Configuration) -> Result<ClosedForm> {
+    pub fn new(robot: &'a Robot, cfg: &'a Configuration) -> Result<ClosedForm<'a>> {
         if robot.len() != 2 {
             return Err(Error::NotApplicable {
                 model: "closed form",
@@ -91,8 +91,8 @@ impl ClosedForm {
             delta,
             delta_alpha: cfg.alpha[1] - cfg.alpha[0] + delta,
             gj,
-            robot: robot.clone(),
-            cfg: cfg.clone(),
+            robot,
+            cfg,
             layout,
         })
     }
@@ -300,7 +300,7 @@ impl ClosedForm {
                 dpsi[1] = if inside { gj1 / sum * dth } else { 0.0 };
             }
         };
-        let (shape, energy) = integrate_shape(&self.robot, cfg, &self.layout, max_step, &twist);
+        let (shape, energy) = integrate_shape(self.robot, cfg, &self.layout, max_step, &twist);
         let slope = self.slope(theta_l);
         let min_field = if l > 0.0 { self.jacobi_field_min(theta_l) } else { 1.0 };
         let residual =
@@ -324,8 +324,18 @@ impl ClosedForm {
         }
     }
 
+    /// The configuration this problem was built for.
+    pub fn cfg(&self) -> &Configuration {
+        self.cfg
+    }
+
+    /// Its layout.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
     /// The robot this problem was built for.
     pub fn robot(&self) -> &Robot {
-        &self.robot
+        self.robot
     }
 }

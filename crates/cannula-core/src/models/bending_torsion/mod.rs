@@ -7,6 +7,7 @@
 
 pub mod accuracy;
 pub mod closed_form;
+pub mod closed_tip;
 pub mod newton;
 pub mod predictor;
 pub mod problem;
@@ -16,6 +17,7 @@ pub mod state;
 
 pub use accuracy::StepChoice;
 pub use closed_form::ClosedForm;
+pub use closed_tip::ClosedTip;
 pub use newton::TipSolution;
 pub use predictor::{predict_from, rigid_guess, Linearisation};
 pub use problem::Problem;
