@@ -82,15 +82,26 @@ fn timed_walk(solver: &ShootingSolver, robot: &Robot, cfgs: &[Configuration], mo
 }
 
 fn main() {
-    let (robot, cfgs) = random_walk(3, 200, 12);
+    for n in [3usize, 2, 4] {
+        table(n);
+    }
+}
+
+/// The table for `n` tubes (all rows for three tubes, the RK6 rows otherwise).
+fn table(n: usize) {
+    println!("\n{n} tubes");
+    let (robot, cfgs) = random_walk(n, 200, 12);
     let reference_solver = ShootingSolver { max_step: 5e-5, ..Default::default() };
     let reference = walk(&reference_solver, &robot, &cfgs, Mode::Tip);
     let mut rows: Vec<(String, ShootingSolver, Mode)> = Vec::new();
     let rk4 = ShootingSolver { integrator: Integrator::Rk4, ..Default::default() };
-    rows.push(("RK4, 2.62 mm step (issue 12's row)".into(), ShootingSolver { max_step: 2.62e-3, ..rk4 }, Mode::Shape));
-    rows.push(("RK4, 1.07 mm step (issue 12's row)".into(), ShootingSolver { max_step: 1.07e-3, ..rk4 }, Mode::Shape));
+    if n == 3 {
+        rows.push(("RK4, 2.62 mm step (issue 12's row)".into(), ShootingSolver { max_step: 2.62e-3, ..rk4 }, Mode::Shape));
+        rows.push(("RK4, 1.07 mm step (issue 12's row)".into(), ShootingSolver { max_step: 1.07e-3, ..rk4 }, Mode::Shape));
+    }
+    let integrators: &[Integrator] = if n == 3 { &[Integrator::Rk4, Integrator::Rk6] } else { &[Integrator::Rk6] };
     for accuracy in [1e-9, 2e-11] {
-        for integrator in [Integrator::Rk4, Integrator::Rk6] {
+        for &integrator in integrators {
             let base = ShootingSolver { integrator, ..Default::default() };
             let choice = base.for_accuracy_on(&robot, &cfgs, accuracy).unwrap();
             assert!(choice.reached);
@@ -98,7 +109,7 @@ fn main() {
             for mode in [Mode::Tip, Mode::Shape] {
                 rows.push((format!("{integrator:?}, for_accuracy({accuracy:e} m)"), s, mode));
             }
-            if integrator == Integrator::Rk6 {
+            if integrator == Integrator::Rk6 && n == 3 {
                 rows.push((format!("{integrator:?}, for_accuracy({accuracy:e} m)"), s, Mode::TipAlphaPredictor));
             }
         }
@@ -115,12 +126,13 @@ fn main() {
             Mode::Shape => "with shape",
             Mode::TipAlphaPredictor => "tip only, α-only predictor",
         };
+        // The C++ figure is for three tubes only.
+        let ratio = if n == 3 { format!("{:.1}×", CPP_US / us) } else { "–".into() };
         println!(
-            "| {name} | {:.2} | {m} | {:.1e} / {:.1e} | {us:.1} | {:.1}× |",
+            "| {name} | {:.2} | {m} | {:.1e} / {:.1e} | {us:.1} | {ratio} |",
             s.max_step * 1e3,
             err[err.len() - 1],
             err[err.len() / 2],
-            CPP_US / us
         );
     }
 }
