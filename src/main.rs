@@ -233,7 +233,7 @@ fn fit(
     if !(orientation_weight.is_finite() && orientation_weight >= 0.0) {
         bail!("--orientation-weight {orientation_weight}: must be a finite number ≥ 0 [mm per degree]");
     }
-    let spec = fit::FitSpec { params, train, test, register, max_step: l.scene.options.max_step, orientation_weight };
+    let spec = fit::FitSpec { params, train, test, register, solver: l.scene.options.shooting(), orientation_weight };
     let out = fit::fit(&l.scene.robot, &source.input, &markers, &spec)
         .with_context(|| format!("{}: fit failed", l.origin))?;
     let text = report::fit::table(&out, &spec);

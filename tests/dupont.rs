@@ -8,6 +8,11 @@ use cannula::report;
 use cannula::scene::{self, Scene};
 use std::path::PathBuf;
 
+/// The solver the tests' fits use: the scenes' (RK4) at 1 mm.
+fn fit_solver() -> ShootingSolver {
+    ShootingSolver { max_step: 1e-3, ..cannula::core::SolveOptions::default().solver }
+}
+
 fn data_dir() -> Option<PathBuf> {
     let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/dupont-ctr-em");
     if d.join("measured.csv").exists() {
@@ -122,7 +127,7 @@ fn a_fit_on_training_rows_improves_the_test_rows() {
         train: train.clone(),
         test: test.clone(),
         register: false,
-        max_step: 1e-3,
+        solver: fit_solver(),
         orientation_weight: 0.0,
     };
     let out = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
@@ -137,7 +142,7 @@ fn a_fit_on_training_rows_improves_the_test_rows() {
     assert!(out.fitted[0] < 1.0 && out.fitted[1] < 0.2857);
     let params =
         ["nu", "stiffness:tube3", "kappa:tube3"].iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
-    let spec = fit::FitSpec { params, train, test, register: false, max_step: 1e-3, orientation_weight: 0.0 };
+    let spec = fit::FitSpec { params, train, test, register: false, solver: fit_solver(), orientation_weight: 0.0 };
     let nu = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
     assert!(nu.fitted[0] >= 0.0 && nu.fitted[0] < 1e-6, "ν = {}", nu.fitted[0]);
     assert!(nu.warnings.iter().any(|w| w.starts_with("nu") && w.contains("pinned")), "{:?}", nu.warnings);
@@ -149,7 +154,7 @@ fn the_direction_dependent_lag_helps_on_the_test_rows() {
     let (sc, markers) = load(&dir);
     let (train, test) = fit::default_split(markers.len());
     let params = vec![fit::Param::parse("lag:tube2", &sc.robot).unwrap()];
-    let spec = fit::FitSpec { params, train, test, register: true, max_step: 1e-3, orientation_weight: 0.0 };
+    let spec = fit::FitSpec { params, train, test, register: true, solver: fit_solver(), orientation_weight: 0.0 };
     let out = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
     eprintln!(
         "lag h2 = {:.4} rad; test (training registration) {:.3} → {:.3} mm",

@@ -13,7 +13,8 @@ use super::markers::Marker;
 use super::registration::Rigid;
 use super::stats::{stats, Stats};
 use crate::units::{to_deg, to_mm};
-use cannula_core::Equilibrium;
+use cannula_core::models::bending_torsion::TipSolution;
+use cannula_core::{Equilibrium, Layout};
 use nalgebra::{Matrix3, Vector3};
 
 /// What a model predicted for one marker row.
@@ -77,13 +78,24 @@ impl Prediction {
     /// Tip position, tangent and length of an equilibrium.
     pub fn of(e: &Equilibrium) -> Prediction {
         let sh = &e.shape;
-        let distal = (0..sh.tube_tips.len()).max_by(|&a, &b| sh.tube_tips[a].total_cmp(&sh.tube_tips[b])).unwrap_or(0);
-        let (sn, cs) = e.tip_angles.get(distal).copied().unwrap_or(0.0).sin_cos();
+        Prediction::of_parts((sh.tip_position(), sh.tip_frame()), &sh.tube_tips, &e.tip_angles)
+    }
+
+    /// The same of a tip solution of a configuration laid out as `layout`.
+    pub fn of_tip(e: &TipSolution, layout: &Layout) -> Prediction {
+        Prediction::of_parts((e.tip.position, e.tip.frame), &layout.tips, &e.tip_angles)
+    }
+
+    /// From the tip position and Bishop frame, each tube's tip arc length and tip angle: the roll
+    /// reference is the distal tube's material x axis.
+    fn of_parts((tip, frame): (Vector3<f64>, Matrix3<f64>), tips: &[f64], tip_angles: &[f64]) -> Prediction {
+        let distal = (0..tips.len()).max_by(|&a, &b| tips[a].total_cmp(&tips[b])).unwrap_or(0);
+        let (sn, cs) = tip_angles.get(distal).copied().unwrap_or(0.0).sin_cos();
         Prediction {
-            tip: sh.tip_position(),
-            tangent: sh.tip_frame().column(2).into_owned(),
-            length: sh.length(),
-            roll_axis: sh.tip_frame() * Vector3::new(cs, sn, 0.0),
+            tip,
+            tangent: frame.column(2).into_owned(),
+            length: tips.iter().cloned().fold(0.0, f64::max),
+            roll_axis: frame * Vector3::new(cs, sn, 0.0),
         }
     }
 

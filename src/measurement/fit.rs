@@ -9,7 +9,6 @@ use super::input_model::{motion_signs, InputModel, MotionSigns};
 use super::markers::Marker;
 use super::registration::{kabsch, Rigid};
 use crate::units::to_mm;
-use cannula_core::branch::{Followed, Follower};
 use cannula_core::models::bending_torsion::{Problem, ShootingSolver};
 use cannula_core::{Robot, Tube};
 
@@ -191,19 +190,15 @@ pub fn apply(params: &[Param], values: &[f64], robot: &Robot, input: &InputModel
 pub struct Predictor<'a> {
     markers: &'a [Marker],
     signs: Vec<MotionSigns>,
-    follower: Follower,
+    solver: ShootingSolver,
     cache: RefCell<Vec<Option<Vec<f64>>>>,
 }
 
 impl<'a> Predictor<'a> {
-    /// A predictor for `markers` (time-ordered, for the motion signs) with RK4 step `max_step`.
-    pub fn new(markers: &'a [Marker], max_step: f64) -> Predictor<'a> {
-        Predictor {
-            markers,
-            signs: motion_signs(markers),
-            follower: Follower { solver: ShootingSolver { max_step, ..Default::default() }, max_jump: f64::INFINITY },
-            cache: RefCell::new(vec![None; markers.len()]),
-        }
+    /// A predictor for `markers` (time-ordered, for the motion signs) with the scene's shooting
+    /// solver (the one `solve` uses, so that both give the same tips).
+    pub fn new(markers: &'a [Marker], solver: ShootingSolver) -> Predictor<'a> {
+        Predictor { markers, signs: motion_signs(markers), solver, cache: RefCell::new(vec![None; markers.len()]) }
     }
 
     /// Predictions for `rows`; fails if a row has no converged stable equilibrium near its guess.
@@ -219,17 +214,16 @@ impl<'a> Predictor<'a> {
                 guesses.push(x.clone());
             }
             guesses.push(cfg.alpha.clone());
+            // Tip only: the tip pass gives the shape pass's tip and frame (tested to 1e-14 m).
             let e = guesses
                 .iter()
-                .find_map(|g| match self.follower.correct(&prob, g) {
-                    Followed::Continued(e) => Some(e),
-                    Followed::Ended(_) => None,
-                })
+                .map(|g| self.solver.solve_tip_only(&prob, g))
+                .find(|e| e.convergence.converged && e.stability.stable)
                 .ok_or_else(|| MeasurementError::Fit {
                     reason: format!("row {}: no converged stable equilibrium", self.markers[r].row),
                 })?;
             cache[r] = Some(e.tip_angles.clone());
-            out.push(Prediction::of(&e));
+            out.push(Prediction::of_tip(&e, &prob.layout));
         }
         Ok(out)
     }
@@ -247,7 +241,7 @@ pub struct FitSpec {
     /// Fit a rigid registration inside the loop.
     pub register: bool,
     /// RK4 step of the solver [m].
-    pub max_step: f64,
+    pub solver: ShootingSolver,
     /// Weight of the tip orientation in the residual [mm per degree]: each training row with a
     /// measured tangent adds its tangent error, and with a roll axis its roll error (mounting
     /// roll removed), times this weight. 0: tip positions only.
@@ -506,7 +500,7 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
     if spec.train.iter().any(|r| spec.test.contains(r)) {
         return Err(MeasurementError::Fit { reason: "training and test rows overlap".into() });
     }
-    let pred = Predictor::new(markers, spec.max_step);
+    let pred = Predictor::new(markers, spec.solver);
     let nominal: Vec<f64> = spec.params.iter().map(|p| p.get(robot, input)).collect();
     for (p, v) in spec.params.iter().zip(&nominal) {
         if let Some(reason) = p.inadmissible(*v) {

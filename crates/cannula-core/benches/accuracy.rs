@@ -96,8 +96,16 @@ fn table(n: usize) {
     let mut rows: Vec<(String, ShootingSolver, Mode)> = Vec::new();
     let rk4 = ShootingSolver { integrator: Integrator::Rk4, ..Default::default() };
     if n == 3 {
-        rows.push(("RK4, 2.62 mm step (issue 12's row)".into(), ShootingSolver { max_step: 2.62e-3, ..rk4 }, Mode::Shape));
-        rows.push(("RK4, 1.07 mm step (issue 12's row)".into(), ShootingSolver { max_step: 1.07e-3, ..rk4 }, Mode::Shape));
+        rows.push((
+            "RK4, 2.62 mm step (issue 12's row)".into(),
+            ShootingSolver { max_step: 2.62e-3, ..rk4 },
+            Mode::Shape,
+        ));
+        rows.push((
+            "RK4, 1.07 mm step (issue 12's row)".into(),
+            ShootingSolver { max_step: 1.07e-3, ..rk4 },
+            Mode::Shape,
+        ));
     }
     let integrators: &[Integrator] = if n == 3 { &[Integrator::Rk4, Integrator::Rk6] } else { &[Integrator::Rk6] };
     for accuracy in [1e-9, 2e-11] {

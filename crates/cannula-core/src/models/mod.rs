@@ -32,10 +32,13 @@ pub struct SolveOptions {
 }
 
 impl Default for SolveOptions {
+    /// 0.25 mm steps, which are also the shape's sampling: fine enough for RK4 (tips within
+    /// about 1e-12 m), so the shooting solver uses RK4 here; RK6 pays where the step is chosen
+    /// for an accuracy ([`ShootingSolver::for_accuracy`]).
     fn default() -> Self {
         SolveOptions {
             max_step: 2.5e-4,
-            solver: ShootingSolver::default(),
+            solver: ShootingSolver { integrator: bending_torsion::Integrator::Rk4, ..ShootingSolver::default() },
             search: SearchRange::default(),
             closed_form: true,
         }

@@ -82,10 +82,20 @@ impl ShootingSolver {
     }
 
     /// Newton from a guess, then the tip pass only (no shape nodes): the same tip, energy and
-    /// stability as [`Self::solve_from`] at a fraction of the cost.
+    /// stability as [`Self::solve_from`] at a fraction of the cost, with ∂α/∂β for the predictor.
     pub fn solve_tip(&self, prob: &Problem, guess: &[f64]) -> TipSolution {
-        let (x, convergence, shot) = self.newton_shots(prob, guess, Pass::Tip, &[]);
-        let shot = if shot.tip.is_some() { shot } else { self.shoot(prob, &x, Pass::Tip) };
+        self.solve_tip_pass(prob, guess, Pass::Tip)
+    }
+
+    /// [`Self::solve_tip`] without ∂α/∂β (its `beta_jacobian` is empty): for callers that warm
+    /// start from their own guesses.
+    pub fn solve_tip_only(&self, prob: &Problem, guess: &[f64]) -> TipSolution {
+        self.solve_tip_pass(prob, guess, Pass::TipOnly)
+    }
+
+    fn solve_tip_pass(&self, prob: &Problem, guess: &[f64], pass: Pass) -> TipSolution {
+        let (x, convergence, shot) = self.newton_shots(prob, guess, pass, &[]);
+        let shot = if shot.tip.is_some() { shot } else { self.shoot(prob, &x, pass) };
         let stability = stability(&shot);
         TipSolution {
             tip: shot.tip.unwrap_or_else(|| unreachable!("a tip pass carries the tip")),

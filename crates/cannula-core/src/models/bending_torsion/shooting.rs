@@ -5,10 +5,11 @@
 //! transmissions.
 //!
 //! The variational equations V' = ∂ψ'/∂ψ_tip ride along, so the Jacobian ∂α/∂ψ_tip is exact for
-//! the discretisation. Three passes ([`Pass`]): Newton's (twist and V only); the tip pass, which
+//! the discretisation. The passes ([`Pass`]): Newton's (twist and V only); the tip pass, which
 //! adds the frame R' = R û, p' = R e_z from R(ℓ) = I (re-based so that R(0) = I, p(0) = 0: the
 //! equations are left-invariant), the conjugate-point test (det V > 0 all the way to the
-//! actuators) and ∂α/∂β; and the shape pass, which also records every node.
+//! actuators) and, unless it is [`Pass::TipOnly`], ∂α/∂β; and the shape pass, which also records
+//! every node.
 //!
 //! ∂α/∂β at fixed tip angles: moving actuator j by δβ_j moves tube j's tip and curve start by
 //! δβ_j. Integrating towards the plate, a boundary at s_b moved distally changes the state there
@@ -74,9 +75,11 @@ impl Default for ShootingSolver {
 pub enum Pass {
     /// α(ψ_tip) and ∂α/∂ψ_tip (Newton's steps).
     Newton,
-    /// Also the tip pose, the conjugate-point test and ∂α/∂β.
+    /// Also the tip pose and the conjugate-point test.
+    TipOnly,
+    /// Also ∂α/∂β (2n² more columns: the fundamental matrix).
     Tip,
-    /// Also every node of the shape.
+    /// The tip pass with every node of the shape.
     Shape,
 }
 
@@ -106,7 +109,7 @@ pub struct Shot {
     pub min_det: f64,
     /// Tip pose (tip and shape passes).
     pub tip: Option<TipPose>,
-    /// ∂α/∂β at fixed tip angles [rad/m] (tip and shape passes).
+    /// ∂α/∂β at fixed tip angles [rad/m] ([`Pass::Tip`] and [`Pass::Shape`]).
     pub beta_jacobian: Option<DMatrix<f64>>,
     /// Shape (shape pass only).
     pub shape: Option<Shape>,
@@ -121,7 +124,7 @@ type Recorded = (f64, Vec<f64>, usize);
 type MovedBoundary = (usize, DMatrix<f64>, DVector<f64>);
 
 /// The torsion equations with their variational equations on one section, tip → base.
-struct Backward<'a, const N: usize, const FRAME: bool, const RECORD: bool> {
+struct Backward<'a, const N: usize, const FRAME: bool, const RECORD: bool, const BETA: bool> {
     section: &'a Section,
     at: StateLayout,
     segment: usize,
@@ -144,7 +147,9 @@ fn times<const N: usize>(jac: &[[f64; N]; N], y: &[f64; STATE_MAX], b: usize, dy
     }
 }
 
-impl<const N: usize, const FRAME: bool, const RECORD: bool> System<STATE_MAX> for Backward<'_, N, FRAME, RECORD> {
+impl<const N: usize, const FRAME: bool, const RECORD: bool, const BETA: bool> System<STATE_MAX>
+    for Backward<'_, N, FRAME, RECORD, BETA>
+{
     #[inline(always)]
     fn rhs(&mut self, _s: f64, y: &[f64; STATE_MAX], dy: &mut [f64; STATE_MAX]) {
         let StateLayout { dpsi: idp, v: iv, dv: idv, energy: ie, w: iw, dw: idw, r: ir, p: ipos } = self.at;
@@ -158,9 +163,11 @@ impl<const N: usize, const FRAME: bool, const RECORD: bool> System<STATE_MAX> fo
         times::<N>(&jac, y, iv, dy, idv);
         dy[ie] = sec.energy_density(&l, &y[idp..idp + N]);
         if FRAME {
+            frame_rates(y, dy, ir, ipos, &l.u);
+        }
+        if BETA {
             dy[iw..iw + N * N].copy_from_slice(&y[idw..idw + N * N]);
             times::<N>(&jac, y, iw, dy, idw);
-            frame_rates(y, dy, ir, ipos, &l.u);
         }
     }
 
@@ -170,7 +177,7 @@ impl<const N: usize, const FRAME: bool, const RECORD: bool> System<STATE_MAX> fo
         }
         if RECORD {
             let owner = if j + 1 == self.steps { self.segment.saturating_sub(1) } else { self.segment };
-            self.nodes.push((s, y[..self.at.dim(true)].to_vec(), owner));
+            self.nodes.push((s, y[..self.at.dim(true, false)].to_vec(), owner));
         }
     }
 }
@@ -186,13 +193,21 @@ impl ShootingSolver {
 
     fn shoot_with<const S: usize, T: Tableau<S>>(&self, prob: &Problem, tips: &[f64], pass: Pass) -> Shot {
         crate::with_tube_count!(prob.robot.len(), N => match pass {
-            Pass::Newton => self.shoot_n::<N, false, false, S, T>(prob, tips),
-            Pass::Tip => self.shoot_n::<N, true, false, S, T>(prob, tips),
-            Pass::Shape => self.shoot_n::<N, true, true, S, T>(prob, tips),
+            Pass::Newton => self.shoot_n::<N, false, false, false, S, T>(prob, tips),
+            Pass::TipOnly => self.shoot_n::<N, true, false, false, S, T>(prob, tips),
+            Pass::Tip => self.shoot_n::<N, true, false, true, S, T>(prob, tips),
+            Pass::Shape => self.shoot_n::<N, true, true, true, S, T>(prob, tips),
         })
     }
 
-    fn shoot_n<const N: usize, const FRAME: bool, const RECORD: bool, const S: usize, T: Tableau<S>>(
+    fn shoot_n<
+        const N: usize,
+        const FRAME: bool,
+        const RECORD: bool,
+        const BETA: bool,
+        const S: usize,
+        T: Tableau<S>,
+    >(
         &self,
         prob: &Problem,
         tips: &[f64],
@@ -213,16 +228,16 @@ impl ShootingSolver {
         let last = prob.layout.segments.len() - 1;
         if RECORD {
             nodes.reserve(2 + (prob.layout.length() / self.max_step) as usize + prob.layout.segments.len());
-            nodes.push((prob.layout.length(), y[..at.dim(true)].to_vec(), last));
+            nodes.push((prob.layout.length(), y[..at.dim(true, false)].to_vec(), last));
         }
         let mut rk = Explicit::<STATE_MAX, S, T>::default();
         for (k, seg) in prob.layout.segments.iter().enumerate().rev() {
-            if FRAME {
+            if BETA {
                 let above = (k < last).then_some(k + 1);
                 record_moved_boundaries::<N>(prob, (above, Some(k)), seg.s1, &y, at, &mut moved);
             }
             let steps = steps_for(seg.s0, seg.s1, self.max_step);
-            let mut sys = Backward::<N, FRAME, RECORD> {
+            let mut sys = Backward::<N, FRAME, RECORD, BETA> {
                 section: &prob.sections[k],
                 at,
                 segment: k,
@@ -230,9 +245,9 @@ impl ShootingSolver {
                 nodes: &mut nodes,
                 min_det: &mut min_det,
             };
-            rk.integrate(&mut y, at.dim(FRAME), (seg.s1, seg.s0), steps, &mut sys);
+            rk.integrate(&mut y, at.dim(FRAME, BETA), (seg.s1, seg.s0), steps, &mut sys);
         }
-        if FRAME {
+        if BETA {
             record_moved_boundaries::<N>(prob, (Some(0), None), 0.0, &y, at, &mut moved);
         }
         let cfg = prob.cfg;
@@ -258,7 +273,9 @@ impl ShootingSolver {
             let r0 = Matrix3::from_column_slice(&y[ir..ir + 9]).transpose();
             let p0 = Vector3::from_column_slice(&y[ipos..ipos + 3]);
             tip = Some(TipPose { position: -(r0 * p0), frame: r0 });
-            beta_jacobian = Some(beta_columns::<N>(prob, &y, at, &moved));
+            if BETA {
+                beta_jacobian = Some(beta_columns::<N>(prob, &y, at, &moved));
+            }
         }
         let shape = RECORD.then(|| assemble_shape(prob, &mut nodes, at));
         Shot { alpha, jacobian, psi0, dpsi0, energy, min_det, tip, beta_jacobian, shape }

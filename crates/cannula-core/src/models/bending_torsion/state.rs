@@ -6,9 +6,9 @@ use crate::robot::MAX_TUBES;
 pub const STATE_MAX: usize = 2 * MAX_TUBES + 4 * MAX_TUBES * MAX_TUBES + 13;
 
 /// Offsets into the shooting state for n tubes: ψ (n, from 0), ψ' (n), V = ∂ψ/∂ψ(ℓ) (n×n,
-/// row-major), V' (n×n), stored energy (1), W = ∂ψ/∂ψ'(ℓ) (n×n), W' (n×n), R (9,
-/// column-major), p (3). [[V, W], [V', W']] is the fundamental matrix of the twist equations
-/// from the distal tip ℓ; the Newton passes carry only V, V'.
+/// row-major), V' (n×n), stored energy (1), R (9, column-major), p (3), W = ∂ψ/∂ψ'(ℓ) (n×n),
+/// W' (n×n). [[V, W], [V', W']] is the fundamental matrix of the twist equations from the distal
+/// tip ℓ; the Newton passes carry only V, V'; W, W' only when ∂α/∂β is wanted.
 #[derive(Clone, Copy)]
 pub struct StateLayout {
     /// ψ'.
@@ -38,19 +38,19 @@ impl StateLayout {
             v: 2 * n,
             dv: 2 * n + nv,
             energy: 2 * n + 2 * nv,
-            w: 2 * n + 2 * nv + 1,
-            dw: 2 * n + 3 * nv + 1,
-            r: 2 * n + 4 * nv + 1,
-            p: 2 * n + 4 * nv + 10,
+            r: 2 * n + 2 * nv + 1,
+            p: 2 * n + 2 * nv + 10,
+            w: 2 * n + 2 * nv + 13,
+            dw: 2 * n + 3 * nv + 13,
         }
     }
 
-    /// Entries integrated: through the energy, or through p with the frame.
-    pub const fn dim(&self, with_frame: bool) -> usize {
-        if with_frame {
-            self.p + 3
-        } else {
-            self.energy + 1
+    /// Entries integrated: through the energy; through p with the frame; through W' with ∂α/∂β.
+    pub const fn dim(&self, with_frame: bool, with_beta: bool) -> usize {
+        match (with_frame, with_beta) {
+            (false, _) => self.energy + 1,
+            (true, false) => self.p + 3,
+            (true, true) => self.dw + (self.dw - self.w),
         }
     }
 }
