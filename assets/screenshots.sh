@@ -14,9 +14,9 @@ shot snap-sweep assets/snap-before.png --step 139 --port 19886
 shot snap-sweep assets/snap-after.png --step 140 --port 19887
 shot tip-load assets/tip-load.png --step 10 --port 19889
 if [ -d ../shared/data/dupont-ctr-em ]; then shot scenes/dupont-em.toml assets/dupont-em.png --port 19888; fi
-# A design study: tips of the snap-sweep robot over α and the inner tube's curvature, and the
-# snap-free region of the design axis.
+# A design study: tips of the snap-sweep robot over α and both tubes' curvatures, and the
+# snap-free region of the design plane (the closed form's design test, per row).
 study=$(mktemp -d)
-cargo run --release -q -- sample snap-sweep --grid 10 --design kappa_per_m:inner=5..25 --snap-check \
-  -o "$study/study.parquet" --recording "$study/study.rrd"
+cargo run --release -q -- sample snap-sweep --grid 8 --design kappa_per_m:outer=2..12 \
+  --design kappa_per_m:inner=2..12 -o "$study/study.parquet" --recording "$study/study.rrd"
 shot "$study/study.rrd" assets/study.png --port 19890

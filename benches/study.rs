@@ -22,9 +22,8 @@ fn main() {
         snap_check: false,
         batch: BatchSolver::default(),
     };
-    let probes: Vec<_> = (0..8).map(|r| study.input(&robot, &base, r).cfg).collect();
-    study.batch =
-        BatchSolver { search: cannula::study::ROW_SEARCH, ..BatchSolver::for_accuracy(&robot, &probes, 1e-9).unwrap() };
+    let solver = study.solver_for(&robot, &base, 1e-9).unwrap().expect("1e-9 m is reachable");
+    study.batch = BatchSolver { solver, search: cannula::study::ROW_SEARCH, ..BatchSolver::default() };
     let t = Instant::now();
     let block = study.evaluate(&robot, &base, 0..rows, &|_| {}).unwrap();
     let secs = t.elapsed().as_secs_f64();

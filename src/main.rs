@@ -32,7 +32,7 @@ use std::path::{Path, PathBuf};
   cannula fit scenes/dupont-em.toml --params ratio,stiffness:tube3,kappa:tube3,lag:tube2,lag:tube3 --register -o calibrated.toml
   cannula fit scenes/dupont-em.toml --params lag:tube2 --train 0..435   # test on the rest
   cannula sample three-tube --count 1000000 --beta-span-mm 10 --shard 0/4 -o part-0.parquet
-  cannula sample snap-sweep --grid 12 --design kappa_per_m:inner=5..20 --snap-check --recording study.rrd
+  cannula sample snap-sweep --grid 8 --design kappa_per_m:outer=2..12 --design kappa_per_m:inner=2..12 --recording study.rrd
   rerun full-overlap.rrd                        # replay (pip install rerun-sdk==0.36.3)
 
 Exit status: 0 success; 1 bad input, failed solve or failed write; 2 usage error; 130 interrupted.")]

@@ -58,6 +58,7 @@ fn shards_together_are_the_study() {
         assert!(a.column_by_name(c).is_some(), "no column {c}");
     }
     assert_eq!(a.column_by_name("equilibria").unwrap().null_count(), 60);
+    assert_eq!(a.column_by_name("design_snap_free").unwrap().null_count(), 60, "three tubes: no design test");
     // Quaternions are unit.
     let q: Vec<&Float64Array> = ["tip_qw", "tip_qx", "tip_qy", "tip_qz"]
         .iter()
@@ -92,6 +93,18 @@ fn grid_design_study_with_equilibria_and_recording() {
     assert_eq!(b.column_by_name("equilibria").unwrap().null_count(), 0);
     assert_eq!(b.column_by_name("snap_free").unwrap().null_count(), 0);
     assert!(b.column_by_name("kappa_per_m_inner").is_some());
+    // Two tubes: the design test per row, monotone in the curvature (λ = A L²/2 grows with κ₂
+    // at fixed β: a design that passes at κ passes at every smaller κ).
+    let design = b.column_by_name("design_snap_free").unwrap().as_any().downcast_ref::<BooleanArray>().unwrap();
+    assert_eq!(design.null_count(), 0);
+    let kappa = b.column_by_name("kappa_per_m_inner").unwrap().as_any().downcast_ref::<Float64Array>().unwrap();
+    for i in 0..27 {
+        for j in 0..27 {
+            if design.value(i) && kappa.value(j) < kappa.value(i) {
+                assert!(design.value(j), "snap-free at κ = {} but not at {}", kappa.value(i), kappa.value(j));
+            }
+        }
+    }
     assert!(std::fs::metadata(&rrd).unwrap().len() > 1000);
     let _ = std::fs::remove_dir_all(&d);
 }

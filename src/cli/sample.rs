@@ -140,15 +140,12 @@ pub fn run(scene: &Scene, origin: &str, a: &SampleArgs) -> Result<()> {
     if total > MAX_ROWS {
         bail!("the study has {total} rows (more than {MAX_ROWS}); lower --count or --grid");
     }
-    // The step for the accuracy, chosen on the first rows of the study (the same in every shard).
-    let probes: Vec<_> = (0..total.min(8)).map(|r| study.input(robot, &base, r)).collect();
-    let designed = cannula::study::design::apply(robot, &study.design, &probes[0].design)?;
-    let cfgs: Vec<_> = probes.iter().map(|p| p.cfg.clone()).collect();
-    study.batch = BatchSolver {
-        search: cannula::study::ROW_SEARCH,
-        ..BatchSolver::for_accuracy(&designed, &cfgs, a.accuracy_m)
-            .with_context(|| format!("choosing the step for --accuracy-m {}", a.accuracy_m))?
-    };
+    // The step for the accuracy, chosen on rows spread over the whole study (the same in every
+    // shard).
+    let solver = study
+        .solver_for(robot, &base, a.accuracy_m)?
+        .with_context(|| format!("--accuracy-m {}: not reached with steps ≥ 10 µm [m]", a.accuracy_m))?;
+    study.batch = BatchSolver { solver, search: cannula::study::ROW_SEARCH, ..BatchSolver::default() };
     let rows = study.shard(robot, k, n);
     let target = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{}-{k}-of-{n}.parquet", scene.name)));
     let out = Output::new(&target)?;

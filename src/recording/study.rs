@@ -4,6 +4,7 @@
 //! (the `study` timeline at 0): a study has no time.
 
 use super::blueprint::{self, Writer};
+use super::chart::Chart;
 use super::RecResult;
 use crate::study::Block;
 use rerun::external::re_sdk_types::blueprint::components as bpc;
@@ -29,8 +30,10 @@ pub struct Cloud {
     pub equilibria: Vec<Option<u32>>,
     /// First two design values [SI], when the study has design axes.
     pub design: Vec<[f32; 2]>,
-    /// Snap-free flag, when checked.
+    /// Snap-free flag: the design test for two tubes, else the per-row turn, when checked.
     pub snap_free: Vec<Option<bool>>,
+    /// The flags come from the two-tube design test.
+    pub design_test: bool,
 }
 
 impl Cloud {
@@ -46,7 +49,8 @@ impl Cloud {
                 let d = &e.input.design;
                 self.design.push([d[0] as f32, d.get(1).copied().unwrap_or(0.0) as f32]);
             }
-            self.snap_free.push(e.snap_free);
+            self.design_test = e.design_snap_free.is_some();
+            self.snap_free.push(e.design_snap_free.or(e.snap_free));
         }
     }
 }
@@ -114,15 +118,19 @@ pub fn log(rec: &RecordingStream, title: &str, cloud: &Cloud, axes: &[String]) -
                 None => [150, 150, 150, 255],
             })
             .collect();
-        let pts: Vec<[f32; 2]> = cloud.design.clone();
-        let (dlo, dhi) = bounds2(&pts);
-        let r = (0.004 * (dhi[0] - dlo[0]).max(dhi[1] - dlo[1])).max(1e-9);
-        rec.log(DESIGN, &rerun::Points2D::new(pts).with_colors(colours).with_radii([r]))?;
-        legend.push_str(&format!(
-            "\n**Design plane** ({}): green = a full turn of the innermost tube is snap-free, red = it \
-             snaps, grey = not checked (run with `--snap-check`).\n",
-            axes.join(" vs ")
-        ));
+        let chart = design_chart(cloud);
+        let pts: Vec<[f32; 2]> = cloud.design.iter().map(|d| chart.map(d[0] as f64, d[1] as f64)).collect();
+        rec.log(DESIGN, &rerun::Points2D::new(pts).with_colors(colours).with_radii([0.9]))?;
+        let x_title = axes.first().map(String::as_str).unwrap_or("");
+        let y_title = axes.get(1).map(String::as_str).unwrap_or("(one design axis)");
+        chart.axes(rec, "design", x_title, y_title)?;
+        let test = if cloud.design_test {
+            "green = the design passes the closed form's snap-free test at that β (no α snaps), red = it can snap"
+        } else {
+            "green = a full turn of the innermost tube from that row meets no fold, red = it snaps, grey = not \
+             checked (run with `--snap-check`)"
+        };
+        legend.push_str(&format!("\n**Design plane** ({}): {test}.\n", axes.join(" vs ")));
     }
     rec.log(LEGEND, &rerun::TextDocument::from_markdown(legend))?;
     let camera = blueprint::camera(lo, hi);
@@ -138,11 +146,12 @@ pub fn log(rec: &RecordingStream, title: &str, cloud: &Cloud, axes: &[String]) -
         let mut items = vec![v3d];
         let mut shares = vec![2.0];
         if design {
-            let v = w.view("2D", &format!("design plane: {}", axes.join(" (x) vs ")), "design")?;
-            let (dlo, dhi) = bounds2(&cloud.design);
-            let pad = |a: f32, b: f32| 0.08 * ((b - a) as f64).max(1e-9);
-            let (px, py) = (pad(dlo[0], dhi[0]), pad(dlo[1], dhi[1]));
-            w.bounds(&v, [dlo[0] as f64 - px, dhi[0] as f64 + px, dlo[1] as f64 - py, dhi[1] as f64 + py])?;
+            let v = w.view(
+                "2D",
+                &format!("design plane: {} (x) vs {} (y)", axes[0], axes.get(1).map(String::as_str).unwrap_or("–")),
+                "design",
+            )?;
+            w.bounds(&v, design_chart(cloud).bounds())?;
             items.push(v);
             shares.push(1.4);
         }
@@ -164,6 +173,13 @@ fn bounds(p: &[[f32; 3]]) -> ([f64; 3], [f64; 3]) {
         }
     }
     (lo, hi)
+}
+
+/// The design plane's chart: numbered axes over the design values (SI units, as the columns).
+fn design_chart(cloud: &Cloud) -> Chart {
+    let (lo, hi) = bounds2(&cloud.design);
+    let span = |a: f32, b: f32| if b > a { (a as f64, b as f64) } else { (a as f64 - 1.0, a as f64 + 1.0) };
+    Chart::new(span(lo[0], hi[0]), span(lo[1], hi[1]), None)
 }
 
 fn bounds2(p: &[[f32; 2]]) -> ([f32; 2], [f32; 2]) {

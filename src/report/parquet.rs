@@ -5,7 +5,8 @@
 //! frame at the tip, plate frame), `energy_j`, `stable`, `stability_margin` (smallest det
 //! ∂α/∂ψ_tip along the backbone, 1 for torsionally rigid tubes, 0 at a fold), `converged`,
 //! `residual_rad`, `iterations`, `follow` (started / continued / restarted / lost),
-//! `equilibria` and `snap_free` (null unless the study computes them). The file's key-value
+//! `equilibria` and `snap_free` (null unless the study computes them), `design_snap_free` (two
+//! tubes: the closed form's design test at the row's β; null otherwise). The file's key-value
 //! metadata records the scene, the study and the shard.
 
 use crate::study::{follow_label, Block, Study};
@@ -52,6 +53,7 @@ fn schema(robot: &Robot, study: &Study) -> Schema {
     f.push(Field::new("follow", DataType::Utf8, false));
     f.push(Field::new("equilibria", DataType::UInt32, true));
     f.push(Field::new("snap_free", DataType::Boolean, true));
+    f.push(Field::new("design_snap_free", DataType::Boolean, true));
     Schema::new(f)
 }
 
@@ -109,6 +111,7 @@ impl<W: Write + Send> StudyWriter<W> {
         cols.push(Arc::new(StringArray::from_iter_values(block.iter().map(|e| follow_label(e.row.follow)))));
         cols.push(Arc::new(UInt32Array::from_iter(block.iter().map(|e| e.equilibria))));
         cols.push(Arc::new(BooleanArray::from_iter(block.iter().map(|e| e.snap_free))));
+        cols.push(Arc::new(BooleanArray::from_iter(block.iter().map(|e| e.design_snap_free))));
         let batch = RecordBatch::try_new(self.schema.clone(), cols)?;
         self.writer.write(&batch)
     }

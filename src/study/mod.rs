@@ -15,7 +15,7 @@ pub use design::{DesignAxis, DesignParam};
 pub use sampling::Sampling;
 
 use cannula_core::batch::{BatchSolver, Follow, Row};
-use cannula_core::models::bending_torsion::{Problem, SearchRange};
+use cannula_core::models::bending_torsion::{ClosedForm, Problem, SearchRange, ShootingSolver};
 use cannula_core::sweep::{rotation_check, Continuation};
 use cannula_core::{Configuration, Robot};
 use rayon::prelude::*;
@@ -25,6 +25,9 @@ use std::ops::Range;
 /// grid (8 starts per turn, at most 64), about 40× cheaper than the default search; a row where
 /// it finds none is reported as `lost`. `--equilibria` counts with the default search.
 pub const ROW_SEARCH: SearchRange = SearchRange { per_turn: 8, half_width: None, max_starts: 64 };
+
+/// Rows of a study probed to choose the integration step for its accuracy.
+pub const STEP_PROBES: u64 = 32;
 
 /// Steps of the full turn of the innermost tube that decides `snap_free` per row.
 pub const SNAP_CHECK_STEPS: usize = 72;
@@ -70,8 +73,12 @@ pub struct Evaluated {
     pub row: Row,
     /// Number of equilibria (with [`Study::equilibria`]).
     pub equilibria: Option<u32>,
-    /// A full turn of the innermost tube is snap-free (with [`Study::snap_check`]).
+    /// A full turn of the innermost tube from this configuration meets no fold (with
+    /// [`Study::snap_check`]).
     pub snap_free: Option<bool>,
+    /// Two tubes: the design at this row's β passes the closed form's snap-free test (√λ tan √λ
+    /// < 1/b, `model.md`): no configuration of α snaps. `None` for other tube counts.
+    pub design_snap_free: Option<bool>,
 }
 
 /// A block of evaluated rows, in row order.
@@ -83,7 +90,8 @@ impl Study {
         self.sampling.count(self.axes(robot))
     }
 
-    /// Sampled axes: α_i, then β_i (if `beta_span` > 0), then design parameters.
+    /// Sampled axes: design parameters, then β_i (if `beta_span` > 0), then α_i (the grid's
+    /// fastest axes: a grid line turns the innermost tube at a fixed design).
     fn axes(&self, robot: &Robot) -> usize {
         robot.len() * if self.beta_span > 0.0 { 2 } else { 1 } + self.design.len()
     }
@@ -110,18 +118,46 @@ impl Study {
     pub fn input(&self, robot: &Robot, base: &Configuration, index: u64) -> RowInput {
         let n = robot.len();
         let u = self.sampling.unit(self.seed, index, self.axes(robot));
-        let (lo, hi) = self.alpha;
-        let alpha: Vec<f64> = (0..n).map(|i| lo + (hi - lo) * u[i]).collect();
+        let nd = self.design.len();
+        let design = self.design.iter().enumerate().map(|(d, a)| a.lo + (a.hi - a.lo) * u[d]).collect();
         let mut beta = base.beta.clone();
+        let mut at = nd;
         if self.beta_span > 0.0 {
             for i in 0..n {
-                let b = base.beta[i] + self.beta_span * (2.0 * u[n + i] - 1.0);
+                let b = base.beta[i] + self.beta_span * (2.0 * u[at + i] - 1.0);
                 beta[i] = if i > 0 { b.min(beta[i - 1]) } else { b.min(0.0) };
             }
+            at += n;
         }
-        let first = self.axes(robot) - self.design.len();
-        let design = self.design.iter().enumerate().map(|(d, a)| a.lo + (a.hi - a.lo) * u[first + d]).collect();
+        let (lo, hi) = self.alpha;
+        let alpha: Vec<f64> = (0..n).map(|i| lo + (hi - lo) * u[at + i]).collect();
         RowInput { index, design, cfg: Configuration { alpha, beta } }
+    }
+
+    /// The shooting solver whose step reaches `accuracy` [m] on the tip at [`STEP_PROBES`] rows
+    /// spread evenly over the whole study (each with its own design), the finest of their steps:
+    /// the same in every shard. `None` if some probe cannot reach it with steps ≥ 10 µm.
+    pub fn solver_for(
+        &self,
+        robot: &Robot,
+        base: &Configuration,
+        accuracy: f64,
+    ) -> cannula_core::Result<Option<ShootingSolver>> {
+        let total = self.count(robot);
+        let probes = total.min(STEP_PROBES);
+        let mut best: Option<ShootingSolver> = None;
+        for q in 0..probes {
+            let row = self.input(robot, base, q * total / probes);
+            let designed = design::apply(robot, &self.design, &row.design)?;
+            let choice = ShootingSolver::default().for_accuracy(&Problem::new(&designed, &row.cfg)?, accuracy);
+            if !choice.reached {
+                return Ok(None);
+            }
+            if best.is_none_or(|b| choice.solver.max_step < b.max_step) {
+                best = Some(choice.solver);
+            }
+        }
+        Ok(best)
     }
 
     /// Evaluates rows `rows` (whole chunks; parallel over chunks), calling `progress(done)` as
@@ -171,7 +207,11 @@ impl Study {
             } else {
                 None
             };
-            out.push(Evaluated { input, row, equilibria, snap_free });
+            let design_snap_free = (designed.len() == 2)
+                .then(|| ClosedForm::new(&designed, &input.cfg).map(|c| c.is_snap_free()))
+                .transpose()
+                .map_err(at_row)?;
+            out.push(Evaluated { input, row, equilibria, snap_free, design_snap_free });
         }
         Ok(out)
     }
