@@ -27,8 +27,7 @@ fn main() {
     let t = Instant::now();
     let block = study.evaluate(&robot, &base, 0..rows, &|_| {}).unwrap();
     let secs = t.elapsed().as_secs_f64();
-    let searched =
-        block.iter().filter(|e| e.row.solution.convergence.iterations == 0 || e.row.follow != Follow::Started).count();
+
     let unstable = block.iter().filter(|e| !e.row.solution.stability.stable).count();
     let mut hist = std::collections::BTreeMap::new();
     for e in &block {
@@ -36,7 +35,7 @@ fn main() {
     }
     println!("Newton iterations: {hist:?}");
     println!(
-        "{rows} rows in {secs:.2} s: {:.0} rows/s ({:.1} µs/row over {} threads), step {:.2} mm; {unstable} unstable; {searched} rows with 0 Newton iterations (from the search)",
+        "{rows} rows in {secs:.2} s: {:.0} rows/s ({:.1} µs/row over {} threads), step {:.2} mm; {unstable} unstable",
         rows as f64 / secs,
         secs * 1e6 / rows as f64,
         rayon::current_num_threads(),

@@ -19,6 +19,7 @@ use cannula_core::models::bending_torsion::{ClosedForm, Problem, SearchRange, Sh
 use cannula_core::sweep::{rotation_check, Continuation};
 use cannula_core::{Configuration, Robot};
 use rayon::prelude::*;
+use std::borrow::Cow;
 use std::ops::Range;
 
 /// Where a study row looks for a stable equilibrium when the rigid guess is not one: a coarse
@@ -190,25 +191,33 @@ impl Study {
                 index: index as usize,
                 source: Box::new(e),
             };
-            let designed = design::apply(robot, &self.design, &input.design).map_err(at_row)?;
-            input.cfg.validate(&designed).map_err(at_row)?;
+            // Without design axes every row has the scene's robot: no copy per row.
+            let designed: Cow<Robot> = if self.design.is_empty() {
+                Cow::Borrowed(robot)
+            } else {
+                Cow::Owned(design::apply(robot, &self.design, &input.design).map_err(at_row)?)
+            };
+            let designed: &Robot = &designed;
             let prev = out.last().map(|e: &Evaluated| (&e.input.cfg, e.row.solution.linearisation()));
             // A new design starts a new branch.
             let prev = prev.filter(|_| out.last().is_some_and(|e| e.input.design == input.design));
-            let row = self.batch.next(&designed, prev, &input.cfg)?;
-            let equilibria = self.equilibria.then(|| {
-                let prob = Problem::new(&designed, &input.cfg).expect("validated above");
-                self.batch.solver.equilibria(&prob, &SearchRange::default()).0.len() as u32
-            });
+            let row = self.batch.next(designed, prev, &input.cfg).map_err(at_row)?;
+            let equilibria = if self.equilibria {
+                let prob = Problem::new(designed, &input.cfg).map_err(at_row)?;
+                Some(self.batch.solver.equilibria(&prob, &SearchRange::default()).0.len() as u32)
+            } else {
+                None
+            };
             let snap_free = if self.snap_check {
                 let c = Continuation { solver: self.batch.solver, ..Continuation::default() };
-                let (_, snaps) = rotation_check(&c, &designed, &input.cfg, designed.len() - 1, SNAP_CHECK_STEPS)?;
+                let (_, snaps) =
+                    rotation_check(&c, designed, &input.cfg, designed.len() - 1, SNAP_CHECK_STEPS).map_err(at_row)?;
                 Some(snaps == 0)
             } else {
                 None
             };
             let design_snap_free = (designed.len() == 2)
-                .then(|| ClosedForm::new(&designed, &input.cfg).map(|c| c.is_snap_free()))
+                .then(|| ClosedForm::new(designed, &input.cfg).map(|c| c.is_snap_free()))
                 .transpose()
                 .map_err(at_row)?;
             out.push(Evaluated { input, row, equilibria, snap_free, design_snap_free });

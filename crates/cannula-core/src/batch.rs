@@ -194,10 +194,13 @@ impl BatchSolver {
             None => stable.min_by(|a, b| a.energy.total_cmp(&b.energy)),
         };
         let follow = if prev.is_some() { Follow::Restarted } else { Follow::Started };
-        Ok(match (pick, self.output) {
-            (Some(eq), Output::Tip) => self.solve_at(&prob, &eq.tip_angles, follow),
-            (Some(eq), Output::Shape) => Row { solution: TipSolution::from(&eq), equilibrium: Some(eq), follow },
-            (None, _) => Row { follow: Follow::Lost, ..attempt },
+        // The search's equilibria carry everything a row needs (tip, Jacobians): no new solve.
+        Ok(match pick {
+            Some(eq) => {
+                let solution = TipSolution::from(&eq);
+                Row { solution, equilibrium: (self.output == Output::Shape).then_some(eq), follow }
+            }
+            None => Row { follow: Follow::Lost, ..attempt },
         })
     }
 
