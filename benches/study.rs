@@ -5,7 +5,7 @@
 //! thread count.
 
 use cannula::study::{Sampling, Study};
-use cannula_core::batch::{BatchSolver, Follow};
+use cannula_core::batch::BatchSolver;
 use cannula_core::catalogue::n_tubes;
 use std::time::Instant;
 
