@@ -119,6 +119,7 @@ fn bad_flags_are_named_and_write_nothing() {
         (vec!["--count", "5", "--design", "kappa_per_m:nosuch=1..2"], "no tube"),
         (vec!["--count", "5", "--accuracy-m", "0"], "--accuracy-m"),
         (vec!["--grid", "0"], "--grid"),
+        (vec!["--count", "5", "--design", "kappa_per_m:inner=1..1e9"], "max_bending_turns"),
     ] {
         let o = sample(&[&["three-tube", "-o", out.to_str().unwrap()], &args[..]].concat());
         let err = String::from_utf8_lossy(&o.stderr);

@@ -124,6 +124,22 @@ pub fn run(scene: &Scene, origin: &str, a: &SampleArgs) -> Result<()> {
         (None, c) => Sampling::Random { count: c.unwrap_or(10_000) },
     };
     let design = a.design.iter().map(|d| design_axis(scene, d)).collect::<Result<Vec<_>>>()?;
+    // The scene's bound on how far a curve may bend holds over the design ranges too.
+    for (i, t) in scene.robot.tubes().iter().enumerate() {
+        let widest = |pick: &dyn Fn(&DesignParam) -> bool, own: f64| {
+            design.iter().filter(|d| pick(&d.param)).map(|d| d.hi.abs().max(d.lo.abs())).fold(own.abs(), f64::max)
+        };
+        let kappa = widest(&|p| *p == DesignParam::Precurvature(i), t.precurvature);
+        let length = widest(&|p| *p == DesignParam::CurvedLength(i), t.curved_length);
+        let turns = kappa * length / std::f64::consts::TAU;
+        if turns > scene.limits.max_bending_turns {
+            bail!(
+                "--design: tube {} would bend through {turns:.3e} turns, more than limits.max_bending_turns = {} of {origin}",
+                t.name,
+                scene.limits.max_bending_turns
+            );
+        }
+    }
     let base = scene.actuation.configurations().into_iter().next().context("the scene has no configuration")?;
     let mut study = Study {
         sampling,
