@@ -14,7 +14,6 @@ use cannula::scene::{self, RunSummary, Scene, StepResult, StepSink};
 use clap::{Parser, Subcommand, ValueEnum};
 use cli::files::{read_text, Output, DEFAULT_MAX_FILE_MIB};
 use cli::stdout::emit;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
@@ -265,18 +264,7 @@ fn fit(
 
 /// A progress bar on a terminal (hidden otherwise) counting solves.
 fn progress_bar() -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(0);
-    if std::io::stderr().is_terminal() {
-        let style = indicatif::ProgressStyle::with_template(
-            "solving {bar:30} {pos}/{len} solves (configurations × models), {per_sec}, {eta} left",
-        );
-        if let Ok(style) = style {
-            bar.set_style(style);
-        }
-    } else {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-    }
-    bar
+    cli::progress::bar("solving {bar:30} {pos}/{len} solves (configurations × models), {per_sec}, {eta} left", 0)
 }
 
 /// Runs the scene, handing each step to `sink`; warns about unconverged or unstable selections.

@@ -9,7 +9,6 @@ use cannula::report::parquet::StudyWriter;
 use cannula::scene::Scene;
 use cannula::study::{DesignAxis, DesignParam, Sampling, Study};
 use cannula_core::batch::{BatchSolver, Follow};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -176,7 +175,7 @@ pub fn run(scene: &Scene, origin: &str, a: &SampleArgs) -> Result<()> {
         ("cannula.accuracy_m".to_string(), format!("{:e}", a.accuracy_m)),
     ];
     let mut writer = StudyWriter::new(std::io::BufWriter::new(file), robot, &study, meta)?;
-    let bar = bar(rows.end - rows.start);
+    let bar = super::progress::bar("sampling {bar:30} {pos}/{len} rows, {per_sec}, {eta} left", rows.end - rows.start);
     let started = Instant::now();
     let mut cloud = Cloud::default();
     let (mut unstable, mut lost, mut unconverged) = (0u64, 0u64, 0u64);
@@ -242,18 +241,4 @@ fn write_recording(
     out.commit()?;
     eprintln!("wrote {shown}");
     Ok(())
-}
-
-fn bar(len: u64) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(len);
-    if std::io::stderr().is_terminal() {
-        if let Ok(style) =
-            indicatif::ProgressStyle::with_template("sampling {bar:30} {pos}/{len} rows, {per_sec}, {eta} left")
-        {
-            bar.set_style(style);
-        }
-    } else {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-    }
-    bar
 }

@@ -35,6 +35,7 @@
 //! # Ok::<(), cannula_core::Error>(())
 //! ```
 
+use crate::branch::continues;
 use crate::equilibrium::Equilibrium;
 use crate::error::{Error, Result};
 use crate::math::max_abs_diff;
@@ -164,7 +165,7 @@ impl BatchSolver {
 
     fn accepts(&self, row: &Row, guess: &[f64]) -> bool {
         let s = &row.solution;
-        s.convergence.converged && s.stability.stable && max_abs_diff(&s.tip_angles, guess) <= self.max_jump
+        continues(&s.convergence, &s.stability, &s.tip_angles, guess, self.max_jump)
     }
 
     /// The row at `cfg` following `prev` ([`Self::follow`]), or starting a branch without one;

@@ -4,10 +4,16 @@
 //! has ended (a fold) or the start fell into another basin, and the caller decides: locate the
 //! fold (sweeps), run the full search (lists), try another guess (calibration).
 
-use crate::equilibrium::Equilibrium;
+use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::math::max_abs_diff;
 use crate::models::bending_torsion::{predict_from, Problem, ShootingSolver};
 use crate::robot::Configuration;
+
+/// The one acceptance rule of branch following: converged, stable, and the tip angles within
+/// `max_jump` [rad] (max-norm) of the guess they were corrected from.
+pub fn continues(convergence: &Convergence, stability: &Stability, tips: &[f64], guess: &[f64], max_jump: f64) -> bool {
+    convergence.converged && stability.stable && max_abs_diff(tips, guess) <= max_jump
+}
 
 /// The outcome of one warm start.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,8 +48,7 @@ impl Follower {
     /// Corrects `guess` (tip angles [rad]) at `prob`'s configuration.
     pub fn correct(&self, prob: &Problem, guess: &[f64]) -> Followed {
         let eq = self.solver.solve_from(prob, guess);
-        let jump = max_abs_diff(&eq.tip_angles, guess);
-        if eq.convergence.converged && eq.stability.stable && jump <= self.max_jump {
+        if continues(&eq.convergence, &eq.stability, &eq.tip_angles, guess, self.max_jump) {
             Followed::Continued(eq)
         } else {
             Followed::Ended(eq)

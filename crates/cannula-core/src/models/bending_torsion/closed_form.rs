@@ -48,6 +48,26 @@ pub struct ClosedForm<'a> {
     layout: Layout,
 }
 
+/// θ̃(t) = π + 2πj + 2 am(u(t) | m), θ̃'(t) = 2ωk dn(u(t) | m), u(t) = u_start + ωk t on the link.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Swing {
+    /// 2πj, the winding of θ_L about π [rad].
+    pub winding: f64,
+    /// m = 1/k² ≥ 1.
+    pub m: f64,
+    /// ωk [1/m].
+    pub rate: f64,
+    /// u at the link start.
+    pub u_start: f64,
+}
+
+impl Swing {
+    /// θ̃ and θ̃' from the Jacobi functions at u(t) [rad, rad/m].
+    pub fn theta(&self, jf: crate::math::elliptic::Jacobi) -> (f64, f64) {
+        (PI + self.winding + 2.0 * jf.am, 2.0 * self.rate * jf.dn)
+    }
+}
+
 /// Samples per 2π of θ_L in the root scan.
 pub const ROOT_SAMPLES: usize = 256;
 
@@ -121,41 +141,42 @@ impl<'a> ClosedForm<'a> {
         self.link_length == 0.0 || self.snap_free_margin() > 0.0
     }
 
-    /// θ̃(t) and θ̃'(t) on the link for tip value θ_L (t from the link start) [rad, rad/m].
-    pub fn theta_at(&self, theta_l: f64, t: f64) -> (f64, f64) {
-        if self.link_length == 0.0 {
-            return (theta_l, 0.0);
-        }
+    /// The link's pendulum for tip value θ_L: `None` at rest at the bottom (θ̃ = π) or the top
+    /// (θ̃ = 0), where θ̃ ≡ θ_L.
+    pub(super) fn swing(&self, theta_l: f64) -> Option<Swing> {
         let j = ((theta_l - PI) / (2.0 * PI)).round();
         let phi_l = theta_l - PI - 2.0 * PI * j;
         let k = (0.5 * phi_l).sin().abs();
         if k < 1e-300 || 1.0 - k < 1e-16 {
-            return (theta_l, 0.0); // resting at the bottom (θ = π) or at the top (θ = 0)
+            return None;
         }
-        let m = 1.0 / (k * k);
         let omega = (0.5 * self.a).sqrt();
         let u_l = phi_l.signum() * k * complete_k(k * k);
-        let u = u_l - omega * k * (self.link_length - t);
-        let jf = jacobi(u, m);
-        (PI + 2.0 * PI * j + 2.0 * jf.am, 2.0 * omega * k * jf.dn)
+        Some(Swing {
+            winding: 2.0 * PI * j,
+            m: 1.0 / (k * k),
+            rate: omega * k,
+            u_start: u_l - omega * k * self.link_length,
+        })
+    }
+
+    /// θ̃(t) and θ̃'(t) on the link for tip value θ_L (t from the link start) [rad, rad/m].
+    pub fn theta_at(&self, theta_l: f64, t: f64) -> (f64, f64) {
+        match self.swing(theta_l).filter(|_| self.link_length > 0.0) {
+            None => (theta_l, 0.0),
+            Some(sw) => sw.theta(jacobi(sw.u_start + sw.rate * t, sw.m)),
+        }
     }
 
     /// θ̃ and θ̃' at t = 0, δ, 2δ, … up to the link length (inclusive), via [`jacobi_sequence`].
     pub fn theta_grid(&self, theta_l: f64, delta: f64) -> Vec<(f64, f64)> {
         let n = (self.link_length / delta).round() as usize;
-        let j = ((theta_l - PI) / (2.0 * PI)).round();
-        let phi_l = theta_l - PI - 2.0 * PI * j;
-        let k = (0.5 * phi_l).sin().abs();
-        if k < 1e-300 || 1.0 - k < 1e-16 {
-            return vec![(theta_l, 0.0); n + 1];
+        match self.swing(theta_l) {
+            None => vec![(theta_l, 0.0); n + 1],
+            Some(sw) => {
+                jacobi_sequence(sw.u_start, sw.rate * delta, n, sw.m).into_iter().map(|jf| sw.theta(jf)).collect()
+            }
         }
-        let m = 1.0 / (k * k);
-        let omega = (0.5 * self.a).sqrt();
-        let u0 = phi_l.signum() * k * complete_k(k * k) - omega * k * self.link_length;
-        jacobi_sequence(u0, omega * k * delta, n, m)
-            .into_iter()
-            .map(|jf| (PI + 2.0 * PI * j + 2.0 * jf.am, 2.0 * omega * k * jf.dn))
-            .collect()
     }
 
     /// h(θ_L) − δ: the input difference α_2 − α_1 that holds tip value θ_L in equilibrium.

@@ -17,7 +17,7 @@
 use super::closed_form::ClosedForm;
 use super::shooting::TipPose;
 use crate::equilibrium::{Convergence, Stability};
-use crate::math::elliptic::{complete_k, JacobiSteps};
+use crate::math::elliptic::JacobiSteps;
 use crate::math::roots::brent;
 use crate::math::runge_kutta::{steps_for, Rk6, System};
 use crate::section::{transmission_energy, Section};
@@ -247,36 +247,27 @@ impl ClosedForm<'_> {
     /// The link's grid of t = 0, h/6, …, L for `steps` RK6 steps: cos and sin of ψ₂ − ψ₁, θ̃'
     /// and cos θ̃ (see [`LinkRates`]), and θ̃(0) [rad].
     fn link_grid(&self, theta_l: f64, steps: usize) -> (Vec<[f64; 4]>, f64) {
-        let l = self.link_length;
-        let spacing = l / (6 * steps) as f64;
-        let j = ((theta_l - PI) / (2.0 * PI)).round();
-        let phi_l = theta_l - PI - 2.0 * PI * j;
-        let k = (0.5 * phi_l).sin().abs();
-        let omega = (0.5 * self.a).sqrt();
+        let spacing = self.link_length / (6 * steps) as f64;
         let (sd, cd) = libm::sincos(self.delta);
-        if k < 1e-300 || 1.0 - k < 1e-16 {
+        let Some(sw) = self.swing(theta_l) else {
             // At rest at the bottom (θ̃ = π) or the top (θ̃ = 0) of the pendulum.
             let th = theta_l;
             return (vec![[(th - self.delta).cos(), (th - self.delta).sin(), 0.0, th.cos()]; 6 * steps + 1], th);
-        }
-        {
-            let m = 1.0 / (k * k);
-            let u0 = phi_l.signum() * k * complete_k(k * k) - omega * k * l;
-            let mut seq = JacobiSteps::new(u0, omega * k * spacing, m);
-            let mut theta0 = f64::NAN;
-            let grid = (0..=6 * steps)
-                .map(|_| {
-                    let v = seq.next_value();
-                    if theta0.is_nan() {
-                        theta0 = PI + 2.0 * PI * j + 2.0 * v.am;
-                    }
-                    let (ct, st) = (v.sn * v.sn - v.cn * v.cn, -2.0 * v.sn * v.cn);
-                    // ψ₂ − ψ₁ = θ̃ − δ.
-                    [ct * cd + st * sd, st * cd - ct * sd, 2.0 * omega * k * v.dn, ct]
-                })
-                .collect();
-            (grid, theta0)
-        }
+        };
+        let mut seq = JacobiSteps::new(sw.u_start, sw.rate * spacing, sw.m);
+        let mut theta0 = f64::NAN;
+        let grid = (0..=6 * steps)
+            .map(|_| {
+                let v = seq.next_value();
+                if theta0.is_nan() {
+                    theta0 = sw.theta(v).0;
+                }
+                let (ct, st) = (v.sn * v.sn - v.cn * v.cn, -2.0 * v.sn * v.cn);
+                // ψ₂ − ψ₁ = θ̃ − δ.
+                [ct * cd + st * sd, st * cd - ct * sd, sw.theta(v).1, ct]
+            })
+            .collect();
+        (grid, theta0)
     }
 
     /// The link in tube 1's material frame, tip → base: its rotation and translation (from the
