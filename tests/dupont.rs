@@ -164,6 +164,36 @@ fn the_direction_dependent_lag_helps_on_the_test_rows() {
     assert!(out.after.test_registered.tip_mm.mean < out.before.test_registered.tip_mm.mean - 0.3);
 }
 
+/// The drag of the outer tube by the middle one's rotation (friction into a compliant mount):
+/// positive (tube 1 turns *with* tube 2; the opposite sign would pin it at 0) and worth more than
+/// 0.2 mm on the test rows on top of tube 2's backlash.
+#[test]
+fn the_outer_tube_drag_helps_on_the_test_rows() {
+    let Some(dir) = data_dir() else { return };
+    let (sc, markers) = load(&dir);
+    let (train, test) = fit::default_split(markers.len());
+    let run = |names: &[&str]| {
+        let params = names.iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
+        let spec = fit::FitSpec {
+            params,
+            train: train.clone(),
+            test: test.clone(),
+            register: true,
+            solver: fit_solver(),
+            orientation_weight: 0.0,
+        };
+        fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap()
+    };
+    let play = run(&["play:tube2"]);
+    let drag = run(&["play:tube2", "drag:tube1"]);
+    let (a, b) = (play.after.test_registered.tip_mm.mean, drag.after.test_registered.tip_mm.mean);
+    eprintln!("test rows: play {a:.3} mm, play + drag {b:.3} mm; fitted {:?} ± {:?}", drag.fitted, drag.std_error);
+    assert!(drag.fitted[1] > 0.02 && drag.fitted[1] < 0.15, "drag {} rad", drag.fitted[1]);
+    assert!(drag.std_error[1] < 0.3 * drag.fitted[1], "drag determined by the rows");
+    assert!(b < a - 0.2, "the drag is worth {:.3} mm on the test rows", a - b);
+    assert!(drag.warnings.is_empty(), "{:?}", drag.warnings);
+}
+
 #[test]
 fn fit_command_writes_a_calibrated_scene_that_loads() {
     let Some(_) = data_dir() else { return };
@@ -172,7 +202,7 @@ fn fit_command_writes_a_calibrated_scene_that_loads() {
     let out = dir.join("calibrated.toml");
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dupont-em.toml");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
-        .args(["fit", scene, "--params", "lag:tube2", "--register", "--format", "json", "-o"])
+        .args(["fit", scene, "--params", "lag:tube2,drag:tube1", "--register", "--format", "json", "-o"])
         .arg(&out)
         .output()
         .unwrap();
@@ -186,6 +216,8 @@ fn fit_command_writes_a_calibrated_scene_that_loads() {
     let cal = scene::parse(&text).unwrap();
     let lag = cal.markers.as_ref().unwrap().input.alpha_lag[1];
     assert!((lag - v["fitted"][0].as_f64().unwrap()).abs() < 1e-9, "lag {lag} written back");
+    let drag = cal.markers.as_ref().unwrap().input.alpha_drag[0];
+    assert!((drag - v["fitted"][1].as_f64().unwrap()).abs() < 1e-9, "drag {drag} written back");
     // The calibrated scene solves, and its tip errors reflect the lag.
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
         .args(["solve", out.to_str().unwrap(), "--format", "json"])
@@ -251,6 +283,10 @@ fn tip_roll_matches_the_data_readme_and_orientation_can_join_the_fit() {
             "--orientation-weight",
             w,
         ]);
+        // The test rows are judged with the training rows' mounting roll, not one of their own.
+        let mount = |set: &str| f["after"][set]["roll_mount_deg"].as_f64().unwrap();
+        assert_eq!(mount("test_registered"), mount("train_registered"));
+        assert_eq!(mount("test_raw"), mount("train_raw"));
         f["after"]["test_registered"]["tangent_deg"]["mean"].as_f64().unwrap()
     };
     let (t0, t1) = (tangent("0"), tangent("0.3"));

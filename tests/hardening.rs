@@ -179,6 +179,16 @@ fn only_regular_files_are_read() {
         &dir,
         &["fifo.toml", "m.csv", "m.toml", "r.toml", "q.toml"],
     );
+    // A drag needs a tube turning inside: none for the innermost tube, and no negative limit.
+    let mut files = vec!["fifo.toml", "m.csv", "m.toml", "r.toml", "q.toml"];
+    for (name, drag, why) in [
+        ("d1.toml", "[0.0, 3.0]", "innermost tube has no inner neighbour"),
+        ("d2.toml", "[-1.0, 0.0]", "cannot be negative"),
+    ] {
+        let d = write(&dir, name, &format!("{head}\n[markers]\nfile = \"m.csv\"\nalpha_drag_deg = {drag}\n"));
+        files.push(name);
+        refused(&["solve", &d], &["markers.alpha_drag_deg", why], &dir, &files);
+    }
 }
 
 #[test]

@@ -188,3 +188,29 @@ fn play_holds_the_output_through_a_reversal() {
     let none = InputModel::none(2).effective(&m, &motion_signs(&m));
     assert!(none.iter().zip(&m).all(|(e, r)| e.alpha == r.config.alpha));
 }
+
+/// Drag: a friction element with memory on the outer tube. Its inner neighbour turns up, so the
+/// outer tube (held at 0) turns with it by the sliding limit d; after the inner tube reverses the
+/// outer one sticks to it (moves back with it) until it has turned through 2d, then slides at −d;
+/// when the motion stops it stays where it was. The innermost tube's entry is ignored.
+#[test]
+fn drag_turns_the_outer_tube_with_the_inner_one_and_holds_at_rest() {
+    // α_b (deg): 0 → 30 in steps of 5, back to 10, then at rest.
+    let path = [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 27.0, 24.0, 21.0, 15.0, 10.0, 10.0, 10.0];
+    let mut text = String::from("alpha_deg_a,alpha_deg_b,beta_mm_a,beta_mm_b,tip_x_mm,tip_y_mm,tip_z_mm\n");
+    for a in path {
+        text.push_str(&format!("0,{a},-50,-80,0,0,90\n"));
+    }
+    let m = parse(&text, "m.csv", &ColumnMap::default(), &robot(), None, 100_000).unwrap();
+    let d = 4.0f64.to_radians();
+    let model = InputModel { alpha_drag: vec![d, 1.0], ..InputModel::none(2) };
+    let eff = model.effective(&m, &motion_signs(&m));
+    let outer = |k: usize| eff[k].alpha[0].to_degrees();
+    // Up: +4°. Reversal at 30°: 27° (stuck, 4 − 3 = 1°), 24° (−2°), 21° (−4°, sliding), then −4°
+    // through the rest rows.
+    for (k, want) in [(0, 4.0), (6, 4.0), (7, 1.0), (8, -2.0), (9, -4.0), (11, -4.0), (12, -4.0), (13, -4.0)] {
+        assert!((outer(k) - want).abs() < 1e-9, "row {k}: outer tube at {} deg, want {want}", outer(k));
+    }
+    // The inner tube is not moved by its own (meaningless) entry.
+    assert!(eff.iter().zip(&m).all(|(e, r)| e.alpha[1] == r.config.alpha[1] && e.beta == r.config.beta));
+}

@@ -5,7 +5,8 @@
 //! the tangent; the model's counterpart is the distal tube's material x axis. The roll of a row is
 //! the angle from the (registered) model axis to the measured one about the measured tangent;
 //! the mounting angle is their circular mean over the rows compared (one constant per set, as
-//! the data set's README finds it), and the roll error is each row's deviation from it. The
+//! the data set's README finds it) — or, for test rows, the one the training rows gave — and
+//! the roll error is each row's deviation from it. The
 //! orientation error is the rotation angle between the measured frame and the model's material
 //! frame turned by the mounting angle.
 
@@ -122,19 +123,21 @@ impl Prediction {
     }
 }
 
-/// Statistics of row errors.
-pub fn summarize(rows: &[RowError]) -> ErrorStats {
+/// Statistics of row errors; the sensor's mounting roll is `mount` [deg] if given (a test set
+/// takes its training set's), else estimated on these rows.
+pub fn summarize(rows: &[RowError], mount: Option<f64>) -> ErrorStats {
     let tip: Vec<f64> = rows.iter().map(|r| r.tip_mm).collect();
     let pct: Vec<f64> = rows.iter().map(|r| r.percent_length).collect();
     let tan: Vec<f64> = rows.iter().filter_map(|r| r.tangent_deg).collect();
     let rolls: Vec<(f64, Frames)> = rows.iter().filter_map(|r| r.roll_deg.zip(r.frames)).collect();
-    let mount = (!rolls.is_empty()).then(|| {
+    let circular_mean = || {
         let (sn, cs) = rolls.iter().fold((0.0, 0.0), |(s, c), (r, _)| {
             let (a, b) = r.to_radians().sin_cos();
             (s + a, c + b)
         });
         to_deg(sn.atan2(cs))
-    });
+    };
+    let mount = if rolls.is_empty() { None } else { Some(mount.unwrap_or_else(circular_mean)) };
     let wrap = |d: f64| (d + 180.0).rem_euclid(360.0) - 180.0;
     let (roll_err, orient): (Vec<f64>, Vec<f64>) = match mount {
         Some(mu) => {
@@ -160,7 +163,8 @@ pub fn summarize(rows: &[RowError]) -> ErrorStats {
     }
 }
 
-/// Tip and tangent errors of `pred` against `markers` after registration `reg`.
-pub fn errors(pred: &[Prediction], markers: &[&Marker], reg: &Rigid) -> ErrorStats {
-    summarize(&pred.iter().zip(markers).map(|(p, m)| p.error(m, reg)).collect::<Vec<_>>())
+/// Tip and orientation errors of `pred` against `markers` after registration `reg`, with the
+/// sensor's mounting roll `mount` [deg] (None: estimated on these rows).
+pub fn errors(pred: &[Prediction], markers: &[&Marker], reg: &Rigid, mount: Option<f64>) -> ErrorStats {
+    summarize(&pred.iter().zip(markers).map(|(p, m)| p.error(m, reg)).collect::<Vec<_>>(), mount)
 }

@@ -9,13 +9,16 @@ use super::input_model::{motion_signs, InputModel, MotionSigns};
 use super::markers::Marker;
 use super::registration::{kabsch, Rigid};
 use crate::units::to_mm;
-use cannula_core::models::bending_torsion::{Problem, ShootingSolver};
-use cannula_core::{Robot, Tube};
+use cannula_core::math::max_abs_diff;
+use cannula_core::models::bending_torsion::{Problem, SearchRange, ShootingSolver, TipSolution};
+use cannula_core::{Configuration, Robot, Tube};
+use rayon::prelude::*;
 
 type Result<T> = std::result::Result<T, MeasurementError>;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use std::cell::RefCell;
+use std::f64::consts::FRAC_PI_4;
 
 /// A fittable parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,10 +38,13 @@ pub enum Param {
     AlphaLag(usize),
     /// Direction-dependent lag of β_i [m].
     BetaLag(usize),
-    /// Play (backlash half-width) of α_i [rad], kept ≥ 0.
+    /// Play (backlash half-width) of α_i [rad], kept in [0, 45°).
     AlphaPlay(usize),
-    /// Play of β_i [m], kept ≥ 0.
+    /// Play of β_i [m], kept in [0, 5 mm).
     BetaPlay(usize),
+    /// Drag limit of tube i by its inner neighbour's relative rotation [rad], kept in [0, 45°)
+    /// (not the innermost tube).
+    AlphaDrag(usize),
 }
 
 impl Param {
@@ -66,9 +72,13 @@ impl Param {
             "beta_lag" => Param::BetaLag(i),
             "play" => Param::AlphaPlay(i),
             "beta_play" => Param::BetaPlay(i),
+            "drag" if i + 1 == robot.len() => {
+                return Err(bad(format!("{s:?}: the innermost tube has no inner neighbour to drag it")))
+            }
+            "drag" => Param::AlphaDrag(i),
             k => {
                 return Err(bad(format!(
-                    "{s:?}: unknown kind {k:?} (kappa, stiffness, offset, lag, beta_lag, play, beta_play, or nu, ratio)"
+                    "{s:?}: unknown kind {k:?} (kappa, stiffness, offset, lag, beta_lag, play, beta_play, drag, or nu, ratio)"
                 )))
             }
         })
@@ -87,6 +97,7 @@ impl Param {
             Param::BetaLag(i) => format!("beta_lag:{} [m]", t(i)),
             Param::AlphaPlay(i) => format!("play:{} [rad]", t(i)),
             Param::BetaPlay(i) => format!("beta_play:{} [m]", t(i)),
+            Param::AlphaDrag(i) => format!("drag:{} [rad]", t(i)),
         }
     }
 
@@ -102,6 +113,7 @@ impl Param {
             Param::BetaLag(i) => input.beta_lag[i],
             Param::AlphaPlay(i) => input.alpha_play[i],
             Param::BetaPlay(i) => input.beta_play[i],
+            Param::AlphaDrag(i) => input.alpha_drag[i],
         }
     }
 
@@ -121,13 +133,17 @@ impl Param {
             }
             Param::AlphaOffset(_) | Param::AlphaLag(_) => (nominal + 0.1 * u, 0.1),
             Param::BetaLag(_) => (nominal + 1e-3 * u, 1e-3),
-            // h = scale·u² keeps the play ≥ 0 and smooth at 0 (started at a small positive
-            // value when the nominal is 0, so the derivative does not vanish there).
-            Param::AlphaPlay(_) | Param::BetaPlay(_) => {
-                let scale = if matches!(self, Param::AlphaPlay(_)) { 0.1 } else { 1e-3 };
-                let u0 = (nominal.max(1e-4 * scale) / scale).sqrt();
-                let w = u0 + u;
-                (scale * w * w, 2.0 * scale * w)
+            // A play or drag limit h = h_max·w²/(1 + w²), w = w_0 + u, stays in [0, h_max) for
+            // any step and is smooth at 0 (started at a small positive value when the nominal is
+            // 0, so the derivative does not vanish there). h_max: 45° of rotation, 5 mm of
+            // translation, far beyond any backlash or friction a transmission of a working robot
+            // has (an unbounded play let the fit reach 263 rad, where no row moves at all).
+            Param::AlphaPlay(_) | Param::BetaPlay(_) | Param::AlphaDrag(_) => {
+                let (h_max, small) = if matches!(self, Param::BetaPlay(_)) { (5e-3, 1e-7) } else { (FRAC_PI_4, 1e-5) };
+                let h0 = nominal.clamp(small, 0.5 * h_max);
+                let w = (h0 / (h_max - h0)).sqrt() + u;
+                let q = w * w;
+                (h_max * q / (1.0 + q), h_max * 2.0 * w / ((1.0 + q) * (1.0 + q)))
             }
         }
     }
@@ -163,6 +179,7 @@ pub fn apply(params: &[Param], values: &[f64], robot: &Robot, input: &InputModel
             Param::BetaLag(i) => inp.beta_lag[i] = v,
             Param::AlphaPlay(i) => inp.alpha_play[i] = v,
             Param::BetaPlay(i) => inp.beta_play[i] = v,
+            Param::AlphaDrag(i) => inp.alpha_drag[i] = v,
             Param::Poisson | Param::EffectiveRatio => {}
         }
     }
@@ -202,31 +219,59 @@ impl<'a> Predictor<'a> {
     }
 
     /// Predictions for `rows`; fails if a row has no converged stable equilibrium near its guess.
+    /// Rows are solved in parallel; each depends only on its own warm start, so the result does
+    /// not depend on the thread count (the first failing row, in the order given, is reported).
     pub fn predict(&self, robot: &Robot, input: &InputModel, rows: &[usize]) -> Result<Vec<Prediction>> {
-        let mut out = Vec::with_capacity(rows.len());
-        let mut cache = self.cache.borrow_mut();
         let effective = input.effective(self.markers, &self.signs);
-        for &r in rows {
-            let cfg = effective[r].clone();
-            let prob = Problem::new(robot, &cfg)?;
-            let mut guesses = Vec::new();
-            if let Some(x) = &cache[r] {
-                guesses.push(x.clone());
-            }
-            guesses.push(cfg.alpha.clone());
-            // Tip only: the tip pass gives the shape pass's tip and frame (tested to 1e-14 m).
-            let e = guesses
-                .iter()
-                .map(|g| self.solver.solve_tip_only(&prob, g))
-                .find(|e| e.convergence.converged && e.stability.stable)
-                .ok_or_else(|| MeasurementError::Fit {
-                    reason: format!("row {}: no converged stable equilibrium", self.markers[r].row),
-                })?;
-            cache[r] = Some(e.tip_angles.clone());
-            out.push(Prediction::of_tip(&e, &prob.layout));
+        let guard = self.cache.borrow();
+        let (solver, markers, cache): (_, _, &[Option<Vec<f64>>]) = (&self.solver, self.markers, &guard);
+        let solved: Vec<Result<(Prediction, Vec<f64>)>> = rows
+            .par_iter()
+            .map(|&r| row_tip(solver, robot, &effective[r], cache[r].as_deref(), markers[r].row))
+            .collect();
+        drop(guard);
+        let mut cache = self.cache.borrow_mut();
+        let mut out = Vec::with_capacity(rows.len());
+        for (&r, solution) in rows.iter().zip(solved) {
+            let (prediction, tip_angles) = solution?;
+            out.push(prediction);
+            cache[r] = Some(tip_angles);
         }
         Ok(out)
     }
+}
+
+/// The prediction and tip angles of the marker row labelled `row` at configuration `cfg`: Newton
+/// from the warm start, else from the rigid guess, else the full search's stable equilibrium
+/// nearest the warm start.
+fn row_tip(
+    solver: &ShootingSolver,
+    robot: &Robot,
+    cfg: &Configuration,
+    warm: Option<&[f64]>,
+    row: usize,
+) -> Result<(Prediction, Vec<f64>)> {
+    let prob = Problem::new(robot, cfg)?;
+    let guesses = warm.into_iter().chain(std::iter::once(cfg.alpha.as_slice()));
+    // Tip only: the tip pass gives the shape pass's tip and frame (tested to 1e-14 m).
+    let accept = |e: &TipSolution| e.convergence.converged && e.stability.stable;
+    let e = guesses.map(|g| solver.solve_tip_only(&prob, g)).find(accept).or_else(|| search(solver, &prob, warm));
+    let e = e.ok_or_else(|| MeasurementError::Fit {
+        reason: format!("row {row}: no converged stable equilibrium (warm start, rigid guess and the full search)"),
+    })?;
+    Ok((Prediction::of_tip(&e, &prob.layout), e.tip_angles))
+}
+
+/// The stable equilibrium of the full search nearest `near` in tip angles (the lowest-energy one
+/// without it), solved again tip-only with `solver`.
+fn search(solver: &ShootingSolver, prob: &Problem, near: Option<&[f64]>) -> Option<TipSolution> {
+    let (all, _) = solver.equilibria(prob, &SearchRange::default());
+    let distance = |x: &[f64]| near.map_or(0.0, |g| max_abs_diff(x, g));
+    let best = all
+        .iter()
+        .filter(|e| e.stability.stable)
+        .min_by(|a, b| distance(&a.tip_angles).total_cmp(&distance(&b.tip_angles)))?;
+    Some(solver.solve_tip_only(prob, &best.tip_angles)).filter(|e| e.convergence.converged && e.stability.stable)
 }
 
 /// Which rows to train and test on, and how.
@@ -371,11 +416,13 @@ pub fn evaluate(pred: &Predictor, robot: &Robot, input: &InputModel, spec: &FitS
     let mte: Vec<&Marker> = spec.test.iter().map(|&r| &pred.markers[r]).collect();
     let reg = kabsch(&tr.iter().map(|p| p.tip).collect::<Vec<_>>(), &mtr.iter().map(|m| m.tip).collect::<Vec<_>>());
     let id = Rigid::identity();
+    // The test rows are judged with the training rows' mounting roll (not one of their own).
+    let (train_raw, train_registered) = (errors(&tr, &mtr, &id, None), errors(&tr, &mtr, &reg, None));
     Ok(SubsetErrors {
-        train_raw: errors(&tr, &mtr, &id),
-        train_registered: errors(&tr, &mtr, &reg),
-        test_raw: errors(&te, &mte, &id),
-        test_registered: errors(&te, &mte, &reg),
+        test_raw: errors(&te, &mte, &id, train_raw.roll_mount_deg),
+        test_registered: errors(&te, &mte, &reg, train_registered.roll_mount_deg),
+        train_raw,
+        train_registered,
         registration_angle_deg: reg.angle_deg(),
         registration_translation_mm: reg.translation.map(to_mm).into(),
         registration: reg,
@@ -391,6 +438,8 @@ struct Calibration<'p, 'a> {
     nominal: Vec<f64>,
     x: DVector<f64>,
     evaluations: RefCell<usize>,
+    /// Why the last failed evaluation failed (reported if the solution's does).
+    failure: RefCell<Option<MeasurementError>>,
 }
 
 impl Calibration<'_, '_> {
@@ -398,8 +447,18 @@ impl Calibration<'_, '_> {
         *self.evaluations.borrow_mut() += 1;
         let values: Vec<f64> =
             self.spec.params.iter().zip(x.iter()).zip(&self.nominal).map(|((p, u), v0)| p.value(*u, *v0).0).collect();
-        let (robot, input) = apply(&self.spec.params, &values, self.robot, self.input).ok()?;
-        let p = self.pred.predict(&robot, &input, &self.spec.train).ok()?;
+        let keep = |e: MeasurementError| {
+            let at: Vec<String> = self
+                .spec
+                .params
+                .iter()
+                .zip(&values)
+                .map(|(p, v)| format!("{} = {v:.4e}", p.name(self.robot)))
+                .collect();
+            *self.failure.borrow_mut() = Some(MeasurementError::Fit { reason: format!("{e} (at {})", at.join(", ")) });
+        };
+        let (robot, input) = apply(&self.spec.params, &values, self.robot, self.input).map_err(keep).ok()?;
+        let p = self.pred.predict(&robot, &input, &self.spec.train).map_err(keep).ok()?;
         let meas: Vec<_> = self.spec.train.iter().map(|&r| self.pred.markers[r].tip).collect();
         let reg = if self.spec.register {
             kabsch(&p.iter().map(|q| q.tip).collect::<Vec<_>>(), &meas)
@@ -415,7 +474,7 @@ impl Calibration<'_, '_> {
         if w > 0.0 {
             let rows: Vec<RowError> =
                 p.iter().zip(&self.spec.train).map(|(q, &k)| q.error(&self.pred.markers[k], &reg)).collect();
-            let mount = super::errors::summarize(&rows).roll_mount_deg;
+            let mount = super::errors::summarize(&rows, None).roll_mount_deg;
             for e in &rows {
                 if let Some(t) = e.tangent_deg {
                     r.push(w * t);
@@ -515,8 +574,16 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
     }
     let before = evaluate(&pred, robot, input, spec)?;
     let x0 = DVector::zeros(nominal.len());
-    let problem =
-        Calibration { pred: &pred, spec, robot, input, nominal: nominal.clone(), x: x0, evaluations: RefCell::new(0) };
+    let problem = Calibration {
+        pred: &pred,
+        spec,
+        robot,
+        input,
+        nominal: nominal.clone(),
+        x: x0,
+        evaluations: RefCell::new(0),
+        failure: RefCell::new(None),
+    };
     let (problem, report) = LevenbergMarquardt::new().with_patience(30).minimize(problem);
     let xs = problem.x.clone();
     let mapped: Vec<(f64, f64)> =
@@ -524,11 +591,12 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
     let fitted: Vec<f64> = mapped.iter().map(|m| m.0).collect();
     // Uncertainty: covariance s² (JᵀJ)⁻¹ in the free variables, mapped to the values by the
     // derivative of the map (delta method).
-    let r = problem
-        .residuals()
-        .ok_or_else(|| MeasurementError::Fit { reason: "residuals failed at the solution".into() })?;
-    let j =
-        problem.jacobian().ok_or_else(|| MeasurementError::Fit { reason: "Jacobian failed at the solution".into() })?;
+    let failed = |what: &str| {
+        let why = problem.failure.borrow().as_ref().map(|e| format!(": {e}")).unwrap_or_default();
+        MeasurementError::Fit { reason: format!("{what} failed at the solution{why}") }
+    };
+    let r = problem.residuals().ok_or_else(|| failed("residuals"))?;
+    let j = problem.jacobian().ok_or_else(|| failed("the Jacobian"))?;
     let dof = (r.len() as f64 - xs.len() as f64 - if spec.register { 6.0 } else { 0.0 }).max(1.0);
     let s2 = r.norm_squared() / dof;
     // A parameter pinned at the edge of its admissible range (ν → 0 or 0.5, a positive quantity
@@ -541,6 +609,9 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
         .map(|((p, (v, _)), v0)| match p {
             Param::Poisson => *v < 1e-6 || *v > 0.5 - 1e-6,
             Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio => *v < 1e-6 * v0,
+            // A play or drag limit driven to 0 (its map's slope vanishes there).
+            Param::AlphaPlay(_) | Param::AlphaDrag(_) => *v < 1e-9,
+            Param::BetaPlay(_) => *v < 1e-12,
             _ => false,
         })
         .collect();
@@ -594,6 +665,7 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
 #[cfg(test)]
 mod tests {
     use super::Param;
+    use std::f64::consts::FRAC_PI_4;
 
     /// Every map starts at its nominal value, and ν, stiffness and curvature stay admissible for
     /// any free variable.
@@ -615,5 +687,18 @@ mod tests {
             assert!(Param::Stiffness(0).value(u, 0.2).0 > 0.0 && Param::Curvature(0).value(u, 4.0).0 > 0.0);
         }
         assert!(Param::Poisson.inadmissible(-0.3).is_some() && Param::Curvature(0).inadmissible(0.0).is_some());
+        // Plays and drag limits stay in [0, h_max) for any step, start at their nominal (or at a
+        // small positive value from 0), and the derivative is the map's slope.
+        for (p, h_max) in
+            [(Param::AlphaPlay(0), FRAC_PI_4), (Param::AlphaDrag(0), FRAC_PI_4), (Param::BetaPlay(0), 5e-3)]
+        {
+            assert!((p.value(0.0, 0.1 * h_max).0 - 0.1 * h_max).abs() < 1e-15 && p.value(0.0, 0.0).0 > 0.0);
+            for u in [-1e6, -30.0, -1.0, 0.0, 0.7, 30.0, 1e6] {
+                let (v, d) = p.value(u, 0.0);
+                assert!((0.0..h_max).contains(&v), "{p:?}: {v} at u = {u}");
+                let fd = (p.value(u + 1e-7, 0.0).0 - p.value(u - 1e-7, 0.0).0) / 2e-7;
+                assert!((fd - d).abs() < 1e-6 * h_max, "{p:?} at {u}: {fd} vs {d}");
+            }
+        }
     }
 }

@@ -1,15 +1,24 @@
-//! The input model for time-ordered data: zero offsets, a direction-dependent lag, and backlash
-//! (a play operator with memory of the motion history) in the transmissions.
+//! The input model for time-ordered data: zero offsets, a direction-dependent lag, backlash
+//! (a play operator with memory of the motion history) in the transmissions, and the drag of a
+//! tube by friction with the tube that turns inside it.
 
 use super::markers::Marker;
 use cannula_core::Configuration;
 
 /// Input model for time-ordered data (per tube, SI units):
-/// α_eff = P_h(α) + offset − lag_α · sign(α̇), β_eff = P_h(β) − lag_β · sign(β̇), where P_h is the
-/// play (backlash) operator of half-width h: the output stays where it is until the command has
-/// moved h past it, e_k = clamp(e_{k−1}, x_k − h, x_k + h), from e_0 = x_0 − h · sign(ẋ_0) (as if
-/// the robot had been moving that way). The lag jumps by 2·lag the moment the motion reverses;
-/// the play takes up its 2h over the first 2h of travel after a reversal.
+/// α_eff,i = P_h(α_i) + offset_i − lag_i · sign(α̇_i) + D_i, β_eff = P_h(β) − lag_β · sign(β̇),
+/// where P_h is the play (backlash) operator of half-width h: the output stays where it is until
+/// the command has moved h past it, e_k = clamp(e_{k−1}, x_k − h, x_k + h), from
+/// e_0 = x_0 − h · sign(ẋ_0) (as if the robot had been moving that way). The lag jumps by 2·lag
+/// the moment the motion reverses; the play takes up its 2h over the first 2h of travel after a
+/// reversal.
+///
+/// D_i is the **drag** of tube i by the tube turning inside it: friction between the two turns
+/// tube i against its torsionally compliant (or loose) mount. It is a friction element with
+/// memory (a Jenkins element): tube i sticks to its inner neighbour, D_k = clamp(D_{k−1} + Δx_k,
+/// −d, d) with x = α_{i+1} − α_i the relative rotation, until the mount's torque equals the
+/// sliding friction at |D| = d; then it slides, and it stays where it was when the motion stops.
+/// From D_0 = d · sign(ẋ_0), so D = x − P_d(x). The innermost tube has no drag.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
 pub struct InputModel {
     /// Zero offsets of the rotations [rad].
@@ -22,6 +31,9 @@ pub struct InputModel {
     pub alpha_play: Vec<f64>,
     /// Translation play [m].
     pub beta_play: Vec<f64>,
+    /// Largest rotation of tube i dragged by its inner neighbour (the mount's sliding limit d)
+    /// [rad]; 0 for the innermost tube.
+    pub alpha_drag: Vec<f64>,
 }
 
 impl InputModel {
@@ -33,6 +45,7 @@ impl InputModel {
             beta_lag: vec![0.0; n],
             alpha_play: vec![0.0; n],
             beta_play: vec![0.0; n],
+            alpha_drag: vec![0.0; n],
         }
     }
 
@@ -40,21 +53,14 @@ impl InputModel {
     pub fn effective(&self, markers: &[Marker], signs: &[MotionSigns]) -> Vec<Configuration> {
         let n = markers.first().map(|m| m.config.alpha.len()).unwrap_or(0);
         let alpha = unwrapped_alpha(markers);
-        // Play: the output's offset from the command, per row and tube (0 without play).
-        let play = |h: &[f64], x: &dyn Fn(usize, usize) -> f64, s0: &dyn Fn(usize) -> f64| -> Vec<Vec<f64>> {
-            let mut out = vec![vec![0.0; n]; markers.len()];
-            for i in (0..n).filter(|&i| h[i] > 0.0) {
-                let mut e = x(0, i) - h[i] * s0(i);
-                for k in 0..markers.len() {
-                    e = e.clamp(x(k, i) - h[i], x(k, i) + h[i]);
-                    out[k][i] = e - x(k, i);
-                }
-            }
-            out
-        };
         let first = signs.first();
-        let pa = play(&self.alpha_play, &|k, i| alpha[k][i], &|i| first.map(|s| s.alpha[i]).unwrap_or(0.0));
-        let pb = play(&self.beta_play, &|k, i| markers[k].config.beta[i], &|i| first.map(|s| s.beta[i]).unwrap_or(0.0));
+        let s0 = |v: fn(&MotionSigns) -> &Vec<f64>, i: usize| first.and_then(|s| v(s).get(i).copied()).unwrap_or(0.0);
+        let pa = play_offsets(&self.alpha_play, markers.len(), |k, i| alpha[k][i], |i| s0(|s| &s.alpha, i));
+        let pb = play_offsets(&self.beta_play, markers.len(), |k, i| markers[k].config.beta[i], |i| s0(|s| &s.beta, i));
+        // The drag D = x − P_d(x) of the relative rotation x = α_{i+1} − α_i.
+        let drag_limit: Vec<f64> = (0..n).map(|i| if i + 1 < n { self.alpha_drag[i] } else { 0.0 }).collect();
+        let pd =
+            play_offsets(&drag_limit, markers.len(), |k, i| alpha[k][i + 1] - alpha[k][i], |i| s0(|s| &s.relative, i));
         markers
             .iter()
             .zip(signs)
@@ -62,15 +68,15 @@ impl InputModel {
             .map(|(k, (m, sg))| {
                 let c = self.apply(&m.config, sg);
                 Configuration {
-                    alpha: c.alpha.iter().zip(&pa[k]).map(|(a, p)| a + p).collect(),
+                    alpha: (0..n).map(|i| c.alpha[i] + pa[k][i] - pd[k][i]).collect(),
                     beta: c.beta.iter().zip(&pb[k]).map(|(b, p)| b + p).collect(),
                 }
             })
             .collect()
     }
 
-    /// The effective configuration of a row with motion signs `signs`, without the play (which
-    /// needs the history: [`Self::effective`]).
+    /// The effective configuration of a row with motion signs `signs`, without the play and the
+    /// drag (which need the history: [`Self::effective`]).
     pub fn apply(&self, cfg: &Configuration, signs: &MotionSigns) -> Configuration {
         let n = cfg.alpha.len();
         Configuration {
@@ -80,6 +86,20 @@ impl InputModel {
     }
 }
 
+/// The play operator's output minus its input, P_h(x)_k − x_k, per row k and input i with a
+/// half-width h_i > 0 (0 elsewhere), for inputs `x(k, i)` starting as if moving with sign `s0(i)`.
+fn play_offsets(h: &[f64], rows: usize, x: impl Fn(usize, usize) -> f64, s0: impl Fn(usize) -> f64) -> Vec<Vec<f64>> {
+    let mut out = vec![vec![0.0; h.len()]; rows];
+    for i in (0..h.len()).filter(|&i| h[i] > 0.0) {
+        let mut e = if rows > 0 { x(0, i) - h[i] * s0(i) } else { 0.0 };
+        for (k, o) in out.iter_mut().enumerate() {
+            e = e.clamp(x(k, i) - h[i], x(k, i) + h[i]);
+            o[i] = e - x(k, i);
+        }
+    }
+    out
+}
+
 /// Direction of motion of each input at one row (−1, 0 or +1).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MotionSigns {
@@ -87,6 +107,8 @@ pub struct MotionSigns {
     pub alpha: Vec<f64>,
     /// sign(β̇_i).
     pub beta: Vec<f64>,
+    /// sign(α̇_{i+1} − α̇_i), the relative rotation of tube i's inner neighbour (n − 1 entries).
+    pub relative: Vec<f64>,
 }
 
 /// Motion signs of every row of a time-ordered marker list (central differences of the unwrapped
@@ -110,6 +132,7 @@ pub fn motion_signs(markers: &[Marker]) -> Vec<MotionSigns> {
             MotionSigns {
                 alpha: (0..n).map(|i| sign(alpha[b][i] - alpha[a][i])).collect(),
                 beta: (0..n).map(|i| sign(markers[b].config.beta[i] - markers[a].config.beta[i])).collect(),
+                relative: (1..n).map(|i| sign(alpha[b][i] - alpha[b][i - 1] - alpha[a][i] + alpha[a][i - 1])).collect(),
             }
         })
         .collect()

@@ -123,7 +123,7 @@ impl<'a> ReportBuilder<'a> {
                 .iter()
                 .enumerate()
                 .map(|(mi, &model)| {
-                    let s = summarize(&self.errs[mi]);
+                    let s = summarize(&self.errs[mi], None);
                     MarkerSummary {
                         point_error_mm: (!self.points[mi].is_empty()).then(|| stats(&self.points[mi])),
                         model,
@@ -199,14 +199,16 @@ fn registration_summary(
     let (ptr, mtr) = pick(&train);
     let (pte, mte) = pick(&test);
     let reg = kabsch(&ptr.iter().map(|p| p.tip).collect::<Vec<_>>(), &mtr.iter().map(|m| m.tip).collect::<Vec<_>>());
+    // Test rows are judged with the training rows' mounting roll.
+    let train_registered = errors(&ptr, &mtr, &reg, None);
     Some(RegistrationSummary {
         train_rows: train.len(),
         test_rows: test.len(),
         angle_deg: reg.angle_deg(),
         translation_mm: reg.translation.map(to_mm).into(),
-        train_registered: errors(&ptr, &mtr, &reg),
-        test_raw: errors(&pte, &mte, &Rigid::identity()),
-        test_registered: errors(&pte, &mte, &reg),
+        test_raw: errors(&pte, &mte, &Rigid::identity(), errors(&ptr, &mtr, &Rigid::identity(), None).roll_mount_deg),
+        test_registered: errors(&pte, &mte, &reg, train_registered.roll_mount_deg),
+        train_registered,
     })
 }
 

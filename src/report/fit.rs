@@ -44,7 +44,7 @@ pub fn table(out: &FitOutcome, spec: &FitSpec) -> String {
         let o = &e.test_registered;
         if let (Some(t), Some(r), Some(f)) = (&o.tangent_deg, &o.roll_deg, &o.orientation_deg) {
             s.push_str(&format!(
-                "       test orientation: tangent {:.2}°, roll {:.2}° (mount {:.1}°), tip frame {:.2}° mean\n",
+                "       test orientation: tangent {:.2}°, roll {:.2}° (the training rows' mount {:.1}°), tip frame {:.2}° mean\n",
                 t.mean,
                 r.mean,
                 o.roll_mount_deg.unwrap_or(f64::NAN),

@@ -153,6 +153,7 @@ pub(crate) struct MarkersFile {
     pub(crate) beta_lag_mm: Option<Vec<f64>>,
     pub(crate) alpha_play_deg: Option<Vec<f64>>,
     pub(crate) beta_play_mm: Option<Vec<f64>>,
+    pub(crate) alpha_drag_deg: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -315,15 +315,25 @@ fn markers(m: &MarkersFile, n: usize) -> Result<MarkerSource> {
         beta_lag: per_tube(&m.beta_lag_mm, "beta_lag_mm", Unit::Mm)?,
         alpha_play: per_tube(&m.alpha_play_deg, "alpha_play_deg", Unit::Deg)?,
         beta_play: per_tube(&m.beta_play_mm, "beta_play_mm", Unit::Mm)?,
+        alpha_drag: per_tube(&m.alpha_drag_deg, "alpha_drag_deg", Unit::Deg)?,
     };
-    for (key, v, unit) in
-        [("alpha_play_deg", &input.alpha_play, Unit::Deg), ("beta_play_mm", &input.beta_play, Unit::Mm)]
-    {
+    if input.alpha_drag.last().is_some_and(|d| *d != 0.0) {
+        return Err(SceneError::field(
+            "markers.alpha_drag_deg",
+            m.alpha_drag_deg.as_ref().map(|v| format!("{v:?}")),
+            "the innermost tube has no inner neighbour to drag it: its entry must be 0",
+        ));
+    }
+    for (key, v, unit) in [
+        ("alpha_play_deg", &input.alpha_play, Unit::Deg),
+        ("beta_play_mm", &input.beta_play, Unit::Mm),
+        ("alpha_drag_deg", &input.alpha_drag, Unit::Deg),
+    ] {
         if let Some(x) = v.iter().find(|x| **x < 0.0) {
             return Err(SceneError::field(
                 format!("markers.{key}"),
                 Some(show(*x, unit)),
-                "a play (backlash half-width) cannot be negative",
+                "a play (backlash half-width) or drag limit cannot be negative",
             ));
         }
     }

@@ -51,6 +51,7 @@ pub fn calibrated_toml(original: &str, c: &Calibrated, header: &str) -> Result<S
         m.insert("beta_lag_mm".into(), arr(&input.beta_lag, Unit::Mm));
         m.insert("alpha_play_deg".into(), arr(&input.alpha_play, Unit::Deg));
         m.insert("beta_play_mm".into(), arr(&input.beta_play, Unit::Mm));
+        m.insert("alpha_drag_deg".into(), arr(&input.alpha_drag, Unit::Deg));
         if let Some(f) = markers_file {
             m.insert("file".into(), toml::Value::String(f.to_string()));
         }
