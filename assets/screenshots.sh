@@ -20,3 +20,10 @@ study=$(mktemp -d)
 cargo run --release -q -- sample snap-sweep --grid 8 --design kappa_per_m:outer=2..12 \
   --design kappa_per_m:inner=2..12 -o "$study/study.parquet" --recording "$study/study.rrd"
 shot "$study/study.rrd" assets/study.png --port 19890
+# The measured robot after the README's calibration.
+if [ -d ../shared/data/dupont-ctr-em ]; then
+  cal=$(mktemp -d)
+  cargo run --release -q -- fit scenes/dupont-em.toml --register -o "$cal/calibrated.toml" \
+    --params ratio,stiffness:tube3,kappa:tube1,kappa:tube2,kappa:tube3,play:tube2,play:tube3,beta_play:tube3,drag:tube1 >/dev/null
+  shot "$cal/calibrated.toml" assets/dupont-calibrated.png --port 19891
+fi
