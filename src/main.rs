@@ -85,7 +85,7 @@ enum Command {
     Fit {
         /// Scene file with a [markers] section.
         scene: String,
-        /// Comma-separated parameters: nu (kept in (0, 0.5)), ratio (effective EI/GJ), kappa:<tube>, stiffness:<tube>, offset:<tube>, lag:<tube>, beta_lag:<tube>, play:<tube>, beta_play:<tube> (backlash, kept in [0, 45°) / [0, 5 mm)), drag:<tube> (turned by the tube inside it through friction, up to a limit kept in [0, 45°); not the innermost tube).
+        /// Comma-separated parameters: nu (kept in (0, 0.5)), ratio (effective EI/GJ), kappa:<tube>, stiffness:<tube>, curved_length:<tube> (where the curve starts, at a fixed tube length), offset:<tube>, lag:<tube>, beta_lag:<tube>, play:<tube>, beta_play:<tube> (backlash, kept in [0, 45°) / [0, 5 mm)), drag:<tube> (turned by the tube inside it through friction, up to a limit kept in [0, 45°); not the innermost tube).
         #[arg(long, value_delimiter = ',', required = true)]
         params: Vec<String>,
         /// Fit a rigid registration inside the loop (test errors use the training registration);

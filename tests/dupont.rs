@@ -202,7 +202,16 @@ fn fit_command_writes_a_calibrated_scene_that_loads() {
     let out = dir.join("calibrated.toml");
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dupont-em.toml");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
-        .args(["fit", scene, "--params", "lag:tube2,drag:tube1", "--register", "--format", "json", "-o"])
+        .args([
+            "fit",
+            scene,
+            "--params",
+            "lag:tube2,drag:tube1,curved_length:tube3",
+            "--register",
+            "--format",
+            "json",
+            "-o",
+        ])
         .arg(&out)
         .output()
         .unwrap();
@@ -218,6 +227,9 @@ fn fit_command_writes_a_calibrated_scene_that_loads() {
     assert!((lag - v["fitted"][0].as_f64().unwrap()).abs() < 1e-9, "lag {lag} written back");
     let drag = cal.markers.as_ref().unwrap().input.alpha_drag[0];
     assert!((drag - v["fitted"][1].as_f64().unwrap()).abs() < 1e-9, "drag {drag} written back");
+    let t3 = &cal.robot.tubes()[2];
+    assert!((t3.curved_length - v["fitted"][2].as_f64().unwrap()).abs() < 1e-12, "curved length written back");
+    assert!((t3.curved_length + t3.straight_length - 0.2703938).abs() < 1e-6, "at the tube's length");
     // The calibrated scene solves, and its tip errors reflect the lag.
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
         .args(["solve", out.to_str().unwrap(), "--format", "json"])
@@ -247,6 +259,13 @@ fn fit_command_writes_a_calibrated_scene_that_loads() {
         .output()
         .unwrap();
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("twice"));
+    // Tube 1 is curved over its whole length: at a fixed length its curve cannot move.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["fit", scene, "--params", "curved_length:tube1"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("curved_length:tube1") && err.contains("whole length"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

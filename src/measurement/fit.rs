@@ -27,6 +27,9 @@ pub enum Param {
     Curvature(usize),
     /// Bending stiffness EI of tube i (GJ follows with the tube's EI/GJ ratio) [N·m²].
     Stiffness(usize),
+    /// Curved length of tube i at a fixed total length (the straight part gives what the curve
+    /// takes: where the shape-set curve starts) [m], kept in (0, total length).
+    CurvedLength(usize),
     /// Poisson's ratio ν of every tube (EI/GJ = 1 + ν), kept in its physical range (0, 0.5).
     Poisson,
     /// The *effective* ratio EI/GJ of every tube, any positive value (asked for explicitly:
@@ -67,6 +70,7 @@ impl Param {
         Ok(match kind {
             "kappa" => Param::Curvature(i),
             "stiffness" => Param::Stiffness(i),
+            "curved_length" => Param::CurvedLength(i),
             "offset" => Param::AlphaOffset(i),
             "lag" => Param::AlphaLag(i),
             "beta_lag" => Param::BetaLag(i),
@@ -78,7 +82,7 @@ impl Param {
             "drag" => Param::AlphaDrag(i),
             k => {
                 return Err(bad(format!(
-                    "{s:?}: unknown kind {k:?} (kappa, stiffness, offset, lag, beta_lag, play, beta_play, drag, or nu, ratio)"
+                    "{s:?}: unknown kind {k:?} (kappa, stiffness, curved_length, offset, lag, beta_lag, play, beta_play, drag, or nu, ratio)"
                 )))
             }
         })
@@ -90,6 +94,7 @@ impl Param {
         match *self {
             Param::Curvature(i) => format!("kappa:{} [1/m]", t(i)),
             Param::Stiffness(i) => format!("stiffness:{} [N m^2]", t(i)),
+            Param::CurvedLength(i) => format!("curved_length:{} [m]", t(i)),
             Param::Poisson => "nu [-]".into(),
             Param::EffectiveRatio => "ratio EI/GJ (effective) [-]".into(),
             Param::AlphaOffset(i) => format!("offset:{} [rad]", t(i)),
@@ -106,6 +111,7 @@ impl Param {
         match *self {
             Param::Curvature(i) => t[i].precurvature,
             Param::Stiffness(i) => t[i].bending_stiffness,
+            Param::CurvedLength(i) => t[i].curved_length,
             Param::Poisson => t[0].bending_stiffness / t[0].torsional_stiffness - 1.0,
             Param::EffectiveRatio => t[0].bending_stiffness / t[0].torsional_stiffness,
             Param::AlphaOffset(i) => input.alpha_offset[i],
@@ -122,7 +128,7 @@ impl Param {
     /// linearly on their typical scale. Returns (value, dvalue/du).
     fn value(&self, u: f64, nominal: f64) -> (f64, f64) {
         match *self {
-            Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio => {
+            Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio | Param::CurvedLength(_) => {
                 let v = nominal * u.exp();
                 (v, v)
             }
@@ -151,7 +157,9 @@ impl Param {
     /// Why `nominal` cannot start a fit of this parameter in its admissible form, if it cannot.
     fn inadmissible(&self, nominal: f64) -> Option<String> {
         match *self {
-            Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio if nominal.is_nan() || nominal <= 0.0 => {
+            Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio | Param::CurvedLength(_)
+                if nominal.is_nan() || nominal <= 0.0 =>
+            {
                 Some(format!("starts at {nominal}: only a positive value can be fitted (it stays positive)"))
             }
             Param::Poisson if nominal.is_nan() || nominal <= 0.0 || nominal >= 0.5 => Some(format!(
@@ -173,6 +181,17 @@ pub fn apply(params: &[Param], values: &[f64], robot: &Robot, input: &InputModel
                 let ratio = tubes[i].bending_stiffness / tubes[i].torsional_stiffness;
                 tubes[i].bending_stiffness = v;
                 tubes[i].torsional_stiffness = v / ratio;
+            }
+            Param::CurvedLength(i) => {
+                let total = tubes[i].straight_length + tubes[i].curved_length;
+                if v >= total {
+                    return Err(MeasurementError::Parameter {
+                        param: format!("curved_length:{}", tubes[i].name),
+                        reason: format!("{v} m is not shorter than the tube ({total} m)"),
+                    });
+                }
+                tubes[i].straight_length = total - v;
+                tubes[i].curved_length = v;
             }
             Param::AlphaOffset(i) => inp.alpha_offset[i] = v,
             Param::AlphaLag(i) => inp.alpha_lag[i] = v,
@@ -384,6 +403,12 @@ fn identifiability(
     pinned: &[bool],
 ) -> Vec<String> {
     let mut w = Vec::new();
+    if cov.is_none() {
+        w.push(
+            "JᵀJ is singular at the solution: some combination of the parameters is not determined by these rows (no standard errors); drop one of the parameters that trade off".into(),
+        );
+        return w;
+    }
     for k in (0..names.len()).filter(|&k| !pinned[k]) {
         if se[k].is_nan() || se[k] > values[k].abs() {
             w.push(format!(
@@ -455,7 +480,12 @@ impl Calibration<'_, '_> {
                 .zip(&values)
                 .map(|(p, v)| format!("{} = {v:.4e}", p.name(self.robot)))
                 .collect();
-            *self.failure.borrow_mut() = Some(MeasurementError::Fit { reason: format!("{e} (at {})", at.join(", ")) });
+            let why = match e {
+                MeasurementError::Fit { reason } => reason,
+                other => other.to_string(),
+            };
+            *self.failure.borrow_mut() =
+                Some(MeasurementError::Fit { reason: format!("{why} (at {})", at.join(", ")) });
         };
         let (robot, input) = apply(&self.spec.params, &values, self.robot, self.input).map_err(keep).ok()?;
         let p = self.pred.predict(&robot, &input, &self.spec.train).map_err(keep).ok()?;
@@ -565,6 +595,14 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
         if let Some(reason) = p.inadmissible(*v) {
             return Err(MeasurementError::Parameter { param: p.name(robot), reason });
         }
+        if let Param::CurvedLength(i) = *p {
+            if robot.tubes()[i].straight_length <= 0.0 {
+                return Err(MeasurementError::Parameter {
+                    param: p.name(robot),
+                    reason: "the tube is curved over its whole length: at a fixed total length its curve has nowhere to move".into(),
+                });
+            }
+        }
     }
     if spec.params.contains(&Param::Poisson) && spec.params.contains(&Param::EffectiveRatio) {
         return Err(MeasurementError::Parameter {
@@ -592,7 +630,11 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
     // Uncertainty: covariance s² (JᵀJ)⁻¹ in the free variables, mapped to the values by the
     // derivative of the map (delta method).
     let failed = |what: &str| {
-        let why = problem.failure.borrow().as_ref().map(|e| format!(": {e}")).unwrap_or_default();
+        let why = match problem.failure.borrow().as_ref() {
+            Some(MeasurementError::Fit { reason }) => format!(": {reason}"),
+            Some(other) => format!(": {other}"),
+            None => String::new(),
+        };
         MeasurementError::Fit { reason: format!("{what} failed at the solution{why}") }
     };
     let r = problem.residuals().ok_or_else(|| failed("residuals"))?;
@@ -608,7 +650,9 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
         .zip(&nominal)
         .map(|((p, (v, _)), v0)| match p {
             Param::Poisson => *v < 1e-6 || *v > 0.5 - 1e-6,
-            Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio => *v < 1e-6 * v0,
+            Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio | Param::CurvedLength(_) => {
+                *v < 1e-6 * v0
+            }
             // A play or drag limit driven to 0 (its map's slope vanishes there).
             Param::AlphaPlay(_) | Param::AlphaDrag(_) => *v < 1e-9,
             Param::BetaPlay(_) => *v < 1e-12,

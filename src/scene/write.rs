@@ -4,7 +4,7 @@ use super::error::SceneError;
 use crate::measurement::input_model::InputModel;
 use crate::measurement::markers::RowSelection;
 use crate::measurement::registration::Rigid;
-use crate::units::{to_per_mm, Unit};
+use crate::units::{to_mm, to_per_mm, Unit};
 use cannula_core::Robot;
 
 /// What `cannula fit` writes back into a scene.
@@ -23,7 +23,8 @@ pub struct Calibrated<'a> {
 
 /// The scene text with calibrated tubes, input model, registration and row split written in (for
 /// `cannula fit`): `solve` on it reproduces the fit's errors. Each tube gets explicit
-/// `bending_stiffness_nm2` / `torsional_stiffness_nm2` and loses `youngs_modulus_gpa`,
+/// `bending_stiffness_nm2` / `torsional_stiffness_nm2`, its (possibly fitted) curvature and
+/// lengths, and loses `youngs_modulus_gpa`,
 /// `poisson_ratio` and `shear_modulus_gpa` (they would contradict the fitted stiffnesses).
 /// Comments of the original are not kept; `header` is prepended as comment lines.
 pub fn calibrated_toml(original: &str, c: &Calibrated, header: &str) -> Result<String, SceneError> {
@@ -37,6 +38,8 @@ pub fn calibrated_toml(original: &str, c: &Calibrated, header: &str) -> Result<S
     for (t, tube) in tubes.iter_mut().zip(robot.tubes()) {
         let t = t.as_table_mut().ok_or_else(|| SceneError::field("tubes", None, "not a table"))?;
         t.insert("curvature_per_mm".into(), toml::Value::Float(to_per_mm(tube.precurvature)));
+        t.insert("straight_length_mm".into(), toml::Value::Float(to_mm(tube.straight_length)));
+        t.insert("curved_length_mm".into(), toml::Value::Float(to_mm(tube.curved_length)));
         t.insert("bending_stiffness_nm2".into(), toml::Value::Float(tube.bending_stiffness));
         t.insert("torsional_stiffness_nm2".into(), toml::Value::Float(tube.torsional_stiffness));
         for key in ["youngs_modulus_gpa", "poisson_ratio", "shear_modulus_gpa"] {
