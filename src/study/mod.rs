@@ -15,7 +15,7 @@ pub use design::{DesignAxis, DesignParam};
 pub use sampling::Sampling;
 
 use cannula_core::batch::{BatchSolver, Follow, Row};
-use cannula_core::models::bending_torsion::{ClosedForm, Problem, SearchRange, ShootingSolver};
+use cannula_core::models::bending_torsion::{ClosedForm, Problem, SearchRange, ShootingSolver, StepChoice};
 use cannula_core::sweep::{rotation_check, Continuation};
 use cannula_core::{Configuration, Robot};
 use rayon::prelude::*;
@@ -146,19 +146,14 @@ impl Study {
     ) -> cannula_core::Result<Option<ShootingSolver>> {
         let total = self.count(robot);
         let probes = total.min(STEP_PROBES);
-        let mut best: Option<ShootingSolver> = None;
-        for q in 0..probes {
-            let row = self.input(robot, base, q * total / probes);
-            let designed = design::apply(robot, &self.design, &row.design)?;
-            let choice = ShootingSolver::default().for_accuracy(&Problem::new(&designed, &row.cfg)?, accuracy);
-            if !choice.reached {
-                return Ok(None);
-            }
-            if best.is_none_or(|b| choice.solver.max_step < b.max_step) {
-                best = Some(choice.solver);
-            }
-        }
-        Ok(best)
+        let choices = (0..probes)
+            .map(|q| {
+                let row = self.input(robot, base, q * total / probes);
+                let designed = design::apply(robot, &self.design, &row.design)?;
+                Ok(ShootingSolver::default().for_accuracy(&Problem::new(&designed, &row.cfg)?, accuracy))
+            })
+            .collect::<cannula_core::Result<Vec<_>>>()?;
+        Ok(StepChoice::finest(choices).filter(|c| c.reached).map(|c| c.solver))
     }
 
     /// Evaluates rows `rows` (whole chunks; parallel over chunks), calling `progress(done)` as

@@ -36,6 +36,18 @@ pub struct StepChoice {
     pub reached: bool,
 }
 
+impl StepChoice {
+    /// The finest of several choices (the one step that serves every probe), reached only if
+    /// every choice was; `None` for no choices.
+    pub fn finest(choices: impl IntoIterator<Item = StepChoice>) -> Option<StepChoice> {
+        choices.into_iter().reduce(|a, b| {
+            let reached = a.reached && b.reached;
+            let finer = if b.solver.max_step < a.solver.max_step { b } else { a };
+            StepChoice { reached, ..finer }
+        })
+    }
+}
+
 impl ShootingSolver {
     /// This solver with the coarsest step whose tip lies within `accuracy` [m] of the converged
     /// answer at `prob`'s configuration (Richardson estimate with a safety factor 2; see the
@@ -100,17 +112,32 @@ impl ShootingSolver {
     /// varies with the configuration by a factor of a few).
     pub fn for_accuracy_on(&self, robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<StepChoice> {
         let count = cfgs.len().min(PROBES);
-        let mut best: Option<StepChoice> = None;
-        for q in 0..count {
-            let cfg = &cfgs[q * cfgs.len() / count.max(1)];
-            let choice = self.for_accuracy(&Problem::new(robot, cfg)?, accuracy);
-            best = match best {
-                Some(b) if b.solver.max_step <= choice.solver.max_step => {
-                    Some(StepChoice { reached: b.reached && choice.reached, ..b })
-                }
-                _ => Some(StepChoice { reached: choice.reached && best.is_none_or(|b| b.reached), ..choice }),
-            };
-        }
-        Ok(best.unwrap_or(StepChoice { solver: *self, estimated_error: f64::NAN, reached: false }))
+        let choices = (0..count)
+            .map(|q| Ok(self.for_accuracy(&Problem::new(robot, &cfgs[q * cfgs.len() / count])?, accuracy)))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(StepChoice::finest(choices).unwrap_or(StepChoice {
+            solver: *self,
+            estimated_error: f64::NAN,
+            reached: false,
+        }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ShootingSolver, StepChoice};
+
+    /// The finest step serves every probe; it counts as reached only if every probe's was.
+    #[test]
+    fn finest_takes_the_smallest_step_and_every_probe_must_reach() {
+        let at = |mm: f64, reached: bool| StepChoice {
+            solver: ShootingSolver { max_step: mm * 1e-3, ..ShootingSolver::default() },
+            estimated_error: mm * 1e-10,
+            reached,
+        };
+        let c = StepChoice::finest([at(2.0, true), at(1.0, true), at(3.0, false)]).unwrap();
+        assert_eq!((c.solver.max_step, c.estimated_error, c.reached), (1e-3, 1e-10, false));
+        assert!(StepChoice::finest([at(2.0, true), at(4.0, true)]).unwrap().reached);
+        assert!(StepChoice::finest([]).is_none());
     }
 }
