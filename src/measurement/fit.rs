@@ -653,9 +653,9 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
             Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio | Param::CurvedLength(_) => {
                 *v < 1e-6 * v0
             }
-            // A play or drag limit driven to 0 (its map's slope vanishes there).
+            // A play or drag limit driven to 0 (below 1e-9 rad or 1 nm; its map's slope vanishes there).
             Param::AlphaPlay(_) | Param::AlphaDrag(_) => *v < 1e-9,
-            Param::BetaPlay(_) => *v < 1e-12,
+            Param::BetaPlay(_) => *v < 1e-9,
             _ => false,
         })
         .collect();
