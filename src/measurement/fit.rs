@@ -9,7 +9,6 @@ use super::input_model::{motion_signs, InputModel, MotionSigns};
 use super::markers::Marker;
 use super::registration::{kabsch, Rigid};
 use crate::units::to_mm;
-use cannula_core::math::max_abs_diff;
 use cannula_core::models::bending_torsion::{Problem, SearchRange, ShootingSolver, TipSolution};
 use cannula_core::{Configuration, Robot, Tube};
 use rayon::prelude::*;
@@ -274,23 +273,13 @@ fn row_tip(
     let guesses = warm.into_iter().chain(std::iter::once(cfg.alpha.as_slice()));
     // Tip only: the tip pass gives the shape pass's tip and frame (tested to 1e-14 m).
     let accept = |e: &TipSolution| e.convergence.converged && e.stability.stable;
-    let e = guesses.map(|g| solver.solve_tip_only(&prob, g)).find(accept).or_else(|| search(solver, &prob, warm));
+    // The search's equilibrium carries the tip at this solver's step: no new solve.
+    let searched = || solver.nearest_stable(&prob, &SearchRange::default(), warm).map(|e| TipSolution::from(&e));
+    let e = guesses.map(|g| solver.solve_tip_only(&prob, g)).find(accept).or_else(searched);
     let e = e.ok_or_else(|| MeasurementError::Fit {
         reason: format!("row {row}: no converged stable equilibrium (warm start, rigid guess and the full search)"),
     })?;
     Ok((Prediction::of_tip(&e, &prob.layout), e.tip_angles))
-}
-
-/// The stable equilibrium of the full search nearest `near` in tip angles (the lowest-energy one
-/// without it), solved again tip-only with `solver`.
-fn search(solver: &ShootingSolver, prob: &Problem, near: Option<&[f64]>) -> Option<TipSolution> {
-    let (all, _) = solver.equilibria(prob, &SearchRange::default());
-    let distance = |x: &[f64]| near.map_or(0.0, |g| max_abs_diff(x, g));
-    let best = all
-        .iter()
-        .filter(|e| e.stability.stable)
-        .min_by(|a, b| distance(&a.tip_angles).total_cmp(&distance(&b.tip_angles)))?;
-    Some(solver.solve_tip_only(prob, &best.tip_angles)).filter(|e| e.convergence.converged && e.stability.stable)
 }
 
 /// Which rows to train and test on, and how.
@@ -463,8 +452,9 @@ struct Calibration<'p, 'a> {
     nominal: Vec<f64>,
     x: DVector<f64>,
     evaluations: RefCell<usize>,
-    /// Why the last failed evaluation failed (reported if the solution's does).
-    failure: RefCell<Option<MeasurementError>>,
+    /// Why the last failed evaluation failed, and at which values (reported if the solution's
+    /// does).
+    failure: RefCell<Option<String>>,
 }
 
 impl Calibration<'_, '_> {
@@ -484,8 +474,7 @@ impl Calibration<'_, '_> {
                 MeasurementError::Fit { reason } => reason,
                 other => other.to_string(),
             };
-            *self.failure.borrow_mut() =
-                Some(MeasurementError::Fit { reason: format!("{why} (at {})", at.join(", ")) });
+            *self.failure.borrow_mut() = Some(format!("{why} (at {})", at.join(", ")));
         };
         let (robot, input) = apply(&self.spec.params, &values, self.robot, self.input).map_err(keep).ok()?;
         let p = self.pred.predict(&robot, &input, &self.spec.train).map_err(keep).ok()?;
@@ -630,11 +619,7 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
     // Uncertainty: covariance s² (JᵀJ)⁻¹ in the free variables, mapped to the values by the
     // derivative of the map (delta method).
     let failed = |what: &str| {
-        let why = match problem.failure.borrow().as_ref() {
-            Some(MeasurementError::Fit { reason }) => format!(": {reason}"),
-            Some(other) => format!(": {other}"),
-            None => String::new(),
-        };
+        let why = problem.failure.borrow().as_ref().map(|w| format!(": {w}")).unwrap_or_default();
         MeasurementError::Fit { reason: format!("{what} failed at the solution{why}") }
     };
     let r = problem.residuals().ok_or_else(|| failed("residuals"))?;
@@ -654,8 +639,7 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
                 *v < 1e-6 * v0
             }
             // A play or drag limit driven to 0 (below 1e-9 rad or 1 nm; its map's slope vanishes there).
-            Param::AlphaPlay(_) | Param::AlphaDrag(_) => *v < 1e-9,
-            Param::BetaPlay(_) => *v < 1e-9,
+            Param::AlphaPlay(_) | Param::AlphaDrag(_) | Param::BetaPlay(_) => *v < 1e-9,
             _ => false,
         })
         .collect();

@@ -38,7 +38,6 @@
 use crate::branch::continues;
 use crate::equilibrium::Equilibrium;
 use crate::error::{Error, Result};
-use crate::math::max_abs_diff;
 use crate::models::bending_torsion::{
     rigid_guess, Linearisation, Problem, SearchRange, ShootingSolver, StepChoice, TipSolution,
 };
@@ -187,13 +186,7 @@ impl BatchSolver {
             return Ok(attempt);
         }
         // The branch ended (or the rigid guess found an unstable state): the search.
-        let (found, _) = self.solver.equilibria(&prob, &self.search);
-        let stable = found.into_iter().filter(|e| e.stability.stable);
-        let pick = match prev {
-            Some(_) => stable
-                .min_by(|a, b| max_abs_diff(&a.tip_angles, &guess).total_cmp(&max_abs_diff(&b.tip_angles, &guess))),
-            None => stable.min_by(|a, b| a.energy.total_cmp(&b.energy)),
-        };
+        let pick = self.solver.nearest_stable(&prob, &self.search, prev.is_some().then_some(guess.as_slice()));
         let follow = if prev.is_some() { Follow::Restarted } else { Follow::Started };
         // The search's equilibria carry everything a row needs (tip, Jacobians): no new solve.
         Ok(match pick {

@@ -5,7 +5,6 @@ use super::input::Input;
 use crate::branch::{Followed, Follower};
 use crate::equilibrium::Equilibrium;
 use crate::error::{Error, Result};
-use crate::math::max_abs_diff;
 use crate::models::bending_torsion::{rigid_guess, Problem, SearchRange, ShootingSolver};
 use crate::robot::{Configuration, Robot};
 
@@ -139,10 +138,8 @@ impl Continuation {
     fn snap_target(&self, robot: &Robot, base: &Configuration, input: Input, v: f64, x: &[f64]) -> Result<Equilibrium> {
         let cfg = input.apply(base, v);
         let prob = Problem::new(robot, &cfg)?;
-        let (eqs, _) = self.solver.equilibria(&prob, &self.search);
-        eqs.into_iter()
-            .filter(|e| e.stability.stable)
-            .min_by(|a, b| max_abs_diff(&a.tip_angles, x).total_cmp(&max_abs_diff(&b.tip_angles, x)))
+        self.solver
+            .nearest_stable(&prob, &self.search, Some(x))
             .ok_or_else(|| Error::Continuation { at: v, reason: "no stable equilibrium found after the fold".into() })
     }
 

@@ -53,6 +53,17 @@ pub fn twist_bound(robot: &Robot, layout: &Layout, cfg: &Configuration, i: usize
 }
 
 impl ShootingSolver {
+    /// The stable equilibrium of the search at `prob` nearest `near` in tip angles (max-norm), or
+    /// without `near` the lowest-energy stable one; `None` if the search finds no stable state.
+    pub fn nearest_stable(&self, prob: &Problem, range: &SearchRange, near: Option<&[f64]>) -> Option<Equilibrium> {
+        let (found, _) = self.equilibria(prob, range);
+        let stable = found.into_iter().filter(|e| e.stability.stable);
+        match near {
+            Some(x) => stable.min_by(|a, b| max_abs_diff(&a.tip_angles, x).total_cmp(&max_abs_diff(&b.tip_angles, x))),
+            None => stable.min_by(|a, b| a.energy.total_cmp(&b.energy)),
+        }
+    }
+
     /// Every equilibrium found from a grid of starts (see [`SearchRange`]); converged ones only,
     /// deduplicated, sorted by energy. Unconverged starts are counted in the second value.
     pub fn equilibria(&self, prob: &Problem, range: &SearchRange) -> (Vec<Equilibrium>, usize) {
