@@ -26,6 +26,10 @@ pub fn from_deg(v: f64) -> f64 {
 pub fn to_deg(v: f64) -> f64 {
     v.to_degrees()
 }
+/// An angle in degrees wrapped to (−180°, 180°].
+pub fn wrap_deg(d: f64) -> f64 {
+    d - 360.0 * ((d - 180.0) / 360.0).ceil()
+}
 /// 1/mm → 1/m.
 pub fn from_per_mm(v: f64) -> f64 {
     v / MM
@@ -168,6 +172,13 @@ pub fn number(x: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wraps_angles_to_one_turn() {
+        for (d, want) in [(180.0, 180.0), (-180.0, 180.0), (190.0, -170.0), (-190.0, 170.0), (725.0, 5.0), (0.0, 0.0)] {
+            assert!((super::wrap_deg(d) - want).abs() < 1e-12, "{d} → {}", super::wrap_deg(d));
+        }
+    }
 
     #[test]
     fn round_trips_and_shows_without_float_noise() {

@@ -13,7 +13,7 @@
 use super::markers::Marker;
 use super::registration::Rigid;
 use super::stats::{stats, Stats};
-use crate::units::{to_deg, to_mm};
+use crate::units::{to_deg, to_mm, wrap_deg};
 use cannula_core::models::bending_torsion::TipSolution;
 use cannula_core::{Equilibrium, Layout};
 use nalgebra::{Matrix3, Vector3};
@@ -138,7 +138,6 @@ pub fn summarize(rows: &[RowError], mount: Option<f64>) -> ErrorStats {
         to_deg(sn.atan2(cs))
     };
     let mount = if rolls.is_empty() { None } else { Some(mount.unwrap_or_else(circular_mean)) };
-    let wrap = |d: f64| (d + 180.0).rem_euclid(360.0) - 180.0;
     let (roll_err, orient): (Vec<f64>, Vec<f64>) = match mount {
         Some(mu) => {
             let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), mu.to_radians()).into_inner();
@@ -146,7 +145,7 @@ pub fn summarize(rows: &[RowError], mount: Option<f64>) -> ErrorStats {
                 .iter()
                 .map(|(r, (meas, model))| {
                     let rel = meas * (model * turn).transpose();
-                    (wrap(r - mu).abs(), to_deg(((rel.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos()))
+                    (wrap_deg(r - mu).abs(), to_deg(((rel.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos()))
                 })
                 .unzip()
         }

@@ -8,7 +8,7 @@ use super::errors::{errors, ErrorStats, Prediction, RowError};
 use super::input_model::{motion_signs, InputModel, MotionSigns};
 use super::markers::Marker;
 use super::registration::{kabsch, Rigid};
-use crate::units::to_mm;
+use crate::units::{to_mm, wrap_deg};
 use cannula_core::models::bending_torsion::{Problem, SearchRange, ShootingSolver, TipSolution};
 use cannula_core::{Configuration, Robot, Tube};
 use rayon::prelude::*;
@@ -499,7 +499,7 @@ impl Calibration<'_, '_> {
                     r.push(w * t);
                 }
                 if let (Some(roll), Some(mu)) = (e.roll_deg, mount) {
-                    r.push(w * ((roll - mu + 180.0).rem_euclid(360.0) - 180.0));
+                    r.push(w * wrap_deg(roll - mu));
                 }
             }
         }

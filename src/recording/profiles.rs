@@ -10,7 +10,7 @@ use super::paths;
 use super::style::{model_color, model_label, tube_shade};
 use super::RecResult;
 use crate::scene::Scene;
-use crate::units::{to_deg, to_mm};
+use crate::units::{to_deg, to_mm, wrap_deg};
 use cannula_core::{ModelKind, ModelSolution, Shape};
 use rerun::RecordingStream;
 
@@ -102,12 +102,6 @@ pub fn begin(rec: &RecordingStream, scene: &Scene, charts: &Charts) -> RecResult
     Ok(())
 }
 
-/// An angle in (−180°, 180°].
-fn wrap_deg(a: f64) -> f64 {
-    let d = to_deg(a);
-    d - 360.0 * ((d - 180.0) / 360.0).ceil()
-}
-
 fn line(chart: &Chart, sh: &Shape, values: &[f64], angle: bool, color: [u8; 3]) -> rerun::LineStrips2D {
     let s: Vec<f64> = sh.s.iter().map(|&v| to_mm(v)).collect();
     rerun::LineStrips2D::new(chart.strips(&s, values, angle.then_some(360.0)))
@@ -124,16 +118,16 @@ pub fn step(rec: &RecordingStream, scene: &Scene, charts: &Charts, sol: &ModelSo
         let key = *key;
         match key {
             "phi_deg" => {
-                let v: Vec<f64> = sh.phi().into_iter().map(wrap_deg).collect();
+                let v: Vec<f64> = sh.phi().into_iter().map(|a| wrap_deg(to_deg(a))).collect();
                 rec.log(paths::profile(key, m.name()), &line(chart, sh, &v, true, c))?;
             }
             "theta_deg" => {
-                let v: Vec<f64> = sh.psi[1].iter().zip(&sh.psi[0]).map(|(a, b)| wrap_deg(a - b)).collect();
+                let v: Vec<f64> = sh.psi[1].iter().zip(&sh.psi[0]).map(|(a, b)| wrap_deg(to_deg(a - b))).collect();
                 rec.log(paths::profile(key, m.name()), &line(chart, sh, &v, true, c))?;
             }
             "psi_deg" if m != ModelKind::BendingOnly => {
                 for (i, t) in scene.robot.tubes().iter().enumerate() {
-                    let v: Vec<f64> = sh.psi[i].iter().map(|&a| wrap_deg(a)).collect();
+                    let v: Vec<f64> = sh.psi[i].iter().map(|&a| wrap_deg(to_deg(a))).collect();
                     let path = paths::profile(key, &format!("{}_{}", m.name(), t.name));
                     rec.log(path, &line(chart, sh, &v, true, tube_shade(c, i)))?;
                 }
