@@ -10,9 +10,10 @@ use cannula::measurement::registration::Rigid;
 use cannula::measurement::{fit, markers};
 use cannula::recording;
 use cannula::report::{self, Columns, Digest, JsonStream, ReportBuilder};
-use cannula::scene::{self, RunSummary, Scene, StepResult, StepSink};
+use cannula::scene::{self, RunSummary, StepResult, StepSink};
 use clap::{Parser, Subcommand, ValueEnum};
-use cli::files::{read_text, Output, DEFAULT_MAX_FILE_MIB};
+use cli::files::{Output, DEFAULT_MAX_FILE_MIB};
+use cli::loaded::{load, read_markers, Loaded};
 use cli::stdout::emit;
 use std::path::{Path, PathBuf};
 
@@ -56,7 +57,7 @@ enum Command {
         #[arg(long)]
         spawn: bool,
         /// Stream to a running Rerun viewer instead of a file (default address: the viewer's own).
-        #[arg(long, num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy", conflicts_with = "spawn")]
+        #[arg(long, num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy", conflicts_with = "spawn", value_parser = cli::viewer::parse_url)]
         connect: Option<String>,
         /// Render only steps 0 ..= K (e.g. to look at the state just before a snap).
         #[arg(long, value_name = "K")]
@@ -125,78 +126,6 @@ enum Format {
     Csv,
 }
 
-/// A scene with where it came from (for relative marker paths and error messages).
-struct Loaded {
-    scene: Scene,
-    origin: String,
-    dir: Option<PathBuf>,
-    /// The file's text (None for embedded scenes).
-    text: Option<String>,
-    max_file_mib: u64,
-}
-
-/// A scene argument: an existing path, else the name of an embedded scene.
-fn load(arg: Option<&str>, max_file_mib: u64) -> Result<Loaded> {
-    let embedded = |name: &str| -> Result<Loaded> {
-        let text = scene::embedded(name).with_context(|| {
-            format!(
-                "{name}: no such scene file, and no embedded scene of that name (embedded: {})",
-                scene::embedded::names()
-            )
-        })?;
-        let origin = format!("embedded:{name}");
-        let scene = scene::parse(text).with_context(|| format!("{origin}: invalid scene"))?;
-        Ok(Loaded { scene, origin, dir: None, text: None, max_file_mib })
-    };
-    match arg {
-        None => embedded(scene::DEFAULT),
-        Some(a) if !Path::new(a).exists() => embedded(a),
-        Some(a) => {
-            let text = read_text(Path::new(a), "scene file", max_file_mib)?;
-            let scene = scene::parse(&text).with_context(|| format!("{a}: invalid scene"))?;
-            Ok(Loaded {
-                scene,
-                origin: a.to_string(),
-                dir: Path::new(a).parent().map(Path::to_path_buf),
-                text: Some(text),
-                max_file_mib,
-            })
-        }
-    }
-}
-
-fn read_markers(l: &Loaded) -> Result<Option<Vec<markers::Marker>>> {
-    let Some(m) = &l.scene.markers else { return Ok(None) };
-    let path = match &l.dir {
-        Some(d) => d.join(&m.file),
-        None => PathBuf::from(&m.file),
-    };
-    let text = read_text(&path, "marker file (markers.file)", l.max_file_mib).with_context(|| l.origin.clone())?;
-    let rows = markers::parse(
-        &text,
-        &path.display().to_string(),
-        &m.columns,
-        &l.scene.robot,
-        m.rows.as_deref(),
-        l.scene.limits.max_configurations,
-    )
-    .with_context(|| l.origin.clone())?;
-    for (key, sel) in
-        [("registration_rows", &m.registration_rows), ("train_rows", &m.train_rows), ("test_rows", &m.test_rows)]
-    {
-        if let Some(sel) = sel {
-            sel.within(rows.len(), "the selected marker rows")
-                .map_err(|r| anyhow::anyhow!("{}: markers.{key} {r}", l.origin))?;
-        }
-    }
-    // A fixed registration: from here on the markers are in the robot's frame.
-    let rows = match &m.registration {
-        Some(reg) => rows.iter().map(|r| r.in_model_frame(reg)).collect(),
-        None => rows,
-    };
-    Ok(Some(rows))
-}
-
 fn fit(
     l: &Loaded,
     params: &[String],
@@ -205,6 +134,14 @@ fn fit(
     output: Option<&Path>,
     format: Format,
 ) -> Result<()> {
+    l.check_outputs(&[("--output", output)])?;
+    if l.scene.loads.is_some() {
+        bail!(
+            "{}: fit calibrates the unloaded model, and this scene has [loads] (which `solve` applies): its errors \
+             would not be the ones `solve` reports; remove [loads] to calibrate, then add them back",
+            l.origin
+        );
+    }
     let markers = read_markers(l)?.with_context(|| format!("{}: the scene has no [markers] section", l.origin))?;
     let (Some(original), Some(source)) = (&l.text, &l.scene.markers) else {
         bail!("{}: fit needs a scene file with a [markers] section", l.origin);
@@ -242,7 +179,7 @@ fn fit(
     }
     if let Some(file) = out_file {
         // The marker path is made absolute: the calibrated scene may live elsewhere.
-        let markers_path = l.dir.clone().unwrap_or_default().join(&source.file);
+        let markers_path = l.marker_path().unwrap_or_default();
         let markers_path = markers_path.canonicalize().ok().map(|p| p.display().to_string());
         // The registration the comparison needs: the fitted one after the scene's fixed one.
         let fixed = source.registration.unwrap_or_else(Rigid::identity);
@@ -346,6 +283,7 @@ impl StepSink for Printer<'_> {
 }
 
 fn solve(l: &Loaded, format: Format, shape: bool, summary_file: Option<&Path>) -> Result<()> {
+    l.check_outputs(&[("--summary", summary_file)])?;
     let summary_out = summary_file.map(Output::new).transpose()?;
     let markers = read_markers(l)?;
     let plan = scene::plan(&l.scene, markers.as_deref());
@@ -396,6 +334,8 @@ struct Logger<'a> {
     recorder: recording::Recorder<'a>,
     stream: &'a rerun::RecordingStream,
     file: Option<&'a Output>,
+    /// The viewer streamed to (`--connect`), checked at every drain.
+    viewer: Option<&'a str>,
     steps: usize,
     /// Why the output stopped taking data, if it did.
     failed: Option<anyhow::Error>,
@@ -405,12 +345,21 @@ impl StepSink for Logger<'_> {
     fn step(&mut self, st: &StepResult, summary: &RunSummary) -> cannula::Result<()> {
         self.recorder.step(st, summary)?;
         self.steps += 1;
-        if let (Some(file), 0) = (self.file, self.steps % DRAIN_EVERY) {
-            if let Err(e) = drain(self.stream, file) {
-                let msg = e.to_string();
-                self.failed = Some(e);
-                return Err(cannula::Error::Stopped(msg));
-            }
+        if !self.steps.is_multiple_of(DRAIN_EVERY) {
+            return Ok(());
+        }
+        let drained = match (self.file, self.viewer) {
+            (Some(file), _) => drain(self.stream, file),
+            (None, Some(url)) => match self.stream.flush_with_timeout(std::time::Duration::from_secs(10)) {
+                Err(rerun::sink::SinkFlushError::Timeout) | Ok(()) => Ok(()),
+                Err(e) => Err(anyhow::anyhow!("--connect {url}: the viewer went away ({e}); nothing more was sent")),
+            },
+            (None, None) => Ok(()),
+        };
+        if let Err(e) = drained {
+            let msg = e.to_string();
+            self.failed = Some(e);
+            return Err(cannula::Error::Stopped(msg));
         }
         Ok(())
     }
@@ -438,7 +387,18 @@ enum Sink {
 
 fn render(l: &Loaded, sink: Sink, until: Option<usize>, id: Option<String>) -> Result<()> {
     let file = match &sink {
-        Sink::File(p) => Some(Output::new(p)?),
+        Sink::File(p) => {
+            l.check_outputs(&[("--output", Some(p))])?;
+            Some(Output::new(p)?)
+        }
+        Sink::Connect(url) => {
+            cli::viewer::check_listening(url)?;
+            None
+        }
+        Sink::Spawn => None,
+    };
+    let viewer = match &sink {
+        Sink::Connect(url) => Some(url.as_str()),
         _ => None,
     };
     let mut markers = read_markers(l)?;
@@ -467,7 +427,7 @@ fn render(l: &Loaded, sink: Sink, until: Option<usize>, id: Option<String>) -> R
     let l = &Loaded { scene, origin: l.origin.clone(), dir: l.dir.clone(), text: None, max_file_mib: l.max_file_mib };
     rec.set_log_time_enabled(false);
     let recorder = recording::Recorder::begin(&rec, &l.scene, &plan).context("logging failed")?;
-    let mut logger = Logger { recorder, stream: &rec, file: file.as_ref(), steps: 0, failed: None };
+    let mut logger = Logger { recorder, stream: &rec, file: file.as_ref(), viewer, steps: 0, failed: None };
     let ran = run(l, markers, &mut logger);
     if let Some(e) = logger.failed.take() {
         std::mem::forget(rec); // its writer is gone; the process ends now
@@ -487,7 +447,10 @@ fn render(l: &Loaded, sink: Sink, until: Option<usize>, id: Option<String>) -> R
             eprintln!("wrote {shown} ({} steps, {} models)", summary.plan.steps, l.scene.models.len());
         }
         None => {
-            rec.flush_blocking().context("sending to the viewer failed")?;
+            if let Err(e) = rec.flush_with_timeout(std::time::Duration::from_secs(30)) {
+                std::mem::forget(rec); // its client may wait for a viewer that is gone
+                bail!("sending to the viewer failed: {e}");
+            }
             eprintln!("sent {} steps, {} models to the viewer", summary.plan.steps, l.scene.models.len());
         }
     }
@@ -517,9 +480,7 @@ fn main() -> std::process::ExitCode {
                 fit(&l, &params, (register, orientation_weight), split, output.as_deref(), format)
             })
         }
-        Command::Sample(args) => {
-            load(Some(&args.scene), max).and_then(|l| cli::sample::run(&l.scene, &l.origin, &args))
-        }
+        Command::Sample(args) => load(Some(&args.scene), max).and_then(|l| cli::sample::run(&l, &args)),
         Command::Scenes => {
             let mut text = String::new();
             for (name, body) in scene::EMBEDDED {

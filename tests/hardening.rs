@@ -222,7 +222,7 @@ fn interrupted_render_leaves_no_temporary_file() {
     let sweep = scene_text("snap-sweep").replace("step = 2.0", "step = 0.25");
     let s = write(&dir, "long.toml", &sweep);
     let out = dir.join("long.rrd");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_cannula"))
+    let child = Command::new(env!("CARGO_BIN_EXE_cannula"))
         .args(["render", &s, "-o", &out.display().to_string()])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -235,13 +235,18 @@ fn interrupted_render_leaves_no_temporary_file() {
         std::thread::sleep(Duration::from_millis(20));
     }
     std::thread::sleep(Duration::from_millis(300));
+    terminated_leaving_only(child, &dir, "long.toml");
+}
+
+/// Sends SIGTERM to `child`, which must exit with 130 and leave only `keep` in `dir`.
+fn terminated_leaving_only(mut child: std::process::Child, dir: &Path, keep: &str) {
     let killed = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
     assert!(killed.success());
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130), "status {status:?}");
     let left: Vec<String> =
-        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert_eq!(left, vec!["long.toml".to_string()], "left behind: {left:?}");
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(left, vec![keep.to_string()], "left behind: {left:?}");
 }
 
 #[test]
@@ -347,4 +352,351 @@ fn a_full_disk_is_reported_as_such() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains(&target) && err.contains("no space left on device"), "{err}");
     assert!(left.is_empty(), "left {left:?}");
+}
+
+/// Bytes of every regular file in `dir` by name (to show inputs untouched and nothing added).
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| std::fs::symlink_metadata(p).map(|m| m.is_file()).unwrap_or(false))
+        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+        .collect();
+    v.sort();
+    v
+}
+
+/// A two-tube scene (the full-overlap robot) with six synthetic marker rows in `m.csv`.
+fn scene_with_markers(dir: &Path) -> String {
+    let mut csv =
+        String::from("alpha_deg_outer,alpha_deg_inner,beta_mm_outer,beta_mm_inner,tip_x_mm,tip_y_mm,tip_z_mm\n");
+    for k in 0..6 {
+        csv.push_str(&format!("0,{},-93.5,-208.5,{},{},150\n", 30 * k, k, 2 * k));
+    }
+    write(dir, "m.csv", &csv);
+    let text = scene_text("full-overlap");
+    let head = &text[..text.find("configurations").unwrap()];
+    write(dir, "scene.toml", &format!("{head}\n[markers]\nfile = \"m.csv\"\n"))
+}
+
+/// The item-1 cases of the hardening issue: every way of naming an input (or another output of
+/// the same run) as an output is refused before any work, with both files named; the inputs are
+/// byte-identical afterwards and nothing is left behind.
+#[test]
+fn an_output_never_replaces_an_input_or_another_output() {
+    let dir = scratch("clobber");
+    let scene = scene_with_markers(&dir);
+    let d = |name: &str| dir.join(name).display().to_string();
+    std::os::unix::fs::symlink(dir.join("scene.toml"), dir.join("link.toml")).unwrap();
+    std::fs::hard_link(dir.join("m.csv"), dir.join("hard.csv")).unwrap();
+    let dotted = format!("{}/./scene.toml", dir.display());
+    let up = format!("{}/../{}/m.csv", dir.display(), dir.file_name().unwrap().to_string_lossy());
+    let before = snapshot(&dir);
+    let fit = |out: &str| {
+        vec!["fit".to_string(), scene.clone(), "--params".into(), "kappa:inner".into(), "-o".into(), out.into()]
+    };
+    let cases: Vec<(Vec<String>, Vec<String>)> = vec![
+        (fit(&d("m.csv")), vec!["marker file (markers.file)".into(), d("m.csv")]),
+        (fit(&up), vec!["marker file".into()]),
+        (fit(&d("hard.csv")), vec!["marker file".into()]),
+        (fit(&scene), vec!["the scene file".into()]),
+        (fit(&dotted), vec!["the scene file".into(), scene.clone()]),
+        (fit(&d("link.toml")), vec!["the scene file".into()]),
+        (
+            vec!["sample".into(), scene.clone(), "--count".into(), "10".into(), "-o".into(), scene.clone()],
+            vec!["--output".into(), "the scene file".into()],
+        ),
+        (
+            vec!["render".into(), scene.clone(), "-o".into(), d("link.toml")],
+            vec!["--output".into(), "the scene file".into()],
+        ),
+        (
+            vec!["solve".into(), scene.clone(), "--summary".into(), d("m.csv")],
+            vec!["--summary".into(), "marker file".into()],
+        ),
+        (
+            vec![
+                "sample".into(),
+                "three-tube".into(),
+                "--count".into(),
+                "100".into(),
+                "-o".into(),
+                d("same.out"),
+                "--recording".into(),
+                d("same.out"),
+            ],
+            vec!["--output and --recording".into(), d("same.out")],
+        ),
+        (
+            vec![
+                "sample".into(),
+                "three-tube".into(),
+                "--count".into(),
+                "100".into(),
+                "-o".into(),
+                d("same.out"),
+                "--recording".into(),
+                format!("{}/./same.out", dir.display()),
+            ],
+            vec!["name the same file".into()],
+        ),
+    ];
+    for (args, needles) in &cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let needles: Vec<&str> = needles.iter().map(String::as_str).collect();
+        let start = Instant::now();
+        refused(&args, &needles, &dir, &["scene.toml", "m.csv", "link.toml", "hard.csv"]);
+        assert!(start.elapsed() < Duration::from_secs(5), "{args:?}: refused only after {:?}", start.elapsed());
+        assert_eq!(snapshot(&dir), before, "{args:?} changed an input");
+    }
+    // The files are intact and still the scene's inputs: a normal solve reads them.
+    let out = run(&["solve", &scene, "--format", "csv"], Duration::from_secs(120));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 48, ..Default::default() })]
+
+    /// Output paths drawn among the run's own inputs, spelled in many ways, for every command
+    /// that writes: always refused (exit 1, both files named), inputs byte-identical.
+    #[test]
+    fn outputs_drawn_among_the_inputs_are_refused(cmd in 0usize..5, which in 0usize..8) {
+        let dir = scratch(&format!("prop-{cmd}-{which}"));
+        let scene = scene_with_markers(&dir);
+        std::os::unix::fs::symlink(dir.join("scene.toml"), dir.join("link.toml")).unwrap();
+        std::os::unix::fs::symlink(dir.join("m.csv"), dir.join("mlink.csv")).unwrap();
+        std::fs::hard_link(dir.join("scene.toml"), dir.join("hard.toml")).unwrap();
+        let base = dir.display().to_string();
+        let last = dir.file_name().unwrap().to_string_lossy().into_owned();
+        let spellings = [
+            format!("{base}/scene.toml"),
+            format!("{base}/./scene.toml"),
+            format!("{base}/../{last}/scene.toml"),
+            format!("{base}/link.toml"),
+            format!("{base}/hard.toml"),
+            format!("{base}/m.csv"),
+            format!("{base}//./m.csv"),
+            format!("{base}/mlink.csv"),
+        ];
+        let target = spellings[which].clone();
+        let args: Vec<String> = match cmd {
+            0 => vec!["render".into(), scene.clone(), "-o".into(), target],
+            1 => vec!["solve".into(), scene.clone(), "--summary".into(), target],
+            2 => vec!["fit".into(), scene.clone(), "--params".into(), "kappa:inner".into(), "-o".into(), target],
+            3 => vec!["sample".into(), scene.clone(), "--count".into(), "10".into(), "-o".into(), target],
+            _ => vec!["sample".into(), scene.clone(), "--count".into(), "10".into(), "-o".into(), format!("{base}/s.parquet"), "--recording".into(), target],
+        };
+        let before = snapshot(&dir);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let what = if which >= 5 { "the marker file" } else { "the scene file" };
+        refused(&args, &[what, "refusing to replace an input"], &dir, &["scene.toml", "m.csv", "link.toml", "mlink.csv", "hard.toml"]);
+        proptest::prop_assert_eq!(snapshot(&dir), before);
+    }
+}
+
+/// A one-tube scene (the full-overlap outer tube alone).
+fn one_tube(dir: &Path) -> String {
+    let text = scene_text("full-overlap");
+    let outer = &text[text.find("[[tubes]]").unwrap()..text.find("[[tubes]]\nname = \"inner\"").unwrap()];
+    write(
+        dir,
+        "one.toml",
+        &format!(
+            "name = \"one\"\n{outer}\n[models]\nrun = [\"bending_torsion\"]\n\n[actuation]\nalpha_deg = [0.0]\nbeta_mm = [-93.5]\n"
+        ),
+    )
+}
+
+/// A shard of 10¹⁰ rows on one grid line (one tube): memory stays bounded while it runs (it is
+/// written in blocks as they are solved), and an interrupt leaves no temporary file.
+#[test]
+fn a_huge_shard_runs_in_bounded_memory_and_leaves_nothing_when_stopped() {
+    if !Path::new("/proc/self/status").exists() {
+        eprintln!("skipped: no /proc to read memory from");
+        return;
+    }
+    let dir = scratch("huge");
+    let one = one_tube(&dir);
+    let out = dir.join("s.parquet").display().to_string();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["sample", &one, "--grid", "10000000000", "-o", &out])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status_file = format!("/proc/{}/status", child.id());
+    let start = Instant::now();
+    let mut peak_kb = 0u64;
+    let mut saw_tmp = false;
+    while start.elapsed() < Duration::from_secs(12) {
+        if let Some(st) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            use std::io::Read;
+            child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+            panic!("the 10^10-row shard ended early ({st:?}): {err}");
+        }
+        if let Ok(text) = std::fs::read_to_string(&status_file) {
+            if let Some(v) = text.lines().find_map(|l| l.strip_prefix("VmHWM:")) {
+                peak_kb = peak_kb.max(v.trim().trim_end_matches("kB").trim().parse().unwrap_or(0));
+            }
+        }
+        saw_tmp |= std::fs::read_dir(&dir).unwrap().any(|e| e.unwrap().file_name().to_string_lossy().contains(".tmp-"));
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert!(saw_tmp, "the shard was not being written");
+    // Rows held at once: a 2^16-row block and a Parquet row group (2^20 rows of ~200 bytes).
+    assert!(peak_kb < 600_000, "peak memory {peak_kb} kB: grows with the shard");
+    terminated_leaving_only(child, &dir, "one.toml");
+}
+
+/// Everything that can be checked is checked before the first solve: bad outputs, accuracies
+/// below the integrator's reach, empty or oversized studies, a design axis given twice, each with
+/// a message that says what is wrong (no saturated counts, no NaN).
+#[test]
+fn sample_checks_everything_before_solving() {
+    let dir = scratch("sample-checks");
+    let sub = dir.join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    let pq = dir.join("s.parquet").display().to_string();
+    let keep = ["sub"];
+    let quick = |args: &[&str], needles: &[&str]| {
+        let start = Instant::now();
+        refused(args, needles, &dir, &keep);
+        assert!(start.elapsed() < Duration::from_secs(3), "{args:?}: refused only after {:?}", start.elapsed());
+    };
+    let s = sub.display().to_string();
+    quick(&["sample", "three-tube", "--count", "2000", "-o", &pq, "--recording", &s], &[&s, "is a directory"]);
+    quick(
+        &["sample", "three-tube", "--count", "2000", "-o", &pq, "--recording", "/dev/null"],
+        &["/dev/null", "not a regular file"],
+    );
+    quick(
+        &["sample", "three-tube", "-o", &pq, "--accuracy-m", "1e-30"],
+        &["--accuracy-m = 1e-30", "for this robot", "rounding"],
+    );
+    // Just above the floor (5e-14 m per metre of the longest tube: 1.35e-14 m here) is reached.
+    let ok =
+        run(&["sample", "three-tube", "--count", "20", "-o", &pq, "--accuracy-m", "2e-14"], Duration::from_secs(60));
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    std::fs::remove_file(&pq).unwrap();
+    let out = run(&["sample", "three-tube", "--count", "0", "-o", &pq], Duration::from_secs(5));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--count = 0") && !err.contains("accuracy"), "{err}");
+    quick(
+        &[
+            "sample",
+            "snap-sweep",
+            "--grid",
+            "100000",
+            "--design",
+            "kappa_per_m:outer=2..12",
+            "--design",
+            "kappa_per_m:inner=2..12",
+            "--design",
+            "curved_length_mm:inner=10..50",
+            "-o",
+            &pq,
+        ],
+        &["100000^5 rows", "more than the limit of 10^10"],
+    );
+    let out = run(
+        &["sample", "snap-sweep", "--grid", "100000", "--design", "kappa_per_m:outer=2..12", "-o", &pq],
+        Duration::from_secs(5),
+    );
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("18446744073709551615"));
+    quick(
+        &[
+            "sample",
+            "snap-sweep",
+            "--grid",
+            "3",
+            "--design",
+            "kappa_per_m:inner=2..12",
+            "--design",
+            "kappa_per_m:inner=3..4",
+            "-o",
+            &pq,
+        ],
+        &["kappa_per_m_inner", "already given", "kappa_per_m:inner=2..12"],
+    );
+    quick(
+        &[
+            "sample",
+            "three-tube",
+            "--count",
+            "3000000",
+            "-o",
+            &pq,
+            "--recording",
+            &dir.join("r.rrd").display().to_string(),
+        ],
+        &["--recording", "3000000 rows", "at most 2000000"],
+    );
+}
+
+/// `fit` refuses an underdetermined problem, naming both counts, before it solves anything.
+#[test]
+fn an_underdetermined_fit_is_refused() {
+    let dir = scratch("underdetermined");
+    let scene = scene_with_markers(&dir);
+    let params = "ratio,kappa:outer,kappa:inner,stiffness:inner,offset:inner,lag:inner,beta_lag:inner,play:inner,beta_play:inner";
+    refused(
+        &["fit", &scene, "--params", params, "--register", "--train", "0..3", "--test", "3..6"],
+        &["underdetermined", "15 unknowns", "9 parameters", "6 of the registration", "9 residuals", "3 training rows"],
+        &dir,
+        &["scene.toml", "m.csv"],
+    );
+}
+
+/// A load sweep is bounded by `limits.max_load_number` at the largest scale it reaches, as a
+/// direct load of that size is (0.3 N × 20 = 6 N is refused either way).
+#[test]
+fn a_load_sweep_is_limited_at_its_largest_scale() {
+    let dir = scratch("load-sweep");
+    let text = scene_text("tip-load");
+    let swept = text.replace("to = 1.0, step = 0.1", "to = 20.0, step = 1.0");
+    assert_ne!(swept, text, "tip-load sweeps the load scale to 1.0 in steps of 0.1");
+    let s = write(&dir, "s.toml", &swept);
+    refused(
+        &["solve", &s],
+        &["loads.tip_force_n", "× 20 (actuation.sweep.to)", "limits.max_load_number"],
+        &dir,
+        &["s.toml"],
+    );
+    let direct = write(&dir, "d.toml", &text.replace("tip_force_n = [0.3, 0.0, 0.0]", "tip_force_n = [6.0, 0.0, 0.0]"));
+    refused(&["solve", &direct], &["loads.tip_force_n", "limits.max_load_number"], &dir, &["s.toml", "d.toml"]);
+    let huge = write(&dir, "h.toml", &text.replace("to = 1.0, step = 0.1", "to = 1e6, step = 1e5"));
+    refused(&["solve", &huge], &["× 1000000 (actuation.sweep.to)"], &dir, &["s.toml", "d.toml", "h.toml"]);
+}
+
+/// `--connect` to an address where no viewer listens ends at once with a message saying what
+/// to do; a malformed address is a usage error.
+#[test]
+fn connecting_to_no_viewer_fails_fast() {
+    let dir = scratch("connect");
+    // A port that nothing listens on: bind one, note it, close it.
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let start = Instant::now();
+    refused(&["render", "three-tube", "--connect", &url], &[&url, "no Rerun viewer answers", "--spawn"], &dir, &[]);
+    assert!(start.elapsed() < Duration::from_secs(5), "took {:?}", start.elapsed());
+    let out = run(&["render", "three-tube", "--connect", "http//nonsense"], Duration::from_secs(5));
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("rerun+http://HOST:PORT/proxy"));
+}
+
+/// `fit` calibrates the unloaded model: a scene with [loads] is refused, not fitted without
+/// them (its errors would differ from what `solve` reports for the same scene).
+#[test]
+fn fit_refuses_a_loaded_scene() {
+    let dir = scratch("fit-loads");
+    let scene = scene_with_markers(&dir);
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let loaded = write(&dir, "loaded.toml", &format!("{text}\n[loads]\ntip_force_n = [0.0, 0.0, 0.01]\n"));
+    refused(
+        &["fit", &loaded, "--params", "kappa:inner"],
+        &["loaded.toml", "[loads]", "unloaded model"],
+        &dir,
+        &["scene.toml", "m.csv", "loaded.toml"],
+    );
 }

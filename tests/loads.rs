@@ -87,6 +87,31 @@ fn load_sweep_json_balances_forces_and_returns_to_the_unloaded_shape() {
     assert!(v["snaps"].as_array().unwrap().is_empty());
 }
 
+/// A force ramp that folds nothing reports no snap, and the way back stays on the branch: the
+/// −1 N case of `tip-load` (load number well under the limit) reported two "snaps" whose states
+/// agreed to 1e-6 rad, from steps refused because the predictor missed.
+#[test]
+fn a_snap_free_force_ramp_reports_no_snap() {
+    let dir = scratch("no-false-snap");
+    let text = std::fs::read_to_string(repo("scenes/tip-load.toml")).unwrap();
+    let edited = text.replace("tip_force_n = [0.3, 0.0, 0.0]", "tip_force_n = [-1.0, 0.0, 0.0]");
+    assert_ne!(edited, text);
+    let s = dir.join("minus.toml");
+    std::fs::write(&s, edited).unwrap();
+    let o = bin().args(["solve", s.to_str().unwrap(), "--format", "json"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["snaps"].as_array().unwrap().is_empty(), "snaps: {}", v["snaps"]);
+    let steps = v["steps"].as_array().unwrap();
+    let tip = |k: usize| {
+        let m = &steps[k]["models"][1];
+        vec3(&m["equilibria"][m["selected"].as_u64().unwrap() as usize]["tip_m"])
+    };
+    for k in 0..10 {
+        assert!(dist(tip(k), tip(20 - k)) < 1e-9, "step {k} and {} differ: the way back left the branch", 20 - k);
+    }
+}
+
 #[test]
 fn the_recording_draws_loads_compliance_and_the_unloaded_shape() {
     let dir = scratch("rec");

@@ -5,6 +5,7 @@
 
 use anyhow::{bail, Context, Result};
 use std::io::Read;
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -156,4 +157,64 @@ impl Drop for Output {
             p.retain(|x| x != &self.tmp);
         }
     }
+}
+
+/// What a path names, compared as files: an existing file by its device and inode (after
+/// symlinks: a link to a file, a hard link and a `./` spelling are that file); a file not yet
+/// there by its directory's device and inode and its name.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum FileId {
+    Existing(u64, u64),
+    New(u64, u64, std::ffi::OsString),
+}
+
+impl FileId {
+    fn of(path: &Path) -> Option<FileId> {
+        if let Ok(m) = std::fs::metadata(path) {
+            return Some(FileId::Existing(m.dev(), m.ino()));
+        }
+        let name = path.file_name()?.to_os_string();
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let d = std::fs::metadata(dir).ok()?;
+        Some(FileId::New(d.dev(), d.ino(), name))
+    }
+}
+
+/// A file a command reads or writes, with the words that name it in messages (`"the scene
+/// file"`, `"--output"`).
+pub struct Named<'a> {
+    /// How the file is called in messages.
+    pub what: &'a str,
+    /// Its path as given.
+    pub path: &'a Path,
+}
+
+/// Refuses, before any work, an output that is one of the run's inputs or another of its
+/// outputs (compared as files, see [`FileId`]): the message names both.
+pub fn distinct(inputs: &[Named], outputs: &[Named]) -> Result<()> {
+    let ins: Vec<_> = inputs.iter().map(|n| (n, FileId::of(n.path))).collect();
+    let mut seen: Vec<(&Named, FileId)> = Vec::new();
+    for out in outputs {
+        let Some(id) = FileId::of(out.path) else { continue };
+        if let Some((input, _)) = ins.iter().find(|(_, i)| i.as_ref() == Some(&id)) {
+            bail!(
+                "{}: {} is {} {} (the same file); refusing to replace an input: choose another path",
+                out.path.display(),
+                out.what,
+                input.what,
+                input.path.display()
+            );
+        }
+        if let Some((other, _)) = seen.iter().find(|(_, o)| *o == id) {
+            bail!(
+                "{}: {} and {} ({}) name the same file; give each output its own path",
+                out.path.display(),
+                other.what,
+                out.what,
+                other.path.display()
+            );
+        }
+        seen.push((out, id));
+    }
+    Ok(())
 }

@@ -3,16 +3,17 @@
 //! blocks of rows from the study (`cannula::study`) into the Parquet writer, writes atomically.
 
 use super::files::Output;
+use super::loaded::Loaded;
 use anyhow::{bail, Context, Result};
 use cannula::recording::study::{self as rec_study, Cloud};
 use cannula::report::parquet::StudyWriter;
 use cannula::scene::Scene;
-use cannula::study::{DesignAxis, DesignParam, Sampling, Study};
+use cannula::study::{min_accuracy, DesignAxis, DesignParam, Sampling, Study};
 use cannula_core::batch::{BatchSolver, Follow};
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// Rows evaluated and written per block (bounds memory; one Parquet row group each).
+/// Rows evaluated and written per block (bounds memory, whatever the shard's size).
 pub const BLOCK_ROWS: u64 = 1 << 16;
 
 /// Largest study (rows over all shards): 10¹⁰.
@@ -104,25 +105,47 @@ fn shard(text: &str) -> Result<(u64, u64)> {
     Ok((k, n))
 }
 
-/// Runs `cannula sample` on a loaded scene.
-pub fn run(scene: &Scene, origin: &str, a: &SampleArgs) -> Result<()> {
+/// Runs `cannula sample` on a loaded scene. Everything that can be checked without solving —
+/// flags, the study's size, both outputs — is checked before the first solve.
+pub fn run(l: &Loaded, a: &SampleArgs) -> Result<()> {
+    let (scene, origin) = (&l.scene, l.origin.as_str());
     if scene.loads.is_some() {
         bail!("{origin}: sample solves the unloaded bending-and-torsion model; this scene has [loads]");
     }
     let (k, n) = shard(&a.shard)?;
+    let target = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{}-{k}-of-{n}.parquet", scene.name)));
+    l.check_outputs(&[("--output", Some(&target)), ("--recording", a.recording.as_deref())])?;
+    let out = Output::new(&target)?;
+    let recording = a.recording.as_deref().map(Output::new).transpose()?;
     let (lo, hi) = range(&a.alpha_deg, "--alpha-deg", "deg")?;
     if !(a.beta_span_mm.is_finite() && a.beta_span_mm >= 0.0) {
         bail!("--beta-span-mm = {}: must be finite and ≥ 0 [mm]", a.beta_span_mm);
     }
-    if !(a.accuracy_m.is_finite() && a.accuracy_m > 0.0) {
-        bail!("--accuracy-m = {}: must be finite and > 0 [m]", a.accuracy_m);
+    let finest = min_accuracy(&scene.robot);
+    if !(a.accuracy_m.is_finite() && a.accuracy_m >= finest) {
+        bail!(
+            "--accuracy-m = {:e}: must be a finite number ≥ {finest:.1e} [m] for this robot (finer is below what \
+             the integrator's rounding error lets it reach)",
+            a.accuracy_m
+        );
     }
     let sampling = match (a.grid, a.count) {
         (Some(0), _) => bail!("--grid = 0: need at least one point per axis"),
+        (None, Some(0)) => bail!("--count = 0: need at least one row"),
         (Some(p), _) => Sampling::Grid { per_axis: p },
         (None, c) => Sampling::Random { count: c.unwrap_or(10_000) },
     };
     let design = a.design.iter().map(|d| design_axis(scene, d)).collect::<Result<Vec<_>>>()?;
+    for (j, d) in design.iter().enumerate() {
+        if let Some(first) = design[..j].iter().position(|e| e.param == d.param) {
+            bail!(
+                "--design {:?}: the axis {} is already given by --design {:?}; each design parameter is one axis",
+                a.design[j],
+                d.column,
+                a.design[first]
+            );
+        }
+    }
     // The scene's bound on how far a curve may bend holds over the design ranges too.
     for (i, t) in scene.robot.tubes().iter().enumerate() {
         let widest = |pick: &dyn Fn(&DesignParam) -> bool, own: f64| {
@@ -153,7 +176,20 @@ pub fn run(scene: &Scene, origin: &str, a: &SampleArgs) -> Result<()> {
     let robot = &scene.robot;
     let total = study.count(robot);
     if total > MAX_ROWS {
-        bail!("the study has {total} rows (more than {MAX_ROWS}); lower --count or --grid");
+        let rows = match sampling {
+            Sampling::Grid { per_axis } => format!("{per_axis}^{} rows", study.axes(robot)),
+            Sampling::Random { count } => format!("{count} rows"),
+        };
+        bail!("the study has {rows}, more than the limit of 10^10; lower --count or --grid");
+    }
+    let rows = study.shard(robot, k, n);
+    if recording.is_some() && rows.end - rows.start > rec_study::MAX_TIPS {
+        bail!(
+            "--recording: this shard has {} rows; a recording of the tip cloud holds at most {} (split the study \
+             with --shard, or leave out --recording)",
+            rows.end - rows.start,
+            rec_study::MAX_TIPS
+        );
     }
     // The step for the accuracy, chosen on rows spread over the whole study (the same in every
     // shard).
@@ -161,9 +197,6 @@ pub fn run(scene: &Scene, origin: &str, a: &SampleArgs) -> Result<()> {
         .solver_for(robot, &base, a.accuracy_m)?
         .with_context(|| format!("--accuracy-m {}: not reached with steps ≥ 10 µm [m]", a.accuracy_m))?;
     study.batch = BatchSolver { solver, search: cannula::study::ROW_SEARCH, ..BatchSolver::default() };
-    let rows = study.shard(robot, k, n);
-    let target = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{}-{k}-of-{n}.parquet", scene.name)));
-    let out = Output::new(&target)?;
     let file = std::fs::File::create(out.tmp()).map_err(|e| out.explain(e))?;
     let meta = vec![
         ("cannula.scene".to_string(), scene.name.clone()),
@@ -179,26 +212,23 @@ pub fn run(scene: &Scene, origin: &str, a: &SampleArgs) -> Result<()> {
     let started = Instant::now();
     let mut cloud = Cloud::default();
     let (mut unstable, mut lost, mut unconverged) = (0u64, 0u64, 0u64);
-    let mut at = rows.start;
-    while at < rows.end {
-        // Blocks on chunk boundaries so that a grid line is never split.
-        let end = (at + BLOCK_ROWS.div_ceil(study.chunk()) * study.chunk()).min(rows.end);
-        let block = study.evaluate(robot, &base, at..end, &|d| bar.inc(d))?;
-        for e in &block {
+    let write_err = |e: parquet::errors::ParquetError| anyhow::anyhow!("{}: cannot write: {e}", target.display());
+    study.for_each_block((robot, &base), rows.clone(), BLOCK_ROWS, &|d| bar.inc(d), |block| -> Result<()> {
+        for e in block {
             let s = &e.row.solution;
             unstable += u64::from(!s.stability.stable);
             unconverged += u64::from(!s.convergence.converged);
             lost += u64::from(e.row.follow == Follow::Lost);
         }
-        writer.write(&block).map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", target.display()))?;
-        if a.recording.is_some() {
-            cloud.extend(&block);
+        writer.write(block).map_err(write_err)?;
+        if recording.is_some() {
+            cloud.extend(block);
         }
-        at = end;
-    }
+        Ok(())
+    })?;
     bar.finish_and_clear();
     use std::io::Write;
-    let mut buf = writer.finish().map_err(|e| anyhow::anyhow!("{}: cannot write: {e}", target.display()))?;
+    let mut buf = writer.finish().map_err(write_err)?;
     buf.flush().map_err(|e| out.explain(e))?;
     drop(buf);
     let secs = started.elapsed().as_secs_f64();
@@ -212,20 +242,13 @@ pub fn run(scene: &Scene, origin: &str, a: &SampleArgs) -> Result<()> {
         study.batch.solver.max_step * 1e3,
         a.accuracy_m
     );
-    if let Some(path) = &a.recording {
-        write_recording(scene, &study, &cloud, path, (k, n))?;
+    if let Some(out) = recording {
+        write_recording(scene, &study, &cloud, out, (k, n))?;
     }
     Ok(())
 }
 
-fn write_recording(
-    scene: &Scene,
-    study: &Study,
-    cloud: &Cloud,
-    path: &std::path::Path,
-    (k, n): (u64, u64),
-) -> Result<()> {
-    let out = Output::new(path)?;
+fn write_recording(scene: &Scene, study: &Study, cloud: &Cloud, out: Output, (k, n): (u64, u64)) -> Result<()> {
     let rec = rerun::RecordingStreamBuilder::new(cannula::recording::APP_ID)
         .recording_id(format!("cannula-study-{}-{k}-of-{n}", scene.name))
         .batcher_config(cannula::recording::batcher_config())

@@ -562,6 +562,47 @@ fn termination_text(t: &levenberg_marquardt::TerminationReason) -> String {
     }
 }
 
+/// Refuses a fit with more unknowns (parameters, the registration's 6, the roll mount's 1) than
+/// residuals (3 per training row, and with an orientation weight one per measured tangent and
+/// roll): its parameters would not be determined by the data.
+fn underdetermined(robot: &Robot, markers: &[Marker], spec: &FitSpec) -> Result<()> {
+    let rows = spec.train.iter().filter_map(|&r| markers.get(r));
+    let (mut tangents, mut rolls) = (0, 0);
+    for m in rows {
+        tangents += usize::from(m.tangent.is_some());
+        rolls += usize::from(m.roll_axis.is_some());
+    }
+    let weighted = spec.orientation_weight > 0.0;
+    let residuals = 3 * spec.train.len() + if weighted { tangents + rolls } else { 0 };
+    let registration = if spec.register { 6 } else { 0 };
+    let mount = usize::from(weighted && rolls > 0);
+    let unknowns = spec.params.len() + registration + mount;
+    if unknowns > residuals {
+        let mut parts = vec![format!("{} parameters ({})", spec.params.len(), {
+            let names: Vec<String> = spec.params.iter().map(|p| p.name(robot)).collect();
+            names.join(", ")
+        })];
+        if registration > 0 {
+            parts.push("6 of the registration (--register)".into());
+        }
+        if mount > 0 {
+            parts.push("1 roll mount".into());
+        }
+        let mut res = format!("{} training rows × 3 tip coordinates", spec.train.len());
+        if weighted {
+            res.push_str(&format!(" + {tangents} tangents + {rolls} rolls"));
+        }
+        return Err(MeasurementError::Fit {
+            reason: format!(
+                "underdetermined: {unknowns} unknowns ({}) but only {residuals} residuals ({res}); add training rows \
+                 (--train) or fit fewer parameters",
+                parts.join(" + ")
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Fits `spec.params` to the training rows and reports both subsets before and after.
 pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec) -> Result<FitOutcome> {
     if spec.params.is_empty() {
@@ -578,6 +619,7 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
     if spec.train.iter().any(|r| spec.test.contains(r)) {
         return Err(MeasurementError::Fit { reason: "training and test rows overlap".into() });
     }
+    underdetermined(robot, markers, spec)?;
     let pred = Predictor::new(markers, spec.solver);
     let nominal: Vec<f64> = spec.params.iter().map(|p| p.get(robot, input)).collect();
     for (p, v) in spec.params.iter().zip(&nominal) {

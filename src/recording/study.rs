@@ -19,6 +19,9 @@ pub const DESIGN: &str = "design/points";
 /// Entity of the legend.
 pub const LEGEND: &str = "study/legend";
 
+/// Most rows a study recording draws (about 60 MB of points: more than the viewer shows usefully).
+pub const MAX_TIPS: u64 = 2_000_000;
+
 /// What the recording keeps of each row (a few bytes: a shard of 10⁶ rows fits in memory).
 #[derive(Debug, Clone, Default)]
 pub struct Cloud {

@@ -29,6 +29,19 @@ pub fn parse(text: &str) -> Result<Scene> {
     let robot = robot(&f.tubes, &limits)?;
     let loads = f.loads.as_ref().map(|l| loads(l, &robot, &limits)).transpose()?;
     let actuation = actuation(&f.actuation, &robot, &limits, loads.is_some())?;
+    // A load sweep reaches its largest scale: the loads are bounded there, not only at scale 1.
+    if let (Some(l), Actuation::Sweep { input: LoadedInput::LoadScale, values, .. }) = (&loads, &actuation) {
+        let (at, key) = match (values.first(), values.iter().copied().fold(0.0_f64, |a, v| a.max(v.abs()))) {
+            (Some(first), top) if first.abs() == top => (top * first.signum(), "actuation.sweep.from"),
+            (_, top) => (top, "actuation.sweep.to"),
+        };
+        let g = f
+            .loads
+            .as_ref()
+            .and_then(|l| l.gravity_m_per_s2.as_ref())
+            .map_or(0.0, |v| v.iter().map(|x| x * x).sum::<f64>().sqrt());
+        check_load_number((l, g), &robot, &limits, (at, Some(key)))?;
+    }
     if f.models.run.is_empty() {
         return Err(SceneError::field("models.run", None, "lists no model"));
     }
@@ -379,6 +392,42 @@ fn markers(m: &MarkersFile, n: usize) -> Result<MarkerSource> {
     })
 }
 
+/// Bounded work: a load that would fold the softest tube many times over is refused. The loads
+/// are checked at `scale` times their value (a load sweep's largest scale, named by `via`).
+fn check_load_number(
+    (loads, g): (&Loads, f64),
+    robot: &Robot,
+    limits: &Limits,
+    (scale, via): (f64, Option<&str>),
+) -> Result<()> {
+    let (ei, len) = robot
+        .tubes()
+        .iter()
+        .map(|t| (t.bending_stiffness, t.length()))
+        .fold((f64::INFINITY, 0.0_f64), |(e, l), (te, tl)| (e.min(te), l.max(tl)));
+    let weight: f64 = loads.distributed.iter().map(|w| w.norm()).sum();
+    for (key, unit, v, load_number) in [
+        ("tip_force_n", Unit::N, loads.tip_force.norm(), loads.tip_force.norm() * len * len / ei),
+        ("tip_moment_nm", Unit::Nm, loads.tip_moment.norm(), loads.tip_moment.norm() * len / ei),
+        ("gravity_m_per_s2", Unit::MPerS2, g, weight * len.powi(3) / ei),
+    ] {
+        let load_number = load_number * scale.abs();
+        if load_number > limits.max_load_number {
+            let scaled = via.map(|v| format!(" × {} ({v})", number(scale))).unwrap_or_default();
+            return Err(SceneError::field(
+                format!("loads.{key}"),
+                Some(format!("|{}| = {}{scaled}", key, show(v, unit))),
+                format!(
+                    "is {load_number:.3e} in units of the softest tube's stiffness (F L²/EI, M L/EI or w L³/EI with L = {}), more than limits.max_load_number = {}; raise the limit in [limits] if this is meant",
+                    show(len, Unit::Mm),
+                    limits.max_load_number
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The `[loads]` section: three components per vector, finite; densities positive.
 fn loads(l: &LoadsFile, robot: &Robot, limits: &Limits) -> Result<Loads> {
     let n = robot.len();
@@ -412,29 +461,6 @@ fn loads(l: &LoadsFile, robot: &Robot, limits: &Limits) -> Result<Loads> {
         tip_moment: vector("tip_moment_nm", &l.tip_moment_nm, Unit::Nm)?,
         distributed: Loads::weights(robot, &density, g),
     };
-    // Bounded work: a load that would fold the softest tube many times over is refused.
-    let (ei, len) = robot
-        .tubes()
-        .iter()
-        .map(|t| (t.bending_stiffness, t.length()))
-        .fold((f64::INFINITY, 0.0_f64), |(e, l), (te, tl)| (e.min(te), l.max(tl)));
-    let weight: f64 = loads.distributed.iter().map(|w| w.norm()).sum();
-    for (key, unit, v, number) in [
-        ("tip_force_n", Unit::N, loads.tip_force.norm(), loads.tip_force.norm() * len * len / ei),
-        ("tip_moment_nm", Unit::Nm, loads.tip_moment.norm(), loads.tip_moment.norm() * len / ei),
-        ("gravity_m_per_s2", Unit::MPerS2, g.norm(), weight * len.powi(3) / ei),
-    ] {
-        if number > limits.max_load_number {
-            return Err(SceneError::field(
-                format!("loads.{key}"),
-                Some(format!("|{}| = {}", key, show(v, unit))),
-                format!(
-                    "is {number:.3e} in units of the softest tube's stiffness (F L²/EI, M L/EI or w L³/EI with L = {}), more than limits.max_load_number = {}; raise the limit in [limits] if this is meant",
-                    show(len, Unit::Mm),
-                    limits.max_load_number
-                ),
-            ));
-        }
-    }
+    check_load_number((&loads, g.norm()), robot, limits, (1.0, None))?;
     Ok(loads)
 }

@@ -27,6 +27,17 @@ use std::ops::Range;
 /// it finds none is reported as `lost`. `--equilibria` counts with the default search.
 pub const ROW_SEARCH: SearchRange = SearchRange { per_turn: 8, half_width: None, max_starts: 64 };
 
+/// Finest tip accuracy a study may ask for, per metre of the longest tube [m/m]: below it the
+/// step ladder compares solves whose difference is rounding error, and descends to the smallest
+/// step on every probe before saying so (three-tube, 0.3 m: 1e-14 m is reached at 1.1 mm steps,
+/// 3e-15 m at 0.23 mm, 1e-15 m not after 49 s).
+pub const MIN_ACCURACY_PER_LENGTH: f64 = 5e-14;
+
+/// The finest tip accuracy [m] a study of `robot` may ask for.
+pub fn min_accuracy(robot: &Robot) -> f64 {
+    MIN_ACCURACY_PER_LENGTH * robot.tubes().iter().map(|t| t.length()).fold(0.0, f64::max)
+}
+
 /// Rows of a study probed to choose the integration step for its accuracy.
 pub const STEP_PROBES: u64 = 32;
 
@@ -93,7 +104,7 @@ impl Study {
 
     /// Sampled axes: design parameters, then β_i (if `beta_span` > 0), then α_i (the grid's
     /// fastest axes: a grid line turns the innermost tube at a fixed design).
-    fn axes(&self, robot: &Robot) -> usize {
+    pub fn axes(&self, robot: &Robot) -> usize {
         robot.len() * if self.beta_span > 0.0 { 2 } else { 1 } + self.design.len()
     }
 
@@ -170,7 +181,7 @@ impl Study {
             .par_iter()
             .map(|&s| {
                 let end = (s + self.chunk()).min(rows.end);
-                let out = self.evaluate_chunk(robot, base, s..end);
+                let out = self.evaluate_chunk(robot, base, s..end, None);
                 progress(end - s);
                 out
             })
@@ -178,7 +189,50 @@ impl Study {
         Ok(parts?.into_iter().flatten().collect())
     }
 
-    fn evaluate_chunk(&self, robot: &Robot, base: &Configuration, rows: Range<u64>) -> cannula_core::Result<Block> {
+    /// Evaluates the study's rows `rows` in blocks of at most `max_rows` rows (at least one
+    /// chunk, unless a chunk is longer: then its rows come in pieces, each warm-started from the
+    /// piece before, so that the rows are those of [`Self::evaluate`]), handing each block to
+    /// `sink` before the next is solved: memory is bounded by `max_rows`, not by the study.
+    pub fn for_each_block<E: From<cannula_core::Error>>(
+        &self,
+        (robot, base): (&Robot, &Configuration),
+        rows: Range<u64>,
+        max_rows: u64,
+        progress: &(dyn Fn(u64) + Sync),
+        mut sink: impl FnMut(&Block) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let chunk = self.chunk();
+        let mut at = rows.start;
+        let mut carry: Option<Evaluated> = None;
+        while at < rows.end {
+            let block = if chunk > max_rows {
+                let end = (at + max_rows).min((at / chunk + 1) * chunk).min(rows.end);
+                let prev = if at.is_multiple_of(chunk) { None } else { carry.take() };
+                let block = self.evaluate_chunk(robot, base, at..end, prev)?;
+                progress(end - at);
+                at = end;
+                block
+            } else {
+                let end = (at + max_rows / chunk * chunk).min(rows.end);
+                let block = self.evaluate(robot, base, at..end, progress)?;
+                at = end;
+                block
+            };
+            sink(&block)?;
+            carry = block.last().cloned();
+        }
+        Ok(())
+    }
+
+    /// Rows `rows` of one chunk in order, the first warm-started from `prev` (the chunk's row
+    /// before them) if given.
+    fn evaluate_chunk(
+        &self,
+        robot: &Robot,
+        base: &Configuration,
+        rows: Range<u64>,
+        prev: Option<Evaluated>,
+    ) -> cannula_core::Result<Block> {
         let mut out: Block = Vec::with_capacity((rows.end - rows.start) as usize);
         for index in rows {
             let input = self.input(robot, base, index);
@@ -193,9 +247,10 @@ impl Study {
                 Cow::Owned(design::apply(robot, &self.design, &input.design).map_err(at_row)?)
             };
             let designed: &Robot = &designed;
-            let prev = out.last().map(|e: &Evaluated| (&e.input.cfg, e.row.solution.linearisation()));
+            let last = out.last().or(prev.as_ref());
+            let prev = last.map(|e: &Evaluated| (&e.input.cfg, e.row.solution.linearisation()));
             // A new design starts a new branch.
-            let prev = prev.filter(|_| out.last().is_some_and(|e| e.input.design == input.design));
+            let prev = prev.filter(|_| last.is_some_and(|e| e.input.design == input.design));
             let row = self.batch.next(designed, prev, &input.cfg).map_err(at_row)?;
             let equilibria = if self.equilibria {
                 let prob = Problem::new(designed, &input.cfg).map_err(at_row)?;

@@ -142,6 +142,12 @@ pub enum Error {
         /// Reason.
         reason: String,
     },
+    /// No stable equilibrium to start from at a configuration (before any continuation).
+    #[error("no stable equilibrium to start from: {reason}")]
+    NoStableStart {
+        /// What was tried.
+        reason: String,
+    },
     /// A continuation (sweep) could not follow or re-find a stable branch.
     #[error("continuation failed at input value {at}: {reason}")]
     Continuation {

@@ -12,6 +12,12 @@ pub const SAME_EQUILIBRIUM: f64 = 1e-7;
 /// listed as another equilibrium beside it [rad].
 pub const DISTINCT_EQUILIBRIUM: f64 = 1e-6;
 
+/// A sweep step that fails and is bisected down to the fold tolerance is a snap only if the
+/// state it lands on after the bracket is farther than this from the state before it (max-norm
+/// of tip angles): otherwise the branch goes on through the bracket (the step was refused for
+/// its length, e.g. a predictor that missed), and no snap is reported [rad].
+pub const SNAP_JUMP: f64 = 1e-2;
+
 /// A search start whose Newton iterate comes this close to a known candidate stops early:
 /// it is heading for a root already found [rad].
 pub const NEAR_CANDIDATE: f64 = 1e-3;

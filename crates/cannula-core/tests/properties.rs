@@ -124,3 +124,64 @@ proptest! {
         let _ = ClosedForm::new(&robot, &cfg).map(|c| c.equilibria(2e-3));
     }
 }
+
+/// Random tip force, tip moment and weight on a robot, each of load number (F L²/EI, M L/EI,
+/// w L³/EI on its softest tube) below `max`.
+fn loads_on(robot: &Robot, (f, m, w): ([f64; 3], [f64; 3], f64), max: f64) -> cannula_core::models::loaded::Loads {
+    use nalgebra::Vector3;
+    let ei = robot.tubes().iter().map(|t| t.bending_stiffness).fold(f64::INFINITY, f64::min);
+    let len = robot.tubes().iter().map(|t| t.length()).fold(0.0, f64::max);
+    let unit = |v: [f64; 3]| Vector3::from(v) / Vector3::from(v).norm().max(1e-12) * Vector3::from(v).norm().min(1.0);
+    let weights =
+        cannula_core::models::loaded::Loads::weights(robot, &vec![6450.0; robot.len()], Vector3::new(0.0, 0.0, -1.0));
+    let per_g: f64 = weights.iter().map(|q| q.norm()).sum();
+    cannula_core::models::loaded::Loads {
+        tip_force: unit(f) * max * ei / (len * len),
+        tip_moment: unit(m) * max * ei / len,
+        distributed: weights.iter().map(|q| q * (w * max * ei / (len.powi(3) * per_g.max(1e-300)))).collect(),
+    }
+}
+
+proptest! {
+    #![proptest_config(cases(16))]
+
+    /// The loaded model on random robots under random loads (load numbers up to 2): a load ramp
+    /// up and back never panics, reports convergence, and every snap it reports is a real one —
+    /// the states before and after differ by more than the snap threshold and, without a tip
+    /// moment, the potential energy drops.
+    #[test]
+    fn random_loads_ramp_without_false_snaps(
+        (robot, cfg) in robot_and_config(),
+        f in proptest::array::uniform3(-1.0f64..1.0),
+        m in proptest::array::uniform3(-1.0f64..1.0),
+        w in 0.0f64..1.0,
+        moment in proptest::bool::ANY,
+    ) {
+        use cannula_core::models::loaded::{LoadedInput, LoadedSweeper};
+        if cfg.validate(&robot).is_err() {
+            return Ok(());
+        }
+        let mut loads = loads_on(&robot, (f, m, w), 2.0);
+        if !moment {
+            loads.tip_moment = nalgebra::Vector3::zeros();
+        }
+        let sw = LoadedSweeper::default().with_solver(ShootingSolver { max_step: 4e-3, ..ShootingSolver::default() });
+        let none = cannula_core::models::loaded::Loads::none(robot.len());
+        let Ok(start) = sw.start(&robot, &cfg, &none) else { return Ok(()) };
+        let values = [0.0, 0.25, 0.5, 0.75, 1.0, 0.75, 0.5, 0.25, 0.0];
+        let Ok(sweep) = sw.sweep(&robot, (&cfg, &loads), LoadedInput::LoadScale, &values, start, &|_| {}) else {
+            return Ok(());
+        };
+        for snap in &sweep.snaps {
+            let jump = cannula_core::math::max_abs_diff(&snap.before.equilibrium.tip_angles, &snap.after.equilibrium.tip_angles);
+            prop_assert!(jump > cannula_core::tolerance::SNAP_JUMP, "a snap at scale {} whose states agree to {jump:e} rad", snap.at);
+            if !moment {
+                prop_assert!(snap.energy_released > -1e-12, "a snap that releases {:e} J", snap.energy_released);
+            }
+        }
+        for st in &sweep.steps {
+            let e = &st.equilibrium.equilibrium;
+            prop_assert!(!e.convergence.converged || e.shape.tip_position().iter().all(|x| x.is_finite()));
+        }
+    }
+}

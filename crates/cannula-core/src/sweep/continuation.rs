@@ -152,9 +152,8 @@ impl Continuation {
             return Ok(eq);
         }
         let (eqs, _) = self.solver.equilibria(&prob, &self.search);
-        eqs.into_iter().find(|e| e.stability.stable).ok_or_else(|| Error::Continuation {
-            at: f64::NAN,
-            reason: "no stable equilibrium at the start of the sweep".into(),
+        eqs.into_iter().find(|e| e.stability.stable).ok_or_else(|| Error::NoStableStart {
+            reason: "neither the torsionally rigid guess nor the search reaches a stable equilibrium".into(),
         })
     }
 }
@@ -171,6 +170,8 @@ pub trait Branch {
     fn snap_target(&self, v: f64, near: &Self::State) -> Result<Self::State>;
     /// The energy whose drop a snap releases [J].
     fn energy(state: &Self::State) -> f64;
+    /// How far apart two states are: the max-norm of their tip angles' difference [rad].
+    fn distance(a: &Self::State, b: &Self::State) -> f64;
 }
 
 /// Sweeps `branch` through `values` from `start` at `values[0]`, calling `progress(steps done)`.
@@ -209,15 +210,16 @@ pub fn advance<B: Branch>(
 ) -> Result<Advanced<B::State>> {
     let (mut v0, mut eq0) = (from.0, from.1.clone());
     let mut snaps = Vec::new();
+    let mut passed = 0;
     // Usually one iteration; more only if several folds lie within one step.
     loop {
         if let Some(eq) = branch.step((v0, &eq0), v) {
             return Ok((eq, snaps));
         }
-        if snaps.len() >= MAX_FOLDS_PER_STEP {
+        if snaps.len() + passed >= MAX_FOLDS_PER_STEP {
             return Err(Error::Continuation {
                 at: v,
-                reason: format!("more than {MAX_FOLDS_PER_STEP} folds in one step"),
+                reason: format!("more than {MAX_FOLDS_PER_STEP} folds or refused sub-steps in one step"),
             });
         }
         // Bisect the fold on [lo, hi] (until the bracket is below the tolerance or cannot
@@ -238,6 +240,16 @@ pub fn advance<B: Branch>(
             }
         }
         let after = branch.snap_target(hi, &eqlo)?;
+        v0 = hi;
+        if B::distance(&eqlo, &after) <= crate::tolerance::SNAP_JUMP {
+            // No fold: the same branch on both sides of the bracket.
+            passed += 1;
+            eq0 = after;
+            if v0 == v {
+                return Ok((eq0, snaps));
+            }
+            continue;
+        }
         snaps.push(Snap {
             at: lo,
             bracket: (hi - lo).abs(),
@@ -245,7 +257,6 @@ pub fn advance<B: Branch>(
             before: eqlo,
             after: after.clone(),
         });
-        v0 = hi;
         eq0 = after;
         if v0 == v {
             return Ok((eq0, snaps));
@@ -271,5 +282,8 @@ impl Branch for Unloaded<'_> {
     }
     fn energy(state: &Equilibrium) -> f64 {
         state.energy
+    }
+    fn distance(a: &Equilibrium, b: &Equilibrium) -> f64 {
+        crate::math::max_abs_diff(&a.tip_angles, &b.tip_angles)
     }
 }

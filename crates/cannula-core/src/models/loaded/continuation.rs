@@ -179,9 +179,10 @@ impl LoadedSweeper {
             }
         }
         self.equilibria(robot, cfg, loads, None)?.into_iter().find(|e| e.equilibrium.stability.stable).ok_or_else(
-            || Error::Continuation {
-                at: f64::NAN,
-                reason: "no stable loaded equilibrium at the start of the sweep".into(),
+            || Error::NoStableStart {
+                reason: "under these loads, neither the unloaded equilibrium continued in the load nor any loaded \
+                         equilibrium of the search is stable"
+                    .into(),
             },
         )
     }
@@ -262,5 +263,9 @@ impl Branch for Loaded<'_> {
         } else {
             f64::NAN
         }
+    }
+
+    fn distance(a: &LoadedEquilibrium, b: &LoadedEquilibrium) -> f64 {
+        max_abs_diff(&a.equilibrium.tip_angles, &b.equilibrium.tip_angles)
     }
 }

@@ -1,0 +1,103 @@
+//! A scene as the command line got it: read from a file (or taken from the embedded scenes), with
+//! where it came from, the files it names, and the check that no output replaces one of them.
+
+use super::files::{distinct, read_text, Named};
+use anyhow::{Context, Result};
+use cannula::measurement::markers;
+use cannula::scene::{self, Scene};
+use std::path::{Path, PathBuf};
+
+/// A scene with where it came from (for relative marker paths and error messages).
+pub struct Loaded {
+    pub scene: Scene,
+    pub origin: String,
+    pub dir: Option<PathBuf>,
+    /// The file's text (None for embedded scenes).
+    pub text: Option<String>,
+    pub max_file_mib: u64,
+}
+
+/// A scene argument: an existing path, else the name of an embedded scene.
+pub fn load(arg: Option<&str>, max_file_mib: u64) -> Result<Loaded> {
+    let embedded = |name: &str| -> Result<Loaded> {
+        let text = scene::embedded(name).with_context(|| {
+            format!(
+                "{name}: no such scene file, and no embedded scene of that name (embedded: {})",
+                scene::embedded::names()
+            )
+        })?;
+        let origin = format!("embedded:{name}");
+        let scene = scene::parse(text).with_context(|| format!("{origin}: invalid scene"))?;
+        Ok(Loaded { scene, origin, dir: None, text: None, max_file_mib })
+    };
+    match arg {
+        None => embedded(scene::DEFAULT),
+        Some(a) if !Path::new(a).exists() => embedded(a),
+        Some(a) => {
+            let text = read_text(Path::new(a), "scene file", max_file_mib)?;
+            let scene = scene::parse(&text).with_context(|| format!("{a}: invalid scene"))?;
+            Ok(Loaded {
+                scene,
+                origin: a.to_string(),
+                dir: Path::new(a).parent().map(Path::to_path_buf),
+                text: Some(text),
+                max_file_mib,
+            })
+        }
+    }
+}
+
+impl Loaded {
+    /// The marker file the scene names (relative to the scene file's directory).
+    pub fn marker_path(&self) -> Option<PathBuf> {
+        let m = self.scene.markers.as_ref()?;
+        Some(match &self.dir {
+            Some(d) => d.join(&m.file),
+            None => PathBuf::from(&m.file),
+        })
+    }
+
+    /// Refuses, before any work, outputs (`--flag`, path) that are the scene file, a file it
+    /// names, or each other.
+    pub fn check_outputs(&self, outputs: &[(&str, Option<&Path>)]) -> Result<()> {
+        let scene = self.text.as_ref().map(|_| PathBuf::from(&self.origin));
+        let markers = self.marker_path();
+        let mut inputs = Vec::new();
+        if let Some(p) = &scene {
+            inputs.push(Named { what: "the scene file", path: p });
+        }
+        if let Some(p) = &markers {
+            inputs.push(Named { what: "the marker file (markers.file)", path: p });
+        }
+        let outputs: Vec<Named> = outputs.iter().filter_map(|(what, p)| p.map(|path| Named { what, path })).collect();
+        distinct(&inputs, &outputs)
+    }
+}
+
+pub fn read_markers(l: &Loaded) -> Result<Option<Vec<markers::Marker>>> {
+    let (Some(m), Some(path)) = (&l.scene.markers, l.marker_path()) else { return Ok(None) };
+    let text = read_text(&path, "marker file (markers.file)", l.max_file_mib).with_context(|| l.origin.clone())?;
+    let rows = markers::parse(
+        &text,
+        &path.display().to_string(),
+        &m.columns,
+        &l.scene.robot,
+        m.rows.as_deref(),
+        l.scene.limits.max_configurations,
+    )
+    .with_context(|| l.origin.clone())?;
+    for (key, sel) in
+        [("registration_rows", &m.registration_rows), ("train_rows", &m.train_rows), ("test_rows", &m.test_rows)]
+    {
+        if let Some(sel) = sel {
+            sel.within(rows.len(), "the selected marker rows")
+                .map_err(|r| anyhow::anyhow!("{}: markers.{key} {r}", l.origin))?;
+        }
+    }
+    // A fixed registration: from here on the markers are in the robot's frame.
+    let rows = match &m.registration {
+        Some(reg) => rows.iter().map(|r| r.in_model_frame(reg)).collect(),
+        None => rows,
+    };
+    Ok(Some(rows))
+}
