@@ -207,7 +207,7 @@ fn progress_bar() -> indicatif::ProgressBar {
 /// Runs the scene, handing each step to `sink`; warns about unconverged or unstable selections.
 fn run(l: &Loaded, markers: Option<Vec<markers::Marker>>, sink: &mut dyn StepSink) -> Result<RunSummary> {
     let bar = progress_bar();
-    let mut warn = Warnings { inner: sink, bad: 0, first: None };
+    let mut warn = Warnings { inner: sink, bad: 0, first: None, lines: cli::progress::Lines::new(l.origin.as_str()) };
     let summary = scene::run_streaming(
         &l.scene,
         markers,
@@ -231,10 +231,15 @@ struct Warnings<'a> {
     inner: &'a mut dyn StepSink,
     bad: usize,
     first: Option<String>,
+    /// Progress lines when standard error is not a terminal.
+    lines: cli::progress::Lines<'a>,
 }
 
 impl StepSink for Warnings<'_> {
     fn step(&mut self, st: &StepResult, summary: &RunSummary) -> cannula::Result<()> {
+        let snaps = summary.snaps.len();
+        let snaps = format!("{snaps} snap{}", if snaps == 1 { "" } else { "s" });
+        self.lines.tick(st.index as u64 + 1, summary.plan.steps as u64, "steps", &snaps);
         for sol in &st.models {
             let e = sol.selected();
             if !e.convergence.converged || !e.stability.stable {

@@ -700,3 +700,22 @@ fn fit_refuses_a_loaded_scene() {
         &["scene.toml", "m.csv", "loaded.toml"],
     );
 }
+
+/// Without a terminal, long work shows itself: plain progress lines on stderr (step k of n,
+/// elapsed, time left, snaps so far) at the interval `CANNULA_PROGRESS_SECS` (10 s by default).
+#[test]
+fn progress_lines_without_a_terminal() {
+    let out = Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["solve", "snap-sweep", "--format", "csv"])
+        .env("CANNULA_PROGRESS_SECS", "0")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("embedded:snap-sweep: ")).collect();
+    assert!(lines.len() > 100, "{err}");
+    let last = lines.last().unwrap();
+    assert!(last.contains("of 361 steps") && last.contains("s elapsed") && last.contains("2 snaps"), "{last}");
+}

@@ -210,22 +210,35 @@ pub fn run(l: &Loaded, a: &SampleArgs) -> Result<()> {
     let mut writer = StudyWriter::new(std::io::BufWriter::new(file), robot, &study, meta)?;
     let bar = super::progress::bar("sampling {bar:30} {pos}/{len} rows, {per_sec}, {eta} left", rows.end - rows.start);
     let started = Instant::now();
+    let lines = super::progress::Lines::new("sample");
+    let shard_rows = rows.end - rows.start;
+    let done = std::sync::atomic::AtomicU64::new(0);
     let mut cloud = Cloud::default();
     let (mut unstable, mut lost, mut unconverged) = (0u64, 0u64, 0u64);
     let write_err = |e: parquet::errors::ParquetError| anyhow::anyhow!("{}: cannot write: {e}", target.display());
-    study.for_each_block((robot, &base), rows.clone(), BLOCK_ROWS, &|d| bar.inc(d), |block| -> Result<()> {
-        for e in block {
-            let s = &e.row.solution;
-            unstable += u64::from(!s.stability.stable);
-            unconverged += u64::from(!s.convergence.converged);
-            lost += u64::from(e.row.follow == Follow::Lost);
-        }
-        writer.write(block).map_err(write_err)?;
-        if recording.is_some() {
-            cloud.extend(block);
-        }
-        Ok(())
-    })?;
+    study.for_each_block(
+        (robot, &base),
+        rows.clone(),
+        BLOCK_ROWS,
+        &|d| {
+            bar.inc(d);
+            let now = done.fetch_add(d, std::sync::atomic::Ordering::Relaxed) + d;
+            lines.tick(now, shard_rows, "rows", "");
+        },
+        |block| -> Result<()> {
+            for e in block {
+                let s = &e.row.solution;
+                unstable += u64::from(!s.stability.stable);
+                unconverged += u64::from(!s.convergence.converged);
+                lost += u64::from(e.row.follow == Follow::Lost);
+            }
+            writer.write(block).map_err(write_err)?;
+            if recording.is_some() {
+                cloud.extend(block);
+            }
+            Ok(())
+        },
+    )?;
     bar.finish_and_clear();
     use std::io::Write;
     let mut buf = writer.finish().map_err(write_err)?;

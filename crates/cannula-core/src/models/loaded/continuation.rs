@@ -10,7 +10,7 @@ use super::loads::Loads;
 use super::solver::{LoadedEquilibrium, LoadedSolver, LoadedStart};
 use crate::error::{Error, Result};
 use crate::math::max_abs_diff;
-use crate::models::bending_torsion::{rigid_guess, Problem, SearchRange};
+use crate::models::bending_torsion::{rigid_guess, Problem, SearchRange, ShootingSolver};
 use crate::robot::{Configuration, Robot};
 use crate::sweep::{advance, sweep_branch, Advanced, Branch, Input, Sweep};
 
@@ -20,6 +20,15 @@ pub const NEAR_PER_TURN: usize = 8;
 pub const NEAR_STARTS: usize = 256;
 /// Newton steps a start around a fold state gets.
 pub const NEAR_ITERATIONS: usize = 20;
+
+/// Integration step of the starts of [`LoadedSweeper::near`] [m] (or the solver's own, if
+/// coarser): each root found is polished at the solver's step, so only which basin a start falls
+/// into depends on it.
+pub const NEAR_SEARCH_STEP: f64 = 2e-3;
+
+/// Roots of the coarse search closer than this are one root [rad] (the coarse step moves a root
+/// by far less).
+const NEAR_SAME_ROOT: f64 = 1e-4;
 
 /// What a loaded sweep drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -128,10 +137,11 @@ impl LoadedSweeper {
         Ok(out)
     }
 
-    /// Equilibria near a state: Newton (at most [`NEAR_ITERATIONS`] steps, no shape) from
-    /// `near`'s tip frame with its tip angles moved on a grid of [`NEAR_PER_TURN`] points per
-    /// turn for each tube (at most [`NEAR_STARTS`] starts); the full equilibrium only for the
-    /// distinct converged ones.
+    /// Equilibria near a state: Newton (at most [`NEAR_ITERATIONS`] steps, no shape, at the
+    /// step [`NEAR_SEARCH_STEP`]) from `near`'s tip frame with its tip angles moved on a grid of
+    /// [`NEAR_PER_TURN`] points per turn for each tube (at most [`NEAR_STARTS`] starts, in
+    /// parallel); the distinct converged ones polished at the solver's step, with their full
+    /// equilibrium.
     pub fn near(
         &self,
         robot: &Robot,
@@ -139,11 +149,20 @@ impl LoadedSweeper {
         loads: &Loads,
         near: &LoadedStart,
     ) -> Result<Vec<LoadedEquilibrium>> {
+        use rayon::prelude::*;
         let prob = Problem::new(robot, cfg)?;
         let n = robot.len();
         let total = NEAR_PER_TURN.saturating_pow(n as u32).min(NEAR_STARTS);
-        let mut found: Vec<LoadedStart> = Vec::new();
-        for code in 0..total {
+        // The starts converge at a coarse step (their roots are then polished at the solver's own
+        // step), in parallel; results are taken in start order, so the outcome does not depend on
+        // the thread count.
+        let coarse = LoadedSolver {
+            shooting: ShootingSolver {
+                max_step: self.solver.shooting.max_step.max(NEAR_SEARCH_STEP),
+                ..self.solver.shooting
+            },
+        };
+        let start = |code: usize| {
             let mut x = near.clone();
             let mut c = code;
             for a in x.tip_angles.iter_mut() {
@@ -153,16 +172,30 @@ impl LoadedSweeper {
                 *a += std::f64::consts::TAU * k as f64 / NEAR_PER_TURN as f64;
                 c /= NEAR_PER_TURN;
             }
-            if let Some(x) = self.solver.converge(&prob, loads, &x, NEAR_ITERATIONS)? {
-                if !found
-                    .iter()
-                    .any(|f| max_abs_diff(&f.tip_angles, &x.tip_angles) < crate::tolerance::SAME_EQUILIBRIUM)
-                {
-                    found.push(x);
-                }
+            x
+        };
+        let converged: Vec<Option<LoadedStart>> = (0..total)
+            .into_par_iter()
+            .map(|code| coarse.converge(&prob, loads, &start(code), NEAR_ITERATIONS))
+            .collect::<Result<_>>()?;
+        let mut found: Vec<LoadedStart> = Vec::new();
+        for x in converged.into_iter().flatten() {
+            if !found.iter().any(|f| max_abs_diff(&f.tip_angles, &x.tip_angles) < NEAR_SAME_ROOT) {
+                found.push(x);
             }
         }
-        found.iter().map(|x| self.solver.solve(&prob, loads, x)).collect()
+        let polished: Vec<LoadedEquilibrium> =
+            found.par_iter().map(|x| self.solver.solve(&prob, loads, x)).collect::<Result<_>>()?;
+        let mut out: Vec<LoadedEquilibrium> = Vec::new();
+        for e in polished {
+            let known = out.iter().any(|o| {
+                max_abs_diff(&o.equilibrium.tip_angles, &e.equilibrium.tip_angles) < crate::tolerance::SAME_EQUILIBRIUM
+            });
+            if e.equilibrium.convergence.converged && !known {
+                out.push(e);
+            }
+        }
+        Ok(out)
     }
 
     /// The stable equilibrium to start from at `cfg` under `loads`: the torsionally rigid guess
