@@ -31,6 +31,7 @@
 
 pub use cannula_core as core;
 
+pub mod diff;
 pub mod error;
 pub mod measurement;
 pub mod recording;

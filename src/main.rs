@@ -35,7 +35,10 @@ use std::path::{Path, PathBuf};
   cannula sample snap-sweep --grid 8 --design kappa_per_m:outer=2..12 --design kappa_per_m:inner=2..12 --recording study.rrd
   rerun full-overlap.rrd                        # replay (pip install rerun-sdk==0.36.3)
 
-Exit status: 0 success; 1 bad input, failed solve or failed write; 2 usage error; 130 interrupted.")]
+  cannula diff old-artifacts/ new-artifacts/ --format markdown   # what changed between two CI runs
+
+Exit status: 0 success; 1 bad input, failed solve or failed write; 2 usage error; 130 interrupted.
+diff: 0 same within the thresholds, 1 differs, 2 cannot compare.")]
 struct Cli {
     /// Largest scene or marker file read [MiB].
     #[arg(long, global = true, default_value_t = DEFAULT_MAX_FILE_MIB)]
@@ -115,6 +118,9 @@ enum Command {
     /// A study: the scene's robot over many configurations (random or grid over α, β and
     /// design parameters), one deterministic shard per process, written as Parquet.
     Sample(cli::sample::SampleArgs),
+    /// What changed between two runs: recordings (.rrd), `solve --format json` reports, or
+    /// directories of them. Exit 0 same within the thresholds, 1 differs, 2 cannot compare.
+    Diff(cli::diff::DiffArgs),
     /// List the embedded scenes.
     Scenes,
 }
@@ -486,6 +492,16 @@ fn main() -> std::process::ExitCode {
             })
         }
         Command::Sample(args) => load(Some(&args.scene), max).and_then(|l| cli::sample::run(&l, &args)),
+        Command::Diff(args) => {
+            return match cli::diff::run(&args, max) {
+                Ok(false) => std::process::ExitCode::SUCCESS,
+                Ok(true) => std::process::ExitCode::from(1),
+                Err(e) => {
+                    eprintln!("error: {e:#}");
+                    std::process::ExitCode::from(2)
+                }
+            }
+        }
         Command::Scenes => {
             let mut text = String::new();
             for (name, body) in scene::EMBEDDED {

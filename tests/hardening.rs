@@ -2,6 +2,11 @@
 //! exit status 1 (2 for usage errors), a message that names the file, the key and the value, no
 //! panic, no file left behind and an existing output intact.
 
+mod common;
+
+use common::scene_text;
+
+use common::peak_kb;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -11,10 +16,6 @@ fn scratch(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn scene_text(name: &str) -> String {
-    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(format!("{name}.toml"))).unwrap()
 }
 
 /// Runs the binary with a wall-clock limit (its output is drained while it runs).
@@ -270,47 +271,14 @@ fn a_closed_pipe_ends_quietly() {
     assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
 }
 
-/// Peak resident memory [kB] of a run of the binary (VmHWM read from /proc while it runs; its
-/// last value before exit), with the status.
-fn peak_kb(args: &[&str]) -> (u64, std::process::ExitStatus) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_cannula"))
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let status_file = format!("/proc/{}/status", child.id());
-    let mut peak = 0;
-    let start = Instant::now();
-    loop {
-        if let Ok(text) = std::fs::read_to_string(&status_file) {
-            if let Some(v) = text.lines().find_map(|l| l.strip_prefix("VmHWM:")) {
-                peak = peak.max(v.trim().trim_end_matches("kB").trim().parse().unwrap_or(0));
-            }
-        }
-        if let Some(status) = child.try_wait().unwrap() {
-            return (peak, status);
-        }
-        assert!(start.elapsed() < Duration::from_secs(300), "{args:?} took too long");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-}
-
 /// `render` and `solve` stream: 10^4 configurations need about the memory of 10^3.
 #[test]
 fn memory_does_not_grow_with_the_number_of_steps() {
-    if !Path::new("/proc/self/status").exists() {
-        eprintln!("skipped: no /proc to read peak memory from");
-        return;
-    }
     let dir = scratch("memory");
-    let text = scene_text("full-overlap");
-    let head = text[..text.find("configurations").unwrap()]
-        .replace(r#"run = ["bending_only", "transmission_torsion", "bending_torsion"]"#, r#"run = ["bending_only"]"#);
     let mut peaks = Vec::new();
     for n in [1_000usize, 10_000] {
-        let list: Vec<String> = (0..n).map(|k| format!("{{ alpha_deg = [0.0, {}] }}", k % 360)).collect();
-        let s = write(&dir, &format!("n{n}.toml"), &format!("{head}configurations = [{}]\n", list.join(", ")));
+        let Some(body) = common::long_list_scene(n) else { return };
+        let s = write(&dir, &format!("n{n}.toml"), &body);
         let out = dir.join(format!("n{n}.rrd")).display().to_string();
         let (render, st) = peak_kb(&["render", &s, "-o", &out]);
         assert!(st.success());

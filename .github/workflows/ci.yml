@@ -23,7 +23,9 @@ jobs:
             ~/.cache/cannula-venv
           key: cannula-${{ runner.os }}-${{ hashFiles('Cargo.lock') }}
           restore-keys: cannula-${{ runner.os }}-
-      - name: .ci/run (fmt, clippy, tests, render every scene, rerun rrd verify/compare)
+      - name: Vulkan software driver (lavapipe) for the headless viewer's screenshots
+        run: sudo apt-get update -qq && sudo apt-get install -y -qq mesa-vulkan-drivers libvulkan1
+      - name: .ci/run (fmt, clippy, tests, render every scene, screenshots, rerun rrd verify/compare)
         run: bash .ci/run
         env:
           # .ci/run builds into ~/.cache/cannula-target (cached above) when CARGO_TARGET_DIR is unset.

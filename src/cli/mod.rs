@@ -1,5 +1,6 @@
 //! Pieces of the command-line front end that touch the outside world: files and standard output.
 
+pub mod diff;
 pub mod files;
 pub mod loaded;
 pub mod progress;

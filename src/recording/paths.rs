@@ -33,6 +33,8 @@ pub const HYSTERESIS: &str = "hysteresis";
 pub const EVENTS: &str = "events";
 /// Static summary document.
 pub const SUMMARY: &str = "summary";
+/// The scene file's keys and values as written, one `key = value` line each (static).
+pub const PARAMETERS: &str = "parameters";
 /// Per-step text.
 pub const INFO: &str = "info";
 /// The colour key (2D view).

@@ -167,5 +167,7 @@ pub fn summary(rec: &RecordingStream, scene: &Scene, rows: &str, summary: &RunSu
             md.push_str(&format!("| {} | {:.7} | {:.4e} |\n", r.step, r.snap.at, r.snap.energy_released));
         }
     }
-    rec.log_static(paths::SUMMARY, &rerun::TextDocument::from_markdown(md))
+    rec.log_static(paths::SUMMARY, &rerun::TextDocument::from_markdown(md))?;
+    let params: String = scene.parameters.iter().map(|(k, v)| format!("{k} = {v}\n")).collect();
+    rec.log_static(paths::PARAMETERS, &rerun::TextDocument::new(params))
 }

@@ -144,6 +144,7 @@ impl<'a> ReportBuilder<'a> {
         Report {
             schema_version: SCHEMA_VERSION,
             scene: self.scene.name.clone(),
+            scene_parameters: self.scene.parameters.iter().cloned().collect(),
             timeline: summary.plan.timeline.clone(),
             input_unit: summary.plan.input_unit.clone(),
             steps: Vec::new(),

@@ -16,6 +16,8 @@ pub struct Report {
     pub schema_version: u32,
     /// Scene name.
     pub scene: String,
+    /// The scene file's keys and values as written (dotted paths, the file's units).
+    pub scene_parameters: std::collections::BTreeMap<String, String>,
     /// Step timeline name.
     pub timeline: String,
     /// Display unit of the swept input (sweeps only).

@@ -7,6 +7,7 @@ pub mod embedded;
 mod error;
 pub mod file;
 pub mod loaded;
+pub mod parameters;
 pub mod parse;
 pub mod run;
 pub mod write;
@@ -106,6 +107,8 @@ pub struct Scene {
     pub recording_id: Option<String>,
     /// How much work the scene may ask for.
     pub limits: Limits,
+    /// The file's keys and values as written (for comparisons of runs: [`parameters`]).
+    pub parameters: Vec<(String, String)>,
 }
 
 impl Scene {

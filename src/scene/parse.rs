@@ -25,6 +25,7 @@ fn positive(key: &str, v: f64, unit: Unit) -> Result<f64> {
 pub fn parse(text: &str) -> Result<Scene> {
     let f: SceneFile =
         toml::from_str(text).map_err(|e| SceneError::Format { reason: e.to_string().trim_end().to_string() })?;
+    let parameters = toml::from_str::<toml::Table>(text).map(|t| super::parameters::flatten(&t)).unwrap_or_default();
     let limits = limits(&f.limits)?;
     let robot = robot(&f.tubes, &limits)?;
     let loads = f.loads.as_ref().map(|l| loads(l, &robot, &limits)).transpose()?;
@@ -75,6 +76,7 @@ pub fn parse(text: &str) -> Result<Scene> {
         frame_spacing,
         recording_id: f.recording.recording_id,
         limits,
+        parameters,
     })
 }
 
