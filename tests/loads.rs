@@ -112,6 +112,45 @@ fn a_snap_free_force_ramp_reports_no_snap() {
     }
 }
 
+/// Every text of a recording (documents and log lines) of `render` of `scene`.
+fn texts(dir: &Path, scene: &Path) -> Vec<String> {
+    let out = dir.join("texts.rrd");
+    let o = bin().arg("render").arg(scene).arg("-o").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let decoder = DecoderApp::decode_eager(BufReader::new(std::fs::File::open(&out).unwrap())).unwrap();
+    let ids = [rerun::TextDocument::descriptor_text().component, rerun::TextLog::descriptor_text().component];
+    let mut out = Vec::new();
+    for msg in decoder {
+        if let LogMsg::ArrowMsg(_, a) = msg.unwrap() {
+            let c = Chunk::from_arrow_msg(&a).unwrap();
+            for id in ids {
+                for b in c.iter_component::<rerun::components::Text>(id) {
+                    out.extend(b.iter().map(|t| t.as_str().to_string()));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A dead tip moment has no potential: its snaps say so in words, never "NaN", and draw no
+/// energy point.
+#[test]
+fn snaps_under_a_tip_moment_say_there_is_no_potential() {
+    let dir = scratch("moment-text");
+    let text = std::fs::read_to_string(repo("scenes/tip-load.toml")).unwrap();
+    let edited = text.replace("tip_force_n = [0.3, 0.0, 0.0]", "tip_moment_nm = [0.05, 0.0, 0.0]");
+    assert_ne!(edited, text);
+    let s = dir.join("moment.toml");
+    std::fs::write(&s, edited).unwrap();
+    let all = texts(&dir, &s);
+    assert!(!all.is_empty());
+    for t in &all {
+        assert!(!t.contains("NaN") && !t.contains("nan J"), "a text with NaN: {t}");
+    }
+    assert!(all.iter().any(|t| t.contains("snap at load") && t.contains("no potential (tip moment)")), "{all:?}");
+}
+
 #[test]
 fn the_recording_draws_loads_compliance_and_the_unloaded_shape() {
     let dir = scratch("rec");

@@ -132,8 +132,11 @@ fn log_input(rec: &RecordingStream, q: &str, tube: &str, i: usize, v: f64, style
     rec.log(path, &rerun::Scalars::single(v))
 }
 
-/// The energy a snap released.
+/// The energy a snap released (none under a tip moment, which has no potential: no NaN point).
 pub fn snap(rec: &RecordingStream, s: &Snap) -> RecResult<()> {
+    if !s.energy_released.is_finite() {
+        return Ok(());
+    }
     rec.log(paths::SNAP_ENERGY, &rerun::Scalars::single(s.energy_released))
 }
 

@@ -106,11 +106,16 @@ pub fn step(rec: &RecordingStream, plan: &Plan, step: &StepResult, summary: &Run
             l.unloaded.as_ref().map(|u| format!("{:.2} mm", to_mm((e.equilibrium.shape.tip_position() - u.shape.tip_position()).norm()))).unwrap_or_else(|| "(no unloaded solution)".into())
         ));
     }
+    let unit = plan.input_unit.as_deref().and_then(Unit::from_key).unwrap_or(Unit::Rad);
     for (_, model) in summary.branch_changes.iter().filter(|(k, _)| *k == step.index) {
+        // The step index is not an input value: name the swept value in its unit where there is one.
+        let at = match step.input_value {
+            Some(v) => format!(" ({} = {:.6} {})", plan.timeline, unit.from_si(v), unit.key()),
+            None => String::new(),
+        };
         let msg = format!(
-            "{}: branch change at {} {} (the previous equilibrium's branch ended)",
+            "{}: branch change at step {}{at} (the previous equilibrium's branch ended)",
             model_label(*model),
-            plan.timeline,
             step.index
         );
         info.push_str(&format!("\n**{msg}**\n"));
@@ -118,19 +123,28 @@ pub fn step(rec: &RecordingStream, plan: &Plan, step: &StepResult, summary: &Run
     }
     if let Some(si) = step.snap {
         let s = &summary.snaps[si].snap;
-        let unit = plan.input_unit.as_deref().and_then(Unit::from_key).unwrap_or(Unit::Rad);
         let msg = format!(
-            "snap at {} = {:.6} {}: energy released {:.4e} J; tip moved {:.2} mm",
+            "snap at {} = {:.6} {}: {}; tip moved {:.2} mm",
             plan.timeline,
             unit.from_si(s.at),
             unit.key(),
-            s.energy_released,
+            released(s.energy_released),
             to_mm((s.after.shape.tip_position() - s.before.shape.tip_position()).norm())
         );
         info.push_str(&format!("\n**{msg}**\n"));
         rec.log(paths::EVENTS, &rerun::TextLog::new(msg).with_level(rerun::TextLogLevel::WARN))?;
     }
     rec.log(paths::INFO, &rerun::TextDocument::from_markdown(info))
+}
+
+/// What a snap released, in words: the energy, or why there is none (a dead tip moment has no
+/// potential).
+fn released(energy: f64) -> String {
+    if energy.is_finite() {
+        format!("energy released {energy:.4e} J")
+    } else {
+        "no potential (tip moment): no energy released is defined".into()
+    }
 }
 
 /// The summary table's rows of one step.
@@ -164,7 +178,12 @@ pub fn summary(rec: &RecordingStream, scene: &Scene, rows: &str, summary: &RunSu
     if !summary.snaps.is_empty() {
         md.push_str("\n## snaps\n\n| step | at | energy released [J] |\n|---|---|---|\n");
         for r in &summary.snaps {
-            md.push_str(&format!("| {} | {:.7} | {:.4e} |\n", r.step, r.snap.at, r.snap.energy_released));
+            let energy = if r.snap.energy_released.is_finite() {
+                format!("{:.4e}", r.snap.energy_released)
+            } else {
+                "no potential (tip moment)".into()
+            };
+            md.push_str(&format!("| {} | {:.7} | {energy} |\n", r.step, r.snap.at));
         }
     }
     rec.log_static(paths::SUMMARY, &rerun::TextDocument::from_markdown(md))?;
