@@ -363,6 +363,12 @@ fn an_output_never_replaces_an_input_or_another_output() {
     let fit = |out: &str| {
         vec!["fit".to_string(), scene.clone(), "--params".into(), "kappa:inner".into(), "-o".into(), out.into()]
     };
+    // A study whose Parquet file is same.out and whose recording is `recording`.
+    let both = |recording: String| -> Vec<String> {
+        let out = d("same.out");
+        let args = ["sample", "three-tube", "--count", "100", "-o", out.as_str(), "--recording"];
+        args.iter().map(|a| a.to_string()).chain([recording]).collect()
+    };
     let cases: Vec<(Vec<String>, Vec<String>)> = vec![
         (fit(&d("m.csv")), vec!["marker file (markers.file)".into(), d("m.csv")]),
         (fit(&up), vec!["marker file".into()]),
@@ -382,32 +388,8 @@ fn an_output_never_replaces_an_input_or_another_output() {
             vec!["solve".into(), scene.clone(), "--summary".into(), d("m.csv")],
             vec!["--summary".into(), "marker file".into()],
         ),
-        (
-            vec![
-                "sample".into(),
-                "three-tube".into(),
-                "--count".into(),
-                "100".into(),
-                "-o".into(),
-                d("same.out"),
-                "--recording".into(),
-                d("same.out"),
-            ],
-            vec!["--output and --recording".into(), d("same.out")],
-        ),
-        (
-            vec![
-                "sample".into(),
-                "three-tube".into(),
-                "--count".into(),
-                "100".into(),
-                "-o".into(),
-                d("same.out"),
-                "--recording".into(),
-                format!("{}/./same.out", dir.display()),
-            ],
-            vec!["name the same file".into()],
-        ),
+        (both(d("same.out")), vec!["--output and --recording".into(), d("same.out")]),
+        (both(format!("{}/./same.out", dir.display())), vec!["name the same file".into()]),
     ];
     for (args, needles) in &cases {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();

@@ -87,17 +87,24 @@ fn load_sweep_json_balances_forces_and_returns_to_the_unloaded_shape() {
     assert!(v["snaps"].as_array().unwrap().is_empty());
 }
 
+/// The `tip-load` scene with its tip force line replaced by `load` (a TOML line of `[loads]`),
+/// written into `dir`.
+fn tip_load_with(dir: &Path, load: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo("scenes/tip-load.toml")).unwrap();
+    let edited = text.replace("tip_force_n = [0.3, 0.0, 0.0]", load);
+    assert_ne!(edited, text, "tip-load has a 0.3 N tip force");
+    let s = dir.join("edited.toml");
+    std::fs::write(&s, edited).unwrap();
+    s
+}
+
 /// A force ramp that folds nothing reports no snap, and the way back stays on the branch: the
 /// −1 N case of `tip-load` (load number well under the limit) reported two "snaps" whose states
 /// agreed to 1e-6 rad, from steps refused because the predictor missed.
 #[test]
 fn a_snap_free_force_ramp_reports_no_snap() {
     let dir = scratch("no-false-snap");
-    let text = std::fs::read_to_string(repo("scenes/tip-load.toml")).unwrap();
-    let edited = text.replace("tip_force_n = [0.3, 0.0, 0.0]", "tip_force_n = [-1.0, 0.0, 0.0]");
-    assert_ne!(edited, text);
-    let s = dir.join("minus.toml");
-    std::fs::write(&s, edited).unwrap();
+    let s = tip_load_with(&dir, "tip_force_n = [-1.0, 0.0, 0.0]");
     let o = bin().args(["solve", s.to_str().unwrap(), "--format", "json"]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -138,11 +145,7 @@ fn texts(dir: &Path, scene: &Path) -> Vec<String> {
 #[test]
 fn snaps_under_a_tip_moment_say_there_is_no_potential() {
     let dir = scratch("moment-text");
-    let text = std::fs::read_to_string(repo("scenes/tip-load.toml")).unwrap();
-    let edited = text.replace("tip_force_n = [0.3, 0.0, 0.0]", "tip_moment_nm = [0.05, 0.0, 0.0]");
-    assert_ne!(edited, text);
-    let s = dir.join("moment.toml");
-    std::fs::write(&s, edited).unwrap();
+    let s = tip_load_with(&dir, "tip_moment_nm = [0.05, 0.0, 0.0]");
     let all = texts(&dir, &s);
     assert!(!all.is_empty());
     for t in &all {
