@@ -111,13 +111,9 @@ pub struct SceneChange {
     pub differs: bool,
 }
 
-/// A value in SI of the swept input shown in its displayed unit.
+/// A value in SI of the swept input shown in its displayed unit (the scene's unit key).
 fn displayed(unit: Option<&str>, si: f64) -> f64 {
-    match unit {
-        Some("deg") => si.to_degrees(),
-        Some("mm") => si * 1e3,
-        _ => si,
-    }
+    unit.and_then(crate::units::Unit::from_key).map_or(si, |u| u.from_si(si))
 }
 
 fn max_change<V>(a: &BTreeMap<i64, V>, b: &BTreeMap<i64, V>, d: impl Fn(&V, &V) -> f64) -> Option<(f64, i64)> {

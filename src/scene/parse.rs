@@ -36,13 +36,9 @@ pub fn parse(text: &str) -> Result<Scene> {
             (Some(first), top) if first.abs() == top => (top * first.signum(), "actuation.sweep.from"),
             (_, top) => (top, "actuation.sweep.to"),
         };
-        let g = f
-            .loads
-            .as_ref()
-            .and_then(|l| l.gravity_m_per_s2.as_ref())
-            .map_or(0.0, |v| v.iter().map(|x| x * x).sum::<f64>().sqrt());
-        check_load_number((l, g), &robot, &limits, (at, Some(key)))?;
+        check_load_number(l, &robot, &limits, (at, Some(key)))?;
     }
+    let loads = loads.map(|l| l.loads);
     if f.models.run.is_empty() {
         return Err(SceneError::field("models.run", None, "lists no model"));
     }
@@ -397,7 +393,7 @@ fn markers(m: &MarkersFile, n: usize) -> Result<MarkerSource> {
 /// Bounded work: a load that would fold the softest tube many times over is refused. The loads
 /// are checked at `scale` times their value (a load sweep's largest scale, named by `via`).
 fn check_load_number(
-    (loads, g): (&Loads, f64),
+    ParsedLoads { loads, gravity: g }: &ParsedLoads,
     robot: &Robot,
     limits: &Limits,
     (scale, via): (f64, Option<&str>),
@@ -411,7 +407,7 @@ fn check_load_number(
     for (key, unit, v, load_number) in [
         ("tip_force_n", Unit::N, loads.tip_force.norm(), loads.tip_force.norm() * len * len / ei),
         ("tip_moment_nm", Unit::Nm, loads.tip_moment.norm(), loads.tip_moment.norm() * len / ei),
-        ("gravity_m_per_s2", Unit::MPerS2, g, weight * len.powi(3) / ei),
+        ("gravity_m_per_s2", Unit::MPerS2, *g, weight * len.powi(3) / ei),
     ] {
         let load_number = load_number * scale.abs();
         if load_number > limits.max_load_number {
@@ -430,8 +426,14 @@ fn check_load_number(
     Ok(())
 }
 
+/// The loads of `[loads]` with the gravity they came from (its magnitude [m/s²], for messages).
+struct ParsedLoads {
+    loads: Loads,
+    gravity: f64,
+}
+
 /// The `[loads]` section: three components per vector, finite; densities positive.
-fn loads(l: &LoadsFile, robot: &Robot, limits: &Limits) -> Result<Loads> {
+fn loads(l: &LoadsFile, robot: &Robot, limits: &Limits) -> Result<ParsedLoads> {
     let n = robot.len();
     let vector = |key: &str, v: &Option<Vec<f64>>, unit: Unit| -> Result<nalgebra::Vector3<f64>> {
         match v {
@@ -463,6 +465,7 @@ fn loads(l: &LoadsFile, robot: &Robot, limits: &Limits) -> Result<Loads> {
         tip_moment: vector("tip_moment_nm", &l.tip_moment_nm, Unit::Nm)?,
         distributed: Loads::weights(robot, &density, g),
     };
-    check_load_number((&loads, g.norm()), robot, limits, (1.0, None))?;
-    Ok(loads)
+    let parsed = ParsedLoads { loads, gravity: g.norm() };
+    check_load_number(&parsed, robot, limits, (1.0, None))?;
+    Ok(parsed)
 }

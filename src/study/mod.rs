@@ -211,6 +211,7 @@ impl Study {
                 let block = self.evaluate_chunk(robot, base, at..end, prev)?;
                 progress(end - at);
                 at = end;
+                carry = block.last().cloned();
                 block
             } else {
                 let end = (at + max_rows / chunk * chunk).min(rows.end);
@@ -219,7 +220,6 @@ impl Study {
                 block
             };
             sink(&block)?;
-            carry = block.last().cloned();
         }
         Ok(())
     }
