@@ -146,7 +146,7 @@ fn same_scene_gives_the_same_recording_content() {
     let (ca, _) = read_chunks(&a);
     let (cb, _) = read_chunks(&b);
     for path in ["world/bending_torsion/tip", "world/bending_only/tip", paths::SNAP_TIPS] {
-        let (pa, pb) = (points(&ca, path, "alpha_inner"), points(&cb, path, "alpha_inner"));
+        let (pa, pb) = (points(&ca, path, "step"), points(&cb, path, "step"));
         assert!(!pa.is_empty(), "{path} is empty");
         assert_eq!(pa, pb, "{path} differs between two runs");
     }
@@ -424,10 +424,10 @@ fn profiles_hold_the_solvers_phi_and_snap_markers_are_cleared() {
     let (chunks, _) = read_chunks(&out);
     let scene = cannula::scene::parse(cannula::scene::embedded("snap-sweep").unwrap()).unwrap();
     let run = cannula::scene::run(&scene, None, &|_, _| {}).unwrap();
-    let charts = cannula::recording::profiles::charts(&scene);
+    let charts = cannula::recording::profile_charts(&scene);
     let chart = &charts.iter().find(|c| c.0 == "phi_deg").unwrap().2;
     // The bending + torsion φ strips at one step (here the last one), mapped back to (s, φ).
-    let tl = rerun::TimelineName::try_new("alpha_inner").unwrap();
+    let tl = rerun::TimelineName::try_new("step").unwrap();
     let id = rerun::LineStrips2D::descriptor_strips().component;
     let k = run.steps.len() as i64 - 1;
     let mut logged: Vec<(f64, f64)> = Vec::new();
@@ -456,7 +456,7 @@ fn profiles_hold_the_solvers_phi_and_snap_markers_are_cleared() {
     let cleared: Vec<i64> = entity(&chunks, paths::SNAP_TIPS)
         .flat_map(|c| c.iter_component_indices(tl, clear).map(|(t, _)| t.as_i64()).collect::<Vec<_>>())
         .collect();
-    let shown: Vec<i64> = points(&chunks, paths::SNAP_TIPS, "alpha_inner").into_iter().map(|(t, _)| t).collect();
+    let shown: Vec<i64> = points(&chunks, paths::SNAP_TIPS, "step").into_iter().map(|(t, _)| t).collect();
     for s in &run.snaps {
         assert!(shown.contains(&(s.step as i64)), "snap at step {} not drawn: {shown:?}", s.step);
         assert!(cleared.contains(&(s.step as i64 + 1)), "snap at step {} not cleared after: {cleared:?}", s.step);

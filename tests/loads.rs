@@ -177,9 +177,9 @@ fn the_recording_draws_loads_compliance_and_the_unloaded_shape() {
         let p = rerun::EntityPath::from(path);
         assert!(chunks.iter().any(|c| c.entity_path() == &p), "no {what} at {path}");
     }
-    // The force arrow is labelled in N.
-    let p = rerun::EntityPath::from(paths::LOAD_FORCE);
-    let id = rerun::Arrows3D::descriptor_labels().component;
+    // The force arrow is labelled in N (on a point past its head).
+    let p = rerun::EntityPath::from(format!("{}/label", paths::LOAD_FORCE));
+    let id = rerun::Points3D::descriptor_labels().component;
     let labels: Vec<String> = chunks
         .iter()
         .filter(|c| c.entity_path() == &p)

@@ -140,9 +140,11 @@ fn render(l: &Loaded, sink: Sink, until: Option<usize>, id: Option<String>) -> R
             .with_context(|| format!("cannot connect to a Rerun viewer at {url}"))?,
         (Sink::File(_), None) => unreachable!("a file sink has an output"),
     };
+    // The recorder lays out the whole scene (the same views for every --until-step).
+    let whole = &l.scene;
     let l = &Loaded { scene, origin: l.origin.clone(), dir: l.dir.clone(), text: None, max_file_mib: l.max_file_mib };
     rec.set_log_time_enabled(false);
-    let recorder = recording::Recorder::begin(&rec, &l.scene, &plan).context("logging failed")?;
+    let recorder = recording::Recorder::begin(&rec, whole, &plan).context("logging failed")?;
     let mut logger = Logger { recorder, stream: &rec, file: file.as_ref(), viewer, steps: 0, failed: None };
     let ran = super::steps::run(l, markers, &mut logger);
     if let Some(e) = logger.failed.take() {

@@ -3,9 +3,10 @@
 //! placed off the data, the time panel on the step timeline.
 //!
 //! Left: the 3D view over the colour key, the events and the step text. Middle: the profiles
-//! φ(s), θ(s), ψ_i(s), |u|(s) in plots with numbered axes (and the hysteresis loop for
-//! up-and-back sweeps). Right: tip x, y, z, the inputs, snap energies and tip errors, one unit
-//! per plot.
+//! φ(s), θ(s), ψ_i(s), |u|(s) in plots with numbered axes, two per row (and the hysteresis loop
+//! for up-and-back rotation sweeps). Right: tip x, y, z, the inputs, snap energies and tip
+//! errors, one unit per plot, every x axis over the whole run. The views are fixed by the scene,
+//! so `--until-step` recordings of one sweep have the same layout.
 
 use super::paths;
 use super::RecResult;
@@ -25,16 +26,60 @@ pub struct Layout<'a> {
     pub profiles: Vec<(&'static str, &'static str, [f64; 4])>,
     /// The range of each tip coordinate over the run [mm] (x, y, z), once known.
     pub tip_ranges: Option<[(f64, f64); 3]>,
-    /// Entries of the colour key.
+    /// Most entries of the colour key.
     pub key_entries: usize,
-    /// The hysteresis view exists (an up-and-back sweep).
+    /// The hysteresis view's bounds (up-and-back rotation sweeps).
     pub hysteresis: Option<[f64; 4]>,
     /// The input plots, as (entity parent, title).
     pub inputs: Vec<(String, String)>,
-    /// The largest energy a snap released [J], if any snapped.
-    pub snap_energy: Option<f64>,
+    /// The snap-energy plot (sweeps with a potential), with the largest energy released [J] once
+    /// a snap released any.
+    pub snap_energy: Option<Option<f64>>,
+    /// The x axis of every plot: (timeline, what it shows, the range shown).
+    pub x_axis: (String, String, (i64, i64)),
     /// The camera: (eye position, look target) [m].
     pub camera: ([f32; 3], [f32; 3]),
+}
+
+/// The README's window (1600 × 900 px): the panel aspects the 2D charts are shaped for.
+const WINDOW: (f64, f64) = (1600.0, 840.0);
+/// Column shares of the root: left (3D and text), middle (profiles), right (plots).
+const COLUMNS: [f32; 3] = [1.5, 1.3, 0.9];
+/// Row shares of the middle column: each row of two profiles, then the hysteresis loop.
+const PROFILE_ROW: f32 = 1.0;
+/// The hysteresis loop's share.
+const HYSTERESIS_ROW: f32 = 1.25;
+/// A view's title bar [px].
+const TITLE: f64 = 24.0;
+
+fn middle_rows(profiles: usize, hysteresis: bool) -> (usize, f64) {
+    let rows = profiles.div_ceil(2).max(1);
+    let total = rows as f64 * PROFILE_ROW as f64 + if hysteresis { HYSTERESIS_ROW as f64 } else { 0.0 };
+    (rows, total)
+}
+
+fn middle_width() -> f64 {
+    WINDOW.0 * COLUMNS[1] as f64 / COLUMNS.iter().sum::<f32>() as f64
+}
+
+/// The aspect (width / height) of each profile's panel: rows of two, an odd last one alone
+/// across the column.
+pub fn profile_aspects(profiles: usize, hysteresis: bool) -> Vec<f64> {
+    let (_, total) = middle_rows(profiles, hysteresis);
+    let h = WINDOW.1 * PROFILE_ROW as f64 / total - TITLE;
+    (0..profiles)
+        .map(|i| {
+            let alone = i + 1 == profiles && profiles % 2 == 1;
+            let w = if alone { middle_width() } else { middle_width() / 2.0 };
+            w / h
+        })
+        .collect()
+}
+
+/// The aspect of the hysteresis panel.
+pub fn hysteresis_aspect(profiles: usize) -> f64 {
+    let (_, total) = middle_rows(profiles, true);
+    middle_width() / (WINDOW.1 * HYSTERESIS_ROW as f64 / total - TITLE)
 }
 
 /// A fixed id (the same file gives the same blueprint).
@@ -119,13 +164,16 @@ impl Writer<'_> {
         Ok(path)
     }
 
-    /// A time-series view with its legend in the top left corner.
-    fn plot(&mut self, name: &str, origin: &str) -> RecResult<String> {
+    /// A time-series view without a legend over its data (the colour key names the colours),
+    /// its x axis fixed to `x` [timeline units].
+    fn plot(&mut self, name: &str, origin: &str, x: (i64, i64)) -> RecResult<String> {
         let v = self.view("TimeSeries", name, origin)?;
-        self.bp.log(
-            format!("{v}/PlotLegend"),
-            &bpa::PlotLegend::new().with_corner(bpc::Corner2D::LeftTop).with_visible(true),
-        )?;
+        self.bp.log(format!("{v}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
+        let range = rerun::datatypes::TimeRange {
+            start: rerun::datatypes::TimeRangeBoundary::Absolute(rerun::datatypes::TimeInt(x.0)),
+            end: rerun::datatypes::TimeRangeBoundary::Absolute(rerun::datatypes::TimeInt(x.1)),
+        };
+        self.bp.log(format!("{v}/TimeAxis"), &bpa::TimeAxis::new().with_view_range(bpc::TimeRange(range)))?;
         Ok(v)
     }
 
@@ -141,66 +189,83 @@ impl Writer<'_> {
     }
 }
 
+/// A range around [lo, hi] with a margin of 8 % of the span (at least `min_pad`), so no point
+/// sits on a plot's edge and the viewer has room for its ticks.
+pub fn padded(lo: f64, hi: f64, min_pad: f64) -> [f64; 2] {
+    let pad = (0.08 * (hi - lo)).max(min_pad);
+    [lo - pad, hi + pad]
+}
+
 /// Sends the layout to `rec` (its blueprint store has a fixed id).
 pub fn send(rec: &RecordingStream, l: &Layout) -> RecResult<()> {
-    store(rec, &l.plan.timeline, |w| {
+    let (timeline, x_title, x_range) = (&l.x_axis.0, &l.x_axis.1, l.x_axis.2);
+    store(rec, timeline, |w| {
         let bp = w.bp;
         // 3D view with the camera.
         let v3d = w.view_with_id(format!("view/{}", id(VIEW_3D)), "3D", "3D: backbones (m, Z up)", paths::WORLD)?;
         eye(w, &v3d, l.camera)?;
         let key = w.view("2D", "key", paths::KEY)?;
-        w.bounds(&key, [-9.0, 9.0, -1.0, 2.0 * l.key_entries.max(1) as f64])?;
-        let events = w.view("TextLog", "events (snaps, branch changes)", paths::EVENTS)?;
+        w.bounds(&key, [-12.0, 12.0, -1.0, 2.0 * l.key_entries.max(1) as f64])?;
+        let events = w.view("TextLog", "events", paths::EVENTS)?;
+        use rerun::external::re_sdk_types::blueprint::datatypes::{TextLogColumn, TextLogColumnKind};
+        let column = |kind, visible: bool| bpc::TextLogColumn(TextLogColumn { visible: visible.into(), kind });
+        bp.log(
+            format!("{events}/TextLogColumns"),
+            &bpa::TextLogColumns::new().with_text_log_columns([
+                column(TextLogColumnKind::EntityPath, false),
+                column(TextLogColumnKind::LogLevel, false),
+                column(TextLogColumnKind::Body, true),
+            ]),
+        )?;
         let info = w.view("TextDocument", "this step", paths::INFO)?;
         let summary = w.view("TextDocument", "summary", paths::SUMMARY)?;
         let texts = w.container(bpc::ContainerKind::Tabs, &[info, summary], &[])?;
-        let bottom = w.container(bpc::ContainerKind::Horizontal, &[key, events, texts], &[1.0, 1.6, 1.4])?;
+        let bottom = w.container(bpc::ContainerKind::Horizontal, &[key, events, texts], &[1.5, 1.6, 1.2])?;
         let left = w.container(bpc::ContainerKind::Vertical, &[v3d, bottom], &[2.4, 1.2])?;
-        // Profiles.
-        let mut profiles = Vec::new();
-        for (key, title, bounds) in &l.profiles {
-            let v = w.view("2D", title, &paths::profile_view(key))?;
-            w.bounds(&v, *bounds)?;
-            profiles.push(v);
+        // Profiles: rows of two.
+        let mut rows = Vec::new();
+        for pair in l.profiles.chunks(2) {
+            let mut cells = Vec::new();
+            for (key, title, bounds) in pair {
+                let v = w.view("2D", title, &paths::profile_view(key))?;
+                w.bounds(&v, *bounds)?;
+                cells.push(v);
+            }
+            rows.push(w.container(bpc::ContainerKind::Horizontal, &cells, &[])?);
         }
-        let grid = w.container(bpc::ContainerKind::Grid, &profiles, &[])?;
-        let mut middle = vec![grid];
-        let mut middle_shares = vec![2.0];
+        let mut shares = vec![PROFILE_ROW; rows.len()];
         if let Some(bounds) = l.hysteresis {
-            let h = w.view("2D", "hysteresis: tip azimuth vs the swept input", paths::HYSTERESIS)?;
+            let h = w.view("2D", "hysteresis: tip azimuth vs α", paths::HYSTERESIS)?;
             w.bounds(&h, bounds)?;
-            middle.push(h);
-            middle_shares.push(1.3);
+            rows.push(h);
+            shares.push(HYSTERESIS_ROW);
         }
-        let middle = w.container(bpc::ContainerKind::Vertical, &middle, &middle_shares)?;
+        let middle = w.container(bpc::ContainerKind::Vertical, &rows, &shares)?;
         // Step plots.
-        let t = &l.plan.timeline;
         let mut right = Vec::new();
         for (k, axis) in ['x', 'y', 'z'].into_iter().enumerate() {
-            let v = w.plot(&format!("tip {axis} [mm] vs {t}"), &paths::tip_plot_view(axis))?;
-            // Headroom above the data for the legend.
+            let v = w.plot(&format!("tip {axis} [mm] vs {x_title}"), &paths::tip_plot_view(axis), x_range)?;
             if let Some((lo, hi)) = l.tip_ranges.map(|r| r[k]) {
-                let pad = (hi - lo).max(1.0);
-                bp.log(
-                    format!("{v}/ScalarAxis"),
-                    &bpa::ScalarAxis::new().with_range([lo - 0.1 * pad, hi + 0.8 * pad]),
-                )?;
+                bp.log(format!("{v}/ScalarAxis"), &bpa::ScalarAxis::new().with_range(padded(lo, hi, 0.5)))?;
             }
             right.push(v);
         }
         for (origin, title) in &l.inputs {
-            right.push(w.plot(&format!("{title} vs {t}"), origin)?);
+            right.push(w.plot(&format!("{title} vs {x_title}"), origin, x_range)?);
         }
         if let Some(top) = l.snap_energy {
-            let v = w.plot(&format!("energy released by snaps [J] vs {t}"), paths::SNAP_ENERGY)?;
-            bp.log(format!("{v}/ScalarAxis"), &bpa::ScalarAxis::new().with_range([0.0, 1.6 * top]))?;
+            let v = w.plot(&format!("snap energy released [J] vs {x_title}"), paths::SNAP_ENERGY, x_range)?;
+            let top = top.unwrap_or(1.0);
+            bp.log(format!("{v}/ScalarAxis"), &bpa::ScalarAxis::new().with_range(padded(0.0, top, 0.0)))?;
             right.push(v);
         }
         if l.plan.has_markers {
-            right.push(w.plot(&format!("tip error vs measured [mm] vs {t}"), "plots/tip_error_mm")?);
+            right.push(w.plot(&format!("tip error vs measured [mm] vs {x_title}"), "plots/tip_error_mm", x_range)?);
         }
-        let right = w.container(bpc::ContainerKind::Vertical, &right, &[])?;
-        w.container_with(ROOT, bpc::ContainerKind::Horizontal, &[left, middle, right], &[1.5, 1.25, 0.9])?;
+        // The tip plots get the most height (their ticks need room).
+        let shares: Vec<f32> = (0..right.len()).map(|i| if i < 3 { 1.25 } else { 0.8 }).collect();
+        let right = w.container(bpc::ContainerKind::Vertical, &right, &shares)?;
+        w.container_with(ROOT, bpc::ContainerKind::Horizontal, &[left, middle, right], &COLUMNS)?;
         Ok(ROOT)
     })
 }

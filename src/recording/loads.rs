@@ -1,14 +1,14 @@
 //! External loads in 3D: the tip force and moment as arrows labelled in N and N·m, the weights
 //! along the backbone, the tip's compliance ellipsoid, and the unloaded shape at the same inputs
-//! drawn faded beside the loaded one. Arrow lengths follow one scale per recording (the scene's
+//! dashed beside the loaded one (it coincides with it at zero load). Each arrow's label sits just
+//! past its head, so it never covers it. Arrow lengths follow one scale per recording (the scene's
 //! full loads get a fixed fraction of the robot's length), so a load sweep shows the arrow grow.
 
 use super::paths;
-use super::style::{model_color, LOAD_FORCE, LOAD_MOMENT, LOAD_WEIGHT};
+use super::style::{LOAD_FORCE, LOAD_MOMENT, LOAD_WEIGHT, UNLOADED};
 use super::{f32v, RecResult};
 use crate::scene::loaded::LoadedStep;
 use crate::scene::Scene;
-use cannula_core::ModelKind;
 use nalgebra::{UnitQuaternion, Vector3};
 use rerun::RecordingStream;
 
@@ -17,9 +17,9 @@ use rerun::RecordingStream;
 const FORCE_ARROW: f64 = 0.3;
 /// The largest weight per length is drawn this long (same fraction).
 const WEIGHT_ARROW: f64 = 0.06;
-/// The compliance ellipsoid shows the tip displacements under every tip force of this size [N]
-/// (scaled down if the scene's force is smaller).
-const PROBE_FORCE: f64 = 0.1;
+/// The compliance ellipsoid's largest half axis is drawn about this long (fraction of the longest
+/// tube in front of the plate), at a round probe force fixed per recording.
+const ELLIPSOID: f64 = 0.12;
 
 /// Arrow scales [m per N, m per N·m, m per N/m] for a scene.
 #[derive(Debug, Clone, Copy)]
@@ -27,7 +27,8 @@ pub struct Scales {
     force: f64,
     moment: f64,
     weight: f64,
-    probe: f64,
+    /// Half the robot's reach [m].
+    reach: f64,
 }
 
 impl Scales {
@@ -42,17 +43,43 @@ impl Scales {
             force: per(force, FORCE_ARROW),
             moment: per(loads.tip_moment.norm(), FORCE_ARROW),
             weight: per(weight, WEIGHT_ARROW),
-            probe: if force > 0.0 { PROBE_FORCE.min(force) } else { PROBE_FORCE },
+            reach,
         })
+    }
+
+    /// The probe force [N] of the compliance ellipsoid for a largest tip compliance `c_max`
+    /// [m/N]: a 1, 2 or 5 × 10^k N force that moves the tip about [`ELLIPSOID`] of the reach.
+    pub fn probe(&self, c_max: f64) -> f64 {
+        let raw = ELLIPSOID * self.reach / c_max.max(1e-12);
+        let mag = 10f64.powf(raw.log10().floor());
+        [5.0, 2.0, 1.0].iter().map(|f| f * mag).find(|p| *p <= raw).unwrap_or(mag)
     }
 }
 
-fn arrow(origin: &Vector3<f64>, v: Vector3<f64>, color: [u8; 3], label: String) -> rerun::Arrows3D {
-    rerun::Arrows3D::from_vectors([f32v(&v)])
-        .with_origins([f32v(origin)])
-        .with_colors([color])
-        .with_radii([rerun::Radius::new_ui_points(2.5)])
-        .with_labels([label])
+/// An arrow at `path`, its label on a point just past the head (`path/label`).
+fn arrow(
+    rec: &RecordingStream,
+    path: &str,
+    (origin, v): (&Vector3<f64>, Vector3<f64>),
+    color: [u8; 3],
+    label: String,
+) -> RecResult<()> {
+    rec.log(
+        path,
+        &rerun::Arrows3D::from_vectors([f32v(&v)])
+            .with_origins([f32v(origin)])
+            .with_colors([color])
+            .with_radii([rerun::Radius::new_ui_points(2.5)]),
+    )?;
+    let at = origin + v * 1.12;
+    rec.log(
+        format!("{path}/label"),
+        &rerun::Points3D::new([f32v(&at)])
+            .with_colors([color])
+            .with_radii([rerun::Radius::new_ui_points(0.5)])
+            .with_labels([label])
+            .with_show_labels(true),
+    )
 }
 
 /// The points the camera must see besides the backbones: the arrow heads.
@@ -61,36 +88,44 @@ pub fn extent(scales: &Scales, l: &LoadedStep) -> Vec<Vector3<f64>> {
     vec![tip + l.loads.tip_force * scales.force, tip + l.loads.tip_moment * scales.moment]
 }
 
-/// Logs the loads of one step.
-pub fn step(rec: &RecordingStream, scene: &Scene, scales: &Scales, l: &LoadedStep) -> RecResult<()> {
+/// Logs the loads of one step; `probe` is the recording's compliance probe force [N], chosen at
+/// the first loaded step ([`Scales::probe`]).
+pub fn step(
+    rec: &RecordingStream,
+    scene: &Scene,
+    scales: &Scales,
+    probe: &mut Option<f64>,
+    l: &LoadedStep,
+) -> RecResult<()> {
     let eq = &l.equilibrium.equilibrium;
     let sh = &eq.shape;
     let tip = sh.tip_position();
     let f = l.loads.tip_force;
     if f.norm() > 0.0 {
         let label = format!("tip force {:.3} N ({:.3}, {:.3}, {:.3})", f.norm(), f.x, f.y, f.z);
-        rec.log(paths::LOAD_FORCE, &arrow(&tip, f * scales.force, LOAD_FORCE, label))?;
+        arrow(rec, paths::LOAD_FORCE, (&tip, f * scales.force), LOAD_FORCE, label)?;
     } else {
-        rec.log(paths::LOAD_FORCE, &rerun::Clear::flat())?;
+        rec.log(paths::LOAD_FORCE, &rerun::Clear::recursive())?;
     }
     let m = l.loads.tip_moment;
     if m.norm() > 0.0 {
         let label = format!("tip moment {:.4} N·m ({:.4}, {:.4}, {:.4})", m.norm(), m.x, m.y, m.z);
-        rec.log(paths::LOAD_MOMENT, &arrow(&tip, m * scales.moment, LOAD_MOMENT, label))?;
+        arrow(rec, paths::LOAD_MOMENT, (&tip, m * scales.moment), LOAD_MOMENT, label)?;
     } else {
-        rec.log(paths::LOAD_MOMENT, &rerun::Clear::flat())?;
+        rec.log(paths::LOAD_MOMENT, &rerun::Clear::recursive())?;
     }
     weights(rec, scene, scales, l)?;
     // Compliance: the tip displacements C_p f for |f| ≤ probe, an ellipsoid with the singular
     // values of C_p (times the probe force) along its left singular vectors.
     let cp = l.equilibrium.sensitivity.position_compliance();
     let svd = cp.svd(true, false);
+    let probe = *probe.get_or_insert_with(|| scales.probe(svd.singular_values.max()));
     if let Some(mut u) = svd.u {
         if u.determinant() < 0.0 {
             u.column_mut(2).neg_mut();
         }
         let q = UnitQuaternion::from_matrix(&u);
-        let half = svd.singular_values * scales.probe;
+        let half = svd.singular_values * probe;
         let c = q.coords;
         rec.log(
             paths::COMPLIANCE,
@@ -99,24 +134,22 @@ pub fn step(rec: &RecordingStream, scene: &Scene, scales: &Scales, l: &LoadedSte
                 .with_colors([rerun::Color::from_unmultiplied_rgba(255, 255, 255, 140)])
                 .with_line_radii([rerun::Radius::new_ui_points(0.5)])
                 .with_labels([format!(
-                    "compliance at {:.2} N: {:.2} / {:.2} / {:.2} mm",
-                    scales.probe,
+                    "compliance: {} N moves the tip {:.2} / {:.2} / {:.2} mm",
+                    crate::units::number(probe),
                     half[0] * 1e3,
                     half[1] * 1e3,
                     half[2] * 1e3
                 )])
-                .with_show_labels(false),
+                .with_show_labels(true),
         )?;
     }
     match &l.unloaded {
         Some(u) => {
-            let [r, g, b] = model_color(ModelKind::BendingTorsion);
-            let pts: Vec<[f32; 3]> = u.shape.position.iter().map(f32v).collect();
+            // The last comparison slot of the dash pattern.
+            let slots = super::robot::dash_slots(scene);
             rec.log(
                 paths::UNLOADED,
-                &rerun::LineStrips3D::new([pts])
-                    .with_colors([rerun::Color::from_unmultiplied_rgba(r, g, b, 90)])
-                    .with_radii([rerun::Radius::new_ui_points(2.0)])
+                &super::robot::dashed(scene, &u.shape, UNLOADED, (slots - 2, slots))
                     .with_labels(["bending + torsion without load (same inputs)"])
                     .with_show_labels(false),
             )?;
@@ -148,7 +181,7 @@ fn weights(rec: &RecordingStream, scene: &Scene, scales: &Scales, l: &LoadedStep
         return rec.log(paths::LOAD_WEIGHT, &rerun::Clear::flat());
     }
     let labels: Vec<String> = (0..origins.len())
-        .map(|i| if i == 0 { format!("weight up to {:.4} N/m", largest) } else { String::new() })
+        .map(|i| if i == 0 { format!("weight per length, at most {:.4} N/m", largest) } else { String::new() })
         .collect();
     rec.log(
         paths::LOAD_WEIGHT,

@@ -9,6 +9,7 @@
 //! events and colour key ([`text`]). Entity paths: [`paths`]; colours: [`style`]. Metres, Z up,
 //! right-handed.
 
+pub mod axis;
 pub mod blueprint;
 pub mod chart;
 pub mod hysteresis;
@@ -21,7 +22,7 @@ pub mod study;
 pub mod style;
 pub mod text;
 
-use crate::scene::{Actuation, Plan, Run, RunSummary, Scene, StepResult};
+use crate::scene::{Plan, Run, RunSummary, Scene, StepResult};
 use rerun::RecordingStream;
 
 /// Errors from logging.
@@ -40,13 +41,34 @@ fn f32v(v: &nalgebra::Vector3<f64>) -> [f32; 3] {
     [v.x as f32, v.y as f32, v.z as f32]
 }
 
+/// The recording's step timeline: `step` for sweeps (its values are step indices, not the
+/// input: that is the input timeline's, [`axis`]), else the plan's (`config`).
+pub fn step_timeline(plan: &Plan) -> &str {
+    if plan.input_unit.is_some() {
+        "step"
+    } else {
+        &plan.timeline
+    }
+}
+
+/// The profile charts of a scene, shaped to the panels its layout gives them.
+pub fn profile_charts(scene: &Scene) -> profiles::Charts {
+    let hysteresis = hysteresis::Loop::for_sweep(scene, "").is_some();
+    profiles::charts(scene, &blueprint::profile_aspects(profiles::count(scene), hysteresis))
+}
+
 /// Logs a run step by step, as the steps are solved ([`crate::scene::run_streaming`]); what it
 /// keeps grows by a few numbers per step (bounds, the hysteresis points, a summary row).
 pub struct Recorder<'a> {
     rec: &'a RecordingStream,
+    /// The whole scene (also when only its first steps are run: the layout is the scene's).
     scene: &'a Scene,
     plan: Plan,
     timeline: rerun::TimelineName,
+    /// The input timeline, where the input is monotone.
+    axis: Option<axis::InputAxis>,
+    /// Steps of the whole scene.
+    full_steps: usize,
     /// Box around every drawn backbone and the plate [m].
     bounds: ([f64; 3], [f64; 3]),
     /// The profile charts.
@@ -56,27 +78,33 @@ pub struct Recorder<'a> {
     inputs: plots::Inputs,
     hysteresis: Option<hysteresis::Loop>,
     snap_shown: bool,
+    /// A snap has happened (the key names the snap markers from then on).
+    snapped: bool,
     summary_rows: String,
     /// Arrow scales of the scene's loads (scenes with `[loads]`).
     load_scales: Option<loads::Scales>,
+    /// The compliance ellipsoid's probe force [N], fixed at the first loaded step.
+    probe: Option<f64>,
 }
 
 impl<'a> Recorder<'a> {
     /// Logs what does not depend on the steps (coordinates, plate, styles, key) and a first
-    /// layout with the camera on the robot's reach.
+    /// layout with the camera on the robot's reach. `scene` is the whole scene, also when the
+    /// run covers only its first steps (`plan` is the run's): the layout stays the scene's.
     pub fn begin(rec: &'a RecordingStream, scene: &'a Scene, plan: &Plan) -> RecResult<Recorder<'a>> {
         robot::begin(rec)?;
         plots::begin(rec, scene, plan)?;
-        let charts = profiles::charts(scene);
-        profiles::begin(rec, scene, &charts)?;
-        text::key(rec, scene)?;
-        let timeline = rerun::TimelineName::try_new(&plan.timeline)
+        let timeline = rerun::TimelineName::try_new(step_timeline(plan))
             .unwrap_or_else(|_| rerun::TimelineName::from_static_str("config"));
-        let hysteresis = match &scene.actuation {
-            Actuation::Sweep { values, .. } if plan.input_unit.is_some() && !plan.has_markers => {
-                hysteresis::Loop::for_sweep(values, plan.input_unit.as_deref(), &plan.timeline)
-            }
-            _ => None,
+        let n = profiles::count(scene);
+        let hysteresis = hysteresis::Loop::for_sweep(scene, step_timeline(plan))
+            .map(|h| h.with_aspect(blueprint::hysteresis_aspect(n)));
+        let charts = profile_charts(scene);
+        profiles::begin(rec, &charts)?;
+        text::key(rec, scene, false)?;
+        let full_steps = match scene.markers {
+            Some(_) => plan.steps,
+            None => scene.actuation.configurations().len(),
         };
         // Until the steps are known: a box that holds any shape of the robot.
         let reach = scene.robot.tubes().iter().map(|t| t.length()).fold(0.0, f64::max);
@@ -85,13 +113,17 @@ impl<'a> Recorder<'a> {
             scene,
             plan: plan.clone(),
             timeline,
+            axis: axis::InputAxis::of(scene),
+            full_steps,
             bounds: ([-0.3 * reach, -0.3 * reach, 0.0], [0.3 * reach, 0.3 * reach, reach]),
             tips: None,
             charts,
             inputs: plots::Inputs::new(scene),
             load_scales: loads::Scales::of(scene),
+            probe: None,
             hysteresis,
             snap_shown: false,
+            snapped: false,
             summary_rows: String::new(),
         };
         r.send_layout(None)?;
@@ -105,6 +137,11 @@ impl<'a> Recorder<'a> {
             self.bounds = ([-0.005, -0.005, 0.0], [0.005, 0.005, 0.0]);
         }
         rec.set_time_sequence(self.timeline, step.index as i64);
+        if let Some(a) = &self.axis {
+            if let (Some(&v), Ok(name)) = (a.values.get(step.index), rerun::TimelineName::try_new(&a.timeline)) {
+                rec.set_time_sequence(name, v);
+            }
+        }
         for sol in &step.models {
             robot::equilibria(rec, self.scene, sol)?;
             for p in &sol.selected().shape.position {
@@ -121,7 +158,7 @@ impl<'a> Recorder<'a> {
             }
         }
         if let (Some(l), Some(scales)) = (&step.loaded, &self.load_scales) {
-            loads::step(rec, self.scene, scales, l)?;
+            loads::step(rec, self.scene, scales, &mut self.probe, l)?;
             let unloaded = l.unloaded.iter().flat_map(|u| u.shape.position.iter().copied());
             for p in loads::extent(scales, l).into_iter().chain(unloaded) {
                 for i in 0..3 {
@@ -130,14 +167,17 @@ impl<'a> Recorder<'a> {
                 }
             }
         }
-        plots::step(rec, &self.plan, step, &mut self.inputs)?;
+        let snap = step.snap.map(|si| &summary.snaps[si].snap);
+        plots::step(rec, self.scene, &self.plan, step, snap.map(|s| s.energy_released), &mut self.inputs)?;
         // Snap markers live for their step only.
-        match step.snap {
-            Some(si) => {
-                let s = &summary.snaps[si];
-                robot::snap(rec, &s.snap)?;
-                plots::snap(rec, &s.snap)?;
+        match snap {
+            Some(s) => {
+                robot::snap(rec, self.scene, s)?;
                 self.snap_shown = true;
+                if !self.snapped {
+                    self.snapped = true;
+                    text::key(rec, self.scene, true)?;
+                }
             }
             None if self.snap_shown => {
                 robot::clear_snap(rec)?;
@@ -150,7 +190,7 @@ impl<'a> Recorder<'a> {
             plots::marker(rec, m, &step.models)?;
         }
         if let Some(h) = &mut self.hysteresis {
-            h.step(step);
+            h.step(step, snap);
         }
         text::step(rec, &self.plan, step, summary)?;
         self.summary_rows.push_str(&text::summary_rows(step));
@@ -169,16 +209,25 @@ impl<'a> Recorder<'a> {
     }
 
     fn send_layout(&self, snap_energy: Option<f64>) -> RecResult<()> {
+        let x_axis = match &self.axis {
+            Some(a) => (a.timeline.clone(), a.title.clone(), a.range()),
+            None => {
+                let what = if self.plan.has_markers { "measured row" } else { "step" };
+                let steps: Vec<i64> = vec![0, self.full_steps.saturating_sub(1) as i64];
+                (step_timeline(&self.plan).to_string(), what.to_string(), axis::span(&steps))
+            }
+        };
         blueprint::send(
             self.rec,
             &blueprint::Layout {
                 plan: &self.plan,
                 profiles: self.charts.iter().map(|(k, t, c)| (*k, *t, c.bounds())).collect(),
                 tip_ranges: self.tips,
-                key_entries: text::key_entries(self.scene).len(),
+                key_entries: text::key_len(self.scene),
                 hysteresis: self.hysteresis.as_ref().map(|h| h.view_bounds()),
                 inputs: self.inputs.views(&self.plan),
-                snap_energy,
+                snap_energy: plots::has_snap_energy(self.scene).then_some(snap_energy),
+                x_axis,
                 camera: blueprint::camera(self.bounds.0, self.bounds.1),
             },
         )

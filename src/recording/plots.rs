@@ -1,16 +1,39 @@
-//! Plots on the step timeline, one unit per plot: tip x, y, z [mm] (one series per model), the
-//! inputs (the swept input; for lists and markers the α [deg] and β [mm] that change), the
-//! energy released by each snap [J] as points, and the tip errors against markers [mm].
+//! Plots on the step timeline (and on the input timeline where the input is monotone:
+//! [`super::axis`]), one unit per plot: tip x, y, z [mm] (one series per model: the primary model
+//! wide, the comparisons narrow on top, so coinciding lines both show), the inputs of lists and
+//! markers where the x axis is not already the input (the α [deg, unwrapped] and β [mm] that
+//! change), the energy each step's snap released [J] (0 where
+//! none; sweeps that have a potential), and the tip errors against markers [mm]. No legends over
+//! the data: the colour key names every colour, hovering a line names it.
 
 use super::paths;
-use super::style::{model_color, model_label, tube_color, INPUT};
+use super::style::{model_color, primary, scene_label, tube_color};
 use super::RecResult;
 use crate::measurement::markers::Marker;
-use crate::scene::{Plan, Scene, StepResult};
-use crate::units::{to_deg, to_mm, Unit};
-use cannula_core::sweep::Snap;
+use crate::scene::{Actuation, Plan, Scene, StepResult};
+use crate::units::{to_deg, to_mm};
 use cannula_core::ModelSolution;
 use rerun::RecordingStream;
+
+/// Line widths of the primary model and of the comparisons [ui points].
+const WIDE: f32 = 3.5;
+/// The comparisons.
+const NARROW: f32 = 1.5;
+
+/// Whether the scene's sweeps plot snap energies: a sweep whose snaps release energy (a dead
+/// tip moment has no potential).
+pub fn has_snap_energy(scene: &Scene) -> bool {
+    let moment = scene.loads.as_ref().is_some_and(|l| l.tip_moment.norm() > 0.0);
+    matches!(scene.actuation, Actuation::Sweep { .. }) && scene.markers.is_none() && !moment
+}
+
+fn width(scene: &Scene, m: cannula_core::ModelKind) -> f32 {
+    if m == primary(scene) {
+        WIDE
+    } else {
+        NARROW
+    }
+}
 
 /// Series styles of the tip plots, the snap energies and the tip errors.
 pub fn begin(rec: &RecordingStream, scene: &Scene, plan: &Plan) -> RecResult<()> {
@@ -20,30 +43,30 @@ pub fn begin(rec: &RecordingStream, scene: &Scene, plan: &Plan) -> RecResult<()>
                 paths::tip_plot(axis, m),
                 &rerun::SeriesLines::new()
                     .with_colors([model_color(m)])
-                    .with_names([model_label(m)])
-                    .with_widths([2.0]),
+                    .with_names([scene_label(scene, m)])
+                    .with_widths([width(scene, m)]),
             )?;
         }
         if plan.has_markers {
+            // The comparisons' errors translucent under the primary's.
+            let [r, g, b] = model_color(m);
+            let alpha = if m == primary(scene) { 255 } else { 150 };
             rec.log_static(
                 paths::tip_error_plot(m),
-                &rerun::SeriesLines::new().with_colors([model_color(m)]).with_names([model_label(m)]),
+                &rerun::SeriesLines::new()
+                    .with_colors([rerun::Color::from_unmultiplied_rgba(r, g, b, alpha)])
+                    .with_names([scene_label(scene, m)])
+                    .with_widths([width(scene, m)]),
             )?;
         }
     }
-    rec.log_static(
-        paths::SNAP_ENERGY,
-        &rerun::SeriesPoints::new()
-            .with_colors([super::style::SNAP_BEFORE])
-            .with_names(["energy released by the snap"])
-            .with_markers([rerun::components::MarkerShape::Diamond])
-            .with_marker_sizes([6.0]),
-    )?;
-    if let (Some(unit), false) = (plan.input_unit.as_deref(), plan.has_markers) {
-        let unit = Unit::from_key(unit).unwrap_or(Unit::Rad);
+    if has_snap_energy(scene) {
         rec.log_static(
-            paths::input_plot(&format!("{}_{}", plan.timeline, unit.key()), "value"),
-            &rerun::SeriesLines::new().with_colors([INPUT]).with_names([format!("{} [{}]", plan.timeline, unit.key())]),
+            paths::SNAP_ENERGY,
+            &rerun::SeriesLines::new()
+                .with_colors([super::style::SNAP_BEFORE])
+                .with_names(["energy released by a snap on the way to the step [J]"])
+                .with_widths([2.0]),
         )?;
     }
     Ok(())
@@ -57,47 +80,61 @@ pub struct Inputs {
     first: Option<(Vec<f64>, Vec<f64>)>,
     alpha: Vec<bool>,
     beta: Vec<bool>,
+    /// The last α plotted per tube [deg], for unwrapping.
+    last_alpha: Vec<Option<f64>>,
     /// Series styles logged, per (α, β) and tube.
     styled: Vec<[bool; 2]>,
+    /// The x axis is the input itself (no input plot for lists).
+    on_axis: bool,
 }
 
 impl Inputs {
     /// For a scene's tubes.
     pub fn new(scene: &Scene) -> Inputs {
-        Inputs { tubes: scene.robot.tubes().iter().map(|t| t.name.clone()).collect(), ..Inputs::default() }
+        Inputs {
+            tubes: scene.robot.tubes().iter().map(|t| t.name.clone()).collect(),
+            on_axis: super::axis::InputAxis::of(scene).is_some(),
+            ..Inputs::default()
+        }
     }
 
-    /// The input plots to show: (entity parent, title).
+    /// The input plots to show: (entity parent, title). Sweeps have none: a one-way sweep is
+    /// the x axis, an up-and-back one the hysteresis view's x axis (and in the step text).
     pub fn views(&self, plan: &Plan) -> Vec<(String, String)> {
-        if let (Some(unit), false) = (plan.input_unit.as_deref(), plan.has_markers) {
-            let q = format!("{}_{}", plan.timeline, Unit::from_key(unit).unwrap_or(Unit::Rad).key());
-            return vec![(format!("plots/{q}"), format!("swept input {} [{unit}]", plan.timeline))];
+        if plan.input_unit.is_some() || self.on_axis {
+            return Vec::new();
         }
         let mut v = Vec::new();
         if self.alpha.iter().any(|&c| c) {
-            v.push(("plots/alpha_deg".to_string(), "α of the tubes that turn [deg]".to_string()));
+            v.push(("plots/alpha_deg".to_string(), "α [deg] (unwrapped)".to_string()));
         }
         if self.beta.iter().any(|&c| c) {
-            v.push(("plots/beta_mm".to_string(), "β of the tubes that move [mm]".to_string()));
+            v.push(("plots/beta_mm".to_string(), "β [mm]".to_string()));
         }
         v
     }
 }
 
-/// Tip coordinates, the inputs, for one step.
-pub fn step(rec: &RecordingStream, plan: &Plan, st: &StepResult, inputs: &mut Inputs) -> RecResult<()> {
+/// Tip coordinates, the inputs and the snap energy, for one step.
+pub fn step(
+    rec: &RecordingStream,
+    scene: &Scene,
+    plan: &Plan,
+    st: &StepResult,
+    released: Option<f64>,
+    inputs: &mut Inputs,
+) -> RecResult<()> {
     for sol in &st.models {
         let tip = sol.selected().shape.tip_position().map(to_mm);
         for (axis, v) in [('x', tip.x), ('y', tip.y), ('z', tip.z)] {
             rec.log(paths::tip_plot(axis, sol.model), &rerun::Scalars::single(v))?;
         }
     }
-    if let (Some(v), Some(unit)) = (st.input_value, plan.input_unit.as_deref()) {
-        let unit = Unit::from_key(unit).unwrap_or(Unit::Rad);
-        rec.log(
-            paths::input_plot(&format!("{}_{}", plan.timeline, unit.key()), "value"),
-            &rerun::Scalars::single(unit.from_si(v)),
-        )?;
+    if has_snap_energy(scene) {
+        let e = released.filter(|e| e.is_finite()).unwrap_or(0.0);
+        rec.log(paths::SNAP_ENERGY, &rerun::Scalars::single(e))?;
+    }
+    if plan.input_unit.is_some() || inputs.on_axis {
         return Ok(());
     }
     let (a, b) = (&st.config.alpha, &st.config.beta);
@@ -107,13 +144,20 @@ pub fn step(rec: &RecordingStream, plan: &Plan, st: &StepResult, inputs: &mut In
         inputs.alpha = vec![false; n];
         inputs.beta = vec![false; n];
         inputs.styled = vec![[false; 2]; n];
+        inputs.last_alpha = vec![None; n];
     }
     let Some((a0, b0)) = inputs.first.clone() else { return Ok(()) };
     for i in 0..n {
         inputs.alpha[i] |= a[i] != a0[i];
         inputs.beta[i] |= b[i] != b0[i];
+        // α unwrapped: the representative nearest the last one plotted (no vertical wrap lines).
+        let mut deg = to_deg(a[i]);
+        if let Some(last) = inputs.last_alpha[i] {
+            deg += 360.0 * ((last - deg) / 360.0).round();
+        }
+        inputs.last_alpha[i] = Some(deg);
         if inputs.alpha[i] {
-            log_input(rec, "alpha_deg", &inputs.tubes[i], i, to_deg(a[i]), &mut inputs.styled[i][0])?;
+            log_input(rec, "alpha_deg", &inputs.tubes[i], i, deg, &mut inputs.styled[i][0])?;
         }
         if inputs.beta[i] {
             log_input(rec, "beta_mm", &inputs.tubes[i], i, to_mm(b[i]), &mut inputs.styled[i][1])?;
@@ -126,18 +170,13 @@ fn log_input(rec: &RecordingStream, q: &str, tube: &str, i: usize, v: f64, style
     let path = paths::input_plot(q, tube);
     if !*styled {
         let name = if q == "alpha_deg" { format!("α {tube} [deg]") } else { format!("β {tube} [mm]") };
-        rec.log_static(path.as_str(), &rerun::SeriesLines::new().with_colors([tube_color(i)]).with_names([name]))?;
+        rec.log_static(
+            path.as_str(),
+            &rerun::SeriesLines::new().with_colors([tube_color(i)]).with_names([name]).with_widths([2.0]),
+        )?;
         *styled = true;
     }
     rec.log(path, &rerun::Scalars::single(v))
-}
-
-/// The energy a snap released (none under a tip moment, which has no potential: no NaN point).
-pub fn snap(rec: &RecordingStream, s: &Snap) -> RecResult<()> {
-    if !s.energy_released.is_finite() {
-        return Ok(());
-    }
-    rec.log(paths::SNAP_ENERGY, &rerun::Scalars::single(s.energy_released))
 }
 
 /// Tip errors against a marker.

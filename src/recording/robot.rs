@@ -1,14 +1,19 @@
-//! The robot in 3D: each model's selected backbone (strips with the outermost tube's radius), its
-//! tip, the other equilibria (stable: faded model colour; unstable: grey), each tube's material x
-//! axis along s for the models that twist (tube colours), snaps, and measured markers.
+//! The robot in 3D: the primary model's selected backbone as a solid tube (each tube's radius),
+//! the comparison models as wider dashed tubes ([`super::style`]), their tips, the other
+//! equilibria as thin lines (stable: a pale tint of the model colour; unstable: grey), each
+//! tube's material x axis along s for the primary model (tube colours), snaps, and measured
+//! markers. Radii are in metres (scene units), so what covers what is a matter of geometry.
 
 use super::paths;
-use super::style::{model_color, other_color, tube_color, tube_shade, MEASURED, SNAP_AFTER, SNAP_BEFORE};
+use super::style::{
+    dash_phase, model_color, other_color, primary, scene_label, tube_color, DASH, DASH_WIDEN, MEASURED, OTHER_WIDTH,
+    SNAP_AFTER, SNAP_BEFORE,
+};
 use super::{f32v, RecResult};
 use crate::measurement::markers::Marker;
 use crate::scene::Scene;
 use cannula_core::sweep::Snap;
-use cannula_core::{Equilibrium, ModelKind, ModelSolution};
+use cannula_core::{Equilibrium, ModelKind, ModelSolution, Shape};
 use rerun::RecordingStream;
 
 /// Most other equilibria drawn per model.
@@ -28,52 +33,108 @@ pub fn begin(rec: &RecordingStream) -> RecResult<()> {
     )
 }
 
-/// A backbone as strips split where the outermost tube changes, with that tube's radius.
-fn strips(scene: &Scene, eq: &Equilibrium, c: [u8; 3]) -> rerun::LineStrips3D {
+/// The smallest radius drawn, as a fraction of the longest tube (a 600 mm cannula of 2 mm
+/// tubes would otherwise be a hairline).
+const MIN_RADIUS: f64 = 0.002;
+
+/// The radius drawn at node `k` of a shape: the outermost tube's, at least [`MIN_RADIUS`] of
+/// the longest tube [m].
+fn radius(scene: &Scene, sh: &Shape, k: usize) -> f32 {
     let tubes = scene.robot.tubes();
-    let sh = &eq.shape;
+    let r = 0.5 * tubes[sh.outermost[k].min(tubes.len() - 1)].outer_diameter;
+    r.max(MIN_RADIUS * tubes.iter().map(|t| t.length()).fold(0.0, f64::max)) as f32
+}
+
+/// The thin radius of other equilibria and the shape before a snap [m].
+fn thin(scene: &Scene, sh: &Shape) -> f32 {
+    OTHER_WIDTH * radius(scene, sh, 0)
+}
+
+/// A backbone as solid strips split where the outermost tube changes, with that tube's radius
+/// (the same colour throughout: the step in radius shows where a tube ends).
+fn solid(scene: &Scene, sh: &Shape, c: [u8; 3]) -> rerun::LineStrips3D {
     let mut strips: Vec<Vec<[f32; 3]>> = Vec::new();
     let mut radii = Vec::new();
-    let mut colors = Vec::new();
     let mut current = usize::MAX;
     for k in 1..sh.s.len() {
         let o = sh.outermost[k];
         if o != current {
             current = o;
             strips.push(vec![f32v(&sh.position[k - 1])]);
-            radii.push(rerun::Radius::from(0.5 * tubes[o].outer_diameter as f32));
-            colors.push(rerun::Color::from(tube_shade(c, o)));
+            radii.push(rerun::Radius::from(radius(scene, sh, k)));
         }
         if let Some(s) = strips.last_mut() {
             s.push(f32v(&sh.position[k]));
         }
     }
-    rerun::LineStrips3D::new(strips).with_radii(radii).with_colors(colors)
+    rerun::LineStrips3D::new(strips).with_radii(radii).with_colors([c])
 }
 
-/// The selected equilibrium, its twist, and the other equilibria of one model.
+/// A backbone as dashes of length [`DASH`] in slot `phase` of `slots` (the pattern repeats every
+/// `slots × DASH` of s), [`DASH_WIDEN`] × the outermost tube's radius.
+pub fn dashed(scene: &Scene, sh: &Shape, c: [u8; 3], (phase, slots): (usize, usize)) -> rerun::LineStrips3D {
+    let slot = |s: f64| ((s / DASH).floor() as i64).rem_euclid(slots.max(1) as i64) as usize;
+    let mut strips: Vec<Vec<[f32; 3]>> = Vec::new();
+    let mut radii = Vec::new();
+    let mut open = false;
+    for k in 0..sh.s.len() {
+        let on = slot(sh.s[k]) == phase;
+        if on && !open {
+            strips.push(Vec::new());
+            radii.push(rerun::Radius::from(DASH_WIDEN * radius(scene, sh, k)));
+        }
+        if on || open {
+            if let Some(s) = strips.last_mut() {
+                s.push(f32v(&sh.position[k]));
+            }
+        }
+        open = on;
+    }
+    let keep: Vec<bool> = strips.iter().map(|s| s.len() > 1).collect();
+    let mut k = keep.iter();
+    strips.retain(|_| *k.next().unwrap_or(&false));
+    let mut k = keep.iter();
+    radii.retain(|_| *k.next().unwrap_or(&false));
+    rerun::LineStrips3D::new(strips).with_radii(radii).with_colors([c])
+}
+
+/// Slots of the dash pattern: one per comparison drawn beside the primary model (the other
+/// models, and the unloaded copy under `[loads]`) plus the primary's own.
+pub fn dash_slots(scene: &Scene) -> usize {
+    scene.models.len() + usize::from(scene.loads.is_some())
+}
+
+/// The selected equilibrium, its twist (primary model), and the other equilibria of one model.
 pub fn equilibria(rec: &RecordingStream, scene: &Scene, sol: &ModelSolution) -> RecResult<()> {
     let m = sol.model;
     let eq = sol.selected();
     let c = model_color(m);
-    rec.log(paths::backbone(m), &strips(scene, eq, c))?;
+    let main = m == primary(scene);
+    let drawn = if main {
+        solid(scene, &eq.shape, c)
+    } else {
+        dashed(scene, &eq.shape, c, (dash_phase(scene, m), dash_slots(scene)))
+    };
+    rec.log(paths::backbone(m), &drawn.with_labels([scene_label(scene, m)]).with_show_labels(false))?;
+    let tip_r = 1.6 * radius(scene, &eq.shape, eq.shape.s.len().saturating_sub(1));
     rec.log(
         paths::tip(m),
         &rerun::Points3D::new([f32v(&eq.shape.tip_position())])
             .with_colors([c])
-            .with_radii([rerun::Radius::new_ui_points(5.0)])
+            .with_radii([tip_r])
             .with_labels([format!(
                 "{} tip ({})",
-                super::style::model_label(m),
+                scene_label(scene, m),
                 if eq.stability.stable { "stable" } else { "UNSTABLE" }
             )])
             .with_show_labels(false),
     )?;
-    if m != ModelKind::BendingOnly {
+    if main && m != ModelKind::BendingOnly {
         twist(rec, scene, m, eq)?;
     }
     let others: Vec<&Equilibrium> =
         sol.equilibria.iter().enumerate().filter(|(i, _)| *i != sol.selected).map(|(_, e)| e).collect();
+    let thin = thin(scene, &eq.shape);
     for k in 0..MAX_OTHERS {
         let path = paths::other(m, k);
         match others.get(k) {
@@ -84,10 +145,10 @@ pub fn equilibria(rec: &RecordingStream, scene: &Scene, sol: &ModelSolution) -> 
                     path,
                     &rerun::LineStrips3D::new([pts])
                         .with_colors([other_color(m, stable)])
-                        .with_radii([rerun::Radius::new_ui_points(if stable { 2.0 } else { 1.5 })])
+                        .with_radii([thin])
                         .with_labels([format!(
                             "{}: other equilibrium, {} (E = {:.3e} J)",
-                            super::style::model_label(m),
+                            scene_label(scene, m),
                             if stable { "stable" } else { "unstable" },
                             e.energy
                         )])
@@ -130,15 +191,16 @@ fn twist(rec: &RecordingStream, scene: &Scene, m: ModelKind, eq: &Equilibrium) -
     Ok(())
 }
 
-/// At a snap's step: the shape just before it (faded orange) and the tips before and after.
-pub fn snap(rec: &RecordingStream, s: &Snap) -> RecResult<()> {
+/// At a snap's step: the shape just before it (a thin orange line) and the tips before (orange)
+/// and after (white); the key names them (no labels in the view: the two tips can be close).
+pub fn snap(rec: &RecordingStream, scene: &Scene, s: &Snap) -> RecResult<()> {
     let pts: Vec<[f32; 3]> = s.before.shape.position.iter().map(f32v).collect();
-    let [r, g, b] = SNAP_BEFORE;
+    let thin = 1.5 * thin(scene, &s.before.shape);
     rec.log(
         paths::SNAP_SHAPE,
         &rerun::LineStrips3D::new([pts])
-            .with_colors([rerun::Color::from_unmultiplied_rgba(r, g, b, 170)])
-            .with_radii([rerun::Radius::new_ui_points(2.5)])
+            .with_colors([SNAP_BEFORE])
+            .with_radii([thin])
             .with_labels(["shape just before the snap"])
             .with_show_labels(false),
     )?;
@@ -148,7 +210,7 @@ pub fn snap(rec: &RecordingStream, s: &Snap) -> RecResult<()> {
             .with_colors([SNAP_BEFORE, SNAP_AFTER])
             .with_radii([rerun::Radius::new_ui_points(7.0)])
             .with_labels(["tip before the snap", "tip after the snap"])
-            .with_show_labels(true),
+            .with_show_labels(false),
     )?;
     Ok(())
 }
@@ -159,13 +221,24 @@ pub fn clear_snap(rec: &RecordingStream) -> RecResult<()> {
     rec.log(paths::SNAP_TIPS, &rerun::Clear::flat())
 }
 
-/// The measured tip and points, with a segment from each model's prediction to them.
+/// Half the length of each arm of the measured tip's cross [m].
+const CROSS: f32 = 0.004;
+
+/// The measured tip (a white cross whose arms reach past the model tips' balls) and points, with
+/// a segment from each model's prediction to them.
 pub fn marker(rec: &RecordingStream, m: &Marker, models: &[ModelSolution]) -> RecResult<()> {
+    let c = f32v(&m.tip);
+    let arm = |i: usize| {
+        let (mut a, mut b) = (c, c);
+        a[i] -= CROSS;
+        b[i] += CROSS;
+        [a, b]
+    };
     rec.log(
         paths::MEASURED,
-        &rerun::Points3D::new([f32v(&m.tip)])
+        &rerun::LineStrips3D::new([arm(0), arm(1), arm(2)])
             .with_colors([MEASURED])
-            .with_radii([0.0015])
+            .with_radii([0.0003])
             .with_labels([format!("measured tip (row {})", m.row)])
             .with_show_labels(false),
     )?;

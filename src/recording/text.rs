@@ -2,17 +2,21 @@
 //! changes) and the static summary with the tip table.
 
 use super::paths;
-use super::style::{model_color, model_label, other_color, tube_color, DOWN, MEASURED, SNAP_AFTER, SNAP_BEFORE, UP};
+use super::style::{
+    model_color, model_label, other_color, primary, scene_label, tube_color, DOWN, MEASURED, SNAP_AFTER, SNAP_BEFORE,
+    UNLOADED, UP,
+};
 use super::RecResult;
-use crate::scene::{Actuation, Plan, RunSummary, Scene, StepResult};
+use crate::scene::{Plan, RunSummary, Scene, StepResult};
 use crate::units::{to_deg, to_mm, Unit};
 use cannula_core::ModelKind;
 use rerun::RecordingStream;
 
-/// The colour key: one labelled dot per model, per tube's twist arrows, other equilibria,
-/// snaps, markers and the hysteresis branches (those the scene has).
-pub fn key(rec: &RecordingStream, scene: &Scene) -> RecResult<()> {
-    let entries = key_entries(scene);
+/// The colour key: one labelled dot per model, per tube (twist arrows and ψ_i), other
+/// equilibria, snaps (once one happened), markers, the hysteresis branches and the loads (those
+/// the scene has). Logged static at the start and again at the first snap.
+pub fn key(rec: &RecordingStream, scene: &Scene, snapped: bool) -> RecResult<()> {
+    let entries = key_entries(scene, snapped);
     let pos: Vec<[f32; 2]> = (0..entries.len()).map(|k| [0.0, 2.0 * k as f32]).collect();
     let (colors, labels): (Vec<rerun::Color>, Vec<String>) = entries.into_iter().unzip();
     rec.log_static(
@@ -21,34 +25,37 @@ pub fn key(rec: &RecordingStream, scene: &Scene) -> RecResult<()> {
     )
 }
 
-/// The entries of the colour key.
-pub fn key_entries(scene: &Scene) -> Vec<(rerun::Color, String)> {
+/// The entries of the colour key (`snapped`: with the snap markers' colours).
+pub fn key_entries(scene: &Scene, snapped: bool) -> Vec<(rerun::Color, String)> {
     let mut entries: Vec<(rerun::Color, String)> = Vec::new();
+    let main = primary(scene);
     for &m in &scene.models {
-        entries.push((model_color(m).into(), model_label(m).to_string()));
+        let how = if m == main { "solid" } else { "dashed" };
+        entries.push((model_color(m).into(), format!("{} ({how})", scene_label(scene, m))));
     }
-    if scene.models.iter().any(|m| *m != ModelKind::BendingOnly) {
+    if scene.loads.is_some() {
+        entries.push((UNLOADED.into(), "no load (dashed)".into()));
+    }
+    if main != ModelKind::BendingOnly {
         for (i, t) in scene.robot.tubes().iter().enumerate() {
-            entries.push((tube_color(i).into(), format!("twist: tube {} x axis", t.name)));
+            entries.push((tube_color(i).into(), format!("tube {}: twist, ψ(s)", t.name)));
         }
     }
-    let m = scene.models.last().copied().unwrap_or(ModelKind::BendingTorsion);
-    entries.push((other_color(m, true), "other equilibrium, stable".into()));
-    entries.push((other_color(m, false), "other equilibrium, unstable".into()));
-    if let Actuation::Sweep { values, unit, name, .. } = &scene.actuation {
-        entries.push((SNAP_BEFORE.into(), "before a snap".into()));
-        entries.push((SNAP_AFTER.into(), "after a snap".into()));
-        if super::hysteresis::Loop::for_sweep(values, Some(unit), name).is_some() {
-            entries.push((UP.into(), "hysteresis: up".into()));
-            entries.push((DOWN.into(), "hysteresis: down".into()));
-        }
+    entries.push((other_color(main, true), "other equilibrium, stable".into()));
+    entries.push((other_color(main, false), "other equilibrium, unstable".into()));
+    if snapped {
+        entries.push((SNAP_BEFORE.into(), "snap: shape and tip before".into()));
+        entries.push((SNAP_AFTER.into(), "snap: tip after".into()));
+    }
+    if super::hysteresis::Loop::for_sweep(scene, "").is_some() {
+        entries.push((UP.into(), "hysteresis: up".into()));
+        entries.push((DOWN.into(), "hysteresis: down".into()));
     }
     if scene.markers.is_some() {
-        entries.push((MEASURED.into(), "measured".into()));
+        entries.push((MEASURED.into(), "measured tip (cross)".into()));
     }
     if let Some(l) = &scene.loads {
         use super::style::{LOAD_FORCE, LOAD_MOMENT, LOAD_WEIGHT};
-        let [r, g, b] = model_color(ModelKind::BendingTorsion);
         if l.tip_force.norm() > 0.0 {
             entries.push((LOAD_FORCE.into(), "tip force (arrow, N)".into()));
         }
@@ -59,9 +66,13 @@ pub fn key_entries(scene: &Scene) -> Vec<(rerun::Color, String)> {
             entries.push((LOAD_WEIGHT.into(), "weight (N/m)".into()));
         }
         entries.push(([255, 255, 255].into(), "tip compliance ellipsoid".into()));
-        entries.push((rerun::Color::from_unmultiplied_rgba(r, g, b, 90), "no load (faded)".into()));
     }
     entries
+}
+
+/// The most entries the key can have (its view's bounds: the same for every step).
+pub fn key_len(scene: &Scene) -> usize {
+    key_entries(scene, true).len()
 }
 
 fn round3(x: f64) -> f64 {
@@ -107,6 +118,8 @@ pub fn step(rec: &RecordingStream, plan: &Plan, step: &StepResult, summary: &Run
         ));
     }
     let unit = plan.input_unit.as_deref().and_then(Unit::from_key).unwrap_or(Unit::Rad);
+    // The events log gets a short line (its rows do not wrap; the step is in its time column),
+    // the step text the whole sentence.
     for (_, model) in summary.branch_changes.iter().filter(|(k, _)| *k == step.index) {
         // The step index is not an input value: name the swept value in its unit where there is one.
         let at = match step.input_value {
@@ -119,20 +132,28 @@ pub fn step(rec: &RecordingStream, plan: &Plan, step: &StepResult, summary: &Run
             step.index
         );
         info.push_str(&format!("\n**{msg}**\n"));
-        rec.log(paths::EVENTS, &rerun::TextLog::new(msg).with_level(rerun::TextLogLevel::WARN))?;
+        let event = format!("{}: branch ended", model_label(*model));
+        rec.log(paths::EVENTS, &rerun::TextLog::new(event).with_level(rerun::TextLogLevel::WARN))?;
     }
     if let Some(si) = step.snap {
         let s = &summary.snaps[si].snap;
+        let moved = to_mm((s.after.shape.tip_position() - s.before.shape.tip_position()).norm());
+        let at = format!("{:.3} {}", unit.from_si(s.at), unit.key());
         let msg = format!(
-            "snap at {} = {:.6} {}: {}; tip moved {:.2} mm",
+            "snap at {} = {:.6} {}: {}; tip moved {moved:.2} mm",
             plan.timeline,
             unit.from_si(s.at),
             unit.key(),
-            released(s.energy_released),
-            to_mm((s.after.shape.tip_position() - s.before.shape.tip_position()).norm())
+            released(s.energy_released)
         );
         info.push_str(&format!("\n**{msg}**\n"));
-        rec.log(paths::EVENTS, &rerun::TextLog::new(msg).with_level(rerun::TextLogLevel::WARN))?;
+        let energy = if s.energy_released.is_finite() {
+            format!("{:.3e} J", s.energy_released)
+        } else {
+            "no potential".to_string()
+        };
+        let event = format!("snap at {at}: {energy}, tip {moved:.1} mm");
+        rec.log(paths::EVENTS, &rerun::TextLog::new(event).with_level(rerun::TextLogLevel::WARN))?;
     }
     rec.log(paths::INFO, &rerun::TextDocument::from_markdown(info))
 }
@@ -168,8 +189,21 @@ pub fn summary_rows(st: &StepResult) -> String {
     md
 }
 
-/// The static summary: scene, where s = 0 is, the tip table, the snaps.
+/// The static summary: scene, where s = 0 is, the tip table, the snaps; and the run's last
+/// event, which counts them (at the last step: the events log is never empty).
 pub fn summary(rec: &RecordingStream, scene: &Scene, rows: &str, summary: &RunSummary) -> RecResult<()> {
+    let count = |n: usize, one: &str, many: &str| match n {
+        0 => format!("no {one}"),
+        1 => format!("1 {one}"),
+        n => format!("{n} {many}"),
+    };
+    let end = format!(
+        "end of run, {} steps: {}, {}",
+        summary.plan.steps,
+        count(summary.snaps.len(), "snap", "snaps"),
+        count(summary.branch_changes.len(), "branch change", "branch changes")
+    );
+    rec.log(paths::EVENTS, &rerun::TextLog::new(end).with_level(rerun::TextLogLevel::INFO))?;
     let mut md =
         format!("# {}\n\n{}\n\n**s = 0:** {}\n\n", scene.name, scene.description, scene.arc_length_origin.trim());
     md.push_str("Units: metres in the 3D view (Z up); the table is in mm.\n\n");
