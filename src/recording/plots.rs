@@ -151,9 +151,15 @@ pub fn step(
         inputs.alpha[i] |= a[i] != a0[i];
         inputs.beta[i] |= b[i] != b0[i];
         // α unwrapped: the representative nearest the last one plotted (no vertical wrap lines).
+        // (Only jumps of more than half a turn: a list that turns a tube by exactly 180° keeps it.)
         let mut deg = to_deg(a[i]);
         if let Some(last) = inputs.last_alpha[i] {
-            deg += 360.0 * ((last - deg) / 360.0).round();
+            while deg - last > 180.0 {
+                deg -= 360.0;
+            }
+            while deg - last < -180.0 {
+                deg += 360.0;
+            }
         }
         inputs.last_alpha[i] = Some(deg);
         if inputs.alpha[i] {

@@ -29,12 +29,12 @@ pub fn model_label(m: ModelKind) -> &'static str {
 }
 
 /// The model's name in this scene: under `[loads]` only bending + torsion carries them, so the
-/// others say "(no load)" and it says "(loaded)".
+/// others say "no load" and it says "loaded".
 pub fn scene_label(scene: &Scene, m: ModelKind) -> String {
     match (scene.loads.is_some(), m) {
         (false, _) => model_label(m).to_string(),
-        (true, ModelKind::BendingTorsion) => format!("{} (loaded)", model_label(m)),
-        (true, _) => format!("{} (no load)", model_label(m)),
+        (true, ModelKind::BendingTorsion) => format!("{}, loaded", model_label(m)),
+        (true, _) => format!("{}, no load", model_label(m)),
     }
 }
 
