@@ -198,7 +198,7 @@ pub fn summary(rec: &RecordingStream, scene: &Scene, rows: &str, summary: &RunSu
         n => format!("{n} {many}"),
     };
     let end = format!(
-        "end of run, {} steps: {}, {}",
+        "end: {} steps, {}, {}",
         summary.plan.steps,
         count(summary.snaps.len(), "snap", "snaps"),
         count(summary.branch_changes.len(), "branch change", "branch changes")
