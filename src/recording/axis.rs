@@ -27,9 +27,7 @@ impl InputAxis {
             return None;
         }
         let (name, unit, si): (String, Unit, Vec<f64>) = match &scene.actuation {
-            Actuation::Sweep { values, name, unit, .. } => {
-                (name.clone(), Unit::from_key(unit).unwrap_or(Unit::Rad), values.clone())
-            }
+            Actuation::Sweep { values, name, unit, .. } => (name.clone(), *unit, values.clone()),
             a => {
                 let configs = a.configurations();
                 let first = configs.first()?;

@@ -45,7 +45,7 @@ impl Loop {
         if scene.markers.is_some() {
             return None;
         }
-        let unit = Unit::from_key(unit).unwrap_or(Unit::Rad);
+        let unit = *unit;
         let (mut lo, mut hi, mut turn) = (f64::INFINITY, f64::NEG_INFINITY, 0);
         for (k, &v) in values.iter().enumerate() {
             lo = lo.min(v);

@@ -117,7 +117,7 @@ pub fn step(rec: &RecordingStream, plan: &Plan, step: &StepResult, summary: &Run
             l.unloaded.as_ref().map(|u| format!("{:.2} mm", to_mm((e.equilibrium.shape.tip_position() - u.shape.tip_position()).norm()))).unwrap_or_else(|| "(no unloaded solution)".into())
         ));
     }
-    let unit = plan.input_unit.as_deref().and_then(Unit::from_key).unwrap_or(Unit::Rad);
+    let unit = plan.input_unit.unwrap_or(Unit::Rad);
     // The events log gets a short line (its rows do not wrap; the step is in its time column),
     // the step text the whole sentence.
     for (_, model) in summary.branch_changes.iter().filter(|(k, _)| *k == step.index) {

@@ -146,7 +146,7 @@ impl<'a> ReportBuilder<'a> {
             scene: self.scene.name.clone(),
             scene_parameters: self.scene.parameters.iter().cloned().collect(),
             timeline: summary.plan.timeline.clone(),
-            input_unit: summary.plan.input_unit.clone(),
+            input_unit: summary.plan.input_unit.map(|u| u.key().to_string()),
             steps: Vec::new(),
             snaps: summary
                 .snaps

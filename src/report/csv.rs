@@ -46,7 +46,7 @@ impl Columns {
     /// The columns of a scene's run.
     pub fn of(scene: &crate::scene::Scene, plan: &crate::scene::Plan) -> Columns {
         let tubes: Vec<String> = scene.robot.tubes().iter().map(|t| t.name.clone()).collect();
-        let unit = plan.input_unit.as_deref().map(|u| Unit::from_key(u).unwrap_or(Unit::Rad));
+        let unit = plan.input_unit;
         Columns::new(&tubes, unit.map(|u| (plan.timeline.as_str(), u)))
     }
 

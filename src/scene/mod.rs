@@ -19,6 +19,7 @@ pub use run::{plan, run, run_streaming, Plan, Run, RunSummary, SnapReport, StepR
 
 use crate::measurement::input_model::InputModel;
 use crate::measurement::markers::{ColumnMap, RowSelection};
+use crate::units::Unit;
 use cannula_core::models::loaded::{LoadedInput, Loads};
 use cannula_core::{Configuration, ModelKind, Robot, SolveOptions};
 
@@ -39,8 +40,8 @@ pub enum Actuation {
         values: Vec<f64>,
         /// Timeline-friendly name, e.g. `alpha_inner`.
         name: String,
-        /// Display unit of the input (`deg`, `rad`, `mm`, `m`).
-        unit: String,
+        /// Display unit of the input (as the scene file wrote it: deg, rad, mm, m, scale).
+        unit: Unit,
     },
 }
 
@@ -130,7 +131,7 @@ impl Scene {
                 input: *input,
                 values: values.iter().take(n.max(1)).copied().collect(),
                 name: name.clone(),
-                unit: unit.clone(),
+                unit: *unit,
             },
             single => single.clone(),
         };

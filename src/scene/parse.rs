@@ -227,11 +227,11 @@ fn sweep(s: &SweepFile, base: Configuration, robot: &Robot, limits: &Limits, has
             )
         })
     };
-    let (input, scale) = match (s.input.as_str(), s.unit.as_str()) {
-        ("alpha", "deg") => (LoadedInput::Alpha(tube()?), DEG),
-        ("alpha", "rad") => (LoadedInput::Alpha(tube()?), 1.0),
-        ("beta", "mm") => (LoadedInput::Beta(tube()?), MM),
-        ("beta", "m") => (LoadedInput::Beta(tube()?), 1.0),
+    let (input, scale, unit) = match (s.input.as_str(), s.unit.as_str()) {
+        ("alpha", "deg") => (LoadedInput::Alpha(tube()?), DEG, Unit::Deg),
+        ("alpha", "rad") => (LoadedInput::Alpha(tube()?), 1.0, Unit::Rad),
+        ("beta", "mm") => (LoadedInput::Beta(tube()?), MM, Unit::Mm),
+        ("beta", "m") => (LoadedInput::Beta(tube()?), 1.0, Unit::M),
         ("load", "scale") => {
             if !has_loads {
                 return Err(SceneError::field(
@@ -247,7 +247,7 @@ fn sweep(s: &SweepFile, base: Configuration, robot: &Robot, limits: &Limits, has
                     "does not apply to a load sweep (it scales every load)",
                 ));
             }
-            (LoadedInput::LoadScale, 1.0)
+            (LoadedInput::LoadScale, 1.0, Unit::Scale)
         }
         ("alpha", u) | ("beta", u) | ("load", u) => {
             return Err(SceneError::field(
@@ -302,7 +302,7 @@ fn sweep(s: &SweepFile, base: Configuration, robot: &Robot, limits: &Limits, has
         Some(t) => format!("{}_{t}", s.input),
         None => s.input.clone(),
     };
-    Ok(Actuation::Sweep { base, input, values, name, unit: s.unit.clone() })
+    Ok(Actuation::Sweep { base, input, values, name, unit })
 }
 
 /// The `[markers]` section: file, columns, rows and the input model.

@@ -6,6 +6,7 @@ use super::{Actuation, Scene};
 use crate::error::Result;
 use crate::measurement::input_model::{motion_signs, InputModel};
 use crate::measurement::markers::Marker;
+use crate::units::Unit;
 use cannula_core::batch::{BatchSolver, Output};
 use cannula_core::math::max_abs_diff;
 use cannula_core::models::bending_torsion::{predict_from, Linearisation};
@@ -53,7 +54,7 @@ pub struct Run {
     /// Name of the step timeline (`config`, or the swept input such as `alpha_inner`).
     pub timeline: String,
     /// Display unit of the swept input.
-    pub input_unit: Option<String>,
+    pub input_unit: Option<Unit>,
     /// Lists only: (step, model) where the selected equilibrium is not the continuation of the
     /// previous step's (its branch ended in between: a snap whose fold a list cannot locate —
     /// use a sweep for that).
@@ -115,7 +116,7 @@ pub struct Plan {
     /// Name of the step timeline (`config`, or the swept input such as `alpha_inner`).
     pub timeline: String,
     /// Display unit of the swept input (sweeps only).
-    pub input_unit: Option<String>,
+    pub input_unit: Option<Unit>,
     /// Number of steps.
     pub steps: usize,
     /// The steps carry measured markers.
@@ -153,7 +154,7 @@ fn configurations(scene: &Scene, markers: Option<&[Marker]>) -> (Vec<Configurati
             (input.effective(m, &signs), None, "config".to_string(), None)
         }
         (None, Actuation::Sweep { values, name, unit, .. }) => {
-            (scene.actuation.configurations(), Some(values.clone()), name.clone(), Some(unit.clone()))
+            (scene.actuation.configurations(), Some(values.clone()), name.clone(), Some(*unit))
         }
         (None, a) => (a.configurations(), None, "config".to_string(), None),
     };
@@ -165,9 +166,13 @@ fn configurations(scene: &Scene, markers: Option<&[Marker]>) -> (Vec<Configurati
 pub fn plan(scene: &Scene, markers: Option<&[Marker]>) -> Plan {
     match (markers, &scene.actuation) {
         (None, Actuation::Sweep { values, name, unit, .. }) => {
-            Plan { timeline: name.clone(), input_unit: Some(unit.clone()), steps: values.len(), has_markers: false }
+            Plan { timeline: name.clone(), input_unit: Some(*unit), steps: values.len(), has_markers: false }
         }
-        _ => configurations(scene, markers).2,
+        // Markers and lists: one step per row or entry (the effective inputs are the run's work).
+        (Some(m), _) => Plan { timeline: "config".into(), input_unit: None, steps: m.len(), has_markers: true },
+        (None, a) => {
+            Plan { timeline: "config".into(), input_unit: None, steps: a.configurations().len(), has_markers: false }
+        }
     }
 }
 
@@ -277,7 +282,7 @@ impl Run {
         RunSummary {
             plan: Plan {
                 timeline: self.timeline.clone(),
-                input_unit: self.input_unit.clone(),
+                input_unit: self.input_unit,
                 steps: self.steps.len(),
                 has_markers: self.steps.iter().any(|s| s.marker.is_some()),
             },
