@@ -18,9 +18,10 @@ pub enum Error {
     /// Logging into a recording failed.
     #[error("recording: {0}")]
     Record(#[from] rerun::RecordingStreamError),
-    /// The consumer of the steps stopped the run (e.g. the output stopped taking data).
-    #[error("stopped: {0}")]
-    Stopped(String),
+    /// The consumer of the steps stopped the run (e.g. the output stopped taking data), with
+    /// its own error as the source.
+    #[error(transparent)]
+    Sink(Box<dyn std::error::Error + Send + Sync + 'static>),
 }
 
 /// Result type of the application library.

@@ -53,8 +53,8 @@ struct Logger<'a> {
     /// The viewer streamed to (`--connect`), checked at every drain.
     viewer: Option<&'a str>,
     steps: usize,
-    /// Why the output stopped taking data, if it did.
-    failed: Option<anyhow::Error>,
+    /// The output stopped taking data (its writer is gone; the error travels as `Error::Sink`).
+    failed: bool,
 }
 
 impl StepSink for Logger<'_> {
@@ -73,9 +73,8 @@ impl StepSink for Logger<'_> {
             (None, None) => Ok(()),
         };
         if let Err(e) = drained {
-            let msg = e.to_string();
-            self.failed = Some(e);
-            return Err(cannula::Error::Stopped(msg));
+            self.failed = true;
+            return Err(cannula::Error::Sink(e.into()));
         }
         Ok(())
     }
@@ -145,9 +144,10 @@ fn render(l: &Loaded, sink: Sink, until: Option<usize>, id: Option<String>) -> R
     let l = &Loaded { scene, origin: l.origin.clone(), dir: l.dir.clone(), text: None, max_file_mib: l.max_file_mib };
     rec.set_log_time_enabled(false);
     let recorder = recording::Recorder::begin(&rec, whole, &plan).context("logging failed")?;
-    let mut logger = Logger { recorder, stream: &rec, file: file.as_ref(), viewer, steps: 0, failed: None };
+    let mut logger = Logger { recorder, stream: &rec, file: file.as_ref(), viewer, steps: 0, failed: false };
     let ran = super::steps::run(l, markers, &mut logger);
-    if let Some(e) = logger.failed.take() {
+    if logger.failed {
+        let e = ran.err().unwrap_or_else(|| anyhow::anyhow!("the output stopped taking data"));
         std::mem::forget(rec); // its writer is gone; the process ends now
         return Err(e);
     }

@@ -2,7 +2,7 @@
 //! otherwise, and a warning for selected equilibria that are unconverged or unstable.
 
 use super::loaded::Loaded;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use cannula::measurement::markers;
 use cannula::scene::{self, RunSummary, StepResult, StepSink};
 
@@ -15,7 +15,7 @@ fn progress_bar() -> indicatif::ProgressBar {
 pub fn run(l: &Loaded, markers: Option<Vec<markers::Marker>>, sink: &mut dyn StepSink) -> Result<RunSummary> {
     let bar = progress_bar();
     let mut warn = Warnings { inner: sink, bad: 0, first: None, lines: super::progress::Lines::new(l.origin.as_str()) };
-    let summary = scene::run_streaming(
+    let ran = scene::run_streaming(
         &l.scene,
         markers,
         &|done, total| {
@@ -23,8 +23,13 @@ pub fn run(l: &Loaded, markers: Option<Vec<markers::Marker>>, sink: &mut dyn Ste
             bar.set_position(done as u64);
         },
         &mut warn,
-    )
-    .with_context(|| format!("{}: solving failed", l.origin))?;
+    );
+    let summary = match ran {
+        Ok(s) => s,
+        // The sink's own error (it names its output), not a solver failure.
+        Err(cannula::Error::Sink(e)) => return Err(anyhow::Error::from_boxed(e)),
+        Err(e) => return Err(anyhow::Error::new(e).context(format!("{}: solving failed", l.origin))),
+    };
     bar.finish_and_clear();
     if let Some(first) = &warn.first {
         eprintln!("warning: {} selected equilibria are unconverged or unstable; first: {first}", warn.bad);
