@@ -6,8 +6,7 @@ use super::loaded::{read_markers, Loaded};
 use super::stdout::emit;
 use super::Format;
 use anyhow::{bail, Context, Result};
-use cannula::measurement::registration::Rigid;
-use cannula::measurement::{fit, markers};
+use cannula::measurement::{fit, rows};
 use cannula::report;
 use cannula::scene;
 use std::path::{Path, PathBuf};
@@ -73,26 +72,11 @@ fn fit(
     // Checked before the fit runs: a bad output is not found out after minutes of work.
     let out_file = output.map(Output::new).transpose()?;
     let params = params.iter().map(|p| fit::Param::parse(p.trim(), &l.scene.robot)).collect::<Result<Vec<_>, _>>()?;
-    let chosen = |flag: &str,
-                  cli: Option<&str>,
-                  scene: &Option<markers::RowSelection>|
-     -> Result<Option<markers::RowSelection>> {
-        let sel = match cli {
-            Some(t) => Some(markers::RowSelection::parse(t).map_err(|r| anyhow::anyhow!("--{flag} {t:?}: {r}"))?),
-            None => scene.clone(),
-        };
-        if let Some(s) = &sel {
-            s.within(markers.len(), "the selected marker rows")
-                .map_err(|r| anyhow::anyhow!("--{flag} / markers.{flag}_rows {r}"))?;
-        }
-        Ok(sel)
-    };
-    let (train_sel, test_sel) = (chosen("train", train, &source.train_rows)?, chosen("test", test, &source.test_rows)?);
+    let n = markers.len();
+    let train_sel = rows::choose("train", train, source.train_rows.as_ref(), n)?;
+    let test_sel = rows::choose("test", test, source.test_rows.as_ref(), n)?;
     let (train, test) =
         fit::split(markers.len(), train_sel.as_ref(), test_sel.as_ref()).with_context(|| l.origin.clone())?;
-    if !(orientation_weight.is_finite() && orientation_weight >= 0.0) {
-        bail!("--orientation-weight {orientation_weight}: must be a finite number ≥ 0 [mm per degree]");
-    }
     let spec = fit::FitSpec { params, train, test, register, solver: l.scene.options.shooting(), orientation_weight };
     let out = fit::fit(&l.scene.robot, &source.input, &markers, &spec)
         .with_context(|| format!("{}: fit failed", l.origin))?;
@@ -106,8 +90,8 @@ fn fit(
         let markers_path = l.marker_path().unwrap_or_default();
         let markers_path = markers_path.canonicalize().ok().map(|p| p.display().to_string());
         // The registration the comparison needs: the fitted one after the scene's fixed one.
-        let fixed = source.registration.unwrap_or_else(Rigid::identity);
-        let registration = if register { Some(out.after.registration.then(&fixed)) } else { source.registration };
+        let fitted = register.then_some(&out.after.registration);
+        let registration = rows::calibrated_registration(fitted, source.registration.as_ref());
         let calibrated = scene::write::Calibrated {
             robot: &out.robot,
             input: &out.input,

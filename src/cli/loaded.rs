@@ -3,7 +3,7 @@
 
 use super::files::{distinct, read_text, Named};
 use anyhow::{Context, Result};
-use cannula::measurement::markers;
+use cannula::measurement::{markers, rows};
 use cannula::scene::{self, Scene};
 use std::path::{Path, PathBuf};
 
@@ -86,18 +86,12 @@ pub fn read_markers(l: &Loaded) -> Result<Option<Vec<markers::Marker>>> {
         l.scene.limits.max_configurations,
     )
     .with_context(|| l.origin.clone())?;
-    for (key, sel) in
-        [("registration_rows", &m.registration_rows), ("train_rows", &m.train_rows), ("test_rows", &m.test_rows)]
-    {
-        if let Some(sel) = sel {
-            sel.within(rows.len(), "the selected marker rows")
-                .map_err(|r| anyhow::anyhow!("{}: markers.{key} {r}", l.origin))?;
-        }
-    }
-    // A fixed registration: from here on the markers are in the robot's frame.
-    let rows = match &m.registration {
-        Some(reg) => rows.iter().map(|r| r.in_model_frame(reg)).collect(),
-        None => rows,
-    };
+    let selections = [
+        ("markers.registration_rows", m.registration_rows.as_ref()),
+        ("markers.train_rows", m.train_rows.as_ref()),
+        ("markers.test_rows", m.test_rows.as_ref()),
+    ];
+    // From here on the markers are in the robot's frame.
+    let rows = rows::in_model_frame(rows, &selections, m.registration.as_ref()).with_context(|| l.origin.clone())?;
     Ok(Some(rows))
 }

@@ -21,6 +21,14 @@ pub enum MeasurementError {
         /// Why it is rejected.
         reason: String,
     },
+    /// A row selection does not fit the rows read (`key`: the scene key or flag, as written).
+    #[error("{key} {reason}")]
+    Rows {
+        /// The key or flag, e.g. `markers.train_rows` or `--train "0..900"`.
+        key: String,
+        /// Why it is rejected.
+        reason: String,
+    },
     /// The calibration could not be carried out.
     #[error("fit: {reason}")]
     Fit {

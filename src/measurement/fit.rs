@@ -608,6 +608,14 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
     if spec.params.is_empty() {
         return Err(MeasurementError::Fit { reason: "no parameter to fit".into() });
     }
+    let w = spec.orientation_weight;
+    if !(w.is_finite() && w >= 0.0) {
+        return Err(MeasurementError::Fit {
+            reason: format!(
+                "orientation weight (--orientation-weight) {w}: must be a finite number ≥ 0 [mm per degree]"
+            ),
+        });
+    }
     for (k, p) in spec.params.iter().enumerate() {
         if spec.params[..k].contains(p) {
             return Err(MeasurementError::Parameter {
