@@ -220,7 +220,7 @@ pub fn send(rec: &RecordingStream, l: &Layout) -> RecResult<()> {
         let info = w.view("TextDocument", "this step", paths::INFO)?;
         let summary = w.view("TextDocument", "summary", paths::SUMMARY)?;
         let texts = w.container(bpc::ContainerKind::Tabs, &[info, summary], &[])?;
-        let bottom = w.container(bpc::ContainerKind::Horizontal, &[key, events, texts], &[1.5, 1.6, 1.2])?;
+        let bottom = w.container(bpc::ContainerKind::Horizontal, &[key, events, texts], &[1.3, 2.1, 1.1])?;
         let left = w.container(bpc::ContainerKind::Vertical, &[v3d, bottom], &[2.4, 1.2])?;
         // Profiles: rows of two.
         let mut rows = Vec::new();
