@@ -37,6 +37,11 @@ pub struct Loop {
 }
 
 impl Loop {
+    /// Whether a scene's recording has the loop (an up-and-back rotation sweep).
+    pub fn shown(scene: &Scene) -> bool {
+        Loop::for_sweep(scene, "").is_some()
+    }
+
     /// A loop for a rotation sweep through `values` [rad] that turns around (up and back).
     pub fn for_sweep(scene: &Scene, timeline: &str) -> Option<Loop> {
         let Actuation::Sweep { values, unit, input: LoadedInput::Alpha(_), name, .. } = &scene.actuation else {

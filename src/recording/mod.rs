@@ -53,7 +53,7 @@ pub fn step_timeline(plan: &Plan) -> &str {
 
 /// The profile charts of a scene, shaped to the panels its layout gives them.
 pub fn profile_charts(scene: &Scene) -> profiles::Charts {
-    let hysteresis = hysteresis::Loop::for_sweep(scene, "").is_some();
+    let hysteresis = hysteresis::Loop::shown(scene);
     profiles::charts(scene, &blueprint::profile_aspects(profiles::count(scene), hysteresis))
 }
 
@@ -108,17 +108,19 @@ impl<'a> Recorder<'a> {
         };
         // Until the steps are known: a box that holds any shape of the robot.
         let reach = scene.robot.tubes().iter().map(|t| t.length()).fold(0.0, f64::max);
+        let axis = axis::InputAxis::of(scene);
+        let inputs = plots::Inputs::new(scene, axis.is_some());
         let r = Recorder {
             rec,
             scene,
             plan: plan.clone(),
             timeline,
-            axis: axis::InputAxis::of(scene),
+            axis,
             full_steps,
             bounds: ([-0.3 * reach, -0.3 * reach, 0.0], [0.3 * reach, 0.3 * reach, reach]),
             tips: None,
             charts,
-            inputs: plots::Inputs::new(scene),
+            inputs,
             load_scales: loads::Scales::of(scene),
             probe: None,
             hysteresis,

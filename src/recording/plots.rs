@@ -89,13 +89,9 @@ pub struct Inputs {
 }
 
 impl Inputs {
-    /// For a scene's tubes.
-    pub fn new(scene: &Scene) -> Inputs {
-        Inputs {
-            tubes: scene.robot.tubes().iter().map(|t| t.name.clone()).collect(),
-            on_axis: super::axis::InputAxis::of(scene).is_some(),
-            ..Inputs::default()
-        }
+    /// For a scene's tubes; `on_axis`: the plots' x axis is the input ([`super::axis`]).
+    pub fn new(scene: &Scene, on_axis: bool) -> Inputs {
+        Inputs { tubes: scene.robot.tubes().iter().map(|t| t.name.clone()).collect(), on_axis, ..Inputs::default() }
     }
 
     /// The input plots to show: (entity parent, title). Sweeps have none: a one-way sweep is

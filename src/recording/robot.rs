@@ -74,27 +74,23 @@ fn solid(scene: &Scene, sh: &Shape, c: [u8; 3]) -> rerun::LineStrips3D {
 /// `slots × DASH` of s), [`DASH_WIDEN`] × the outermost tube's radius.
 pub fn dashed(scene: &Scene, sh: &Shape, c: [u8; 3], (phase, slots): (usize, usize)) -> rerun::LineStrips3D {
     let slot = |s: f64| ((s / DASH).floor() as i64).rem_euclid(slots.max(1) as i64) as usize;
-    let mut strips: Vec<Vec<[f32; 3]>> = Vec::new();
-    let mut radii = Vec::new();
+    // (points, radius) of each dash; a dash ends at the first node past its slot.
+    let mut dashes: Vec<(Vec<[f32; 3]>, f32)> = Vec::new();
     let mut open = false;
     for k in 0..sh.s.len() {
         let on = slot(sh.s[k]) == phase;
         if on && !open {
-            strips.push(Vec::new());
-            radii.push(rerun::Radius::from(DASH_WIDEN * radius(scene, sh, k)));
+            dashes.push((Vec::new(), DASH_WIDEN * radius(scene, sh, k)));
         }
         if on || open {
-            if let Some(s) = strips.last_mut() {
-                s.push(f32v(&sh.position[k]));
+            if let Some(d) = dashes.last_mut() {
+                d.0.push(f32v(&sh.position[k]));
             }
         }
         open = on;
     }
-    let keep: Vec<bool> = strips.iter().map(|s| s.len() > 1).collect();
-    let mut k = keep.iter();
-    strips.retain(|_| *k.next().unwrap_or(&false));
-    let mut k = keep.iter();
-    radii.retain(|_| *k.next().unwrap_or(&false));
+    let (strips, radii): (Vec<_>, Vec<_>) =
+        dashes.into_iter().filter(|d| d.0.len() > 1).map(|(p, r)| (p, rerun::Radius::from(r))).unzip();
     rerun::LineStrips3D::new(strips).with_radii(radii).with_colors([c])
 }
 

@@ -47,7 +47,7 @@ pub fn key_entries(scene: &Scene, snapped: bool) -> Vec<(rerun::Color, String)> 
         entries.push((SNAP_BEFORE.into(), "snap: shape and tip before".into()));
         entries.push((SNAP_AFTER.into(), "snap: tip after".into()));
     }
-    if super::hysteresis::Loop::for_sweep(scene, "").is_some() {
+    if super::hysteresis::Loop::shown(scene) {
         entries.push((UP.into(), "hysteresis: up".into()));
         entries.push((DOWN.into(), "hysteresis: down".into()));
     }
