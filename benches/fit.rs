@@ -3,7 +3,7 @@
 //! with one rayon thread and three with all of them; prints the median wall time, the residual
 //! evaluations and the test rows' error. Skips with a message when `../shared/data` is absent.
 
-use cannula::measurement::{fit, markers};
+use cannula::measurement::{calibrate, markers, rows};
 use cannula::scene;
 use std::time::Instant;
 
@@ -23,10 +23,10 @@ fn main() {
     let sc = scene::parse(&std::fs::read_to_string(format!("{root}/scenes/dupont-em.toml")).unwrap()).unwrap();
     let m = sc.markers.as_ref().unwrap();
     let rows = markers::parse(&text, "measured.csv", &m.columns, &sc.robot, m.rows.as_deref(), 100_000).unwrap();
-    let (train, test) = fit::default_split(rows.len());
+    let (train, test) = rows::default_split(rows.len());
     for names in FITS {
-        let params = names.split(',').map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
-        let spec = fit::FitSpec {
+        let params = names.split(',').map(|p| calibrate::Param::parse(p, &sc.robot).unwrap()).collect();
+        let spec = calibrate::FitSpec {
             params,
             train: train.clone(),
             test: test.clone(),
@@ -41,7 +41,7 @@ fn main() {
             let mut last = None;
             for _ in 0..3 {
                 let t = Instant::now();
-                last = Some(pool.install(|| fit::fit(&sc.robot, &m.input, &rows, &spec)).unwrap());
+                last = Some(pool.install(|| calibrate::fit(&sc.robot, &m.input, &rows, &spec)).unwrap());
                 secs.push(t.elapsed().as_secs_f64());
             }
             secs.sort_by(f64::total_cmp);

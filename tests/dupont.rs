@@ -3,7 +3,7 @@
 
 use cannula::core::models::bending_torsion::{Problem, ShootingSolver};
 use cannula::core::ModelKind;
-use cannula::measurement::{fit, input_model::InputModel, markers, markers::Marker};
+use cannula::measurement::{calibrate, input_model::InputModel, markers, markers::Marker, rows};
 use cannula::report;
 use cannula::scene::{self, Scene};
 use std::path::PathBuf;
@@ -118,11 +118,13 @@ fn nominal_errors_match_the_data_readme_and_models_rank_as_in_the_seed() {
 fn a_fit_on_training_rows_improves_the_test_rows() {
     let Some(dir) = data_dir() else { return };
     let (sc, markers) = load(&dir);
-    let (train, test) = fit::default_split(markers.len());
+    let (train, test) = rows::default_split(markers.len());
     assert!(train.iter().all(|t| !test.contains(t)));
-    let params =
-        ["ratio", "stiffness:tube3", "kappa:tube3"].iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
-    let spec = fit::FitSpec {
+    let params = ["ratio", "stiffness:tube3", "kappa:tube3"]
+        .iter()
+        .map(|p| calibrate::Param::parse(p, &sc.robot).unwrap())
+        .collect();
+    let spec = calibrate::FitSpec {
         params,
         train: train.clone(),
         test: test.clone(),
@@ -130,7 +132,7 @@ fn a_fit_on_training_rows_improves_the_test_rows() {
         solver: fit_solver(),
         orientation_weight: 0.0,
     };
-    let out = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
+    let out = calibrate::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
     eprintln!(
         "test raw mean {:.3} → {:.3} mm; fitted {:?} ± {:?}",
         out.before.test_raw.tip_mm.mean, out.after.test_raw.tip_mm.mean, out.fitted, out.std_error
@@ -140,10 +142,13 @@ fn a_fit_on_training_rows_improves_the_test_rows() {
     // The data README's F1 fit wants a torsionally stiffer robot (EI/GJ < 1, i.e. "ν < 0") and a
     // softer tube 3; asked for ν itself, the fit keeps it admissible, pinned at 0, and says so.
     assert!(out.fitted[0] < 1.0 && out.fitted[1] < 0.2857);
-    let params =
-        ["nu", "stiffness:tube3", "kappa:tube3"].iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
-    let spec = fit::FitSpec { params, train, test, register: false, solver: fit_solver(), orientation_weight: 0.0 };
-    let nu = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
+    let params = ["nu", "stiffness:tube3", "kappa:tube3"]
+        .iter()
+        .map(|p| calibrate::Param::parse(p, &sc.robot).unwrap())
+        .collect();
+    let spec =
+        calibrate::FitSpec { params, train, test, register: false, solver: fit_solver(), orientation_weight: 0.0 };
+    let nu = calibrate::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
     assert!(nu.fitted[0] >= 0.0 && nu.fitted[0] < 1e-6, "ν = {}", nu.fitted[0]);
     assert!(nu.warnings.iter().any(|w| w.starts_with("nu") && w.contains("pinned")), "{:?}", nu.warnings);
 }
@@ -152,10 +157,11 @@ fn a_fit_on_training_rows_improves_the_test_rows() {
 fn the_direction_dependent_lag_helps_on_the_test_rows() {
     let Some(dir) = data_dir() else { return };
     let (sc, markers) = load(&dir);
-    let (train, test) = fit::default_split(markers.len());
-    let params = vec![fit::Param::parse("lag:tube2", &sc.robot).unwrap()];
-    let spec = fit::FitSpec { params, train, test, register: true, solver: fit_solver(), orientation_weight: 0.0 };
-    let out = fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
+    let (train, test) = rows::default_split(markers.len());
+    let params = vec![calibrate::Param::parse("lag:tube2", &sc.robot).unwrap()];
+    let spec =
+        calibrate::FitSpec { params, train, test, register: true, solver: fit_solver(), orientation_weight: 0.0 };
+    let out = calibrate::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap();
     eprintln!(
         "lag h2 = {:.4} rad; test (training registration) {:.3} → {:.3} mm",
         out.fitted[0], out.before.test_registered.tip_mm.mean, out.after.test_registered.tip_mm.mean
@@ -171,10 +177,10 @@ fn the_direction_dependent_lag_helps_on_the_test_rows() {
 fn the_outer_tube_drag_helps_on_the_test_rows() {
     let Some(dir) = data_dir() else { return };
     let (sc, markers) = load(&dir);
-    let (train, test) = fit::default_split(markers.len());
+    let (train, test) = rows::default_split(markers.len());
     let run = |names: &[&str]| {
-        let params = names.iter().map(|p| fit::Param::parse(p, &sc.robot).unwrap()).collect();
-        let spec = fit::FitSpec {
+        let params = names.iter().map(|p| calibrate::Param::parse(p, &sc.robot).unwrap()).collect();
+        let spec = calibrate::FitSpec {
             params,
             train: train.clone(),
             test: test.clone(),
@@ -182,7 +188,7 @@ fn the_outer_tube_drag_helps_on_the_test_rows() {
             solver: fit_solver(),
             orientation_weight: 0.0,
         };
-        fit::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap()
+        calibrate::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap()
     };
     let play = run(&["play:tube2"]);
     let drag = run(&["play:tube2", "drag:tube1"]);

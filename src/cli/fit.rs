@@ -6,7 +6,7 @@ use super::loaded::{read_markers, Loaded};
 use super::stdout::emit;
 use super::Format;
 use anyhow::{bail, Context, Result};
-use cannula::measurement::{fit, rows};
+use cannula::measurement::{calibrate, rows};
 use cannula::report;
 use cannula::scene;
 use std::path::{Path, PathBuf};
@@ -71,14 +71,16 @@ fn fit(
     };
     // Checked before the fit runs: a bad output is not found out after minutes of work.
     let out_file = output.map(Output::new).transpose()?;
-    let params = params.iter().map(|p| fit::Param::parse(p.trim(), &l.scene.robot)).collect::<Result<Vec<_>, _>>()?;
+    let params =
+        params.iter().map(|p| calibrate::Param::parse(p.trim(), &l.scene.robot)).collect::<Result<Vec<_>, _>>()?;
     let n = markers.len();
     let train_sel = rows::choose("train", train, source.train_rows.as_ref(), n)?;
     let test_sel = rows::choose("test", test, source.test_rows.as_ref(), n)?;
     let (train, test) =
-        fit::split(markers.len(), train_sel.as_ref(), test_sel.as_ref()).with_context(|| l.origin.clone())?;
-    let spec = fit::FitSpec { params, train, test, register, solver: l.scene.options.shooting(), orientation_weight };
-    let out = fit::fit(&l.scene.robot, &source.input, &markers, &spec)
+        rows::split(markers.len(), train_sel.as_ref(), test_sel.as_ref()).with_context(|| l.origin.clone())?;
+    let spec =
+        calibrate::FitSpec { params, train, test, register, solver: l.scene.options.shooting(), orientation_weight };
+    let out = calibrate::fit(&l.scene.robot, &source.input, &markers, &spec)
         .with_context(|| format!("{}: fit failed", l.origin))?;
     let text = report::fit::table(&out, &spec);
     match format {

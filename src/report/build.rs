@@ -2,11 +2,12 @@
 
 use super::design::design_check;
 use super::schema::*;
-use crate::measurement::errors::{errors, summarize, Prediction, RowError};
-use crate::measurement::fit::default_split;
+use crate::measurement::errors::{summarize, Prediction, RowError};
 use crate::measurement::markers::{Marker, RowSelection};
-use crate::measurement::registration::{kabsch, Rigid};
+use crate::measurement::registration::Rigid;
+use crate::measurement::rows::split;
 use crate::measurement::stats::stats;
+use crate::measurement::subsets::subset_errors;
 use crate::scene::{Run, RunSummary, Scene, StepResult};
 use crate::units::to_mm;
 use cannula_core::{Equilibrium, Shape};
@@ -177,8 +178,9 @@ pub fn report(scene: &Scene, run: &Run, with_shape: bool) -> Report {
     Report { steps, ..b.finish(&summary) }
 }
 
-/// The registration fitted on the chosen rows of one model's marker rows, and its test errors.
-/// Test rows: `test` if given, else the rows the registration rows leave.
+/// The registration fitted on the chosen rows of one model's marker rows, and its test errors
+/// ([`split`]: test rows as given, else the rows the registration rows leave; the data set's
+/// split when neither is given). None below 10 rows, or when the split has no test row.
 fn registration_summary(
     pairs: &[(Prediction, Marker)],
     rows: Option<&RowSelection>,
@@ -187,29 +189,22 @@ fn registration_summary(
     if pairs.len() < 10 {
         return None;
     }
-    let (train, test) = match (rows, test) {
-        (Some(sel), Some(t)) => (sel.indices(pairs.len()), t.indices(pairs.len())),
-        (Some(sel), None) => (0..pairs.len()).partition(|&i| sel.contains(i)),
-        (None, _) => default_split(pairs.len()),
-    };
-    if train.len() < 3 || test.is_empty() {
+    let (train, test) = split(pairs.len(), rows, test).ok()?;
+    if test.is_empty() {
         return None;
     }
     let pick =
         |rows: &[usize]| -> (Vec<Prediction>, Vec<&Marker>) { rows.iter().map(|&r| (pairs[r].0, &pairs[r].1)).unzip() };
-    let (ptr, mtr) = pick(&train);
-    let (pte, mte) = pick(&test);
-    let reg = kabsch(&ptr.iter().map(|p| p.tip).collect::<Vec<_>>(), &mtr.iter().map(|m| m.tip).collect::<Vec<_>>());
-    // Test rows are judged with the training rows' mounting roll.
-    let train_registered = errors(&ptr, &mtr, &reg, None);
+    let ((ptr, mtr), (pte, mte)) = (pick(&train), pick(&test));
+    let e = subset_errors((&ptr, &mtr), (&pte, &mte));
     Some(RegistrationSummary {
         train_rows: train.len(),
         test_rows: test.len(),
-        angle_deg: reg.angle_deg(),
-        translation_mm: reg.translation.map(to_mm).into(),
-        test_raw: errors(&pte, &mte, &Rigid::identity(), errors(&ptr, &mtr, &Rigid::identity(), None).roll_mount_deg),
-        test_registered: errors(&pte, &mte, &reg, train_registered.roll_mount_deg),
-        train_registered,
+        angle_deg: e.registration_angle_deg,
+        translation_mm: e.registration_translation_mm,
+        test_raw: e.test_raw,
+        test_registered: e.test_registered,
+        train_registered: e.train_registered,
     })
 }
 

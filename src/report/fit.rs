@@ -1,6 +1,6 @@
 //! The report of a calibration (`cannula fit`): a table and a JSON record.
 
-use crate::measurement::fit::{FitOutcome, FitSpec};
+use crate::measurement::calibrate::{FitOutcome, FitSpec};
 
 /// Rows as the scene syntax writes them, shortened past 60 characters (the JSON has them all).
 fn rows_text(rows: &[usize]) -> String {

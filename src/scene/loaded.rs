@@ -4,11 +4,10 @@
 
 use super::{Actuation, Scene};
 use crate::error::Result;
-use cannula_core::math::max_abs_diff;
+use cannula_core::batch::{Follow, LoadedListSolver};
 use cannula_core::models::bending_torsion::Problem;
 use cannula_core::models::loaded::{LoadedEquilibrium, LoadedSweeper, Loads};
 use cannula_core::sweep::Snap;
-use cannula_core::tolerance::DISTINCT_EQUILIBRIUM;
 use cannula_core::{Configuration, Equilibrium, ModelKind, ModelSolution};
 
 /// What a loaded step adds to the model's equilibria.
@@ -66,31 +65,16 @@ pub(super) fn solve_loaded(
             eq
         }
         (Some((pcfg, _, p)), _, _) => {
-            let prob = Problem::new(&scene.robot, cfg)?;
-            let guess = p.sensitivity.predict(&p.start, (pcfg, &p.loads), (cfg, &loads));
-            let e = sw.solver.solve(&prob, &loads, &guess)?;
-            if e.equilibrium.convergence.converged && e.equilibrium.stability.stable {
-                e
-            } else {
-                branch_changed = true;
-                sw.start(&scene.robot, cfg, &loads)?
-            }
+            let (eq, follow) = LoadedListSolver { sweeper: sw }.next(&scene.robot, Some((pcfg, p)), cfg, &loads)?;
+            branch_changed = follow == Follow::Restarted;
+            eq
         }
     };
-    let mut solution = ModelSolution {
-        model: ModelKind::BendingTorsion,
-        equilibria: vec![eq.equilibrium.clone()],
-        selected: 0,
-        failed_starts: 0,
-    };
+    let model = ModelKind::BendingTorsion;
+    let mut solution = ModelSolution::followed(model, eq.equilibrium.clone());
     if all && (k == 0 || last) {
-        let branch = eq.equilibrium.tip_angles.clone();
-        solution.equilibria.extend(
-            sw.equilibria(&scene.robot, cfg, &loads, None)?
-                .into_iter()
-                .map(|e| e.equilibrium)
-                .filter(|e| max_abs_diff(&e.tip_angles, &branch) > DISTINCT_EQUILIBRIUM),
-        );
+        let equilibria = sw.equilibria(&scene.robot, cfg, &loads, None)?.into_iter().map(|e| e.equilibrium).collect();
+        solution = solution.with_others(ModelSolution { model, equilibria, selected: 0, failed_starts: 0 });
     }
     let prob = Problem::new(&scene.robot, cfg)?;
     let unloaded = sw.solver.shooting.solve_from(&prob, &eq.equilibrium.tip_angles);

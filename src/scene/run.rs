@@ -7,12 +7,9 @@ use crate::error::Result;
 use crate::measurement::input_model::{motion_signs, InputModel};
 use crate::measurement::markers::Marker;
 use crate::units::Unit;
-use cannula_core::batch::{BatchSolver, Output};
-use cannula_core::math::max_abs_diff;
-use cannula_core::models::bending_torsion::{predict_from, Linearisation};
+use cannula_core::batch::{Follow, ListSolver};
 use cannula_core::models::loaded::LoadedEquilibrium;
 use cannula_core::sweep::{Continuation, Snap};
-use cannula_core::tolerance::DISTINCT_EQUILIBRIUM;
 use cannula_core::{solve, Configuration, Equilibrium, ModelKind, ModelSolution};
 
 /// Results for one configuration.
@@ -59,55 +56,6 @@ pub struct Run {
     /// previous step's (its branch ended in between: a snap whose fold a list cannot locate —
     /// use a sweep for that).
     pub branch_changes: Vec<(usize, ModelKind)>,
-}
-
-/// A list step counts as a branch change when the selected tip angles lie more than
-/// `BRANCH_JUMP` + 2·max|δα| from the prediction off the previous step (a heuristic: the list
-/// gives no path between its entries; a sweep locates folds exactly) [rad].
-const BRANCH_JUMP: f64 = 0.5;
-
-/// Solves `model` at `cfg`, continuing from the previous equilibrium when there is one: a
-/// converged, stable warm start is the selected equilibrium. With `all`, the full search also
-/// runs and its other equilibria are listed beside it; without (marker rows: hundreds of
-/// configurations), only the continued branch is reported. Without a usable warm start the full
-/// search decides.
-fn solve_following(
-    scene: &Scene,
-    cfg: &Configuration,
-    model: ModelKind,
-    prev: Option<(&Configuration, &Equilibrium)>,
-    all: bool,
-) -> Result<ModelSolution> {
-    let opts = &scene.options;
-    let numeric = model == ModelKind::BendingTorsion && !opts.uses_closed_form(&scene.robot);
-    if let (true, Some((pcfg, peq))) = (numeric, prev) {
-        let batch = BatchSolver {
-            solver: opts.shooting(),
-            search: opts.search,
-            output: Output::Shape,
-            max_jump: f64::INFINITY,
-            ..BatchSolver::default()
-        };
-        let row = batch.follow(&scene.robot, (pcfg, Linearisation::of(peq)), cfg)?;
-        if let Some(eq) = row.and_then(|r| r.equilibrium) {
-            let mut sol = ModelSolution { model, equilibria: vec![eq], selected: 0, failed_starts: 0 };
-            if all {
-                let found = solve(&scene.robot, cfg, model, opts, None)?;
-                merge_others(&mut sol, found);
-            }
-            return Ok(sol);
-        }
-    }
-    Ok(solve(&scene.robot, cfg, model, opts, prev.map(|p| p.1.tip_angles.as_slice()))?)
-}
-
-/// Adds the equilibria of `found` that differ from `sol`'s first (its selected branch) by more
-/// than [`DISTINCT_EQUILIBRIUM`] in some tip angle.
-fn merge_others(sol: &mut ModelSolution, found: ModelSolution) {
-    let branch = sol.equilibria[0].tip_angles.clone();
-    sol.failed_starts = found.failed_starts;
-    sol.equilibria
-        .extend(found.equilibria.into_iter().filter(|e| max_abs_diff(&e.tip_angles, &branch) > DISTINCT_EQUILIBRIUM));
 }
 
 /// What a run will produce, known before anything is solved.
@@ -238,22 +186,19 @@ pub fn run_streaming(
                         }
                     };
                     // At the ends of the sweep, also show every other equilibrium of that configuration.
-                    let mut sol = ModelSolution { model, equilibria: vec![eq], selected: 0, failed_starts: 0 };
+                    let sol = ModelSolution::followed(model, eq);
                     if k == 0 || k + 1 == total {
-                        merge_others(&mut sol, solve(&scene.robot, cfg, model, &scene.options, None)?);
+                        sol.with_others(solve(&scene.robot, cfg, model, &scene.options, None)?)
+                    } else {
+                        sol
                     }
-                    sol
                 }
                 _ => {
+                    let list = ListSolver { model, options: scene.options, others: all };
                     let before = prev[mi].as_ref().map(|e| (&configs[k - 1], e));
-                    let sol = solve_following(scene, cfg, model, before, all)?;
-                    if let Some((pcfg, peq)) = before {
-                        let predicted = predict_from(peq, pcfg, cfg);
-                        let d = max_abs_diff(&sol.selected().tip_angles, &predicted);
-                        let da = max_abs_diff(&cfg.alpha, &pcfg.alpha);
-                        if d > BRANCH_JUMP + 2.0 * da {
-                            summary.branch_changes.push((k, model));
-                        }
+                    let (sol, follow) = list.next(&scene.robot, before, cfg)?;
+                    if follow == Follow::Restarted {
+                        summary.branch_changes.push((k, model));
                     }
                     sol
                 }

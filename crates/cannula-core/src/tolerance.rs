@@ -12,6 +12,11 @@ pub const SAME_EQUILIBRIUM: f64 = 1e-7;
 /// listed as another equilibrium beside it [rad].
 pub const DISTINCT_EQUILIBRIUM: f64 = 1e-6;
 
+/// The branch tolerance: a warm start whose corrected tip angles lie farther than this from the
+/// prediction they were corrected from (max-norm) has left the branch (lists, sweeps and the
+/// loaded model alike) [rad].
+pub const BRANCH_JUMP: f64 = 0.5;
+
 /// A sweep step that fails and is bisected down to the fold tolerance is a snap only if the
 /// state it lands on after the bracket is farther than this from the state before it (max-norm
 /// of tip angles): otherwise the branch goes on through the bracket (the step was refused for

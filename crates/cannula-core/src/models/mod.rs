@@ -13,6 +13,7 @@ use crate::equilibrium::Equilibrium;
 use crate::error::Result;
 use crate::math::max_abs_diff;
 use crate::robot::{Configuration, Robot};
+use crate::tolerance::DISTINCT_EQUILIBRIUM;
 use bending_torsion::{rigid_guess, ClosedForm, Problem, SearchRange, ShootingSolver};
 
 /// Starts per relative angle of the transmission model's search.
@@ -74,6 +75,23 @@ impl ModelSolution {
     /// The selected equilibrium.
     pub fn selected(&self) -> &Equilibrium {
         &self.equilibria[self.selected]
+    }
+
+    /// This solution with the equilibria of `found` (a full search of the same configuration)
+    /// that differ from its first one (the followed branch) by more than
+    /// [`DISTINCT_EQUILIBRIUM`] in some tip angle listed after it; `found`'s failed starts.
+    pub fn with_others(mut self, found: ModelSolution) -> ModelSolution {
+        let branch = self.equilibria[0].tip_angles.clone();
+        self.failed_starts = found.failed_starts;
+        self.equilibria.extend(
+            found.equilibria.into_iter().filter(|e| max_abs_diff(&e.tip_angles, &branch) > DISTINCT_EQUILIBRIUM),
+        );
+        self
+    }
+
+    /// One followed equilibrium and nothing else.
+    pub fn followed(model: ModelKind, eq: Equilibrium) -> ModelSolution {
+        ModelSolution { model, equilibria: vec![eq], selected: 0, failed_starts: 0 }
     }
 }
 

@@ -7,6 +7,7 @@ use crate::equilibrium::Equilibrium;
 use crate::error::{Error, Result};
 use crate::models::bending_torsion::{rigid_guess, Problem, SearchRange, ShootingSolver};
 use crate::robot::{Configuration, Robot};
+use crate::tolerance::BRANCH_JUMP;
 
 /// Folds allowed within one sweep step before the continuation gives up.
 const MAX_FOLDS_PER_STEP: usize = 8;
@@ -65,7 +66,7 @@ impl Default for Continuation {
     fn default() -> Self {
         Continuation {
             solver: ShootingSolver::default(),
-            branch_jump: 0.5,
+            branch_jump: BRANCH_JUMP,
             fold_tolerance: 1e-7,
             search: SearchRange::default(),
         }

@@ -13,6 +13,7 @@ use crate::math::max_abs_diff;
 use crate::models::bending_torsion::{rigid_guess, Problem, SearchRange, ShootingSolver};
 use crate::robot::{Configuration, Robot};
 use crate::sweep::{advance, sweep_branch, Advanced, Branch, Input, Sweep};
+use crate::tolerance::BRANCH_JUMP;
 
 /// Grid points per turn of each tip angle around a fold state.
 pub const NEAR_PER_TURN: usize = 8;
@@ -88,7 +89,7 @@ impl Default for LoadedSweeper {
     fn default() -> Self {
         LoadedSweeper {
             solver: LoadedSolver::default(),
-            branch_jump: 0.5,
+            branch_jump: BRANCH_JUMP,
             fold_tolerance: 1e-7,
             search: SearchRange::default(),
         }

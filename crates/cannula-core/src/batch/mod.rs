@@ -1,6 +1,7 @@
 //! Many solves: a list of configurations (α and β moving) solved along the stable branch of the
 //! bending-and-torsion model (shooting solver, any number of tubes), tip only or with the shape,
-//! in parallel over chunks.
+//! in parallel over chunks; and any model, or the loaded model, along a list one entry at a time
+//! ([`ListSolver`], [`LoadedListSolver`]).
 //!
 //! Each row is warm-started from the previous row's solution with the predictor in α and β
 //! ([`Linearisation::predict`]) and kept if Newton converges to a stable state within
@@ -35,6 +36,12 @@
 //! # Ok::<(), cannula_core::Error>(())
 //! ```
 
+mod list;
+mod loaded;
+
+pub use list::ListSolver;
+pub use loaded::LoadedListSolver;
+
 use crate::branch::continues;
 use crate::equilibrium::Equilibrium;
 use crate::error::{Error, Result};
@@ -42,6 +49,7 @@ use crate::models::bending_torsion::{
     rigid_guess, Linearisation, Problem, SearchRange, ShootingSolver, StepChoice, TipSolution,
 };
 use crate::robot::{Configuration, Robot};
+use crate::tolerance::BRANCH_JUMP;
 use rayon::prelude::*;
 
 /// What each row carries besides the tip.
@@ -102,7 +110,7 @@ impl Default for BatchSolver {
             search: SearchRange::default(),
             output: Output::Tip,
             chunk: 64,
-            max_jump: 0.5,
+            max_jump: BRANCH_JUMP,
         }
     }
 }
