@@ -3,11 +3,11 @@
 
 use std::f64::consts::PI;
 
-/// One millimetre [m].
+/// One millimetre \[m\].
 pub const MM: f64 = 1e-3;
-/// One degree [rad].
+/// One degree \[rad\].
 pub const DEG: f64 = PI / 180.0;
-/// One gigapascal [Pa].
+/// One gigapascal \[Pa\].
 pub const GPA: f64 = 1e9;
 
 /// mm → m.
@@ -87,7 +87,7 @@ impl Unit {
         }
     }
 
-    /// `v` [SI] written in this unit.
+    /// `v` \[SI\] written in this unit.
     pub fn from_si(self, v: f64) -> f64 {
         match self {
             Unit::Mm => to_mm(v),
@@ -144,7 +144,7 @@ impl Unit {
     }
 }
 
-/// `v` [SI] shown in `unit`, rounded to 12 significant digits (no float noise such as
+/// `v` \[SI\] shown in `unit`, rounded to 12 significant digits (no float noise such as
 /// 0.0020099999999999996).
 pub fn show(v: f64, unit: Unit) -> String {
     let x = number(unit.from_si(v));

@@ -304,7 +304,7 @@ fn list_branch_changes_agree_with_a_sweep_between_the_entries() {
     let base = run.steps[13].config.clone();
     // The closed form's equilibrium has no Jacobian: re-solve it numerically as the start.
     let start = {
-        let prob = cannula::core::models::bending_torsion::Problem::new(&sc.robot, &base).unwrap();
+        let prob = cannula::core::Problem::new(&sc.robot, &base).unwrap();
         cont.solver.solve_from(&prob, &start.tip_angles)
     };
     let sw = cont.sweep(&sc.robot, &base, Input::Alpha(1), &ramp(a, b, 0.5f64.to_radians(), false), start).unwrap();
@@ -312,7 +312,7 @@ fn list_branch_changes_agree_with_a_sweep_between_the_entries() {
     assert!(sw.snaps[0].at > a && sw.snaps[0].at < b);
     // And no sweep between earlier entries snaps (spot check 240° → 260°).
     let base = run.steps[12].config.clone();
-    let prob = cannula::core::models::bending_torsion::Problem::new(&sc.robot, &base).unwrap();
+    let prob = cannula::core::Problem::new(&sc.robot, &base).unwrap();
     let start = cont.solver.solve_from(&prob, &run.steps[12].models[2].selected().tip_angles);
     let sw = cont
         .sweep(

@@ -1,8 +1,9 @@
 //! The measured three-tube data set in ../shared/data/dupont-ctr-em (not part of the repository).
 //! Every test skips with a message when the folder is absent.
 
-use cannula::core::models::bending_torsion::{Problem, ShootingSolver};
+use cannula::core::models::bending_torsion::ShootingSolver;
 use cannula::core::ModelKind;
+use cannula::core::Problem;
 use cannula::measurement::{calibrate, input_model::InputModel, markers, markers::Marker, rows};
 use cannula::report;
 use cannula::scene::{self, Scene};

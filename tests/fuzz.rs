@@ -132,7 +132,7 @@ proptest! {
         if let Ok(sc) = scene::parse(&text) {
             let cfg = sc.actuation.configurations().into_iter().next().expect("a scene has a configuration");
             for model in [ModelKind::BendingOnly, ModelKind::TransmissionTorsion] {
-                let _ = solve(&sc.robot, &cfg, model, &SolveOptions { max_step: sc.options.max_step, ..SolveOptions::default() }, None);
+                let _ = solve(&sc.robot, &cfg, model, None, &SolveOptions { max_step: sc.options.max_step, ..SolveOptions::default() }, None);
             }
         }
     }

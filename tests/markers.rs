@@ -1,6 +1,6 @@
 //! Marker CSV parsing, rigid registration and motion signs on small synthetic data.
 
-use cannula::core::{Configuration, Material, Robot, Tube};
+use cannula::core::{Configuration, Geometry, Material, Robot, Tube};
 use cannula::measurement::input_model::{motion_signs, InputModel};
 use cannula::measurement::markers::{parse, ColumnMap};
 use cannula::measurement::registration::kabsch;
@@ -9,8 +9,28 @@ use nalgebra::{Rotation3, Vector3};
 fn robot() -> Robot {
     let m = Material { youngs_modulus: 50e9, poisson_ratio: 0.3, shear_modulus: None };
     Robot::new(vec![
-        Tube::from_material("a", 2e-3, 1.6e-3, 0.05, 0.05, 10.0, m),
-        Tube::from_material("b", 1.4e-3, 1.0e-3, 0.10, 0.05, 10.0, m),
+        Tube::new(
+            "a",
+            Geometry {
+                outer_diameter: 2e-3,
+                inner_diameter: 1.6e-3,
+                straight_length: 0.05,
+                curved_length: 0.05,
+                precurvature: 10.0,
+            },
+            m,
+        ),
+        Tube::new(
+            "b",
+            Geometry {
+                outer_diameter: 1.4e-3,
+                inner_diameter: 1.0e-3,
+                straight_length: 0.10,
+                curved_length: 0.05,
+                precurvature: 10.0,
+            },
+            m,
+        ),
     ])
     .unwrap()
 }

@@ -14,13 +14,13 @@ pub struct DiffArgs {
     pub old: PathBuf,
     /// The new run (the same kind as OLD).
     pub new: PathBuf,
-    /// Largest tip displacement that counts as the same [mm].
+    /// Largest tip displacement that counts as the same \[mm\].
     #[arg(long, default_value_t = 1e-6)]
     pub tip_mm: f64,
     /// Largest snap displacement that counts as the same, in the sweep's unit (deg, mm, scale).
     #[arg(long, default_value_t = 1e-6)]
     pub snap: f64,
-    /// Largest change of a marker tip error that counts as the same [mm].
+    /// Largest change of a marker tip error that counts as the same \[mm\].
     #[arg(long, default_value_t = 1e-6)]
     pub marker_mm: f64,
     /// Output format.

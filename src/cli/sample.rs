@@ -9,7 +9,7 @@ use cannula::recording::study::{self as rec_study, Cloud};
 use cannula::report::parquet::StudyWriter;
 use cannula::scene::Scene;
 use cannula::study::{min_accuracy, DesignAxis, DesignParam, Sampling, Study};
-use cannula_core::batch::{BatchSolver, Follow};
+use cannula_core::batch::{BatchSolver, Continuity};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -37,10 +37,10 @@ pub struct SampleArgs {
     /// This process's shard `k/n` (0-based k): the study's rows split on chunk boundaries.
     #[arg(long, default_value = "0/1")]
     pub shard: String,
-    /// Range of every α_i [deg], `lo..hi`.
+    /// Range of every α_i \[deg\], `lo..hi`.
     #[arg(long, default_value = "-180..180", allow_hyphen_values = true)]
     pub alpha_deg: String,
-    /// Half-width of every β_i's range around the scene's β_i [mm] (0: β fixed).
+    /// Half-width of every β_i's range around the scene's β_i \[mm\] (0: β fixed).
     #[arg(long, default_value_t = 0.0)]
     pub beta_span_mm: f64,
     /// A design axis: `kappa_per_m:<tube>=lo..hi` or `curved_length_mm:<tube>=lo..hi`
@@ -53,7 +53,7 @@ pub struct SampleArgs {
     /// Check per row whether a full turn of the innermost tube snaps (72 steps: slow).
     #[arg(long)]
     pub snap_check: bool,
-    /// Tip accuracy the solver's step is chosen for [m].
+    /// Tip accuracy the solver's step is chosen for \[m\].
     #[arg(long, default_value_t = 1e-9)]
     pub accuracy_m: f64,
     /// Parquet file (default `<scene>-<k>-of-<n>.parquet`).
@@ -230,7 +230,7 @@ pub fn run(l: &Loaded, a: &SampleArgs) -> Result<()> {
                 let s = &e.row.solution;
                 unstable += u64::from(!s.stability.stable);
                 unconverged += u64::from(!s.convergence.converged);
-                lost += u64::from(e.row.follow == Follow::Lost);
+                lost += u64::from(e.row.continuity == Continuity::Lost);
             }
             writer.write(block).map_err(write_err)?;
             if recording.is_some() {

@@ -21,7 +21,7 @@ pub struct Digest {
     pub input_unit: Option<String>,
     /// Per model name.
     pub models: BTreeMap<String, Trace>,
-    /// Snaps: (step, input value at the fold [SI]).
+    /// Snaps: (step, input value at the fold \[SI\]).
     pub snaps: Vec<(i64, f64)>,
     /// The scene file's keys and values as written (absent in older recordings).
     pub parameters: Option<BTreeMap<String, String>>,
@@ -32,24 +32,24 @@ pub struct Digest {
 /// One model's steps.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trace {
-    /// Tip of the selected equilibrium [m].
+    /// Tip of the selected equilibrium \[m\].
     pub tips: BTreeMap<i64, [f64; 3]>,
     /// Number of equilibria found.
     pub equilibria: BTreeMap<i64, usize>,
     /// Stability label of the selected equilibrium.
     pub stable: BTreeMap<i64, bool>,
-    /// Tip error against the markers [mm].
+    /// Tip error against the markers \[mm\].
     pub marker_error_mm: BTreeMap<i64, f64>,
 }
 
 /// How much may change before it counts as a difference.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Thresholds {
-    /// Tip displacement [m].
+    /// Tip displacement \[m\].
     pub tip: f64,
     /// Snap location, in the sweep's displayed unit (deg, mm, or the load scale).
     pub snap: f64,
-    /// Marker tip error [mm].
+    /// Marker tip error \[mm\].
     pub marker_mm: f64,
 }
 
@@ -64,7 +64,7 @@ impl Default for Thresholds {
 pub struct ModelChange {
     /// Model name.
     pub model: String,
-    /// Largest tip displacement over the steps both runs have [m], and its step.
+    /// Largest tip displacement over the steps both runs have \[m\], and its step.
     pub max_tip: Option<(f64, i64)>,
     /// Steps only one run has: (only old, only new).
     pub unmatched_steps: (usize, usize),
@@ -72,7 +72,7 @@ pub struct ModelChange {
     pub equilibria: Vec<(i64, usize, usize)>,
     /// Steps whose selected equilibrium's stability changed: (step, old, new).
     pub labels: Vec<(i64, bool, bool)>,
-    /// Largest change of the marker tip error [mm], and its step.
+    /// Largest change of the marker tip error \[mm\], and its step.
     pub marker: Option<(f64, i64)>,
 }
 

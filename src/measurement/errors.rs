@@ -21,11 +21,11 @@ use nalgebra::{Matrix3, Vector3};
 /// What a model predicted for one marker row.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Prediction {
-    /// Tip position [m].
+    /// Tip position \[m\].
     pub tip: Vector3<f64>,
     /// Unit tip tangent.
     pub tangent: Vector3<f64>,
-    /// Robot length (arc length to the tip) [m].
+    /// Robot length (arc length to the tip) \[m\].
     pub length: f64,
     /// The distal tube's material x axis at the tip (unit, across the tangent).
     pub roll_axis: Vector3<f64>,
@@ -36,31 +36,31 @@ pub struct Prediction {
 pub struct ErrorStats {
     /// Rows compared.
     pub rows: usize,
-    /// Tip position error [mm].
+    /// Tip position error \[mm\].
     pub tip_mm: Stats,
     /// Tip error in % of the row's robot length.
     pub tip_percent_length: Stats,
-    /// Tangent error [deg] (rows with a measured tangent).
+    /// Tangent error \[deg\] (rows with a measured tangent).
     pub tangent_deg: Option<Stats>,
-    /// Roll error about the tangent [deg] (rows with a measured tangent and roll axis).
+    /// Roll error about the tangent \[deg\] (rows with a measured tangent and roll axis).
     pub roll_deg: Option<Stats>,
-    /// The sensor's mounting roll estimated on these rows (circular mean) [deg].
+    /// The sensor's mounting roll estimated on these rows (circular mean) \[deg\].
     pub roll_mount_deg: Option<f64>,
-    /// Angle between the measured and the model tip frame (mount applied) [deg].
+    /// Angle between the measured and the model tip frame (mount applied) \[deg\].
     pub orientation_deg: Option<Stats>,
 }
 
 /// The errors of one row.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RowError {
-    /// |R p + t − measured tip| [mm].
+    /// |R p + t − measured tip| \[mm\].
     pub tip_mm: f64,
     /// The same in % of the robot length.
     pub percent_length: f64,
-    /// Angle between the registered model tangent and the measured one [deg], if measured.
+    /// Angle between the registered model tangent and the measured one \[deg\], if measured.
     pub tangent_deg: Option<f64>,
     /// Roll of the measured axis from the registered model axis about the measured tangent
-    /// [deg], before the mounting angle is removed.
+    /// \[deg\], before the mounting angle is removed.
     pub roll_deg: Option<f64>,
     /// Measured frame and registered model frame (columns x, y, tangent), for the orientation.
     pub frames: Option<Frames>,
@@ -123,7 +123,7 @@ impl Prediction {
     }
 }
 
-/// Statistics of row errors; the sensor's mounting roll is `mount` [deg] if given (a test set
+/// Statistics of row errors; the sensor's mounting roll is `mount` \[deg\] if given (a test set
 /// takes its training set's), else estimated on these rows.
 pub fn summarize(rows: &[RowError], mount: Option<f64>) -> ErrorStats {
     let tip: Vec<f64> = rows.iter().map(|r| r.tip_mm).collect();
@@ -163,7 +163,7 @@ pub fn summarize(rows: &[RowError], mount: Option<f64>) -> ErrorStats {
 }
 
 /// Tip and orientation errors of `pred` against `markers` after registration `reg`, with the
-/// sensor's mounting roll `mount` [deg] (None: estimated on these rows).
+/// sensor's mounting roll `mount` \[deg\] (None: estimated on these rows).
 pub fn errors(pred: &[Prediction], markers: &[&Marker], reg: &Rigid, mount: Option<f64>) -> ErrorStats {
     summarize(&pred.iter().zip(markers).map(|(p, m)| p.error(m, reg)).collect::<Vec<_>>(), mount)
 }

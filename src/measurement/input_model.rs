@@ -21,18 +21,18 @@ use cannula_core::Configuration;
 /// From D_0 = d · sign(ẋ_0), so D = x − P_d(x). The innermost tube has no drag.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
 pub struct InputModel {
-    /// Zero offsets of the rotations [rad].
+    /// Zero offsets of the rotations \[rad\].
     pub alpha_offset: Vec<f64>,
-    /// Rotation lag [rad].
+    /// Rotation lag \[rad\].
     pub alpha_lag: Vec<f64>,
-    /// Translation lag [m].
+    /// Translation lag \[m\].
     pub beta_lag: Vec<f64>,
-    /// Rotation play (backlash half-width) [rad].
+    /// Rotation play (backlash half-width) \[rad\].
     pub alpha_play: Vec<f64>,
-    /// Translation play [m].
+    /// Translation play \[m\].
     pub beta_play: Vec<f64>,
     /// Largest rotation of tube i dragged by its inner neighbour (the mount's sliding limit d)
-    /// [rad]; 0 for the innermost tube.
+    /// \[rad\]; 0 for the innermost tube.
     pub alpha_drag: Vec<f64>,
 }
 

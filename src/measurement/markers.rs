@@ -31,7 +31,7 @@ pub struct ColumnMap {
     /// A measured axis fixed to the distal tube, across the tangent (unit vector; `-col`
     /// negates), e.g. an EM sensor's y axis: gives the tip's roll.
     pub roll_axis: Option<Vec<String>>,
-    /// Time column [s] (used for direction of motion).
+    /// Time column \[s\] (used for direction of motion).
     pub time_s: Option<String>,
     /// Measured points along the backbone (besides the tip).
     pub points: Option<Vec<PointColumns>>,
@@ -42,20 +42,20 @@ pub struct ColumnMap {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PointColumns {
-    /// Arc length of the point for every row [mm].
+    /// Arc length of the point for every row \[mm\].
     pub s_mm: Option<f64>,
-    /// Column with the point's arc length [mm].
+    /// Column with the point's arc length \[mm\].
     pub s_column: Option<String>,
-    /// Position columns [mm] (x, y, z).
+    /// Position columns \[mm\] (x, y, z).
     pub xyz_mm: Vec<String>,
 }
 
 /// A measured point at a known arc length.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MeasuredPoint {
-    /// Arc length from the plate [m].
+    /// Arc length from the plate \[m\].
     pub s: f64,
-    /// Measured position [m].
+    /// Measured position \[m\].
     pub position: Vector3<f64>,
 }
 
@@ -64,11 +64,11 @@ pub struct MeasuredPoint {
 pub struct Marker {
     /// 0-based data row in the file.
     pub row: usize,
-    /// Time [s] if the file has one.
+    /// Time \[s\] if the file has one.
     pub time: Option<f64>,
     /// Actuator inputs (SI).
     pub config: Configuration,
-    /// Measured tip [m].
+    /// Measured tip \[m\].
     pub tip: Vector3<f64>,
     /// Measured unit tip tangent, if given.
     pub tangent: Option<Vector3<f64>>,

@@ -8,7 +8,7 @@ use nalgebra::{Matrix3, Vector3};
 pub struct Rigid {
     /// Rotation.
     pub rotation: Matrix3<f64>,
-    /// Translation [m].
+    /// Translation \[m\].
     pub translation: Vector3<f64>,
 }
 
@@ -37,18 +37,18 @@ impl Rigid {
         }
     }
 
-    /// From a rotation vector (axis × angle) [deg] and a translation [m].
+    /// From a rotation vector (axis × angle) \[deg\] and a translation \[m\].
     pub fn from_rotation_vector_deg(v: Vector3<f64>, translation: Vector3<f64>) -> Rigid {
         let r = nalgebra::Rotation3::new(v * std::f64::consts::PI / 180.0);
         Rigid { rotation: r.into_inner(), translation }
     }
 
-    /// The rotation as a rotation vector (axis × angle) [deg].
+    /// The rotation as a rotation vector (axis × angle) \[deg\].
     pub fn rotation_vector_deg(&self) -> Vector3<f64> {
         nalgebra::Rotation3::from_matrix(&self.rotation).scaled_axis().map(to_deg)
     }
 
-    /// Rotation angle [deg].
+    /// Rotation angle \[deg\].
     pub fn angle_deg(&self) -> f64 {
         to_deg(((self.rotation.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos())
     }

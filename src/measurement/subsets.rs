@@ -18,9 +18,9 @@ pub struct SubsetErrors {
     pub test_raw: ErrorStats,
     /// Test rows after the *training* registration.
     pub test_registered: ErrorStats,
-    /// Rotation angle of the training registration [deg].
+    /// Rotation angle of the training registration \[deg\].
     pub registration_angle_deg: f64,
-    /// Translation of the training registration [mm].
+    /// Translation of the training registration \[mm\].
     pub registration_translation_mm: [f64; 3],
     /// The training registration (model frame → the markers' frame).
     #[serde(skip)]

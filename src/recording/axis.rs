@@ -16,7 +16,7 @@ pub struct InputAxis {
     pub timeline: String,
     /// The timeline's value at each step of the full scene.
     pub values: Vec<i64>,
-    /// What the axis shows, for titles: e.g. `alpha_inner [deg]`.
+    /// What the axis shows, for titles: e.g. `alpha_inner \[deg\]`.
     pub title: String,
 }
 

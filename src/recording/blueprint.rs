@@ -24,7 +24,7 @@ pub struct Layout<'a> {
     pub plan: &'a Plan,
     /// The profile plots: (entity key, title, view bounds).
     pub profiles: Vec<(&'static str, &'static str, [f64; 4])>,
-    /// The range of each tip coordinate over the run [mm] (x, y, z), once known.
+    /// The range of each tip coordinate over the run \[mm\] (x, y, z), once known.
     pub tip_ranges: Option<[(f64, f64); 3]>,
     /// Most entries of the colour key.
     pub key_entries: usize,
@@ -32,12 +32,12 @@ pub struct Layout<'a> {
     pub hysteresis: Option<[f64; 4]>,
     /// The input plots, as (entity parent, title).
     pub inputs: Vec<(String, String)>,
-    /// The snap-energy plot (sweeps with a potential), with the largest energy released [J] once
+    /// The snap-energy plot (sweeps with a potential), with the largest energy released \[J\] once
     /// a snap released any.
     pub snap_energy: Option<Option<f64>>,
     /// The x axis of every plot: (timeline, what it shows, the range shown).
     pub x_axis: (String, String, (i64, i64)),
-    /// The camera: (eye position, look target) [m].
+    /// The camera: (eye position, look target) \[m\].
     pub camera: ([f32; 3], [f32; 3]),
 }
 
@@ -93,7 +93,7 @@ pub const VIEW_3D: u128 = 1;
 /// The fixed id of the root container.
 pub const ROOT: u128 = 2;
 
-/// A camera that frames the box [lo, hi] [m] from a raised oblique direction (from +x, a little
+/// A camera that frames the box [lo, hi] \[m\] from a raised oblique direction (from +x, a little
 /// from +y), so that bending in the y–z plane and out of it both show.
 pub fn camera(lo: [f64; 3], hi: [f64; 3]) -> ([f32; 3], [f32; 3]) {
     let c = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2])];
@@ -270,7 +270,7 @@ pub fn send(rec: &RecordingStream, l: &Layout) -> RecResult<()> {
     })
 }
 
-/// Points the 3D view `view`'s camera: (eye position, look target) [m], Z up.
+/// Points the 3D view `view`'s camera: (eye position, look target) \[m\], Z up.
 pub fn eye(w: &Writer, view: &str, camera: ([f32; 3], [f32; 3])) -> RecResult<()> {
     w.bp.log(
         format!("{view}/EyeControls3D"),

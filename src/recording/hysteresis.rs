@@ -22,9 +22,9 @@ pub struct Loop {
     unit: Unit,
     /// Step of the turnaround (last step of the up branch).
     turn: usize,
-    /// (input in `unit`, azimuth [deg]) per step.
+    /// (input in `unit`, azimuth \[deg\]) per step.
     points: Vec<(f64, f64)>,
-    /// Snaps: (step, the fold's input in `unit`, azimuth before and after [deg]).
+    /// Snaps: (step, the fold's input in `unit`, azimuth before and after \[deg\]).
     snaps: Vec<(usize, f64, f64, f64)>,
     /// The input's range in `unit`.
     x_range: (f64, f64),
@@ -42,7 +42,7 @@ impl Loop {
         Loop::for_sweep(scene, "").is_some()
     }
 
-    /// A loop for a rotation sweep through `values` [rad] that turns around (up and back).
+    /// A loop for a rotation sweep through `values` \[rad\] that turns around (up and back).
     pub fn for_sweep(scene: &Scene, timeline: &str) -> Option<Loop> {
         let Actuation::Sweep { values, unit, input: LoadedInput::Alpha(_), name, .. } = &scene.actuation else {
             return None;

@@ -27,7 +27,7 @@ pub struct Scales {
     force: f64,
     moment: f64,
     weight: f64,
-    /// Half the robot's reach [m].
+    /// Half the robot's reach \[m\].
     reach: f64,
 }
 
@@ -47,8 +47,8 @@ impl Scales {
         })
     }
 
-    /// The probe force [N] of the compliance ellipsoid for a largest tip compliance `c_max`
-    /// [m/N]: a 1, 2 or 5 × 10^k N force that moves the tip about [`ELLIPSOID`] of the reach.
+    /// The probe force \[N\] of the compliance ellipsoid for a largest tip compliance `c_max`
+    /// [m/N]: a 1, 2 or 5 × 10^k N force that moves the tip about `ELLIPSOID` (12 %) of the reach.
     pub fn probe(&self, c_max: f64) -> f64 {
         let raw = ELLIPSOID * self.reach / c_max.max(1e-12);
         let mag = 10f64.powf(raw.log10().floor());
@@ -88,7 +88,7 @@ pub fn extent(scales: &Scales, l: &LoadedStep) -> Vec<Vector3<f64>> {
     vec![tip + l.loads.tip_force * scales.force, tip + l.loads.tip_moment * scales.moment]
 }
 
-/// Logs the loads of one step; `probe` is the recording's compliance probe force [N], chosen at
+/// Logs the loads of one step; `probe` is the recording's compliance probe force \[N\], chosen at
 /// the first loaded step ([`Scales::probe`]).
 pub fn step(
     rec: &RecordingStream,

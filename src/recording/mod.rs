@@ -69,11 +69,11 @@ pub struct Recorder<'a> {
     axis: Option<axis::InputAxis>,
     /// Steps of the whole scene.
     full_steps: usize,
-    /// Box around every drawn backbone and the plate [m].
+    /// Box around every drawn backbone and the plate \[m\].
     bounds: ([f64; 3], [f64; 3]),
     /// The profile charts.
     charts: profiles::Charts,
-    /// Range of each tip coordinate so far [mm].
+    /// Range of each tip coordinate so far \[mm\].
     tips: Option<[(f64, f64); 3]>,
     inputs: plots::Inputs,
     hysteresis: Option<hysteresis::Loop>,
@@ -83,7 +83,7 @@ pub struct Recorder<'a> {
     summary_rows: String,
     /// Arrow scales of the scene's loads (scenes with `[loads]`).
     load_scales: Option<loads::Scales>,
-    /// The compliance ellipsoid's probe force [N], fixed at the first loaded step.
+    /// The compliance ellipsoid's probe force \[N\], fixed at the first loaded step.
     probe: Option<f64>,
 }
 

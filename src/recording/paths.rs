@@ -25,7 +25,7 @@ pub const UNLOADED: &str = "world/bending_torsion/unloaded";
 pub const MEASURED: &str = "world/markers/measured";
 /// Measured backbone points.
 pub const MEASURED_POINTS: &str = "world/markers/points";
-/// Energy released by each snap [J] (points on the step timeline).
+/// Energy released by each snap \[J\] (points on the step timeline).
 pub const SNAP_ENERGY: &str = "plots/snap_energy_j";
 /// The hysteresis loop (2D view with drawn axes).
 pub const HYSTERESIS: &str = "hysteresis";
@@ -72,7 +72,7 @@ pub fn profile(quantity: &str, series: &str) -> String {
 pub fn profile_view(quantity: &str) -> String {
     format!("profiles/{quantity}")
 }
-/// Tip coordinate `axis` (x, y, z) of a model [mm] on the step timeline.
+/// Tip coordinate `axis` (x, y, z) of a model \[mm\] on the step timeline.
 pub fn tip_plot(axis: char, m: ModelKind) -> String {
     format!("plots/tip_{axis}_mm/{}", m.name())
 }
@@ -85,7 +85,7 @@ pub fn tip_plot_view(axis: char) -> String {
 pub fn input_plot(quantity: &str, series: &str) -> String {
     format!("plots/{quantity}/{series}")
 }
-/// Tip error against the markers [mm].
+/// Tip error against the markers \[mm\].
 pub fn tip_error_plot(m: ModelKind) -> String {
     format!("plots/tip_error_mm/{}", m.name())
 }

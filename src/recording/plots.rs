@@ -1,9 +1,9 @@
 //! Plots on the step timeline (and on the input timeline where the input is monotone:
-//! [`super::axis`]), one unit per plot: tip x, y, z [mm] (one series per model: the primary model
+//! [`super::axis`]), one unit per plot: tip x, y, z \[mm\] (one series per model: the primary model
 //! wide, the comparisons narrow on top, so coinciding lines both show), the inputs of lists and
-//! markers where the x axis is not already the input (the α [deg, unwrapped] and β [mm] that
-//! change), the energy each step's snap released [J] (0 where
-//! none; sweeps that have a potential), and the tip errors against markers [mm]. No legends over
+//! markers where the x axis is not already the input (the α [deg, unwrapped] and β \[mm\] that
+//! change), the energy each step's snap released \[J\] (0 where
+//! none; sweeps that have a potential), and the tip errors against markers \[mm\]. No legends over
 //! the data: the colour key names every colour, hovering a line names it.
 
 use super::paths;
@@ -80,7 +80,7 @@ pub struct Inputs {
     first: Option<(Vec<f64>, Vec<f64>)>,
     alpha: Vec<bool>,
     beta: Vec<bool>,
-    /// The last α plotted per tube [deg], for unwrapping.
+    /// The last α plotted per tube \[deg\], for unwrapping.
     last_alpha: Vec<Option<f64>>,
     /// Series styles logged, per (α, β) and tube.
     styled: Vec<[bool; 2]>,

@@ -38,14 +38,14 @@ pub fn begin(rec: &RecordingStream) -> RecResult<()> {
 const MIN_RADIUS: f64 = 0.002;
 
 /// The radius drawn at node `k` of a shape: the outermost tube's, at least [`MIN_RADIUS`] of
-/// the longest tube [m].
+/// the longest tube \[m\].
 fn radius(scene: &Scene, sh: &Shape, k: usize) -> f32 {
     let tubes = scene.robot.tubes();
     let r = 0.5 * tubes[sh.outermost[k].min(tubes.len() - 1)].outer_diameter;
     r.max(MIN_RADIUS * tubes.iter().map(|t| t.length()).fold(0.0, f64::max)) as f32
 }
 
-/// The thin radius of other equilibria and the shape before a snap [m].
+/// The thin radius of other equilibria and the shape before a snap \[m\].
 fn thin(scene: &Scene, sh: &Shape) -> f32 {
     OTHER_WIDTH * radius(scene, sh, 0)
 }
@@ -217,7 +217,7 @@ pub fn clear_snap(rec: &RecordingStream) -> RecResult<()> {
     rec.log(paths::SNAP_TIPS, &rerun::Clear::flat())
 }
 
-/// Half the length of each arm of the measured tip's cross [m].
+/// Half the length of each arm of the measured tip's cross \[m\].
 const CROSS: f32 = 0.004;
 
 /// The measured tip (a white cross whose arms reach past the model tips' balls) and points, with

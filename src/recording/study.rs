@@ -25,13 +25,13 @@ pub const MAX_TIPS: u64 = 2_000_000;
 /// What the recording keeps of each row (a few bytes: a shard of 10⁶ rows fits in memory).
 #[derive(Debug, Clone, Default)]
 pub struct Cloud {
-    /// Tip positions [m].
+    /// Tip positions \[m\].
     pub tips: Vec<[f32; 3]>,
     /// Stability margin (smallest det ∂α/∂ψ_tip; ≤ 0: unstable).
     pub margin: Vec<f32>,
     /// Number of equilibria, when counted.
     pub equilibria: Vec<Option<u32>>,
-    /// First two design values [SI], when the study has design axes.
+    /// First two design values \[SI\], when the study has design axes.
     pub design: Vec<[f32; 2]>,
     /// Snap-free flag: the design test for two tubes, else the per-row turn, when checked.
     pub snap_free: Vec<Option<bool>>,
@@ -275,7 +275,7 @@ pub fn log(rec: &RecordingStream, title: &str, cloud: &Cloud, axes: &[String]) -
     })
 }
 
-/// The box around the tips [m] (the camera frames the cloud, not the plate).
+/// The box around the tips \[m\] (the camera frames the cloud, not the plate).
 fn bounds(p: &[[f32; 3]]) -> ([f64; 3], [f64; 3]) {
     if p.is_empty() {
         return ([0.0; 3], [0.0; 3]);

@@ -57,7 +57,7 @@ pub fn dash_phase(scene: &Scene, m: ModelKind) -> usize {
 /// Comparison tubes are this much wider than the primary model's (so they show where they
 /// coincide with it).
 pub const DASH_WIDEN: f32 = 1.3;
-/// Length of a dash and of the gap the primary model shows through [m]; a dash pattern repeats
+/// Length of a dash and of the gap the primary model shows through \[m\]; a dash pattern repeats
 /// every `(comparisons + 1) × DASH` (each comparison takes its slot, the primary the last one).
 pub const DASH: f64 = 0.004;
 /// Other equilibria are thin lines: this fraction of the outermost tube's radius.

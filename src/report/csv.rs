@@ -1,5 +1,5 @@
 //! CSV rendering of a report, one row per (step, model, equilibrium), written step by step. The
-//! rows carry the inputs in the scene's units: the swept input, then α [deg] and β [mm] of
+//! rows carry the inputs in the scene's units: the swept input, then α \[deg\] and β \[mm\] of
 //! every tube.
 
 use super::schema::StepReport;

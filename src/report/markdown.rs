@@ -10,7 +10,7 @@ use cannula_core::ModelKind;
 #[derive(Debug, Default)]
 pub struct Digest {
     steps: usize,
-    /// Per model: tip at the last step [m], equilibria there, unconverged and unstable
+    /// Per model: tip at the last step \[m\], equilibria there, unconverged and unstable
     /// selections over the run.
     models: Vec<(ModelKind, [f64; 3], usize, usize, usize)>,
 }

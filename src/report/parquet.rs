@@ -108,7 +108,7 @@ impl<W: Write + Send> StudyWriter<W> {
         cols.push(Arc::new(UInt32Array::from_iter_values(
             block.iter().map(|e| e.row.solution.convergence.iterations as u32),
         )));
-        cols.push(Arc::new(StringArray::from_iter_values(block.iter().map(|e| follow_label(e.row.follow)))));
+        cols.push(Arc::new(StringArray::from_iter_values(block.iter().map(|e| follow_label(e.row.continuity)))));
         cols.push(Arc::new(UInt32Array::from_iter(block.iter().map(|e| e.equilibria))));
         cols.push(Arc::new(BooleanArray::from_iter(block.iter().map(|e| e.snap_free))));
         cols.push(Arc::new(BooleanArray::from_iter(block.iter().map(|e| e.design_snap_free))));

@@ -64,13 +64,13 @@ pub struct StepReport {
     pub index: usize,
     /// Swept input value (SI) or null.
     pub input_value: Option<f64>,
-    /// α [rad].
+    /// α \[rad\].
     pub alpha_rad: Vec<f64>,
-    /// β [m].
+    /// β \[m\].
     pub beta_m: Vec<f64>,
     /// Per model.
     pub models: Vec<ModelReport>,
-    /// Measured tip [m] if markers are given.
+    /// Measured tip \[m\] if markers are given.
     pub measured_tip_m: Option<[f64; 3]>,
     /// Source row of the marker.
     pub marker_row: Option<usize>,
@@ -80,25 +80,25 @@ pub struct StepReport {
 }
 
 /// The loaded bending-and-torsion equilibrium of one step (plate = world frame, SI units). The
-/// pose rows of the Jacobians are tip x, y, z [m] and the small rotation of the distal tube's
-/// material frame about x, y, z [rad].
+/// pose rows of the Jacobians are tip x, y, z \[m\] and the small rotation of the distal tube's
+/// material frame about x, y, z \[rad\].
 #[derive(Debug, Serialize)]
 pub struct LoadedJson {
-    /// Force at the distal tip [N].
+    /// Force at the distal tip \[N\].
     pub tip_force_n: [f64; 3],
     /// Moment at the distal tip [N·m].
     pub tip_moment_nm: [f64; 3],
     /// Force per length carried by each tube (its weight) [N/m].
     pub distributed_n_per_m: Vec<[f64; 3]>,
-    /// Force the plate exerts on the robot [N].
+    /// Force the plate exerts on the robot \[N\].
     pub base_force_n: [f64; 3],
     /// Moment the plate exerts on the robot about its origin [N·m].
     pub base_moment_nm: [f64; 3],
-    /// Work of the tip force and the weights [J] (the tip moment has no potential).
+    /// Work of the tip force and the weights \[J\] (the tip moment has no potential).
     pub load_work_j: f64,
-    /// Elastic energy − load work [J].
+    /// Elastic energy − load work \[J\].
     pub potential_energy_j: f64,
-    /// Tip of the unloaded equilibrium at the same inputs [m].
+    /// Tip of the unloaded equilibrium at the same inputs \[m\].
     pub unloaded_tip_m: Option<[f64; 3]>,
     /// ∂pose/∂α: 6 rows, one column per tube [m/rad, rad/rad].
     pub tip_jacobian_alpha: Vec<Vec<f64>>,
@@ -119,11 +119,11 @@ pub struct ModelReport {
     pub failed_starts: usize,
     /// Every equilibrium found.
     pub equilibria: Vec<EquilibriumJson>,
-    /// |model tip − measured tip| [mm] of the selected equilibrium.
+    /// |model tip − measured tip| \[mm\] of the selected equilibrium.
     pub tip_error_mm: Option<f64>,
-    /// Angle between model and measured tip tangent [deg].
+    /// Angle between model and measured tip tangent \[deg\].
     pub tangent_error_deg: Option<f64>,
-    /// |model − measured| at each measured backbone point [mm].
+    /// |model − measured| at each measured backbone point \[mm\].
     pub point_errors_mm: Vec<f64>,
     /// Backbone of the selected equilibrium (only with `solve --shape`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -133,13 +133,13 @@ pub struct ModelReport {
 /// Sampled backbone of one equilibrium (SI units).
 #[derive(Debug, Serialize)]
 pub struct ShapeJson {
-    /// Arc length of each node [m].
+    /// Arc length of each node \[m\].
     pub s_m: Vec<f64>,
-    /// Backbone position [m].
+    /// Backbone position \[m\].
     pub position_m: Vec<[f64; 3]>,
-    /// Curvature direction φ(s) [rad] (null where the backbone is straight).
+    /// Curvature direction φ(s) \[rad\] (null where the backbone is straight).
     pub phi_rad: Vec<Option<f64>>,
-    /// ψ_i(s) per tube [rad].
+    /// ψ_i(s) per tube \[rad\].
     pub psi_rad: Vec<Vec<f64>>,
     /// ψ_i'(s) per tube [rad/m].
     pub dpsi_rad_per_m: Vec<Vec<f64>>,
@@ -150,15 +150,15 @@ pub struct ShapeJson {
 pub struct EquilibriumJson {
     /// How it was computed.
     pub method: Method,
-    /// Tip position [m].
+    /// Tip position \[m\].
     pub tip_m: [f64; 3],
     /// Tip tangent (unit).
     pub tip_tangent: [f64; 3],
-    /// θ(0) = ψ_2(0) − ψ_1(0) at the plate for two tubes [rad].
+    /// θ(0) = ψ_2(0) − ψ_1(0) at the plate for two tubes \[rad\].
     pub theta0_rad: Option<f64>,
-    /// ψ_i at each tube tip [rad].
+    /// ψ_i at each tube tip \[rad\].
     pub tip_angles_rad: Vec<f64>,
-    /// Stored energy [J].
+    /// Stored energy \[J\].
     pub energy_j: f64,
     /// Stable (local energy minimum).
     pub stable: bool,
@@ -183,15 +183,15 @@ pub struct SnapJson {
     pub at: f64,
     /// Bracket of the fold (SI).
     pub bracket: f64,
-    /// θ(0) before [rad] (two tubes).
+    /// θ(0) before \[rad\] (two tubes).
     pub theta0_before_rad: Option<f64>,
-    /// θ(0) after [rad] (two tubes).
+    /// θ(0) after \[rad\] (two tubes).
     pub theta0_after_rad: Option<f64>,
-    /// Tip angles before [rad].
+    /// Tip angles before \[rad\].
     pub tip_angles_before_rad: Vec<f64>,
-    /// Tip angles after [rad].
+    /// Tip angles after \[rad\].
     pub tip_angles_after_rad: Vec<f64>,
-    /// Energy released [J].
+    /// Energy released \[J\].
     pub energy_released_j: f64,
 }
 
@@ -202,20 +202,20 @@ pub struct MarkerSummary {
     pub model: ModelKind,
     /// Rows compared.
     pub rows: usize,
-    /// Tip position error [mm].
+    /// Tip position error \[mm\].
     pub tip_error_mm: Stats,
     /// Tip error in % of each row's robot length.
     pub tip_error_percent_length: Stats,
-    /// Tip tangent error [deg] (rows with a tangent).
+    /// Tip tangent error \[deg\] (rows with a tangent).
     pub tangent_error_deg: Option<Stats>,
-    /// Tip roll error about the tangent [deg], the sensor's mounting roll removed (rows with a
+    /// Tip roll error about the tangent \[deg\], the sensor's mounting roll removed (rows with a
     /// tangent and a roll axis).
     pub roll_error_deg: Option<Stats>,
-    /// The mounting roll estimated on these rows (circular mean) [deg].
+    /// The mounting roll estimated on these rows (circular mean) \[deg\].
     pub roll_mount_deg: Option<f64>,
-    /// Angle between the measured and the model's tip frame (mount removed) [deg].
+    /// Angle between the measured and the model's tip frame (mount removed) \[deg\].
     pub orientation_error_deg: Option<Stats>,
-    /// Error at the measured backbone points [mm] (files with points).
+    /// Error at the measured backbone points \[mm\] (files with points).
     pub point_error_mm: Option<Stats>,
     /// Rigid registration fitted (Kabsch) on the chosen training rows (see [`super::build::report`]).
     pub registration: Option<RegistrationSummary>,
@@ -228,9 +228,9 @@ pub struct RegistrationSummary {
     pub train_rows: usize,
     /// Test rows (disjoint).
     pub test_rows: usize,
-    /// Rotation angle [deg].
+    /// Rotation angle \[deg\].
     pub angle_deg: f64,
-    /// Translation [mm].
+    /// Translation \[mm\].
     pub translation_mm: [f64; 3],
     /// Training rows after registration.
     pub train_registered: ErrorStats,

@@ -1,6 +1,6 @@
 //! The scene file format (TOML) as written: units in the key names (`_mm`, `_deg`, `_gpa`,
 //! `_per_mm`) or in a `unit` field; unknown keys are errors. See README.md for the reference.
-//! Plain data: validation into a [`super::Scene`] is in [`super::parse`].
+//! Plain data: validation into a [`super::Scene`] is in [`mod@super::parse`].
 
 use crate::measurement::markers::ColumnMap;
 use cannula_core::ModelKind;
@@ -107,7 +107,7 @@ pub(crate) struct SweepFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RegistrationFile {
-    /// Axis × angle [deg].
+    /// Axis × angle \[deg\].
     pub(crate) rotation_vector_deg: Vec<f64>,
     pub(crate) translation_mm: Vec<f64>,
 }

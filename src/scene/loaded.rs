@@ -1,13 +1,13 @@
 //! The bending-and-torsion model under the scene's `[loads]`: the loaded model along a list or a
 //! sweep (including a sweep of the load scale), with the unloaded shape at the same inputs beside
-//! each loaded one. Pure computation, like [`super::run`].
+//! each loaded one. Pure computation, like [`mod@super::run`].
 
 use super::{Actuation, Scene};
 use crate::error::Result;
-use cannula_core::batch::{Follow, LoadedListSolver};
-use cannula_core::models::bending_torsion::Problem;
+use cannula_core::batch::{Continuity, LoadedListSolver};
 use cannula_core::models::loaded::{LoadedEquilibrium, LoadedSweeper, Loads};
 use cannula_core::sweep::Snap;
+use cannula_core::Problem;
 use cannula_core::{Configuration, Equilibrium, ModelKind, ModelSolution};
 
 /// What a loaded step adds to the model's equilibria.
@@ -66,7 +66,7 @@ pub(super) fn solve_loaded(
         }
         (Some((pcfg, _, p)), _, _) => {
             let (eq, follow) = LoadedListSolver { sweeper: sw }.next(&scene.robot, Some((pcfg, p)), cfg, &loads)?;
-            branch_changed = follow == Follow::Restarted;
+            branch_changed = follow == Continuity::Restarted;
             eq
         }
     };
@@ -74,7 +74,7 @@ pub(super) fn solve_loaded(
     let mut solution = ModelSolution::followed(model, eq.equilibrium.clone());
     if all && (k == 0 || last) {
         let equilibria = sw.equilibria(&scene.robot, cfg, &loads, None)?.into_iter().map(|e| e.equilibrium).collect();
-        solution = solution.with_others(ModelSolution { model, equilibria, selected: 0, failed_starts: 0 });
+        solution = solution.with_others((equilibria, 0));
     }
     let prob = Problem::new(&scene.robot, cfg)?;
     let unloaded = sw.solver.shooting.solve_from(&prob, &eq.equilibrium.tip_angles);

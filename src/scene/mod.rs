@@ -1,6 +1,6 @@
-//! Scenes: the TOML format ([`file`]), its validation into a [`Scene`] ([`parse`]), writing
-//! calibrated scenes back ([`write`]), the scenes shipped in the binary ([`embedded`]), and
-//! running a scene through the solver core ([`run`]). No file-system access here: the caller
+//! Scenes: the TOML format ([`mod@file`]), its validation into a [`Scene`] ([`mod@parse`]), writing
+//! calibrated scenes back ([`mod@write`]), the scenes shipped in the binary ([`mod@embedded`]), and
+//! running a scene through the solver core ([`mod@run`]). No file-system access here: the caller
 //! reads files and passes their text.
 
 pub mod embedded;
@@ -102,7 +102,7 @@ pub struct Scene {
     pub markers: Option<MarkerSource>,
     /// External loads (`[loads]`), if any: the bending-and-torsion model is then solved loaded.
     pub loads: Option<Loads>,
-    /// Spacing of drawn material frames [m].
+    /// Spacing of drawn material frames \[m\].
     pub frame_spacing: f64,
     /// Fixed recording id, if given.
     pub recording_id: Option<String>,

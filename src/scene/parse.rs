@@ -9,7 +9,7 @@ use crate::measurement::markers::RowSelection;
 use crate::units::{from_deg, from_gpa, from_mm, from_per_mm, number, show, Unit, DEG, MM};
 use cannula_core::models::loaded::{LoadedInput, Loads, NITINOL_DENSITY};
 use cannula_core::sweep::{ramp, ramp_len};
-use cannula_core::{Configuration, Material, Robot, SolveOptions, Tube};
+use cannula_core::{Configuration, Geometry, Material, Robot, SolveOptions, Tube};
 
 type Result<T> = std::result::Result<T, SceneError>;
 
@@ -124,13 +124,15 @@ fn robot(tubes: &[TubeFile], limits: &Limits) -> Result<Robot> {
                 "must lie in (−1, 0.5)",
             ));
         }
-        let mut tube = Tube::from_material(
+        let mut tube = Tube::new(
             t.name.clone(),
-            from_mm(t.outer_diameter_mm),
-            from_mm(t.inner_diameter_mm),
-            from_mm(t.straight_length_mm),
-            from_mm(t.curved_length_mm),
-            from_per_mm(t.curvature_per_mm),
+            Geometry {
+                outer_diameter: from_mm(t.outer_diameter_mm),
+                inner_diameter: from_mm(t.inner_diameter_mm),
+                straight_length: from_mm(t.straight_length_mm),
+                curved_length: from_mm(t.curved_length_mm),
+                precurvature: from_per_mm(t.curvature_per_mm),
+            },
             material,
         );
         tube.precurvature_angle = from_deg(t.precurvature_angle_deg);

@@ -7,7 +7,7 @@ use crate::error::Result;
 use crate::measurement::input_model::{motion_signs, InputModel};
 use crate::measurement::markers::Marker;
 use crate::units::Unit;
-use cannula_core::batch::{Follow, ListSolver};
+use cannula_core::batch::{Continuity, ListSolver};
 use cannula_core::models::loaded::LoadedEquilibrium;
 use cannula_core::sweep::{Continuation, Snap};
 use cannula_core::{solve, Configuration, Equilibrium, ModelKind, ModelSolution};
@@ -188,7 +188,7 @@ pub fn run_streaming(
                     // At the ends of the sweep, also show every other equilibrium of that configuration.
                     let sol = ModelSolution::followed(model, eq);
                     if k == 0 || k + 1 == total {
-                        sol.with_others(solve(&scene.robot, cfg, model, &scene.options, None)?)
+                        sol.with_others(solve(&scene.robot, cfg, model, None, &scene.options, None)?.into_found())
                     } else {
                         sol
                     }
@@ -197,7 +197,7 @@ pub fn run_streaming(
                     let list = ListSolver { model, options: scene.options, others: all };
                     let before = prev[mi].as_ref().map(|e| (&configs[k - 1], e));
                     let (sol, follow) = list.next(&scene.robot, before, cfg)?;
-                    if follow == Follow::Restarted {
+                    if follow == Continuity::Restarted {
                         summary.branch_changes.push((k, model));
                     }
                     sol

@@ -7,20 +7,20 @@ use cannula_core::{Robot, Tube};
 pub enum DesignParam {
     /// Precurvature κ [1/m].
     Precurvature(usize),
-    /// Curved length [m].
+    /// Curved length \[m\].
     CurvedLength(usize),
 }
 
-/// A design parameter and its range [SI].
+/// A design parameter and its range \[SI\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct DesignAxis {
     /// The parameter.
     pub param: DesignParam,
     /// Column name in the results, with its unit (e.g. `kappa_per_m_inner`).
     pub column: String,
-    /// Lower end [SI].
+    /// Lower end \[SI\].
     pub lo: f64,
-    /// Upper end [SI].
+    /// Upper end \[SI\].
     pub hi: f64,
 }
 

@@ -14,9 +14,10 @@ pub mod sampling;
 pub use design::{DesignAxis, DesignParam};
 pub use sampling::Sampling;
 
-use cannula_core::batch::{BatchSolver, Follow, Row};
-use cannula_core::models::bending_torsion::{ClosedForm, Problem, SearchRange, ShootingSolver, StepChoice};
+use cannula_core::batch::{BatchSolver, Continuity, Row};
+use cannula_core::models::bending_torsion::{ClosedForm, SearchRange, ShootingSolver, StepChoice};
 use cannula_core::sweep::{rotation_check, Continuation};
+use cannula_core::Problem;
 use cannula_core::{Configuration, Robot};
 use rayon::prelude::*;
 use std::borrow::Cow;
@@ -33,7 +34,7 @@ pub const ROW_SEARCH: SearchRange = SearchRange { per_turn: 8, half_width: None,
 /// 3e-15 m at 0.23 mm, 1e-15 m not after 49 s).
 pub const MIN_ACCURACY_PER_LENGTH: f64 = 5e-14;
 
-/// The finest tip accuracy [m] a study of `robot` may ask for.
+/// The finest tip accuracy \[m\] a study of `robot` may ask for.
 pub fn min_accuracy(robot: &Robot) -> f64 {
     MIN_ACCURACY_PER_LENGTH * robot.tubes().iter().map(|t| t.length()).fold(0.0, f64::max)
 }
@@ -51,9 +52,9 @@ pub struct Study {
     pub sampling: Sampling,
     /// Seed of the random stream.
     pub seed: u64,
-    /// Range of every α_i [rad].
+    /// Range of every α_i \[rad\].
     pub alpha: (f64, f64),
-    /// Half-width of every β_i's range around the scene's β_i [m] (0: β fixed).
+    /// Half-width of every β_i's range around the scene's β_i \[m\] (0: β fixed).
     pub beta_span: f64,
     /// Design parameters varied with the configuration.
     pub design: Vec<DesignAxis>,
@@ -70,7 +71,7 @@ pub struct Study {
 pub struct RowInput {
     /// Row index in the study.
     pub index: u64,
-    /// Design values, in the order of [`Study::design`] [SI].
+    /// Design values, in the order of [`Study::design`] \[SI\].
     pub design: Vec<f64>,
     /// The configuration.
     pub cfg: Configuration,
@@ -146,7 +147,7 @@ impl Study {
         RowInput { index, design, cfg: Configuration { alpha, beta } }
     }
 
-    /// The shooting solver whose step reaches `accuracy` [m] on the tip at [`STEP_PROBES`] rows
+    /// The shooting solver whose step reaches `accuracy` \[m\] on the tip at [`STEP_PROBES`] rows
     /// spread evenly over the whole study (each with its own design), the finest of their steps:
     /// the same in every shard. `None` if some probe cannot reach it with steps ≥ 10 µm.
     pub fn solver_for(
@@ -277,11 +278,11 @@ impl Study {
 }
 
 /// Label of a row's branch relation, as written in the results.
-pub fn follow_label(f: Follow) -> &'static str {
+pub fn follow_label(f: Continuity) -> &'static str {
     match f {
-        Follow::Started => "started",
-        Follow::Continued => "continued",
-        Follow::Restarted => "restarted",
-        Follow::Lost => "lost",
+        Continuity::Started => "started",
+        Continuity::Continued => "continued",
+        Continuity::Restarted => "restarted",
+        Continuity::Lost => "lost",
     }
 }

@@ -7,7 +7,8 @@
 //! this machine (issue 12).
 
 use cannula_core::catalogue::random_walk;
-use cannula_core::models::bending_torsion::{Integrator, Problem, ShootingSolver};
+use cannula_core::models::bending_torsion::{Integrator, ShootingSolver};
+use cannula_core::Problem;
 use cannula_core::{Configuration, Robot};
 use nalgebra::Vector3;
 use std::hint::black_box;
@@ -27,7 +28,7 @@ enum Mode {
 /// One warm walk; returns the tips.
 fn walk(solver: &ShootingSolver, robot: &Robot, cfgs: &[Configuration], mode: Mode) -> Vec<Vector3<f64>> {
     let mut out = Vec::with_capacity(cfgs.len());
-    let first = solver.solve_tip(&Problem::new(robot, &cfgs[0]).unwrap(), &cfgs[0].alpha);
+    let first = solver.solve_tip_linearised(&Problem::new(robot, &cfgs[0]).unwrap(), &cfgs[0].alpha);
     let mut prev = first;
     out.push(prev.tip.position);
     for w in cfgs.windows(2) {
@@ -44,9 +45,9 @@ fn walk(solver: &ShootingSolver, robot: &Robot, cfgs: &[Configuration], mode: Mo
             assert!(e.convergence.converged);
             out.push(e.shape.tip_position());
             // Continue from the tip solution the shape solve also defines.
-            prev = solver.solve_tip(&prob, &e.tip_angles);
+            prev = solver.solve_tip_linearised(&prob, &e.tip_angles);
         } else {
-            prev = solver.solve_tip(&prob, &guess);
+            prev = solver.solve_tip_linearised(&prob, &guess);
             assert!(prev.convergence.converged);
             out.push(prev.tip.position);
         }

@@ -4,8 +4,9 @@
 //! puts the tip within 1e-9 m of a 20 µm-step reference; 2 to 4 tubes.
 
 use cannula_core::catalogue::n_tubes;
-use cannula_core::models::bending_torsion::{Problem, ShootingSolver};
+use cannula_core::models::bending_torsion::ShootingSolver;
 use cannula_core::models::loaded::{LoadedSolver, LoadedStart, Loads, NITINOL_DENSITY, STANDARD_GRAVITY};
+use cannula_core::Problem;
 use cannula_core::{Configuration, Robot};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use nalgebra::Vector3;

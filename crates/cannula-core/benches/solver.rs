@@ -2,8 +2,9 @@
 //! medians go to BENCHMARKS.md. Robots come from the catalogue.
 
 use cannula_core::catalogue::{cross_check as two_tube, n_tubes};
-use cannula_core::models::bending_torsion::{predict_from, ClosedForm, Pass, Problem, SearchRange, ShootingSolver};
+use cannula_core::models::bending_torsion::{predict_from, ClosedForm, Pass, SearchRange, ShootingSolver};
 use cannula_core::sweep::Input;
+use cannula_core::Problem;
 use cannula_core::{Configuration, Robot};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use rayon::prelude::*;

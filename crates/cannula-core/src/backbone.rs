@@ -30,7 +30,7 @@ pub(crate) fn frame_rates(y: &[f64], dy: &mut [f64], r: usize, p: usize, u: &Vec
 pub type TwistField<'a> = dyn Fn(usize, f64, &mut [f64], &mut [f64]) + 'a;
 
 /// Integrates the shape forward from s = 0 for a known twist field, sampled at no more than
-/// `max_step` [m]. Returns the shape and the total energy [J], transmissions included.
+/// `max_step` \[m\]. Returns the shape and the total energy \[J\], transmissions included.
 pub fn integrate_shape(
     robot: &Robot,
     cfg: &Configuration,

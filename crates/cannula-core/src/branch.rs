@@ -1,6 +1,6 @@
 //! Following a branch of stable equilibria: the one decision shared by lists of configurations,
 //! sweeps and calibration. Warm-start Newton from a prediction; the result continues the branch
-//! if it converged, is stable and lies within `max_jump` of the prediction. Otherwise the branch
+//! if it converged, is stable and lies within `branch_jump` of the prediction. Otherwise the branch
 //! has ended (a fold) or the start fell into another basin, and the caller decides: locate the
 //! fold (sweeps), run the full search (lists), try another guess (calibration).
 
@@ -10,9 +10,15 @@ use crate::models::bending_torsion::{predict_from, Problem, ShootingSolver};
 use crate::robot::Configuration;
 
 /// The one acceptance rule of branch following: converged, stable, and the tip angles within
-/// `max_jump` [rad] (max-norm) of the guess they were corrected from.
-pub fn continues(convergence: &Convergence, stability: &Stability, tips: &[f64], guess: &[f64], max_jump: f64) -> bool {
-    convergence.converged && stability.stable && max_abs_diff(tips, guess) <= max_jump
+/// `branch_jump` \[rad\] (max-norm) of the guess they were corrected from.
+pub fn continues(
+    convergence: &Convergence,
+    stability: &Stability,
+    tips: &[f64],
+    guess: &[f64],
+    branch_jump: f64,
+) -> bool {
+    convergence.converged && stability.stable && max_abs_diff(tips, guess) <= branch_jump
 }
 
 /// The outcome of one warm start.
@@ -39,16 +45,16 @@ impl Followed {
 pub struct Follower {
     /// The solver.
     pub solver: ShootingSolver,
-    /// Largest accepted distance between the guess and the corrected tip angles [rad]
+    /// Largest accepted distance between the guess and the corrected tip angles \[rad\]
     /// (`f64::INFINITY`: any converged stable root near the guess).
-    pub max_jump: f64,
+    pub branch_jump: f64,
 }
 
 impl Follower {
-    /// Corrects `guess` (tip angles [rad]) at `prob`'s configuration.
+    /// Corrects `guess` (tip angles \[rad\]) at `prob`'s configuration.
     pub fn correct(&self, prob: &Problem, guess: &[f64]) -> Followed {
         let eq = self.solver.solve_from(prob, guess);
-        if continues(&eq.convergence, &eq.stability, &eq.tip_angles, guess, self.max_jump) {
+        if continues(&eq.convergence, &eq.stability, &eq.tip_angles, guess, self.branch_jump) {
             Followed::Continued(eq)
         } else {
             Followed::Ended(eq)

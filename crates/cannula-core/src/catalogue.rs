@@ -11,7 +11,7 @@
 use crate::equilibrium::Equilibrium;
 use crate::models::bending_torsion::{ClosedForm, Problem, SearchRange, ShootingSolver};
 use crate::models::{bending_only, transmission, ModelKind, TRANSMISSION_STARTS};
-use crate::robot::{Configuration, Material, Robot, Tube};
+use crate::robot::{Configuration, Geometry, Material, Robot, Tube};
 use nalgebra::Vector3;
 
 /// Nitinol with Young's modulus `e_gpa` [GPa] and Poisson's ratio `nu`.
@@ -26,39 +26,129 @@ fn robot(tubes: Vec<Tube>) -> Robot {
 /// `model.md`'s cross-check robot and configuration (outer first; α = (2, 0) rad).
 pub fn cross_check() -> (Robot, Configuration) {
     let m = nitinol(60.0, 0.3);
-    let outer = Tube::from_material("outer", 1.6e-3, 1.2e-3, 0.020, 0.125, 5.0, m);
-    let inner = Tube::from_material("inner", 1.1e-3, 0.8e-3, 0.050, 0.150, 5.0, m);
+    let outer = Tube::new(
+        "outer",
+        Geometry {
+            outer_diameter: 1.6e-3,
+            inner_diameter: 1.2e-3,
+            straight_length: 0.020,
+            curved_length: 0.125,
+            precurvature: 5.0,
+        },
+        m,
+    );
+    let inner = Tube::new(
+        "inner",
+        Geometry {
+            outer_diameter: 1.1e-3,
+            inner_diameter: 0.8e-3,
+            straight_length: 0.050,
+            curved_length: 0.150,
+            precurvature: 5.0,
+        },
+        m,
+    );
     (robot(vec![outer, inner]), Configuration { alpha: vec![2.0, 0.0], beta: vec![-0.020, -0.050] })
 }
 
-/// `model.md`'s cross-check tip [m] (independent solver, 8 digits).
+/// `model.md`'s cross-check tip \[m\] (independent solver, 8 digits).
 pub const CROSS_CHECK_TIP: [f64; 3] = [0.04309428, 0.00505343, 0.14131428];
 
 /// The seed paper's Table I tubes (E = 58 GPa, ν = 0.33), outer curve starting at the plate and
 /// the inner curve starting `inner_curve_start_mm` in front of it (10 mm: full overlap).
 pub fn paper(inner_curve_start_mm: f64) -> (Robot, Configuration) {
     let m = nitinol(58.0, 0.33);
-    let outer = Tube::from_material("outer", 2.39e-3, 2.01e-3, 0.0935, 0.0923, 9.9, m);
-    let inner = Tube::from_material("inner", 1.60e-3, 0.0, 0.2185, 0.085, 13.8, m);
+    let outer = Tube::new(
+        "outer",
+        Geometry {
+            outer_diameter: 2.39e-3,
+            inner_diameter: 2.01e-3,
+            straight_length: 0.0935,
+            curved_length: 0.0923,
+            precurvature: 9.9,
+        },
+        m,
+    );
+    let inner = Tube::new(
+        "inner",
+        Geometry {
+            outer_diameter: 1.60e-3,
+            inner_diameter: 0.0,
+            straight_length: 0.2185,
+            curved_length: 0.085,
+            precurvature: 13.8,
+        },
+        m,
+    );
     let b2 = inner_curve_start_mm * 1e-3 - 0.2185;
     (robot(vec![outer, inner]), Configuration { alpha: vec![0.0, 0.0], beta: vec![-0.0935, b2] })
 }
 
-/// Two equal-material tubes curved over `len` [m] with transmissions `transmission` [m],
+/// Two equal-material tubes curved over `len` \[m\] with transmissions `transmission` \[m\],
 /// precurvature `kappa` [1/m].
 pub fn pair(kappa: f64, len: f64, transmission: f64) -> (Robot, Configuration) {
     let m = nitinol(50.0, 0.33);
-    let outer = Tube::from_material("outer", 2.0e-3, 1.6e-3, transmission, len, kappa, m);
-    let inner = Tube::from_material("inner", 1.4e-3, 1.0e-3, transmission, len, kappa, m);
+    let outer = Tube::new(
+        "outer",
+        Geometry {
+            outer_diameter: 2.0e-3,
+            inner_diameter: 1.6e-3,
+            straight_length: transmission,
+            curved_length: len,
+            precurvature: kappa,
+        },
+        m,
+    );
+    let inner = Tube::new(
+        "inner",
+        Geometry {
+            outer_diameter: 1.4e-3,
+            inner_diameter: 1.0e-3,
+            straight_length: transmission,
+            curved_length: len,
+            precurvature: kappa,
+        },
+        m,
+    );
     (robot(vec![outer, inner]), Configuration { alpha: vec![0.0, 0.0], beta: vec![-transmission, -transmission] })
 }
 
 /// Three tubes with distinct curvatures and twists.
 pub fn three_tube() -> (Robot, Configuration) {
     let m = nitinol(50.0, 0.33);
-    let t1 = Tube::from_material("outer", 2.0e-3, 1.6e-3, 0.100, 0.050, 10.0, m);
-    let t2 = Tube::from_material("middle", 1.4e-3, 1.1e-3, 0.150, 0.060, 12.5, m);
-    let t3 = Tube::from_material("inner", 0.9e-3, 0.6e-3, 0.200, 0.070, 16.7, m);
+    let t1 = Tube::new(
+        "outer",
+        Geometry {
+            outer_diameter: 2.0e-3,
+            inner_diameter: 1.6e-3,
+            straight_length: 0.100,
+            curved_length: 0.050,
+            precurvature: 10.0,
+        },
+        m,
+    );
+    let t2 = Tube::new(
+        "middle",
+        Geometry {
+            outer_diameter: 1.4e-3,
+            inner_diameter: 1.1e-3,
+            straight_length: 0.150,
+            curved_length: 0.060,
+            precurvature: 12.5,
+        },
+        m,
+    );
+    let t3 = Tube::new(
+        "inner",
+        Geometry {
+            outer_diameter: 0.9e-3,
+            inner_diameter: 0.6e-3,
+            straight_length: 0.200,
+            curved_length: 0.070,
+            precurvature: 16.7,
+        },
+        m,
+    );
     (robot(vec![t1, t2, t3]), Configuration { alpha: vec![0.0, 1.5, 3.0], beta: vec![-0.100, -0.130, -0.150] })
 }
 
@@ -69,7 +159,17 @@ pub fn n_tubes(n: usize) -> (Robot, Configuration) {
     let tubes = (0..n)
         .map(|i| {
             let od = 2.4e-3 - 0.5e-3 * i as f64;
-            Tube::from_material(format!("t{i}"), od, od - 0.3e-3, 0.10 + 0.03 * i as f64, 0.05, 8.0 + 3.0 * i as f64, m)
+            Tube::new(
+                format!("t{i}"),
+                Geometry {
+                    outer_diameter: od,
+                    inner_diameter: od - 0.3e-3,
+                    straight_length: 0.10 + 0.03 * i as f64,
+                    curved_length: 0.05,
+                    precurvature: 8.0 + 3.0 * i as f64,
+                },
+                m,
+            )
         })
         .collect();
     (robot(tubes), Configuration { alpha: (0..n).map(|i| 0.9 * i as f64).collect(), beta: vec![-0.10; n] })
@@ -99,12 +199,22 @@ pub fn random_walk(n: usize, count: usize, seed: u64) -> (Robot, Vec<Configurati
 
 /// One tube, 20 mm straight in front of the plate then a 100 mm arc of κ = 8 /m, turned by α.
 pub fn single_tube(alpha: f64) -> (Robot, Configuration) {
-    let t = Tube::from_material("only", 1.0e-3, 0.6e-3, 0.05, 0.10, 8.0, nitinol(50.0, 0.3));
+    let t = Tube::new(
+        "only",
+        Geometry {
+            outer_diameter: 1.0e-3,
+            inner_diameter: 0.6e-3,
+            straight_length: 0.05,
+            curved_length: 0.10,
+            precurvature: 8.0,
+        },
+        nitinol(50.0, 0.3),
+    );
     (robot(vec![t]), Configuration { alpha: vec![alpha], beta: vec![-0.03] })
 }
 
 /// The exact tip of [`single_tube`]: 20 mm along z, then an arc of radius 1/κ about the axis
-/// (cos α, sin α, 0) — p = l₀ e_z + (1 − cos κl)/κ (sin α, −cos α, 0) + sin(κl)/κ e_z [m].
+/// (cos α, sin α, 0) — p = l₀ e_z + (1 − cos κl)/κ (sin α, −cos α, 0) + sin(κl)/κ e_z \[m\].
 pub fn single_tube_tip(alpha: f64) -> Vector3<f64> {
     let (l0, l, k): (f64, f64, f64) = (0.02, 0.10, 8.0);
     let d = Vector3::new(alpha.sin(), -alpha.cos(), 0.0);
@@ -130,24 +240,24 @@ pub fn straightened(robot_: &Robot) -> Robot {
 /// What is known about a case's answer.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Known {
-    /// The selected (stable, lowest-energy) equilibrium's tip [m] is within `tol` [m] for
+    /// The selected (stable, lowest-energy) equilibrium's tip \[m\] is within `tol` \[m\] for
     /// every solver of the listed models.
     Tip {
         /// Models the value holds for.
         models: &'static [ModelKind],
-        /// The tip [m].
+        /// The tip \[m\].
         tip: Vector3<f64>,
-        /// Tolerance [m].
+        /// Tolerance \[m\].
         tol: f64,
     },
-    /// Every node of the backbone lies on the z axis within `tol` [m] (all models).
+    /// Every node of the backbone lies on the z axis within `tol` \[m\] (all models).
     Straight {
-        /// Tolerance [m].
+        /// Tolerance \[m\].
         tol: f64,
     },
-    /// The tip equals the bending-only model's within `tol` [m] (torsionally rigid tubes).
+    /// The tip equals the bending-only model's within `tol` \[m\] (torsionally rigid tubes).
     BendingOnlyLimit {
-        /// Tolerance [m].
+        /// Tolerance \[m\].
         tol: f64,
     },
     /// Σ GJ_i ψ_i' = 0 at every node, relative to Σ GJ_i |ψ_i'| (bending + torsion, free tips).
@@ -237,7 +347,7 @@ pub fn cases() -> Vec<Case> {
 }
 
 /// A model solved by one method: every equilibrium it finds for a configuration, shapes at
-/// `step` [m].
+/// `step` \[m\].
 pub struct Solver {
     /// Name (used in failure messages).
     pub name: &'static str,

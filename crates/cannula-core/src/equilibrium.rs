@@ -10,7 +10,7 @@ use crate::shape::Shape;
 pub struct Convergence {
     /// The residual fell below the tolerance.
     pub converged: bool,
-    /// Final residual (max |α(ψ_tip) − α| [rad] for shooting, |θ'(L)| [rad/m] for the closed form,
+    /// Final residual (max |α(ψ_tip) − α| \[rad\] for shooting, |θ'(L)| [rad/m] for the closed form,
     /// gradient norm [J/rad] for the transmission model, 0 for explicit).
     pub residual: f64,
     /// Newton (or root-finder) iterations.
@@ -40,9 +40,9 @@ pub struct Equilibrium {
     pub method: Method,
     /// Backbone and twists.
     pub shape: Shape,
-    /// Stored elastic energy [J], transmissions included.
+    /// Stored elastic energy \[J\], transmissions included.
     pub energy: f64,
-    /// ψ_i at each tube's own tip [rad].
+    /// ψ_i at each tube's own tip \[rad\].
     pub tip_angles: Vec<f64>,
     /// ψ_i'(0) at the plate [rad/m].
     pub base_twist_rate: Vec<f64>,
@@ -51,14 +51,14 @@ pub struct Equilibrium {
     /// Convergence.
     pub convergence: Convergence,
     /// ∂α/∂ψ_tip row-major (numerical solver only; empty otherwise), for warm starts.
-    pub jacobian: Vec<f64>,
+    pub dalpha_dtip: Vec<f64>,
     /// ∂α/∂β at fixed tip angles, row-major [rad/m] (numerical solver only; empty otherwise),
     /// for warm starts when the actuators translate.
-    pub beta_jacobian: Vec<f64>,
+    pub dalpha_dbeta: Vec<f64>,
 }
 
 impl Equilibrium {
-    /// θ(0) = ψ_2(0) − ψ_1(0) at the plate for two-tube robots [rad].
+    /// θ(0) = ψ_2(0) − ψ_1(0) at the plate for two-tube robots \[rad\].
     pub fn theta0(&self) -> Option<f64> {
         (self.shape.psi.len() == 2).then(|| self.shape.psi[1][0] - self.shape.psi[0][0])
     }

@@ -6,19 +6,19 @@ use thiserror::Error;
 /// A tube quantity that validation can reject.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TubeQuantity {
-    /// Outer diameter [m].
+    /// Outer diameter \[m\].
     OuterDiameter,
-    /// Inner diameter [m].
+    /// Inner diameter \[m\].
     InnerDiameter,
-    /// Straight length [m].
+    /// Straight length \[m\].
     StraightLength,
-    /// Curved length [m].
+    /// Curved length \[m\].
     CurvedLength,
-    /// Straight + curved length [m].
+    /// Straight + curved length \[m\].
     Length,
     /// Precurvature κ [1/m].
     Precurvature,
-    /// Precurvature direction δ [rad].
+    /// Precurvature direction δ \[rad\].
     PrecurvatureAngle,
     /// Bending stiffness EI [N·m²].
     BendingStiffness,
@@ -57,13 +57,13 @@ pub enum Field {
         /// The quantity.
         quantity: TubeQuantity,
     },
-    /// The rotation α of tube `index` [rad] (`None`: the whole vector, e.g. its length).
+    /// The rotation α of tube `index` \[rad\] (`None`: the whole vector, e.g. its length).
     Alpha(Option<usize>),
-    /// The actuator position β of tube `index` [m] (`None`: the whole vector).
+    /// The actuator position β of tube `index` \[m\] (`None`: the whole vector).
     Beta(Option<usize>),
-    /// A solver or study setting, by name (e.g. `max_step`) [SI].
+    /// A solver or study setting, by name (e.g. `max_step`) \[SI\].
     Setting(&'static str),
-    /// An external load: `tip_force` [N], `tip_moment` [N·m] or `distributed` [N/m] (tube
+    /// An external load: `tip_force` \[N\], `tip_moment` [N·m] or `distributed` [N/m] (tube
     /// `tube`, outermost first), component `axis` (0 = x, world frame).
     Load {
         /// Which load.
@@ -76,7 +76,7 @@ pub enum Field {
 /// An external load that validation can reject.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LoadQuantity {
-    /// The force at the distal tip [N].
+    /// The force at the distal tip \[N\].
     TipForce,
     /// The moment at the distal tip [N·m].
     TipMoment,
@@ -129,7 +129,7 @@ pub enum Error {
     Invalid {
         /// The offending input.
         field: Field,
-        /// Its value [SI].
+        /// Its value \[SI\].
         value: f64,
         /// Why it is rejected (no numbers in SI: the caller shows `value` in its own units).
         reason: String,

@@ -3,22 +3,28 @@
 // Index loops over tubes and state offsets mirror the equations (ψ_i, V_ij) one to one.
 #![allow(clippy::needless_range_loop)]
 
-pub mod backbone;
+mod backbone;
 pub mod batch;
-pub mod branch;
+mod branch;
+#[cfg(feature = "catalogue")]
 pub mod catalogue;
-pub mod equilibrium;
-pub mod error;
+mod equilibrium;
+mod error;
 pub mod math;
 pub mod models;
-pub mod robot;
+pub mod prelude;
+mod problem;
+mod robot;
 pub mod section;
-pub mod shape;
+mod shape;
 pub mod sweep;
 pub mod tolerance;
 
 pub use equilibrium::{Convergence, Equilibrium, Stability};
 pub use error::{Error, Field, LoadQuantity, Result, TubeQuantity};
-pub use models::{solve, Method, ModelKind, ModelSolution, SolveOptions};
-pub use robot::{Configuration, Layout, Material, Robot, Segment, Tube, MAX_TUBES};
+pub use models::entry::{solve, ModelSolution, SolveOptions};
+pub use models::kind::{Method, ModelKind};
+pub use problem::Problem;
+pub use robot::{Configuration, Geometry, Layout, Material, Robot, Segment, Tube, MAX_TUBES};
+pub(crate) use section::with_tube_count;
 pub use shape::Shape;

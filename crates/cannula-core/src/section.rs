@@ -13,7 +13,7 @@
 //! - energy density ½ Σ EI_i |ū − z_i|² + ½ Σ GJ_i ψ_i'² [J/m].
 //!
 //! The functions are generic over the tube count `N` (fixed-size arrays the compiler unrolls,
-//! as the reference C++ code does with templates); [`with_tube_count!`](crate::with_tube_count)
+//! as the reference C++ code does with templates); `with_tube_count!`
 //! turns a run-time count into `N`.
 
 use crate::math::rotation::rot2;
@@ -21,7 +21,6 @@ use crate::robot::{Configuration, Layout, Robot, Segment, MAX_TUBES};
 use nalgebra::Vector2;
 
 /// Runs `$body` with `$N` bound to the run-time tube count `$n` as a constant (1 ..= 8).
-#[macro_export]
 macro_rules! with_tube_count {
     ($n:expr, $N:ident => $body:expr) => {
         match $n {
@@ -57,10 +56,11 @@ macro_rules! with_tube_count {
                 const $N: usize = 8;
                 $body
             }
-            n => unreachable!("Robot::new caps the tube count at {}, got {n}", $crate::robot::MAX_TUBES),
+            n => unreachable!("Robot::new caps the tube count at {}, got {n}", $crate::MAX_TUBES),
         }
     };
 }
+pub(crate) use with_tube_count;
 
 /// Constants of one section, per tube (entries beyond the robot's tube count are 0).
 #[derive(Debug, Clone, PartialEq)]
@@ -81,11 +81,11 @@ pub struct Section {
 
 /// Rotated precurvatures and the backbone curvature at one point.
 #[derive(Debug, Clone, Copy)]
-pub struct Local<const N: usize> {
+pub(crate) struct Local<const N: usize> {
     /// z_i = R_z(ψ_i) u*_i in the Bishop frame [1/m].
-    pub z: [Vector2<f64>; N],
+    pub(crate) z: [Vector2<f64>; N],
     /// ū [1/m].
-    pub u: Vector2<f64>,
+    pub(crate) u: Vector2<f64>,
 }
 
 impl Section {
@@ -114,7 +114,7 @@ impl Section {
 
     /// z_i and ū for tube angles ψ (first `N` entries of `psi`).
     #[inline(always)]
-    pub fn local<const N: usize>(&self, psi: &[f64]) -> Local<N> {
+    pub(crate) fn local<const N: usize>(&self, psi: &[f64]) -> Local<N> {
         let mut z = [Vector2::zeros(); N];
         let mut u = Vector2::zeros();
         for i in 0..N {
@@ -129,7 +129,7 @@ impl Section {
 
     /// Torsion law ψ_i'' for every tube [rad/m²].
     #[inline(always)]
-    pub fn twist_acceleration<const N: usize>(&self, l: &Local<N>) -> [f64; N] {
+    pub(crate) fn twist_acceleration<const N: usize>(&self, l: &Local<N>) -> [f64; N] {
         let mut out = [0.0; N];
         for i in 0..N {
             out[i] = self.ratio[i] * (l.u.x * l.z[i].y - l.u.y * l.z[i].x);
@@ -139,7 +139,7 @@ impl Section {
 
     /// ∂ψ_i''/∂ψ_k, `[i][k]` [1/m²].
     #[inline(always)]
-    pub fn twist_jacobian<const N: usize>(&self, l: &Local<N>) -> [[f64; N]; N] {
+    pub(crate) fn twist_jacobian<const N: usize>(&self, l: &Local<N>) -> [[f64; N]; N] {
         let mut jac = [[0.0; N]; N];
         for i in 0..N {
             for k in 0..N {
@@ -152,7 +152,7 @@ impl Section {
 
     /// Stored elastic energy per unit length for twist rates ψ' [J/m].
     #[inline(always)]
-    pub fn energy_density<const N: usize>(&self, l: &Local<N>, dpsi: &[f64]) -> f64 {
+    pub(crate) fn energy_density<const N: usize>(&self, l: &Local<N>, dpsi: &[f64]) -> f64 {
         let mut e = 0.0;
         for i in 0..N {
             if self.present[i] {
@@ -179,6 +179,6 @@ pub fn sections(robot: &Robot, layout: &Layout) -> Vec<Section> {
 }
 
 /// Energy stored in the straight transmissions behind the plate [J]: Σ ½ GJ_i ψ_i'(0)² (−β_i).
-pub fn transmission_energy(robot: &Robot, cfg: &Configuration, dpsi0: &[f64]) -> f64 {
+pub(crate) fn transmission_energy(robot: &Robot, cfg: &Configuration, dpsi0: &[f64]) -> f64 {
     robot.tubes().iter().zip(dpsi0).zip(&cfg.beta).map(|((t, d), b)| 0.5 * t.torsional_stiffness * d * d * (-b)).sum()
 }

@@ -6,13 +6,13 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 /// Backbone shape and per-tube twist sampled at arc-length nodes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Shape {
-    /// Arc length of each node [m], ascending from 0.
+    /// Arc length of each node \[m\], ascending from 0.
     pub s: Vec<f64>,
-    /// Backbone position [m] (world frame, origin at the plate).
+    /// Backbone position \[m\] (world frame, origin at the plate).
     pub position: Vec<Vector3<f64>>,
     /// Bishop frame B(s) (columns: x, y, tangent) in the world frame.
     pub frame: Vec<Matrix3<f64>>,
-    /// ψ_i at each node [rad], `psi[i][k]`; beyond its tip a tube keeps its tip value.
+    /// ψ_i at each node \[rad\], `psi[i][k]`; beyond its tip a tube keeps its tip value.
     pub psi: Vec<Vec<f64>>,
     /// ψ_i' at each node [rad/m]; 0 beyond a tube's tip.
     pub dpsi: Vec<Vec<f64>>,
@@ -20,20 +20,20 @@ pub struct Shape {
     pub curvature: Vec<Vector2<f64>>,
     /// Index of the outermost tube present on the stretch that ends at each node.
     pub outermost: Vec<usize>,
-    /// Tip arc length of each tube [m].
+    /// Tip arc length of each tube \[m\].
     pub tube_tips: Vec<f64>,
 }
 
 /// One node of a [`Shape`] (what both shape builders record).
 #[derive(Debug, Clone, Copy)]
 pub struct Node<'a> {
-    /// Arc length [m].
+    /// Arc length \[m\].
     pub s: f64,
-    /// Position [m].
+    /// Position \[m\].
     pub position: Vector3<f64>,
     /// Bishop frame.
     pub frame: Matrix3<f64>,
-    /// ψ_i [rad].
+    /// ψ_i \[rad\].
     pub psi: &'a [f64],
     /// ψ_i' [rad/m].
     pub dpsi: &'a [f64],
@@ -71,7 +71,7 @@ impl Shape {
         self.outermost.push(node.outermost);
     }
 
-    /// Tip position [m].
+    /// Tip position \[m\].
     pub fn tip_position(&self) -> Vector3<f64> {
         self.position.last().copied().unwrap_or_else(Vector3::zeros)
     }
@@ -81,12 +81,12 @@ impl Shape {
         self.frame.last().copied().unwrap_or_else(Matrix3::identity)
     }
 
-    /// Arc length of the distal tip [m].
+    /// Arc length of the distal tip \[m\].
     pub fn length(&self) -> f64 {
         self.s.last().copied().unwrap_or(0.0)
     }
 
-    /// Curvature direction φ(s) = atan2(ū_y, ū_x) [rad], unwrapped along s; NaN where ū = 0.
+    /// Curvature direction φ(s) = atan2(ū_y, ū_x) \[rad\], unwrapped along s; NaN where ū = 0.
     pub fn phi(&self) -> Vec<f64> {
         use std::f64::consts::TAU;
         let mut out = Vec::with_capacity(self.s.len());
@@ -106,12 +106,12 @@ impl Shape {
         out
     }
 
-    /// ψ_i at its own tip [rad].
+    /// ψ_i at its own tip \[rad\].
     pub fn tube_tip_angle(&self, i: usize) -> f64 {
         self.psi[i].last().copied().unwrap_or(f64::NAN)
     }
 
-    /// Position of the backbone at arc length `s` [m], linear between nodes (clamped).
+    /// Position of the backbone at arc length `s` \[m\], linear between nodes (clamped).
     pub fn position_at(&self, s: f64) -> Vector3<f64> {
         let k = self.s.partition_point(|&x| x < s);
         if k == 0 {

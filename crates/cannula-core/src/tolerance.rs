@@ -1,47 +1,47 @@
 //! Named tolerances: every "same root", "same length" and "close enough" decision of the core.
 
 /// Two arc lengths closer than this are the same section boundary, and an actuator this far in
-/// front of the plate still counts as at the plate [m].
+/// front of the plate still counts as at the plate \[m\].
 pub const LENGTH_EPS: f64 = 1e-12;
 
 /// Two equilibria whose tip angles differ by less than this (max-norm) are the same root
-/// (deduplication after polishing) [rad].
+/// (deduplication after polishing) \[rad\].
 pub const SAME_EQUILIBRIUM: f64 = 1e-7;
 
 /// An equilibrium farther than this from the continued branch (max-norm of tip angles) is
-/// listed as another equilibrium beside it [rad].
+/// listed as another equilibrium beside it \[rad\].
 pub const DISTINCT_EQUILIBRIUM: f64 = 1e-6;
 
 /// The branch tolerance: a warm start whose corrected tip angles lie farther than this from the
 /// prediction they were corrected from (max-norm) has left the branch (lists, sweeps and the
-/// loaded model alike) [rad].
+/// loaded model alike) \[rad\].
 pub const BRANCH_JUMP: f64 = 0.5;
 
 /// A sweep step that fails and is bisected down to the fold tolerance is a snap only if the
 /// state it lands on after the bracket is farther than this from the state before it (max-norm
 /// of tip angles): otherwise the branch goes on through the bracket (the step was refused for
-/// its length, e.g. a predictor that missed), and no snap is reported [rad].
+/// its length, e.g. a predictor that missed), and no snap is reported \[rad\].
 pub const SNAP_JUMP: f64 = 1e-2;
 
 /// A search start whose Newton iterate comes this close to a known candidate stops early:
-/// it is heading for a root already found [rad].
+/// it is heading for a root already found \[rad\].
 pub const NEAR_CANDIDATE: f64 = 1e-3;
 
 /// Newton steps taken with a residual below this integrate the shape too (the converging shot
-/// doubles as the shape and stability pass) [rad].
+/// doubles as the shape and stability pass) \[rad\].
 pub const QUADRATIC_REGION: f64 = 1e-5;
 
-/// Closed-form tip roots closer than this are one root [rad].
+/// Closed-form tip roots closer than this are one root \[rad\].
 pub const SAME_TIP_ROOT: f64 = 1e-9;
 
-/// Brent tolerance on the closed form's tip value θ_L [rad].
+/// Brent tolerance on the closed form's tip value θ_L \[rad\].
 pub const TIP_ROOT_XTOL: f64 = 1e-14;
 
-/// A closed-form equilibrium converged when |θ'(L)| + |h(θ_L) − Δα| is below this [rad].
+/// A closed-form equilibrium converged when |θ'(L)| + |h(θ_L) − Δα| is below this \[rad\].
 pub const CLOSED_FORM_RESIDUAL: f64 = 1e-9;
 
 /// Curvature magnitudes below this count as a straight backbone (φ undefined) [1/m].
 pub const STRAIGHT_CURVATURE: f64 = 1e-12;
 
-/// Coarsest tolerance the equilibrium search accepts before polishing [rad].
+/// Coarsest tolerance the equilibrium search accepts before polishing \[rad\].
 pub const SEARCH_TOLERANCE: f64 = 1e-10;

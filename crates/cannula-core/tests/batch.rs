@@ -1,7 +1,7 @@
 //! The batch solver against the sweep continuation (fold location and snapping, an independent
 //! code path) on the paper's bistable robot, and tip-only rows against rows with the shape.
 
-use cannula_core::batch::{BatchSolver, Follow, Output};
+use cannula_core::batch::{BatchSolver, Continuity, Output};
 use cannula_core::catalogue::paper;
 use cannula_core::models::bending_torsion::ShootingSolver;
 use cannula_core::sweep::{Continuation, Input};
@@ -20,7 +20,7 @@ fn batch_follows_the_stable_branch_and_restarts_where_the_sweep_snaps() {
     let batch = BatchSolver { solver, chunk: cfgs.len(), ..Default::default() };
     let rows = batch.solve(&robot, &cfgs).unwrap();
     assert!(rows.iter().all(|r| r.solution.convergence.converged && r.solution.stability.stable));
-    let restarts: Vec<usize> = (0..rows.len()).filter(|&k| rows[k].follow == Follow::Restarted).collect();
+    let restarts: Vec<usize> = (0..rows.len()).filter(|&k| rows[k].continuity == Continuity::Restarted).collect();
 
     let c = Continuation { solver, ..Continuation::default() };
     let start = c.start(&robot, &cfgs[0]).unwrap();
@@ -46,7 +46,7 @@ fn tip_only_equals_with_shape_and_parallel_equals_serial() {
     let (a, b) = (tip.solve_parallel(&robot, &cfgs).unwrap(), shape.solve(&robot, &cfgs).unwrap());
     assert_eq!(tip.solve(&robot, &cfgs).unwrap(), a);
     for (x, y) in a.iter().zip(&b) {
-        assert_eq!(x.follow, y.follow);
+        assert_eq!(x.continuity, y.continuity);
         assert!((x.solution.tip.position - y.solution.tip.position).norm() < 1e-13);
         assert!(x.equilibrium.is_none());
         let e = y.equilibrium.as_ref().expect("rows with the shape carry the equilibrium");

@@ -2,7 +2,8 @@
 //! from the same roots) and against the shooting solver: tips, frames, energies, stability.
 
 use cannula_core::catalogue::{cross_check, pair, paper};
-use cannula_core::models::bending_torsion::{ClosedForm, Problem, SearchRange, ShootingSolver};
+use cannula_core::models::bending_torsion::{ClosedForm, SearchRange, ShootingSolver};
+use cannula_core::Problem;
 use cannula_core::{Configuration, Robot, Tube};
 use std::f64::consts::PI;
 

@@ -6,11 +6,12 @@
 //! stability).
 
 use cannula_core::catalogue::{cross_check, nitinol, paper, three_tube};
-use cannula_core::models::bending_torsion::{Problem, SearchRange, ShootingSolver};
+use cannula_core::models::bending_torsion::{SearchRange, ShootingSolver};
 use cannula_core::models::loaded::{LoadedEquilibrium, LoadedInput, LoadedSolver, LoadedStart, LoadedSweeper, Loads};
 use cannula_core::section::Section;
 use cannula_core::sweep::{Continuation, Input};
-use cannula_core::{Configuration, Robot, Tube};
+use cannula_core::Problem;
+use cannula_core::{Configuration, Geometry, Robot, Tube};
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector2, Vector3};
 use std::f64::consts::PI;
 
@@ -91,7 +92,17 @@ fn elastica(ei: f64, l: f64, p: f64) -> (f64, f64) {
 
 #[test]
 fn straight_cantilever_under_a_tip_force_is_the_elastica() {
-    let tube = Tube::from_material("rod", 1.0e-3, 0.6e-3, 0.2, 0.0, 0.0, nitinol(50.0, 0.3));
+    let tube = Tube::new(
+        "rod",
+        Geometry {
+            outer_diameter: 1.0e-3,
+            inner_diameter: 0.6e-3,
+            straight_length: 0.2,
+            curved_length: 0.0,
+            precurvature: 0.0,
+        },
+        nitinol(50.0, 0.3),
+    );
     let (ei, l) = (tube.bending_stiffness, 0.2);
     let robot = Robot::new(vec![tube]).unwrap();
     let cfg = Configuration { alpha: vec![0.3], beta: vec![0.0] };

@@ -3,9 +3,10 @@
 //! physical invariants hold on every equilibrium found.
 //! `PROPTEST_CASES=5000 cargo test -p cannula-core --release --test properties` for a long run.
 
-use cannula_core::models::bending_torsion::{ClosedForm, Problem, ShootingSolver};
+use cannula_core::models::bending_torsion::{ClosedForm, ShootingSolver};
 use cannula_core::models::{bending_only, transmission, TRANSMISSION_STARTS};
-use cannula_core::{Configuration, Material, Robot, Tube};
+use cannula_core::Problem;
+use cannula_core::{Configuration, Geometry, Material, Robot, Tube};
 use proptest::prelude::*;
 
 fn cases(default: u32) -> ProptestConfig {
@@ -45,7 +46,17 @@ fn robot_and_config() -> impl Strategy<Value = (Robot, Configuration)> {
                     .enumerate()
                     .map(|(i, &(straight, curved, kappa, delta))| {
                         let od = 3.0e-3 - 0.6e-3 * i as f64;
-                        let mut t = Tube::from_material(format!("t{i}"), od, od - 0.2e-3, straight, curved, kappa, m);
+                        let mut t = Tube::new(
+                            format!("t{i}"),
+                            Geometry {
+                                outer_diameter: od,
+                                inner_diameter: od - 0.2e-3,
+                                straight_length: straight,
+                                curved_length: curved,
+                                precurvature: kappa,
+                            },
+                            m,
+                        );
                         t.precurvature_angle = delta;
                         t
                     })
@@ -106,9 +117,9 @@ proptest! {
     #[test]
     fn arbitrary_numbers_are_refused_or_solved(v in proptest::collection::vec(any_number(), 8)) {
         let m = Material { youngs_modulus: 60e9, poisson_ratio: 0.3, shear_modulus: None };
-        let mut t = Tube::from_material("t", 2e-3, 1.6e-3, v[0], v[1], v[2], m);
+        let mut t = Tube::new("t", Geometry { outer_diameter: 2e-3, inner_diameter: 1.6e-3, straight_length: v[0], curved_length: v[1], precurvature: v[2] }, m);
         t.precurvature_angle = v[3];
-        let inner = Tube::from_material("w", 1.2e-3, 0.0, 0.1, 0.05, 10.0, m);
+        let inner = Tube::new("w", Geometry { outer_diameter: 1.2e-3, inner_diameter: 0.0, straight_length: 0.1, curved_length: 0.05, precurvature: 10.0 }, m);
         let Ok(robot) = Robot::new(vec![t, inner]) else { return Ok(()) };
         let cfg = Configuration { alpha: vec![v[4], v[5]], beta: vec![v[6].min(0.0), v[7].min(v[6].min(0.0))] };
         if cfg.validate(&robot).is_err() {

@@ -4,11 +4,12 @@
 //! `model.md`'s two-tube formula, the snap-free test against sweeps, and the paper's long
 //! cannula.
 
-use cannula_core::catalogue::{cross_check, nitinol, pair, paper, three_tube};
-use cannula_core::models::bending_torsion::{ClosedForm, Problem, SearchRange, ShootingSolver};
+use cannula_core::catalogue::{cross_check, pair, paper, three_tube};
+use cannula_core::models::bending_torsion::{ClosedForm, SearchRange, ShootingSolver};
 use cannula_core::models::{bending_only, transmission};
 use cannula_core::section::Section;
 use cannula_core::sweep::{ramp, rotation_check, Continuation, Input};
+use cannula_core::Problem;
 use cannula_core::{Configuration, Equilibrium, Robot, Tube};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -300,10 +301,9 @@ fn rotation_design_check_agrees_with_the_closed_form_test() {
 #[test]
 fn long_cannula_leaves_its_plane() {
     // Fig. 5–6: Table I cross sections, 636 mm fully curved, no transmission, Δα = 350°.
-    let m = nitinol(58.0, 0.33);
-    let outer = Tube::from_material("outer", 2.39e-3, 2.01e-3, 0.0, 0.636, 9.9, m);
-    let inner = Tube::from_material("inner", 1.60e-3, 0.0, 0.0, 0.636, 13.8, m);
-    let robot = Robot::new(vec![outer, inner]).unwrap();
+    let table_i = paper(10.0).0;
+    let fully_curved = |t: &Tube| Tube { straight_length: 0.0, curved_length: 0.636, ..t.clone() };
+    let robot = Robot::new(table_i.tubes().iter().map(fully_curved).collect()).unwrap();
     // Rotate the wire from 0° to 350° following the branch (no transmission: θ(0) = Δα).
     let cfg0 = Configuration { alpha: vec![0.0, 0.0], beta: vec![0.0, 0.0] };
     let cont = Continuation { solver: ShootingSolver { max_step: 5e-4, ..Default::default() }, ..Default::default() };

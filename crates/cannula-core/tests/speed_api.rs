@@ -6,7 +6,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use cannula_core::catalogue::{cross_check, n_tubes, paper, random_walk, three_tube};
-use cannula_core::models::bending_torsion::{Integrator, Pass, Problem, ShootingSolver};
+use cannula_core::models::bending_torsion::{Integrator, Pass, ShootingSolver};
+use cannula_core::Problem;
 use cannula_core::{Configuration, Robot};
 use nalgebra::DMatrix;
 
@@ -16,7 +17,7 @@ fn fine() -> ShootingSolver {
 
 /// α(ψ_tip, β) at fixed tip angles.
 fn alpha_at(robot: &Robot, cfg: &Configuration, tips: &[f64]) -> Vec<f64> {
-    fine().shoot(&Problem::new(robot, cfg).unwrap(), tips, Pass::Newton).alpha
+    fine().shoot(&Problem::new(robot, cfg).unwrap(), tips, Pass::Newton).alpha().to_vec()
 }
 
 /// ∂α/∂β from the tip pass against forward differences of α at fixed tip angles (the analytic
@@ -31,10 +32,10 @@ fn beta_jacobian_matches_finite_differences() {
     };
     for (robot, cfg) in [three_tube(), spread(n_tubes(3)), spread(n_tubes(2)), paper(20.0)] {
         let prob = Problem::new(&robot, &cfg).unwrap();
-        let sol = fine().solve_tip(&prob, &cfg.alpha);
+        let sol = fine().solve_tip_linearised(&prob, &cfg.alpha);
         assert!(sol.convergence.converged);
         let n = robot.len();
-        let analytic = DMatrix::from_row_slice(n, n, &sol.beta_jacobian);
+        let analytic = DMatrix::from_row_slice(n, n, &sol.dalpha_dbeta);
         let h = 1e-7;
         let a0 = alpha_at(&robot, &cfg, &sol.tip_angles);
         for j in 0..n {
@@ -60,7 +61,7 @@ fn beta_jacobian_matches_finite_differences() {
 fn beta_predictor_matches_whole_solves() {
     let (robot, cfg) = three_tube();
     let at = |c: &Configuration, guess: &[f64]| {
-        let s = fine().solve_tip(&Problem::new(&robot, c).unwrap(), guess);
+        let s = fine().solve_tip_linearised(&Problem::new(&robot, c).unwrap(), guess);
         assert!(s.convergence.converged && s.stability.stable);
         s
     };
@@ -79,10 +80,10 @@ fn beta_predictor_matches_whole_solves() {
     }
     // Along the walk the β-aware prediction lands much closer than the α-only one.
     let (robot, walk) = random_walk(3, 20, 3);
-    let mut prev = fine().solve_tip(&Problem::new(&robot, &walk[0]).unwrap(), &walk[0].alpha);
+    let mut prev = fine().solve_tip_linearised(&Problem::new(&robot, &walk[0]).unwrap(), &walk[0].alpha);
     let (mut with_beta, mut alpha_only) = (0.0f64, 0.0f64);
     for w in walk.windows(2) {
-        let next = fine().solve_tip(&Problem::new(&robot, &w[1]).unwrap(), &prev.predict(&w[0], &w[1]));
+        let next = fine().solve_tip_linearised(&Problem::new(&robot, &w[1]).unwrap(), &prev.predict(&w[0], &w[1]));
         let full = prev.predict(&w[0], &w[1]);
         let mut no_beta = w[1].clone();
         no_beta.beta = w[0].beta.clone();
@@ -102,7 +103,7 @@ fn tip_pass_equals_shape_pass() {
         let prob = Problem::new(&robot, &cfg).unwrap();
         let s = ShootingSolver::default();
         let full = s.solve_from(&prob, &cfg.alpha);
-        let tip = s.solve_tip(&prob, &cfg.alpha);
+        let tip = s.solve_tip_linearised(&prob, &cfg.alpha);
         assert!((full.shape.tip_position() - tip.tip.position).amax() < 1e-14);
         assert!((full.shape.tip_frame() - tip.tip.frame).amax() < 1e-13);
         assert!((full.energy - tip.energy).abs() < 1e-15 * full.energy.abs().max(1.0));
@@ -118,12 +119,12 @@ fn tip_pass_equals_shape_pass() {
 fn step_for_accuracy_reaches_the_target() {
     for (robot, cfg) in [cross_check(), three_tube(), n_tubes(3), n_tubes(4)] {
         let prob = Problem::new(&robot, &cfg).unwrap();
-        let reference = ShootingSolver { max_step: 5e-5, ..Default::default() }.solve_tip(&prob, &cfg.alpha);
+        let reference = ShootingSolver { max_step: 5e-5, ..Default::default() }.solve_tip_linearised(&prob, &cfg.alpha);
         for integrator in [Integrator::Rk6, Integrator::Rk4] {
             for accuracy in [1e-6, 1e-9, 2e-11] {
                 let choice = ShootingSolver { integrator, ..Default::default() }.for_accuracy(&prob, accuracy);
                 assert!(choice.reached, "{integrator:?} {accuracy:e} m not reached");
-                let sol = choice.solver.solve_tip(&prob, &reference.tip_angles);
+                let sol = choice.solver.solve_tip_linearised(&prob, &reference.tip_angles);
                 let err = (sol.tip.position - reference.tip.position).norm();
                 assert!(
                     err <= accuracy,

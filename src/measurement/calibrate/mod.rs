@@ -4,7 +4,8 @@
 //! registration fitted inside the loop (variable projection: Kabsch at every evaluation).
 //!
 //! One pipeline: the [`param`]eters and their admissible maps, the [`predictor`] of the marker
-//! rows, the least-squares [`problem`], the [`uncertainty`] at the solution; the errors before
+//! rows, the least-squares problem (`problem`), the uncertainty at the solution (`uncertainty`:
+//! standard errors and identifiability warnings, with [`MAX_CORRELATION`]); the errors before
 //! and after are [`crate::measurement::subsets`], as in the run report.
 
 mod outcome;

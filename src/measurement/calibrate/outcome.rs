@@ -18,7 +18,7 @@ pub struct FitSpec {
     pub test: Vec<usize>,
     /// Fit a rigid registration inside the loop.
     pub register: bool,
-    /// RK4 step of the solver [m].
+    /// RK4 step of the solver \[m\].
     pub solver: ShootingSolver,
     /// Weight of the tip orientation in the residual [mm per degree]: each training row with a
     /// measured tangent adds its tangent error, and with a roll axis its roll error (mounting

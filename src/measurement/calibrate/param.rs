@@ -17,24 +17,24 @@ pub enum Param {
     /// Bending stiffness EI of tube i (GJ follows with the tube's EI/GJ ratio) [N·m²].
     Stiffness(usize),
     /// Curved length of tube i at a fixed total length (the straight part gives what the curve
-    /// takes: where the shape-set curve starts) [m], kept in (0, total length).
+    /// takes: where the shape-set curve starts) \[m\], kept in (0, total length).
     CurvedLength(usize),
     /// Poisson's ratio ν of every tube (EI/GJ = 1 + ν), kept in its physical range (0, 0.5).
     Poisson,
     /// The *effective* ratio EI/GJ of every tube, any positive value (asked for explicitly:
     /// `ratio`; a value below 1 or above 1.5 is no Poisson's ratio of an isotropic tube).
     EffectiveRatio,
-    /// Zero offset of α_i [rad].
+    /// Zero offset of α_i \[rad\].
     AlphaOffset(usize),
-    /// Direction-dependent lag of α_i [rad].
+    /// Direction-dependent lag of α_i \[rad\].
     AlphaLag(usize),
-    /// Direction-dependent lag of β_i [m].
+    /// Direction-dependent lag of β_i \[m\].
     BetaLag(usize),
-    /// Play (backlash half-width) of α_i [rad], kept in [0, 45°).
+    /// Play (backlash half-width) of α_i \[rad\], kept in [0, 45°).
     AlphaPlay(usize),
-    /// Play of β_i [m], kept in [0, 5 mm).
+    /// Play of β_i \[m\], kept in [0, 5 mm).
     BetaPlay(usize),
-    /// Drag limit of tube i by its inner neighbour's relative rotation [rad], kept in [0, 45°)
+    /// Drag limit of tube i by its inner neighbour's relative rotation \[rad\], kept in [0, 45°)
     /// (not the innermost tube).
     AlphaDrag(usize),
 }

@@ -5,7 +5,8 @@ use crate::measurement::errors::Prediction;
 use crate::measurement::input_model::{motion_signs, InputModel, MotionSigns};
 use crate::measurement::markers::Marker;
 use crate::measurement::MeasurementError;
-use cannula_core::models::bending_torsion::{Problem, SearchRange, ShootingSolver, TipSolution};
+use cannula_core::models::bending_torsion::{SearchRange, ShootingSolver, TipSolution};
+use cannula_core::Problem;
 use cannula_core::{Configuration, Robot};
 use rayon::prelude::*;
 use std::cell::RefCell;
@@ -72,7 +73,7 @@ fn row_tip(
     let accept = |e: &TipSolution| e.convergence.converged && e.stability.stable;
     // The search's equilibrium carries the tip at this solver's step: no new solve.
     let searched = || solver.nearest_stable(&prob, &SearchRange::default(), warm).map(|e| TipSolution::from(&e));
-    let e = guesses.map(|g| solver.solve_tip_only(&prob, g)).find(accept).or_else(searched);
+    let e = guesses.map(|g| solver.solve_tip(&prob, g)).find(accept).or_else(searched);
     let e = e.ok_or_else(|| MeasurementError::Fit {
         reason: format!("row {row}: no converged stable equilibrium (warm start, rigid guess and the full search)"),
     })?;

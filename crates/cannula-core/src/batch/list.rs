@@ -5,22 +5,22 @@
 //! nearest to the previous tip angles.
 //!
 //! ```
-//! use cannula_core::batch::{Follow, ListSolver};
+//! use cannula_core::batch::{Continuity, ListSolver};
 //! use cannula_core::catalogue::cross_check;
 //! use cannula_core::{Configuration, ModelKind, SolveOptions};
 //!
 //! let (robot, cfg) = cross_check();
 //! let list = ListSolver { model: ModelKind::BendingOnly, options: SolveOptions::default(), others: false };
 //! let (first, follow) = list.next(&robot, None, &cfg)?;
-//! assert_eq!(follow, Follow::Started);
+//! assert_eq!(follow, Continuity::Started);
 //! // The outer tube turned by 0.1 rad: the same branch, continued.
 //! let turned = Configuration { alpha: vec![cfg.alpha[0] + 0.1, cfg.alpha[1]], ..cfg.clone() };
 //! let (_, follow) = list.next(&robot, Some((&cfg, first.selected())), &turned)?;
-//! assert_eq!(follow, Follow::Continued);
+//! assert_eq!(follow, Continuity::Continued);
 //! # Ok::<(), cannula_core::Error>(())
 //! ```
 
-use super::{BatchSolver, Follow, Output};
+use super::{BatchSolver, Continuity, Output};
 use crate::equilibrium::Equilibrium;
 use crate::error::Result;
 use crate::math::max_abs_diff;
@@ -44,7 +44,7 @@ pub struct ListSolver {
 impl ListSolver {
     /// The solution at `cfg` following `prev` (the previous entry's configuration and selected
     /// equilibrium). A converged, stable warm start is the selected equilibrium; without one, the
-    /// full search decides. The entry counts as [`Follow::Restarted`] when the selected tip angles
+    /// full search decides. The entry counts as [`Continuity::Restarted`] when the selected tip angles
     /// lie more than [`BRANCH_JUMP`] + 2·max|δα| from the prediction off the previous entry (a
     /// heuristic: a list gives no path between its entries; a sweep locates folds exactly).
     pub fn next(
@@ -52,16 +52,16 @@ impl ListSolver {
         robot: &Robot,
         prev: Option<(&Configuration, &Equilibrium)>,
         cfg: &Configuration,
-    ) -> Result<(ModelSolution, Follow)> {
+    ) -> Result<(ModelSolution, Continuity)> {
         let sol = self.solve(robot, prev, cfg)?;
         let follow = match prev {
-            None => Follow::Started,
+            None => Continuity::Started,
             Some((pcfg, peq)) => {
                 let d = max_abs_diff(&sol.selected().tip_angles, &predict_from(peq, pcfg, cfg));
                 if d > BRANCH_JUMP + 2.0 * max_abs_diff(&cfg.alpha, &pcfg.alpha) {
-                    Follow::Restarted
+                    Continuity::Restarted
                 } else {
-                    Follow::Continued
+                    Continuity::Continued
                 }
             }
         };
@@ -81,15 +81,19 @@ impl ListSolver {
                 solver: opts.shooting(),
                 search: opts.search,
                 output: Output::Shape,
-                max_jump: f64::INFINITY,
+                branch_jump: f64::INFINITY,
                 ..BatchSolver::default()
             };
             let row = batch.follow(robot, (pcfg, Linearisation::of(peq)), cfg)?;
             if let Some(eq) = row.and_then(|r| r.equilibrium) {
                 let sol = ModelSolution::followed(self.model, eq);
-                return Ok(if self.others { sol.with_others(solve(robot, cfg, self.model, opts, None)?) } else { sol });
+                return Ok(if self.others {
+                    sol.with_others(solve(robot, cfg, self.model, None, opts, None)?.into_found())
+                } else {
+                    sol
+                });
             }
         }
-        solve(robot, cfg, self.model, opts, prev.map(|p| p.1.tip_angles.as_slice()))
+        solve(robot, cfg, self.model, None, opts, prev.map(|p| p.1.tip_angles.as_slice()))
     }
 }

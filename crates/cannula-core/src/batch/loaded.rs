@@ -3,7 +3,7 @@
 //! (its sensitivities); a warm start that does not converge to a stable state has left the
 //! branch, and the entry starts again ([`LoadedSweeper::start`]).
 
-use super::Follow;
+use super::Continuity;
 use crate::error::Result;
 use crate::models::bending_torsion::Problem;
 use crate::models::loaded::{LoadedEquilibrium, LoadedSweeper, Loads};
@@ -25,18 +25,18 @@ impl LoadedListSolver {
         prev: Option<(&Configuration, &LoadedEquilibrium)>,
         cfg: &Configuration,
         loads: &Loads,
-    ) -> Result<(LoadedEquilibrium, Follow)> {
+    ) -> Result<(LoadedEquilibrium, Continuity)> {
         let sw = &self.sweeper;
         let Some((pcfg, p)) = prev else {
-            return Ok((sw.start(robot, cfg, loads)?, Follow::Started));
+            return Ok((sw.start(robot, cfg, loads)?, Continuity::Started));
         };
         let prob = Problem::new(robot, cfg)?;
         let guess = p.sensitivity.predict(&p.start, (pcfg, &p.loads), (cfg, loads));
         let e = sw.solver.solve(&prob, loads, &guess)?;
         Ok(if e.equilibrium.convergence.converged && e.equilibrium.stability.stable {
-            (e, Follow::Continued)
+            (e, Continuity::Continued)
         } else {
-            (sw.start(robot, cfg, loads)?, Follow::Restarted)
+            (sw.start(robot, cfg, loads)?, Continuity::Restarted)
         })
     }
 }

@@ -5,18 +5,18 @@
 //!
 //! Each row is warm-started from the previous row's solution with the predictor in α and β
 //! ([`Linearisation::predict`]) and kept if Newton converges to a stable state within
-//! `max_jump` of the prediction ([`Follow::Continued`]). Otherwise the branch has ended there (a
+//! `branch_jump` of the prediction ([`Continuity::Continued`]). Otherwise the branch has ended there (a
 //! fold, or the list jumped too far): the full equilibrium search runs and the stable
-//! equilibrium nearest to the prediction is taken ([`Follow::Restarted`]); if there is none, the
-//! row carries the unconverged or unstable attempt ([`Follow::Lost`]: check it). The first row of
+//! equilibrium nearest to the prediction is taken ([`Continuity::Restarted`]); if there is none, the
+//! row carries the unconverged or unstable attempt ([`Continuity::Lost`]: check it). The first row of
 //! every chunk starts from the rigid guess, or from the search if that is not stable
-//! ([`Follow::Started`]).
+//! ([`Continuity::Started`]).
 //!
 //! The list is cut into chunks of `chunk` rows whatever the thread count, so
 //! [`BatchSolver::solve`] and [`BatchSolver::solve_parallel`] return the same rows.
 //!
 //! ```
-//! use cannula_core::batch::{BatchSolver, Follow, Output};
+//! use cannula_core::batch::{BatchSolver, Continuity, Output};
 //! use cannula_core::catalogue::random_walk;
 //!
 //! // 400 configurations of a three-tube robot along a walk moving every α_i and β_i.
@@ -26,10 +26,10 @@
 //! assert_eq!(rows.len(), 400);
 //! assert!(rows.iter().all(|r| r.solution.convergence.converged && r.solution.stability.stable));
 //! // Each chunk starts its own branch; every other row continued the previous one.
-//! let started = rows.iter().filter(|r| r.follow == Follow::Started).count();
+//! let started = rows.iter().filter(|r| r.continuity == Continuity::Started).count();
 //! assert_eq!(started, 400usize.div_ceil(batch.chunk));
-//! assert_eq!(rows.iter().filter(|r| r.follow == Follow::Continued).count(), 400 - started);
-//! let tip = rows[17].solution.tip.position; // [m], plate frame
+//! assert_eq!(rows.iter().filter(|r| r.continuity == Continuity::Continued).count(), 400 - started);
+//! let tip = rows[17].solution.tip.position; // \[m\], plate frame
 //! assert!(tip.z > 0.05);
 //! // The same rows on one thread.
 //! assert_eq!(batch.solve(&robot, &cfgs)?, rows);
@@ -64,7 +64,7 @@ pub enum Output {
 
 /// How a row's solution relates to the previous row's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Follow {
+pub enum Continuity {
     /// First row of a chunk: rigid guess, or the search's lowest-energy stable equilibrium.
     Started,
     /// The previous row's stable branch, continued.
@@ -85,7 +85,7 @@ pub struct Row {
     /// The full equilibrium with its shape ([`Output::Shape`] only).
     pub equilibrium: Option<Equilibrium>,
     /// Its relation to the previous row.
-    pub follow: Follow,
+    pub continuity: Continuity,
 }
 
 /// Solves lists of configurations along the stable branch.
@@ -99,8 +99,8 @@ pub struct BatchSolver {
     pub output: Output,
     /// Rows per chunk (the unit of parallel work; results do not depend on the thread count).
     pub chunk: usize,
-    /// Largest accepted distance between prediction and solution (max-norm of tip angles) [rad].
-    pub max_jump: f64,
+    /// Largest accepted distance between prediction and solution (max-norm of tip angles) \[rad\].
+    pub branch_jump: f64,
 }
 
 impl Default for BatchSolver {
@@ -110,13 +110,13 @@ impl Default for BatchSolver {
             search: SearchRange::default(),
             output: Output::Tip,
             chunk: 64,
-            max_jump: BRANCH_JUMP,
+            branch_jump: BRANCH_JUMP,
         }
     }
 }
 
 impl BatchSolver {
-    /// The default batch solver with the step that reaches `accuracy` [m] on the tip at the
+    /// The default batch solver with the step that reaches `accuracy` \[m\] on the tip at the
     /// list's probe configurations ([`ShootingSolver::for_accuracy_on`]); an error if it cannot.
     pub fn for_accuracy(robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<BatchSolver> {
         let choice: StepChoice = ShootingSolver::default().for_accuracy_on(robot, cfgs, accuracy)?;
@@ -157,7 +157,7 @@ impl BatchSolver {
 
     /// The warm start alone: the row at `cfg` continuing `prev` (its configuration and
     /// linearisation) if Newton from the prediction converges to a stable state within
-    /// `max_jump`, else `None` (the branch ended; no search is run).
+    /// `branch_jump`, else `None` (the branch ended; no search is run).
     pub fn follow(
         &self,
         robot: &Robot,
@@ -166,13 +166,13 @@ impl BatchSolver {
     ) -> Result<Option<Row>> {
         let prob = Problem::new(robot, cfg)?;
         let guess = prev.1.predict(prev.0, cfg);
-        let row = self.solve_at(&prob, &guess, Follow::Continued);
+        let row = self.solve_at(&prob, &guess, Continuity::Continued);
         Ok(self.accepts(&row, &guess).then_some(row))
     }
 
     fn accepts(&self, row: &Row, guess: &[f64]) -> bool {
         let s = &row.solution;
-        continues(&s.convergence, &s.stability, &s.tip_angles, guess, self.max_jump)
+        continues(&s.convergence, &s.stability, &s.tip_angles, guess, self.branch_jump)
     }
 
     /// The row at `cfg` following `prev` ([`Self::follow`]), or starting a branch without one;
@@ -185,8 +185,8 @@ impl BatchSolver {
     ) -> Result<Row> {
         let prob = Problem::new(robot, cfg)?;
         let (guess, first) = match &prev {
-            Some((pcfg, lin)) => (lin.predict(pcfg, cfg), Follow::Continued),
-            None => (rigid_guess(cfg), Follow::Started),
+            Some((pcfg, lin)) => (lin.predict(pcfg, cfg), Continuity::Continued),
+            None => (rigid_guess(cfg), Continuity::Started),
         };
         let attempt = self.solve_at(&prob, &guess, first);
         let s = &attempt.solution;
@@ -195,23 +195,25 @@ impl BatchSolver {
         }
         // The branch ended (or the rigid guess found an unstable state): the search.
         let pick = self.solver.nearest_stable(&prob, &self.search, prev.is_some().then_some(guess.as_slice()));
-        let follow = if prev.is_some() { Follow::Restarted } else { Follow::Started };
+        let continuity = if prev.is_some() { Continuity::Restarted } else { Continuity::Started };
         // The search's equilibria carry everything a row needs (tip, Jacobians): no new solve.
         Ok(match pick {
             Some(eq) => {
                 let solution = TipSolution::from(&eq);
-                Row { solution, equilibrium: (self.output == Output::Shape).then_some(eq), follow }
+                Row { solution, equilibrium: (self.output == Output::Shape).then_some(eq), continuity }
             }
-            None => Row { follow: Follow::Lost, ..attempt },
+            None => Row { continuity: Continuity::Lost, ..attempt },
         })
     }
 
-    fn solve_at(&self, prob: &Problem, guess: &[f64], follow: Follow) -> Row {
+    fn solve_at(&self, prob: &Problem, guess: &[f64], continuity: Continuity) -> Row {
         match self.output {
-            Output::Tip => Row { solution: self.solver.solve_tip(prob, guess), equilibrium: None, follow },
+            Output::Tip => {
+                Row { solution: self.solver.solve_tip_linearised(prob, guess), equilibrium: None, continuity }
+            }
             Output::Shape => {
                 let eq = self.solver.solve_from(prob, guess);
-                Row { solution: TipSolution::from(&eq), equilibrium: Some(eq), follow }
+                Row { solution: TipSolution::from(&eq), equilibrium: Some(eq), continuity }
             }
         }
     }

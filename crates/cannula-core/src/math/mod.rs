@@ -1,12 +1,12 @@
 //! Numerical building blocks with no mechanics in them: Jacobi elliptic functions for any
 //! parameter m ≥ 0, scalar root finding, the Runge–Kutta integrators, small determinants and rotations.
 
-pub mod det;
+pub(crate) mod det;
 pub mod elliptic;
 pub mod random;
-pub mod roots;
+pub(crate) mod roots;
 pub mod rotation;
-pub mod runge_kutta;
+pub(crate) mod runge_kutta;
 
 /// max_i |a_i − b_i| (the max-norm distance between two angle vectors, e.g. tip angles).
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {

@@ -74,9 +74,6 @@ impl<const D: usize, const S: usize, T: Tableau<S>> Default for Explicit<D, S, T
 }
 
 impl<const D: usize, const S: usize, T: Tableau<S>> Explicit<D, S, T> {
-    /// Order of accuracy of the method.
-    pub const ORDER: i32 = T::ORDER;
-
     /// Integrates y' = f(s, y) on the first `dim` entries of `y` from `s0` to `s1` (either
     /// direction) in `steps` equal steps. Stage times are `s0 + (j + c_i) h`, the last step's
     /// end exactly `s1`, so a right-hand side may cache its evaluation at a repeated time.

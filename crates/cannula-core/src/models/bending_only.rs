@@ -1,5 +1,5 @@
 //! Bending-only model: infinitely stiff in torsion, so ψ_i(s) = α_i everywhere and the
-//! curvature is piecewise constant (the paper's baseline, its ref. [6] without torsion).
+//! curvature is piecewise constant (the paper's baseline, its ref. \[6\] without torsion).
 
 use super::{Method, ModelKind};
 use crate::backbone::integrate_shape;
@@ -7,7 +7,7 @@ use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::error::Result;
 use crate::robot::{Configuration, Robot};
 
-/// The single bending-only equilibrium, shape sampled at `max_step` [m].
+/// The single bending-only equilibrium, shape sampled at `max_step` \[m\].
 pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64) -> Result<Equilibrium> {
     cfg.validate(robot)?;
     let layout = cfg.layout(robot);
@@ -25,7 +25,7 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64) -> Result<Equili
         energy,
         stability: Stability { stable: true, measure: 1.0, min_measure: 1.0 },
         convergence: Convergence { converged: true, residual: 0.0, iterations: 0 },
-        jacobian: Vec::new(),
-        beta_jacobian: Vec::new(),
+        dalpha_dtip: Vec::new(),
+        dalpha_dbeta: Vec::new(),
     })
 }

@@ -6,7 +6,7 @@
 pub enum ModelKind {
     /// Infinite torsional rigidity: ψ_i = α_i everywhere.
     BendingOnly,
-    /// Torsion only in straight parts (the paper's ref. [6]).
+    /// Torsion only in straight parts (the paper's ref. \[6\]).
     TransmissionTorsion,
     /// Bending and torsion everywhere (the paper's model).
     BendingTorsion,

@@ -9,12 +9,12 @@ use super::robot::Robot;
 use crate::error::{Error, Field, Result};
 use crate::tolerance::LENGTH_EPS;
 
-/// Actuator inputs: rotation α_i [rad] and base position β_i [m] of every tube.
+/// Actuator inputs: rotation α_i \[rad\] and base position β_i \[m\] of every tube.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Configuration {
-    /// Rotation of each tube at its actuator [rad], outermost first.
+    /// Rotation of each tube at its actuator \[rad\], outermost first.
     pub alpha: Vec<f64>,
-    /// Arc-length position of each tube's actuator [m] (≤ 0), outermost first.
+    /// Arc-length position of each tube's actuator \[m\] (≤ 0), outermost first.
     pub beta: Vec<f64>,
 }
 

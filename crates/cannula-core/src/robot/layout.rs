@@ -9,9 +9,9 @@ use nalgebra::Vector2;
 /// One stretch of backbone on which the set of present and of curved tubes is constant.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Segment {
-    /// Start arc length [m].
+    /// Start arc length \[m\].
     pub s0: f64,
-    /// End arc length [m].
+    /// End arc length \[m\].
     pub s1: f64,
     /// Tube i occupies this stretch.
     pub present: Vec<bool>,
@@ -27,14 +27,14 @@ pub struct Segment {
 pub struct Layout {
     /// Segments in ascending s, contiguous.
     pub segments: Vec<Segment>,
-    /// Tip arc length of each tube [m].
+    /// Tip arc length of each tube \[m\].
     pub tips: Vec<f64>,
-    /// Arc length where each tube's curve starts [m] (may be < 0).
+    /// Arc length where each tube's curve starts \[m\] (may be < 0).
     pub curve_starts: Vec<f64>,
 }
 
 impl Layout {
-    /// Total backbone length [m].
+    /// Total backbone length \[m\].
     pub fn length(&self) -> f64 {
         self.segments.last().map(|s| s.s1).unwrap_or(0.0)
     }

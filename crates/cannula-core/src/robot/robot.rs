@@ -7,6 +7,26 @@ use crate::error::{Error, Field, Result, TubeQuantity};
 pub const MAX_TUBES: usize = 8;
 
 /// A validated set of nested tubes, outermost first.
+///
+/// ```
+/// use cannula_core::{Geometry, Material, Robot, Tube};
+///
+/// let nitinol = Material { youngs_modulus: 60e9, poisson_ratio: 0.3, shear_modulus: None }; // [Pa]
+/// let outer = Geometry {
+///     outer_diameter: 2.4e-3, // [m]
+///     inner_diameter: 2.0e-3, // [m]
+///     straight_length: 0.10,  // [m]
+///     curved_length: 0.05,    // [m]
+///     precurvature: 8.0,      // [1/m]
+/// };
+/// let inner = Geometry { outer_diameter: 1.9e-3, inner_diameter: 1.5e-3, precurvature: 11.0, ..outer };
+/// let robot = Robot::new(vec![Tube::new("outer", outer, nitinol), Tube::new("inner", inner, nitinol)])?;
+/// assert_eq!(robot.len(), 2);
+/// // Tubes are listed outermost first: the other way round they do not nest.
+/// let swapped = Robot::new(vec![Tube::new("inner", inner, nitinol), Tube::new("outer", outer, nitinol)]);
+/// assert!(swapped.unwrap_err().to_string().contains("does not fit inside"));
+/// # Ok::<(), cannula_core::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
     tubes: Vec<Tube>,

@@ -13,17 +13,17 @@ use nalgebra::Vector2;
 pub struct Tube {
     /// Name used in outputs.
     pub name: String,
-    /// Outer diameter [m].
+    /// Outer diameter \[m\].
     pub outer_diameter: f64,
-    /// Inner diameter [m] (0 for a wire).
+    /// Inner diameter \[m\] (0 for a wire).
     pub inner_diameter: f64,
-    /// Straight length from the actuator to the start of the curve [m].
+    /// Straight length from the actuator to the start of the curve \[m\].
     pub straight_length: f64,
-    /// Curved length at the distal end [m].
+    /// Curved length at the distal end \[m\].
     pub curved_length: f64,
     /// Precurvature magnitude κ [1/m] (may be 0 for a straight tube).
     pub precurvature: f64,
-    /// Direction δ of the precurvature in the material frame [rad].
+    /// Direction δ of the precurvature in the material frame \[rad\].
     pub precurvature_angle: f64,
     /// Bending stiffness EI [N·m²].
     pub bending_stiffness: f64,
@@ -34,27 +34,54 @@ pub struct Tube {
 /// Material and geometry from which stiffnesses are derived.
 #[derive(Debug, Clone, Copy)]
 pub struct Material {
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     pub youngs_modulus: f64,
     /// Poisson's ratio ν (G = E / (2(1 + ν)) unless `shear_modulus` is given).
     pub poisson_ratio: f64,
-    /// Optional shear modulus override [Pa].
+    /// Optional shear modulus override \[Pa\].
     pub shear_modulus: Option<f64>,
 }
 
+/// What a tube is made into, before its stiffnesses: cross section, lengths and precurvature.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Geometry {
+    /// Outer diameter \[m\].
+    pub outer_diameter: f64,
+    /// Inner diameter \[m\] (0 for a wire).
+    pub inner_diameter: f64,
+    /// Straight length from the actuator to the start of the curve \[m\].
+    pub straight_length: f64,
+    /// Curved length at the distal end \[m\].
+    pub curved_length: f64,
+    /// Precurvature κ of the curved part [1/m] (0 for a straight tube).
+    pub precurvature: f64,
+}
+
 impl Tube {
-    /// Builds a tube whose stiffnesses follow from its annular cross section and material:
-    /// I = π (OD⁴ − ID⁴)/64, J = 2I, EI = E·I, GJ = G·J.
-    #[allow(clippy::too_many_arguments)]
-    pub fn from_material(
-        name: impl Into<String>,
-        outer_diameter: f64,
-        inner_diameter: f64,
-        straight_length: f64,
-        curved_length: f64,
-        precurvature: f64,
-        material: Material,
-    ) -> Tube {
+    /// A tube of `geometry` whose stiffnesses follow from its annular cross section and
+    /// `material`: I = π (OD⁴ − ID⁴)/64, J = 2I, EI = E·I, GJ = G·J. The precurvature lies along
+    /// the material x axis (δ = 0, the seed paper's convention); set `precurvature_angle` for
+    /// another.
+    ///
+    /// ```
+    /// use cannula_core::{Geometry, Material, Tube};
+    ///
+    /// let nitinol = Material { youngs_modulus: 60e9, poisson_ratio: 0.3, shear_modulus: None }; // \[Pa\]
+    /// let geometry = Geometry {
+    ///     outer_diameter: 1.6e-3, // \[m\]
+    ///     inner_diameter: 1.2e-3, // \[m\]
+    ///     straight_length: 0.020, // \[m\]
+    ///     curved_length: 0.125,   // \[m\]
+    ///     precurvature: 5.0,      // [1/m]: a 200 mm radius
+    /// };
+    /// let outer = Tube::new("outer", geometry, nitinol);
+    /// assert!((outer.length() - 0.145).abs() < 1e-15);
+    /// // EI = E π (OD⁴ − ID⁴)/64 [N·m²]; EI/GJ = 1 + ν.
+    /// assert!((outer.bending_stiffness - 60e9 * std::f64::consts::PI * (1.6e-3f64.powi(4) - 1.2e-3f64.powi(4)) / 64.0).abs() < 1e-12);
+    /// assert!((outer.bending_stiffness / outer.torsional_stiffness - 1.3).abs() < 1e-12);
+    /// ```
+    pub fn new(name: impl Into<String>, geometry: Geometry, material: Material) -> Tube {
+        let Geometry { outer_diameter, inner_diameter, straight_length, curved_length, precurvature } = geometry;
         let i = std::f64::consts::PI * (outer_diameter.powi(4) - inner_diameter.powi(4)) / 64.0;
         let g = material.shear_modulus.unwrap_or(material.youngs_modulus / (2.0 * (1.0 + material.poisson_ratio)));
         Tube {
@@ -70,7 +97,7 @@ impl Tube {
         }
     }
 
-    /// Total length [m].
+    /// Total length \[m\].
     pub fn length(&self) -> f64 {
         self.straight_length + self.curved_length
     }

@@ -23,7 +23,7 @@ pub struct Snap<S = Equilibrium> {
     pub before: S,
     /// Equilibrium just after the jump.
     pub after: S,
-    /// Energy released E_before − E_after [J].
+    /// Energy released E_before − E_after \[J\].
     pub energy_released: f64,
 }
 
@@ -50,11 +50,27 @@ pub struct Sweep<S = Equilibrium, I = Input> {
 }
 
 /// Tuning of the continuation.
+///
+/// ```
+/// use cannula_core::prelude::*;
+///
+/// let (robot, base) = cannula_core::catalogue::cross_check();
+/// let c = Continuation::default();
+/// // Turn the inner tube from 0 to 90° in 1° steps [rad].
+/// let values: Vec<f64> = (0..=90).map(|d| f64::from(d).to_radians()).collect();
+/// let input = Input::Alpha(1);
+/// let start = c.start(&robot, &input.apply(&base, values[0]))?;
+/// let sweep = c.sweep(&robot, &base, input, &values, start)?;
+/// assert_eq!(sweep.steps.len(), 91);
+/// // This design is snap-free: one stable branch all the way.
+/// assert!(sweep.snaps.is_empty() && sweep.steps.iter().all(|s| s.equilibrium.stability.stable));
+/// # Ok::<(), cannula_core::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Continuation {
     /// The numerical solver.
     pub solver: ShootingSolver,
-    /// Largest accepted distance between predicted and corrected tip angles [rad].
+    /// Largest accepted distance between predicted and corrected tip angles \[rad\].
     pub branch_jump: f64,
     /// Fold location tolerance on the input [rad or m].
     pub fold_tolerance: f64,
@@ -76,7 +92,7 @@ impl Default for Continuation {
 impl Continuation {
     /// The branch follower of this continuation.
     fn follower(&self) -> Follower {
-        Follower { solver: self.solver, max_jump: self.branch_jump }
+        Follower { solver: self.solver, branch_jump: self.branch_jump }
     }
 
     /// Continues the branch from equilibrium `from.1` at input `from.0` to input `to`; `Some`
@@ -148,7 +164,7 @@ impl Continuation {
     /// guess, else the lowest-energy stable equilibrium of the search.
     pub fn start(&self, robot: &Robot, cfg: &Configuration) -> Result<Equilibrium> {
         let prob = Problem::new(robot, cfg)?;
-        let rigid = Follower { max_jump: f64::INFINITY, ..self.follower() };
+        let rigid = Follower { branch_jump: f64::INFINITY, ..self.follower() };
         if let Followed::Continued(eq) = rigid.correct(&prob, &rigid_guess(cfg)) {
             return Ok(eq);
         }
@@ -162,21 +178,21 @@ impl Continuation {
 /// A family of equilibria that a sweep follows: how to continue a state to another input value,
 /// and where to land after a fold. Implemented for the unloaded model here and for the loaded
 /// model in `models::loaded`.
-pub trait Branch {
+pub trait Sweepable {
     /// One equilibrium with everything needed to continue from it.
     type State: Clone;
     /// Continues `from.1` at input `from.0` to input `to`; `Some` only on the same stable branch.
     fn step(&self, from: (f64, &Self::State), to: f64) -> Option<Self::State>;
     /// The stable equilibrium at input `v` nearest to `near` (after a fold).
     fn snap_target(&self, v: f64, near: &Self::State) -> Result<Self::State>;
-    /// The energy whose drop a snap releases [J].
+    /// The energy whose drop a snap releases \[J\].
     fn energy(state: &Self::State) -> f64;
-    /// How far apart two states are: the max-norm of their tip angles' difference [rad].
+    /// How far apart two states are: the max-norm of their tip angles' difference \[rad\].
     fn distance(a: &Self::State, b: &Self::State) -> f64;
 }
 
 /// Sweeps `branch` through `values` from `start` at `values[0]`, calling `progress(steps done)`.
-pub fn sweep_branch<B: Branch, I>(
+pub fn sweep_branch<B: Sweepable, I>(
     branch: &B,
     input: I,
     values: &[f64],
@@ -203,7 +219,7 @@ pub type Advanced<S> = (S, Vec<Snap<S>>);
 
 /// One step of a sweep of `branch` from `from.1` at input `from.0` to input `v`: the state at
 /// `v` and the snaps on the way (one per fold crossed), each fold bisected to `fold_tolerance`.
-pub fn advance<B: Branch>(
+pub fn advance<B: Sweepable>(
     branch: &B,
     from: (f64, &B::State),
     v: f64,
@@ -273,7 +289,7 @@ struct Unloaded<'a> {
     input: Input,
 }
 
-impl Branch for Unloaded<'_> {
+impl Sweepable for Unloaded<'_> {
     type State = Equilibrium;
     fn step(&self, from: (f64, &Equilibrium), to: f64) -> Option<Equilibrium> {
         self.c.step(self.robot, self.base, self.input, from, to)

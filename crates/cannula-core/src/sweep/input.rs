@@ -10,9 +10,9 @@ use crate::robot::Configuration;
     serde(rename_all = "snake_case", tag = "kind", content = "tube")
 )]
 pub enum Input {
-    /// Rotation α_i of tube i [rad].
+    /// Rotation α_i of tube i \[rad\].
     Alpha(usize),
-    /// Base position β_i of tube i [m].
+    /// Base position β_i of tube i \[m\].
     Beta(usize),
 }
 

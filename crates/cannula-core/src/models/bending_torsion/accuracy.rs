@@ -8,17 +8,17 @@
 //! rung's are both within half the requested accuracy is chosen (the factor 2 covers nearby
 //! configurations; two rungs guard against an accidental cancellation at one step).
 
-use super::problem::Problem;
 use super::search::SearchRange;
 use super::shooting::ShootingSolver;
 use crate::error::Result;
+use crate::problem::Problem;
 use crate::robot::{Configuration, Robot};
 use nalgebra::Vector3;
 
 /// Configurations of a list that [`ShootingSolver::for_accuracy_on`] probes.
 pub const PROBES: usize = 8;
 
-/// Smallest step the search will try [m].
+/// Smallest step the search will try \[m\].
 pub const MIN_STEP: f64 = 1e-5;
 
 /// Rungs per halving of the step.
@@ -29,9 +29,9 @@ const RUNGS_PER_HALVING: i32 = 4;
 pub struct StepChoice {
     /// The solver with the chosen step.
     pub solver: ShootingSolver,
-    /// Estimated tip error at the chosen step [m] (Richardson).
+    /// Estimated tip error at the chosen step \[m\] (Richardson).
     pub estimated_error: f64,
-    /// The accuracy was reached with a step ≥ [`MIN_STEP`]; otherwise `solver` has the finest
+    /// The accuracy was reached with a step ≥ `MIN_STEP` (10 µm); otherwise `solver` has the finest
     /// step tried and `estimated_error` what it reaches.
     pub reached: bool,
 }
@@ -49,7 +49,7 @@ impl StepChoice {
 }
 
 impl ShootingSolver {
-    /// This solver with the coarsest step whose tip lies within `accuracy` [m] of the converged
+    /// This solver with the coarsest step whose tip lies within `accuracy` \[m\] of the converged
     /// answer at `prob`'s configuration (Richardson estimate with a safety factor 2; see the
     /// module doc). Costs a few tip solves.
     pub fn for_accuracy(&self, prob: &Problem, accuracy: f64) -> StepChoice {
@@ -62,7 +62,7 @@ impl ShootingSolver {
         let mut tip = |k: usize, guess: &mut Vec<f64>| -> Option<Vector3<f64>> {
             while tips.len() <= k {
                 let solver = ShootingSolver { max_step: step(tips.len() as i32), ..*self };
-                let sol = solver.solve_tip(prob, guess);
+                let sol = solver.solve_tip_linearised(prob, guess);
                 let ok = sol.convergence.converged;
                 if ok {
                     *guess = sol.tip_angles.clone();
@@ -108,7 +108,7 @@ impl ShootingSolver {
     }
 
     /// [`Self::for_accuracy`] over a list of configurations: the finest of the steps chosen at
-    /// up to [`PROBES`] configurations spread evenly over the list (the tip error of a step
+    /// up to `PROBES` (8) configurations spread evenly over the list (the tip error of a step
     /// varies with the configuration by a factor of a few).
     pub fn for_accuracy_on(&self, robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<StepChoice> {
         let count = cfgs.len().min(PROBES);

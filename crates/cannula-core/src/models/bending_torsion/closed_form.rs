@@ -26,21 +26,37 @@ use crate::tolerance::{CLOSED_FORM_RESIDUAL, SAME_TIP_ROOT, TIP_ROOT_XTOL};
 use std::f64::consts::PI;
 
 /// The closed-form two-tube problem for one configuration.
+///
+/// ```
+/// use cannula_core::prelude::*;
+///
+/// let (robot, cfg) = cannula_core::catalogue::cross_check();
+/// let closed = ClosedForm::new(&robot, &cfg)?;
+/// // Every equilibrium, the shape sampled every 0.25 mm [m].
+/// let eqs = closed.equilibria(2.5e-4);
+/// let tip = eqs[0].shape.tip_position(); // [m]
+/// // The shooting solver agrees to 1e-9 m.
+/// let numeric = ShootingSolver::default().solve_from(&Problem::new(&robot, &cfg)?, &cfg.alpha);
+/// assert!((numeric.shape.tip_position() - tip).amax() < 1e-9);
+/// // A design is snap-free when λ < π²/4 (its margin is positive).
+/// assert!(closed.is_snap_free());
+/// # Ok::<(), cannula_core::Error>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct ClosedForm<'a> {
     /// A of eq. 14 [1/m²] (with |κ_i|).
     pub a: f64,
-    /// Start of the doubly curved link [m].
+    /// Start of the doubly curved link \[m\].
     pub link_start: f64,
-    /// Length L of the doubly curved link [m] (0 if the curves do not overlap).
+    /// Length L of the doubly curved link \[m\] (0 if the curves do not overlap).
     pub link_length: f64,
-    /// Transmission lengths D_i from each actuator to the link start [m].
+    /// Transmission lengths D_i from each actuator to the link start \[m\].
     pub transmission: [f64; 2],
-    /// Effective transmission length L_eff [m].
+    /// Effective transmission length L_eff \[m\].
     pub l_eff: f64,
-    /// δ_2 − δ_1 [rad].
+    /// δ_2 − δ_1 \[rad\].
     pub delta: f64,
-    /// Δα̃ = α_2 − α_1 + δ [rad].
+    /// Δα̃ = α_2 − α_1 + δ \[rad\].
     pub delta_alpha: f64,
     gj: [f64; 2],
     robot: &'a Robot,
@@ -51,7 +67,7 @@ pub struct ClosedForm<'a> {
 /// θ̃(t) = π + 2πj + 2 am(u(t) | m), θ̃'(t) = 2ωk dn(u(t) | m), u(t) = u_start + ωk t on the link.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Swing {
-    /// 2πj, the winding of θ_L about π [rad].
+    /// 2πj, the winding of θ_L about π \[rad\].
     pub winding: f64,
     /// m = 1/k² ≥ 1.
     pub m: f64,
@@ -71,11 +87,7 @@ impl Swing {
 /// Samples per 2π of θ_L in the root scan.
 pub const ROOT_SAMPLES: usize = 256;
 
-/// Largest window of tip values θ_L, in turns, that the root scan covers; a robot whose twist
-/// can exceed it (absurd curvatures or lengths) is refused rather than scanned without bound.
-pub const MAX_TWIST_TURNS: f64 = 1000.0;
-
-/// Derivative step for dh/dθ_L and the Jacobi field [rad].
+/// Derivative step for dh/dθ_L and the Jacobi field \[rad\].
 const FD: f64 = 1e-6;
 
 impl<'a> ClosedForm<'a> {
@@ -265,7 +277,7 @@ impl<'a> ClosedForm<'a> {
             .collect()
     }
 
-    /// Every equilibrium, with shapes integrated at `max_step` [m], sorted by energy.
+    /// Every equilibrium, with shapes integrated at `max_step` \[m\], sorted by energy.
     pub fn equilibria(&self, max_step: f64) -> Vec<Equilibrium> {
         let mut out: Vec<Equilibrium> =
             self.tip_roots(ROOT_SAMPLES).into_iter().map(|x| self.equilibrium(x, max_step)).collect();
@@ -339,8 +351,8 @@ impl<'a> ClosedForm<'a> {
                 min_measure: slope.min(min_field),
             },
             convergence: Convergence { converged: residual < CLOSED_FORM_RESIDUAL, residual, iterations: 0 },
-            jacobian: Vec::new(),
-            beta_jacobian: Vec::new(),
+            dalpha_dtip: Vec::new(),
+            dalpha_dbeta: Vec::new(),
             shape,
         }
     }

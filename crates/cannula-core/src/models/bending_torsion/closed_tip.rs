@@ -28,20 +28,20 @@ use std::f64::consts::PI;
 /// One equilibrium of the closed form without its shape.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClosedTip {
-    /// Tip value θ̃(L) of the link [rad].
+    /// Tip value θ̃(L) of the link \[rad\].
     pub theta_l: f64,
     /// Tip pose (Bishop frame), plate frame.
     pub tip: TipPose,
-    /// Stored energy [J], transmissions included.
+    /// Stored energy \[J\], transmissions included.
     pub energy: f64,
     /// dh/dθ_L and the smallest Jacobi field on the link (stable iff both > 0).
     pub stability: Stability,
-    /// |θ̃'(L)| + |h(θ_L) − Δα| [rad].
+    /// |θ̃'(L)| + |h(θ_L) − Δα| \[rad\].
     pub convergence: Convergence,
 }
 
 /// What the link pass returns: its motion in tube 1's frame (rotation, translation from the link
-/// start [m]), energy [J], the Jacobi field (J(0), J'(0), min J) and θ̃'(L) [rad/m].
+/// start \[m\]), energy \[J\], the Jacobi field (J(0), J'(0), min J) and θ̃'(L) [rad/m].
 struct Link {
     rotation: Matrix3<f64>,
     translation: Vector3<f64>,
@@ -120,7 +120,7 @@ fn rz(a: f64) -> Matrix3<f64> {
 
 impl ClosedForm<'_> {
     /// Every equilibrium's tip, energy and stability (no shape), sorted by energy; the link is
-    /// integrated with RK6 steps of at most `max_step` [m].
+    /// integrated with RK6 steps of at most `max_step` \[m\].
     pub fn tips(&self, max_step: f64) -> Vec<ClosedTip> {
         let roots = if self.is_snap_free() {
             self.unique_root().into_iter().collect()
@@ -245,7 +245,7 @@ impl ClosedForm<'_> {
     }
 
     /// The link's grid of t = 0, h/6, …, L for `steps` RK6 steps: cos and sin of ψ₂ − ψ₁, θ̃'
-    /// and cos θ̃ (see [`LinkRates`]), and θ̃(0) [rad].
+    /// and cos θ̃ (see [`LinkRates`]), and θ̃(0) \[rad\].
     fn link_grid(&self, theta_l: f64, steps: usize) -> (Vec<[f64; 4]>, f64) {
         let spacing = self.link_length / (6 * steps) as f64;
         let (sd, cd) = libm::sincos(self.delta);

@@ -1,25 +1,26 @@
 //! The paper's bending-and-torsion model: every tube twists along its whole length.
 //!
-//! - [`shooting`]: the numerical boundary-value solver for any number of tubes (integration from
-//!   the tips with the variational equations), with [`newton`] on the tip angles, the
-//!   equilibrium [`search`] and the warm-start [`predictor`];
-//! - [`closed_form`]: the paper's two-tube solution with Jacobi elliptic functions.
+//! - [`ShootingSolver`]: the numerical boundary-value solver for any number of tubes (integration
+//!   from the tips with the variational equations), with Newton on the tip angles, the
+//!   equilibrium search over a [`SearchRange`], the step chosen for a tip accuracy
+//!   ([`StepChoice`]) and the warm-start predictor ([`predict_from`], [`Linearisation`]);
+//! - [`ClosedForm`]: the paper's two-tube solution with Jacobi elliptic functions, and
+//!   [`ClosedTip`], its tip pose without the shape.
 
-pub mod accuracy;
-pub mod closed_form;
-pub mod closed_tip;
-pub mod newton;
-pub mod predictor;
-pub mod problem;
-pub mod search;
-pub mod shooting;
-pub mod state;
+mod accuracy;
+mod closed_form;
+mod closed_tip;
+mod newton;
+mod predictor;
+mod search;
+mod shooting;
+mod state;
 
+pub(crate) use crate::problem::Problem;
 pub use accuracy::StepChoice;
 pub use closed_form::ClosedForm;
 pub use closed_tip::ClosedTip;
 pub use newton::TipSolution;
 pub use predictor::{predict_from, rigid_guess, Linearisation};
-pub use problem::Problem;
-pub use search::{twist_bound, SearchRange};
+pub use search::SearchRange;
 pub use shooting::{Integrator, Pass, ShootingSolver, Shot, TipPose};

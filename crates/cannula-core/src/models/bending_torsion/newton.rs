@@ -2,11 +2,11 @@
 //! its root — the full equilibrium (shape, energy, stability) or the tip alone.
 
 use super::predictor::Linearisation;
-use super::problem::Problem;
 use super::shooting::{Pass, ShootingSolver, Shot, TipPose};
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::math::max_abs_diff;
 use crate::models::{Method, ModelKind};
+use crate::problem::Problem;
 use crate::robot::Configuration;
 use crate::tolerance::{NEAR_CANDIDATE, QUADRATIC_REGION};
 use nalgebra::{DMatrix, DVector};
@@ -20,24 +20,24 @@ const LINE_SEARCH_HALVINGS: usize = 12;
 pub struct TipSolution {
     /// Tip pose in the plate (world) frame.
     pub tip: TipPose,
-    /// ψ_i at each tube's own tip [rad].
+    /// ψ_i at each tube's own tip \[rad\].
     pub tip_angles: Vec<f64>,
-    /// Stored elastic energy [J], transmissions included.
+    /// Stored elastic energy \[J\], transmissions included.
     pub energy: f64,
     /// Stability (conjugate-point test, as for [`Equilibrium`]).
     pub stability: Stability,
     /// Convergence.
     pub convergence: Convergence,
     /// ∂α/∂ψ_tip, row-major.
-    pub jacobian: Vec<f64>,
+    pub dalpha_dtip: Vec<f64>,
     /// ∂α/∂β at fixed tip angles, row-major [rad/m].
-    pub beta_jacobian: Vec<f64>,
+    pub dalpha_dbeta: Vec<f64>,
 }
 
 impl TipSolution {
     /// Its linearisation, for [`Linearisation::predict`].
     pub fn linearisation(&self) -> Linearisation<'_> {
-        Linearisation { tip_angles: &self.tip_angles, jacobian: &self.jacobian, beta_jacobian: &self.beta_jacobian }
+        Linearisation { tip_angles: &self.tip_angles, dalpha_dtip: &self.dalpha_dtip, dalpha_dbeta: &self.dalpha_dbeta }
     }
 
     /// Tip angles predicted at `new` from this solution at `old`.
@@ -55,8 +55,8 @@ impl From<&Equilibrium> for TipSolution {
             energy: eq.energy,
             stability: eq.stability,
             convergence: eq.convergence,
-            jacobian: eq.jacobian.clone(),
-            beta_jacobian: eq.beta_jacobian.clone(),
+            dalpha_dtip: eq.dalpha_dtip.clone(),
+            dalpha_dbeta: eq.dalpha_dbeta.clone(),
         }
     }
 }
@@ -83,14 +83,14 @@ impl ShootingSolver {
 
     /// Newton from a guess, then the tip pass only (no shape nodes): the same tip, energy and
     /// stability as [`Self::solve_from`] at a fraction of the cost, with ∂α/∂β for the predictor.
-    pub fn solve_tip(&self, prob: &Problem, guess: &[f64]) -> TipSolution {
-        self.solve_tip_pass(prob, guess, Pass::Tip)
+    pub fn solve_tip_linearised(&self, prob: &Problem, guess: &[f64]) -> TipSolution {
+        self.solve_tip_pass(prob, guess, Pass::TipLinearised)
     }
 
-    /// [`Self::solve_tip`] without ∂α/∂β (its `beta_jacobian` is empty): for callers that warm
+    /// [`Self::solve_tip_linearised`] without ∂α/∂β (its `dalpha_dbeta` is empty): for callers that warm
     /// start from their own guesses.
-    pub fn solve_tip_only(&self, prob: &Problem, guess: &[f64]) -> TipSolution {
-        self.solve_tip_pass(prob, guess, Pass::TipOnly)
+    pub fn solve_tip(&self, prob: &Problem, guess: &[f64]) -> TipSolution {
+        self.solve_tip_pass(prob, guess, Pass::Tip)
     }
 
     fn solve_tip_pass(&self, prob: &Problem, guess: &[f64], pass: Pass) -> TipSolution {
@@ -103,8 +103,8 @@ impl ShootingSolver {
             energy: shot.energy,
             stability,
             convergence,
-            jacobian: row_major(&shot.jacobian),
-            beta_jacobian: shot.beta_jacobian.as_ref().map(row_major).unwrap_or_default(),
+            dalpha_dtip: row_major(&shot.jacobian),
+            dalpha_dbeta: shot.dalpha_dbeta.as_ref().map(row_major).unwrap_or_default(),
         }
     }
 
@@ -176,8 +176,8 @@ impl ShootingSolver {
             base_twist_rate: full.dpsi0,
             stability,
             convergence,
-            jacobian: row_major(&full.jacobian),
-            beta_jacobian: full.beta_jacobian.as_ref().map(row_major).unwrap_or_default(),
+            dalpha_dtip: row_major(&full.jacobian),
+            dalpha_dbeta: full.dalpha_dbeta.as_ref().map(row_major).unwrap_or_default(),
         }
     }
 }

@@ -13,18 +13,18 @@ pub fn rigid_guess(cfg: &Configuration) -> Vec<f64> {
 /// A solution's first-order dependence on the actuators: α(ψ_tip, β) near its tip angles.
 #[derive(Debug, Clone, Copy)]
 pub struct Linearisation<'a> {
-    /// Tip angles [rad].
+    /// Tip angles \[rad\].
     pub tip_angles: &'a [f64],
     /// ∂α/∂ψ_tip, row-major (empty: unknown).
-    pub jacobian: &'a [f64],
+    pub dalpha_dtip: &'a [f64],
     /// ∂α/∂β at fixed tip angles, row-major [rad/m] (empty: unknown).
-    pub beta_jacobian: &'a [f64],
+    pub dalpha_dbeta: &'a [f64],
 }
 
 impl<'a> Linearisation<'a> {
     /// The linearisation an equilibrium carries (numerical solver only; otherwise empty).
     pub fn of(eq: &'a Equilibrium) -> Linearisation<'a> {
-        Linearisation { tip_angles: &eq.tip_angles, jacobian: &eq.jacobian, beta_jacobian: &eq.beta_jacobian }
+        Linearisation { tip_angles: &eq.tip_angles, dalpha_dtip: &eq.dalpha_dtip, dalpha_dbeta: &eq.dalpha_dbeta }
     }
 
     /// Tip angles predicted at `new` from the solution at `old`: δψ_tip = (∂α/∂ψ_tip)⁻¹ (δα −
@@ -33,12 +33,12 @@ impl<'a> Linearisation<'a> {
     pub fn predict(&self, old: &Configuration, new: &Configuration) -> Vec<f64> {
         let n = self.tip_angles.len();
         let mut rhs = DVector::from_iterator(n, new.alpha.iter().zip(&old.alpha).map(|(a, b)| a - b));
-        if self.beta_jacobian.len() == n * n {
+        if self.dalpha_dbeta.len() == n * n {
             let db = DVector::from_iterator(n, new.beta.iter().zip(&old.beta).map(|(a, b)| a - b));
-            rhs -= DMatrix::from_row_slice(n, n, self.beta_jacobian) * db;
+            rhs -= DMatrix::from_row_slice(n, n, self.dalpha_dbeta) * db;
         }
-        let step = if self.jacobian.len() == n * n {
-            DMatrix::from_row_slice(n, n, self.jacobian).lu().solve(&rhs)
+        let step = if self.dalpha_dtip.len() == n * n {
+            DMatrix::from_row_slice(n, n, self.dalpha_dtip).lu().solve(&rhs)
         } else {
             None
         };

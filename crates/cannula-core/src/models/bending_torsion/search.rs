@@ -1,17 +1,17 @@
 //! Every equilibrium of the bending-and-torsion model: Newton from a grid of relative tip
 //! angles inside the twist bound, on a coarse step first, every distinct root polished.
 
-use super::problem::Problem;
 use super::shooting::{Integrator, ShootingSolver};
 use crate::equilibrium::Equilibrium;
 use crate::math::max_abs_diff;
+use crate::problem::Problem;
 use crate::robot::{Configuration, Layout, Robot};
 use crate::tolerance::{NEAR_CANDIDATE, SAME_EQUILIBRIUM, SEARCH_TOLERANCE};
 
 /// Newton iterations allowed per start of the equilibrium search.
 pub const SEARCH_ITERATIONS: usize = 20;
 
-/// Integration step of the equilibrium search before polishing [m], per integrator: RK4 2 mm,
+/// Integration step of the equilibrium search before polishing \[m\], per integrator: RK4 2 mm,
 /// RK6 10 mm (both put the coarse roots within about 1e-6 rad of the fine ones, far inside the
 /// basins).
 pub fn search_step(integrator: Integrator) -> f64 {
@@ -26,8 +26,8 @@ pub fn search_step(integrator: Integrator) -> f64 {
 pub struct SearchRange {
     /// Grid points per 2π of relative tip angle.
     pub per_turn: usize,
-    /// Half-width of the window around ψ_tip,i − ψ_tip,1 = α_i − α_1 [rad]; `None` uses the
-    /// twist bound of [`twist_bound`] plus π.
+    /// Half-width of the window around ψ_tip,i − ψ_tip,1 = α_i − α_1 \[rad\]; `None` uses the
+    /// twist bound (the largest relative twist the robot's curvatures can drive) plus π.
     pub half_width: Option<f64>,
     /// Cap on the number of Newton starts (the grid is thinned to respect it).
     pub max_starts: usize,

@@ -8,7 +8,7 @@
 //! the discretisation. The passes ([`Pass`]): Newton's (twist and V only); the tip pass, which
 //! adds the frame R' = R û, p' = R e_z from R(ℓ) = I (re-based so that R(0) = I, p(0) = 0: the
 //! equations are left-invariant), the conjugate-point test (det V > 0 all the way to the
-//! actuators) and, unless it is [`Pass::TipOnly`], ∂α/∂β; and the shape pass, which also records
+//! actuators) and, unless it is [`Pass::Tip`], ∂α/∂β; and the shape pass, which also records
 //! every node.
 //!
 //! ∂α/∂β at fixed tip angles: moving actuator j by δβ_j moves tube j's tip and curve start by
@@ -17,11 +17,11 @@
 //! there after the move); the fundamental matrix Φ = [[V, W], [V', W']] from the tip carries it to
 //! the plate: δy(0) = Φ(0) Φ(s_b)⁻¹ δy(s_b). With ∂α/∂ψ_tip this is the predictor's β column.
 
-use super::problem::Problem;
 use super::state::{StateLayout, STATE_MAX};
 use crate::backbone::frame_rates;
 use crate::math::det::det_small;
 use crate::math::runge_kutta::{steps_for, Butcher6, Classical4, Explicit, System, Tableau};
+use crate::problem::Problem;
 use crate::robot::{Segment, MAX_TUBES};
 use crate::section::{transmission_energy, Section};
 use crate::shape::{Node, Shape};
@@ -49,12 +49,29 @@ impl Integrator {
 }
 
 /// Tuning of the numerical boundary-value solver of the bending-and-torsion model.
+///
+/// ```
+/// use cannula_core::prelude::*;
+///
+/// let (robot, cfg) = cannula_core::catalogue::three_tube();
+/// let prob = Problem::new(&robot, &cfg)?;
+/// // The step for a tip within 1e-9 m of the converged answer [m].
+/// let solver = ShootingSolver::default().for_accuracy(&prob, 1e-9).solver;
+/// // Every equilibrium of this configuration, sorted by energy [J], and the starts that failed.
+/// let (all, _failed) = solver.equilibria(&prob, &SearchRange::default());
+/// let stable = all.iter().find(|e| e.stability.stable).expect("a stable equilibrium");
+/// // Newton from the actuator angles α [rad] lands on a converged equilibrium too.
+/// let e = solver.solve_from(&prob, &cfg.alpha);
+/// assert!(e.convergence.converged && e.convergence.residual < 1e-10);
+/// assert!(stable.shape.tip_position().z > 0.0); // [m], plate frame, +z along the plate's axis
+/// # Ok::<(), cannula_core::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShootingSolver {
-    /// Largest integration step along the backbone [m] (see [`ShootingSolver::for_accuracy`] to
+    /// Largest integration step along the backbone \[m\] (see [`ShootingSolver::for_accuracy`] to
     /// choose it from a tip accuracy in metres).
     pub max_step: f64,
-    /// Newton stops when max |α(ψ_tip) − α| < `tolerance` [rad].
+    /// Newton stops when max |α(ψ_tip) − α| < `tolerance` \[rad\].
     pub tolerance: f64,
     /// Newton iteration limit.
     pub max_iterations: usize,
@@ -76,9 +93,10 @@ pub enum Pass {
     /// α(ψ_tip) and ∂α/∂ψ_tip (Newton's steps).
     Newton,
     /// Also the tip pose and the conjugate-point test.
-    TipOnly,
-    /// Also ∂α/∂β (2n² more columns: the fundamental matrix).
     Tip,
+    /// Also ∂α/∂β (2n² more columns: the fundamental matrix), the linearisation the predictor
+    /// in α and β needs.
+    TipLinearised,
     /// The tip pass with every node of the shape.
     Shape,
 }
@@ -86,7 +104,7 @@ pub enum Pass {
 /// The tip pose of a shot, in the plate (world) frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TipPose {
-    /// Tip position [m].
+    /// Tip position \[m\].
     pub position: Vector3<f64>,
     /// Bishop frame at the tip (columns x, y, tangent).
     pub frame: Matrix3<f64>,
@@ -95,24 +113,29 @@ pub struct TipPose {
 /// Result of one integration from the tips.
 #[derive(Debug, Clone)]
 pub struct Shot {
-    /// Actuator angles implied by the tip angles [rad].
-    pub alpha: Vec<f64>,
+    /// Actuator angles implied by the tip angles \[rad\].
+    pub(crate) alpha: Vec<f64>,
     /// ∂α/∂ψ_tip.
-    pub jacobian: DMatrix<f64>,
-    /// ψ_i(0) [rad].
-    pub psi0: Vec<f64>,
+    pub(crate) jacobian: DMatrix<f64>,
     /// ψ_i'(0) [rad/m].
-    pub dpsi0: Vec<f64>,
-    /// Stored energy [J].
-    pub energy: f64,
+    pub(crate) dpsi0: Vec<f64>,
+    /// Stored energy \[J\].
+    pub(crate) energy: f64,
     /// Smallest det V(s) on the way to the actuators (tip and shape passes; NaN otherwise).
-    pub min_det: f64,
+    pub(crate) min_det: f64,
     /// Tip pose (tip and shape passes).
-    pub tip: Option<TipPose>,
-    /// ∂α/∂β at fixed tip angles [rad/m] ([`Pass::Tip`] and [`Pass::Shape`]).
-    pub beta_jacobian: Option<DMatrix<f64>>,
+    pub(crate) tip: Option<TipPose>,
+    /// ∂α/∂β at fixed tip angles [rad/m] ([`Pass::TipLinearised`] and [`Pass::Shape`]).
+    pub(crate) dalpha_dbeta: Option<DMatrix<f64>>,
     /// Shape (shape pass only).
-    pub shape: Option<Shape>,
+    pub(crate) shape: Option<Shape>,
+}
+
+impl Shot {
+    /// The actuator angles α_i implied by the tip angles shot from \[rad\].
+    pub fn alpha(&self) -> &[f64] {
+        &self.alpha
+    }
 }
 
 /// A recorded node, tip → base: arc length, state, segment owning the node (the stretch that
@@ -183,7 +206,7 @@ impl<const N: usize, const FRAME: bool, const RECORD: bool, const BETA: bool> Sy
 }
 
 impl ShootingSolver {
-    /// Integrates from the tips for given tip angles [rad]; see [`Pass`] for what is computed.
+    /// Integrates from the tips for given tip angles \[rad\]; see [`Pass`] for what is computed.
     pub fn shoot(&self, prob: &Problem, tips: &[f64], pass: Pass) -> Shot {
         match self.integrator {
             Integrator::Rk4 => self.shoot_with::<4, Classical4>(prob, tips, pass),
@@ -194,8 +217,8 @@ impl ShootingSolver {
     fn shoot_with<const S: usize, T: Tableau<S>>(&self, prob: &Problem, tips: &[f64], pass: Pass) -> Shot {
         crate::with_tube_count!(prob.robot.len(), N => match pass {
             Pass::Newton => self.shoot_n::<N, false, false, false, S, T>(prob, tips),
-            Pass::TipOnly => self.shoot_n::<N, true, false, false, S, T>(prob, tips),
-            Pass::Tip => self.shoot_n::<N, true, false, true, S, T>(prob, tips),
+            Pass::Tip => self.shoot_n::<N, true, false, false, S, T>(prob, tips),
+            Pass::TipLinearised => self.shoot_n::<N, true, false, true, S, T>(prob, tips),
             Pass::Shape => self.shoot_n::<N, true, true, true, S, T>(prob, tips),
         })
     }
@@ -253,10 +276,9 @@ impl ShootingSolver {
         let cfg = prob.cfg;
         let alpha: Vec<f64> = (0..N).map(|i| y[i] + cfg.beta[i] * y[idp + i]).collect();
         let jacobian = DMatrix::from_fn(N, N, |i, j| y[iv + i * N + j] + cfg.beta[i] * y[idv + i * N + j]);
-        let psi0 = y[..N].to_vec();
         let dpsi0 = y[idp..idp + N].to_vec();
         let energy = -y[ie] + transmission_energy(prob.robot, cfg, &dpsi0);
-        let (mut tip, mut beta_jacobian) = (None, None);
+        let (mut tip, mut dalpha_dbeta) = (None, None);
         if FRAME {
             // Behind the plate: tube i's Jacobi field continues linearly until its actuator.
             let lowest = cfg.beta.iter().cloned().fold(0.0, f64::min);
@@ -274,11 +296,11 @@ impl ShootingSolver {
             let p0 = Vector3::from_column_slice(&y[ipos..ipos + 3]);
             tip = Some(TipPose { position: -(r0 * p0), frame: r0 });
             if BETA {
-                beta_jacobian = Some(beta_columns::<N>(prob, &y, at, &moved));
+                dalpha_dbeta = Some(beta_columns::<N>(prob, &y, at, &moved));
             }
         }
         let shape = RECORD.then(|| assemble_shape(prob, &mut nodes, at));
-        Shot { alpha, jacobian, psi0, dpsi0, energy, min_det, tip, beta_jacobian, shape }
+        Shot { alpha, jacobian, dpsi0, energy, min_det, tip, dalpha_dbeta, shape }
     }
 }
 

@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::math::max_abs_diff;
 use crate::models::bending_torsion::{rigid_guess, Problem, SearchRange, ShootingSolver};
 use crate::robot::{Configuration, Robot};
-use crate::sweep::{advance, sweep_branch, Advanced, Branch, Input, Sweep};
+use crate::sweep::{advance, sweep_branch, Advanced, Input, Sweep, Sweepable};
 use crate::tolerance::BRANCH_JUMP;
 
 /// Grid points per turn of each tip angle around a fold state.
@@ -22,12 +22,12 @@ pub const NEAR_STARTS: usize = 256;
 /// Newton steps a start around a fold state gets.
 pub const NEAR_ITERATIONS: usize = 20;
 
-/// Integration step of the starts of [`LoadedSweeper::near`] [m] (or the solver's own, if
+/// Integration step of the starts of [`LoadedSweeper::near`] \[m\] (or the solver's own, if
 /// coarser): each root found is polished at the solver's step, so only which basin a start falls
 /// into depends on it.
 pub const NEAR_SEARCH_STEP: f64 = 2e-3;
 
-/// Roots of the coarse search closer than this are one root [rad] (the coarse step moves a root
+/// Roots of the coarse search closer than this are one root \[rad\] (the coarse step moves a root
 /// by far less).
 const NEAR_SAME_ROOT: f64 = 1e-4;
 
@@ -39,11 +39,11 @@ const NEAR_SAME_ROOT: f64 = 1e-4;
     serde(rename_all = "snake_case", tag = "kind", content = "tube")
 )]
 pub enum LoadedInput {
-    /// Rotation α_i of tube i [rad].
+    /// Rotation α_i of tube i \[rad\].
     Alpha(usize),
-    /// Base position β_i of tube i [m].
+    /// Base position β_i of tube i \[m\].
     Beta(usize),
-    /// The load scale t [1]: every load of the scene multiplied by t.
+    /// The load scale t \[1\]: every load of the scene multiplied by t.
     LoadScale,
 }
 
@@ -77,7 +77,7 @@ impl LoadedInput {
 pub struct LoadedSweeper {
     /// The solver.
     pub solver: LoadedSolver,
-    /// Largest accepted distance between predicted and corrected tip angles [rad].
+    /// Largest accepted distance between predicted and corrected tip angles \[rad\].
     pub branch_jump: f64,
     /// Fold location tolerance on the input [rad, m or 1].
     pub fold_tolerance: f64,
@@ -138,10 +138,9 @@ impl LoadedSweeper {
         Ok(out)
     }
 
-    /// Equilibria near a state: Newton (at most [`NEAR_ITERATIONS`] steps, no shape, at the
-    /// step [`NEAR_SEARCH_STEP`]) from `near`'s tip frame with its tip angles moved on a grid of
-    /// [`NEAR_PER_TURN`] points per turn for each tube (at most [`NEAR_STARTS`] starts, in
-    /// parallel); the distinct converged ones polished at the solver's step, with their full
+    /// Equilibria near a state: Newton (at most 20 steps, no shape, at a 2 mm step) from `near`'s
+    /// tip frame with its tip angles moved on a grid of 8 points per turn for each tube (at most
+    /// 256 starts, in parallel); the distinct converged ones polished at the solver's step, with their full
     /// equilibrium.
     pub fn near(
         &self,
@@ -258,7 +257,7 @@ struct Loaded<'a> {
     input: LoadedInput,
 }
 
-impl Branch for Loaded<'_> {
+impl Sweepable for Loaded<'_> {
     type State = LoadedEquilibrium;
 
     fn step(&self, (v0, from): (f64, &LoadedEquilibrium), to: f64) -> Option<LoadedEquilibrium> {

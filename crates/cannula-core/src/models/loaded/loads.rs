@@ -15,7 +15,7 @@ pub const STANDARD_GRAVITY: f64 = 9.80665;
 /// The external loads of one configuration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Loads {
-    /// Force applied at the distal tip [N], world frame.
+    /// Force applied at the distal tip \[N\], world frame.
     pub tip_force: Vector3<f64>,
     /// Moment applied at the distal tip [N·m], world frame. Its component along the tip tangent
     /// twists the tube(s) ending at the distal tip, shared in proportion to GJ_i.
@@ -31,7 +31,7 @@ impl Loads {
         Loads { tip_force: Vector3::zeros(), tip_moment: Vector3::zeros(), distributed: vec![Vector3::zeros(); tubes] }
     }
 
-    /// Only a tip force [N] on a robot of `tubes` tubes.
+    /// Only a tip force \[N\] on a robot of `tubes` tubes.
     pub fn tip_force(tubes: usize, force: Vector3<f64>) -> Loads {
         Loads { tip_force: force, ..Loads::none(tubes) }
     }

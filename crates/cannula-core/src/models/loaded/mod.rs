@@ -4,20 +4,20 @@
 //! tip moment and distributed forces (weights). With no load it is the paper's bending-and-
 //! torsion model (the same equations, so the same shapes to the integrator's accuracy).
 //!
-//! - [`loads`]: what loads a robot can carry (world frame, dead loads);
-//! - [`shooting`]: one integration tip → plate with the variational equations;
-//! - [`solver`]: Newton on the tip frame and tip angles, stability (no conjugate point: det D(s)
-//!   > 0 from the tip to the actuators), a continuation in the load;
-//! - [`sensitivity`]: the tip Jacobian ∂pose/∂(α, β) and the compliance ∂pose/∂(F, M);
-//! - [`continuation`]: sweeps of an actuator input or of the load scale with folds and snaps.
+//! - [`Loads`]: what loads a robot can carry (world frame, dead loads);
+//! - [`LoadedSolver`]: one integration tip → plate with the variational equations, Newton on the
+//!   tip frame and tip angles, stability (no conjugate point: det D(s) > 0 from the tip to the
+//!   actuators), a continuation in the load;
+//! - [`TipSensitivity`]: the tip Jacobian ∂pose/∂(α, β) and the compliance ∂pose/∂(F, M);
+//! - [`LoadedSweeper`]: sweeps of an actuator input or of the load scale with folds and snaps.
 //!
 //! The two-tube closed form (`bending_torsion::closed_form`) is the unloaded model's only.
 
-pub mod continuation;
-pub mod loads;
-pub mod sensitivity;
-pub mod shooting;
-pub mod solver;
+mod continuation;
+mod loads;
+mod sensitivity;
+mod shooting;
+mod solver;
 
 pub use continuation::{LoadedInput, LoadedSweeper};
 pub use loads::{Loads, NITINOL_DENSITY, STANDARD_GRAVITY};

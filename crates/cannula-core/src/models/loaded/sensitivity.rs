@@ -3,8 +3,8 @@
 //!
 //! With x = (w, ψ_tip) the unknowns, r(x, q) the plate residuals and q = (α, β, F, M) the
 //! inputs, the implicit function theorem at r = 0 gives dx/dq = −(∂r/∂x)⁻¹ ∂r/∂q and
-//! d(pose)/dq = ∂pose/∂q + ∂pose/∂x · dx/dq. The pose is the tip position [m] and a small
-//! rotation of the tip frame [rad], both in the plate (world) frame.
+//! d(pose)/dq = ∂pose/∂q + ∂pose/∂x · dx/dq. The pose is the tip position \[m\] and a small
+//! rotation of the tip frame \[rad\], both in the plate (world) frame.
 
 use super::loads::Loads;
 use super::shooting::LoadedShot;
@@ -13,7 +13,7 @@ use crate::robot::Configuration;
 use nalgebra::{DMatrix, DVector, Matrix6};
 
 /// Derivatives of the tip pose at one loaded equilibrium. Rows of the pose: tip position x, y, z
-/// [m], then the small rotation about x, y, z [rad] (world frame) of the distal tube's material
+/// \[m\], then the small rotation about x, y, z \[rad\] (world frame) of the distal tube's material
 /// frame (the Bishop frame turned by the tube's tip angle; with several tubes ending at the
 /// distal tip, by their GJ-weighted mean), the frame a tool at the tip turns with.
 #[derive(Debug, Clone, PartialEq)]

@@ -226,24 +226,22 @@ fn conjugate_det(y: &[f64], at: At, plate: Option<(f64, &[f64])>) -> f64 {
 /// What one pass returns.
 #[derive(Debug, Clone)]
 pub struct LoadedShot {
-    /// Residuals at the plate: vee(skew R(0)) (3) [rad], α̂_i − α_i (n) [rad].
+    /// Residuals at the plate: vee(skew R(0)) (3) \[rad\], α̂_i − α_i (n) \[rad\].
     pub residual: Vec<f64>,
     /// ∂residual/∂(w, ψ_tip), (3 + n)².
     pub jacobian: DMatrix<f64>,
     /// With [`Tangents::Sensitivity`]: ∂residual/∂(F, M, β), (3 + n) × (6 + n).
     pub residual_loads: Option<DMatrix<f64>>,
-    /// With [`Tangents::Sensitivity`]: ∂(tip position [m], tip rotation [rad])/∂(w, ψ_tip, F,
+    /// With [`Tangents::Sensitivity`]: ∂(tip position \[m\], tip rotation \[rad\])/∂(w, ψ_tip, F,
     /// M, β) in the plate frame, 6 × (9 + 2n) (rotation as a world-frame small angle).
     pub pose_tangents: Option<DMatrix<f64>>,
-    /// Tip position relative to the plate, in the plate frame [m].
-    pub tip_position: Vector3<f64>,
     /// Tip frame relative to the plate frame.
     pub tip_frame: Matrix3<f64>,
     /// ψ_i'(0) [rad/m].
     pub dpsi0: Vec<f64>,
-    /// Force and moment the plate exerts on the robot, plate frame [N], [N·m] (= n(0), m(0)).
+    /// Force and moment the plate exerts on the robot, plate frame \[N\], [N·m] (= n(0), m(0)).
     pub base_wrench: (Vector3<f64>, Vector3<f64>),
-    /// Stored elastic energy [J], transmissions included.
+    /// Stored elastic energy \[J\], transmissions included.
     pub energy: f64,
     /// Smallest det D(s) on the way to the actuators (only with the shape).
     pub min_det: f64,
@@ -251,7 +249,7 @@ pub struct LoadedShot {
     pub shape: Option<Shape>,
 }
 
-/// Integrates from the tip for tip frame `tip_frame` (world) and tip angles `tips` [rad].
+/// Integrates from the tip for tip frame `tip_frame` (world) and tip angles `tips` \[rad\].
 pub(super) fn shoot(
     prob: &Problem,
     secs: &[LoadedSection],
@@ -414,7 +412,6 @@ fn finish<const N: usize, const SHAPE: bool>(
     };
     let cols_res: Vec<Vec<f64>> = (0..cols).map(column).collect();
     let jacobian = DMatrix::from_fn(newton, newton, |i, k| cols_res[k][i]);
-    let tip_position = -(r0.transpose() * p0);
     let tip_rel = r0.transpose() * tip_frame;
     let (residual_loads, pose_tangents) = if cols > newton {
         let mut dres = DMatrix::from_fn(newton, 6 + N, |i, k| cols_res[newton + k][i]);
@@ -459,7 +456,6 @@ fn finish<const N: usize, const SHAPE: bool>(
         jacobian,
         residual_loads,
         pose_tangents,
-        tip_position,
         tip_frame: tip_rel,
         dpsi0,
         base_wrench,

@@ -20,12 +20,12 @@ const MIN_LOAD_STEP: f64 = 1.0 / 1024.0;
 const MAX_RAMP_SOLVES: usize = 48;
 
 /// The unknowns of the loaded model: the world tip frame R(ℓ) (the Bishop frame at the distal
-/// tip) and each tube's angle ψ_i at its own tip [rad]. Also the warm start of the next solve.
+/// tip) and each tube's angle ψ_i at its own tip \[rad\]. Also the warm start of the next solve.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadedStart {
     /// R(ℓ), columns x, y, tangent in the world (plate) frame.
     pub tip_frame: Matrix3<f64>,
-    /// ψ_i(tip_i) [rad].
+    /// ψ_i(tip_i) \[rad\].
     pub tip_angles: Vec<f64>,
 }
 
@@ -47,11 +47,11 @@ impl LoadedStart {
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadedEquilibrium {
     /// Shape (world frame), elastic energy, stability (det D, conjugate-point test), convergence
-    /// (max residual [rad]).
+    /// (max residual \[rad\]).
     pub equilibrium: Equilibrium,
     /// The solved unknowns (warm start of a neighbouring solve).
     pub start: LoadedStart,
-    /// Force the plate exerts on the robot [N] (world); −(F + ∫f) by the force balance.
+    /// Force the plate exerts on the robot \[N\] (world); −(F + ∫f) by the force balance.
     pub base_force: Vector3<f64>,
     /// Moment the plate exerts on the robot about the plate's origin [N·m] (world).
     pub base_moment: Vector3<f64>,
@@ -63,6 +63,25 @@ pub struct LoadedEquilibrium {
 
 /// The loaded model's solver: the RK4 step, tolerance and iteration limit of a
 /// [`ShootingSolver`] (residuals in rad: rotation at the plate and actuator angles).
+///
+/// ```
+/// use cannula_core::models::loaded::LoadedStart;
+/// use cannula_core::prelude::*;
+///
+/// let (robot, cfg) = cannula_core::catalogue::three_tube();
+/// let prob = Problem::new(&robot, &cfg)?;
+/// let free = ShootingSolver::default().solve_from(&prob, &cfg.alpha);
+/// // 0.1 N along +x at the tip [N], from the unloaded equilibrium.
+/// let push = Loads::tip_force(3, nalgebra::Vector3::new(0.1, 0.0, 0.0));
+/// let start = LoadedStart::from_equilibrium(&free);
+/// let e = LoadedSolver::default().solve_ramped(&prob, &push, (&Loads::none(3), &start))?;
+/// assert!(e.equilibrium.convergence.converged && e.equilibrium.stability.stable);
+/// assert!(e.equilibrium.shape.tip_position().x > free.shape.tip_position().x);
+/// // ∂(tip position)/∂F [m/N] is symmetric positive definite at a stable equilibrium.
+/// let c = e.sensitivity.position_compliance();
+/// assert!((c - c.transpose()).amax() < 1e-6 * c.amax() && c[(0, 0)] > 0.0);
+/// # Ok::<(), cannula_core::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LoadedSolver {
     /// Step, tolerance and iteration limit.
@@ -170,8 +189,8 @@ impl LoadedSolver {
                 base_twist_rate: full.dpsi0,
                 stability: Stability { stable, measure: det, min_measure: full.min_det.min(det) },
                 convergence,
-                jacobian: Vec::new(),
-                beta_jacobian: Vec::new(),
+                dalpha_dtip: Vec::new(),
+                dalpha_dbeta: Vec::new(),
             },
             start: x,
             base_force: -full.base_wrench.0,
@@ -184,7 +203,7 @@ impl LoadedSolver {
     /// Solves for `loads` starting from `start`, a solution for `from` (e.g. the unloaded
     /// equilibrium with `from` = no load): a direct start first, else a continuation in the load
     /// parameter t ∈ [0, 1] (loads = from + t (loads − from)) with the tangent predictor and
-    /// adaptive steps (at most [`MAX_RAMP_SOLVES`] solves). Returns the last
+    /// adaptive steps (at most 48 solves). Returns the last
     /// equilibrium reached (unconverged if the continuation stalled: check
     /// `convergence.converged`).
     pub fn solve_ramped(
@@ -243,7 +262,7 @@ fn trace_positive(x: &LoadedStart, shot: &LoadedShot) -> bool {
 
 impl LoadedEquilibrium {
     /// Work of the tip force and the distributed forces from the straight, unloaded reference
-    /// (p = 0 at the plate): F·p(ℓ) + ∫ f(s)·p(s) ds [J] (trapezoid on the shape's nodes). The
+    /// (p = 0 at the plate): F·p(ℓ) + ∫ f(s)·p(s) ds \[J\] (trapezoid on the shape's nodes). The
     /// tip moment is left out: a dead moment has no potential.
     pub fn load_work(&self) -> f64 {
         let sh = &self.equilibrium.shape;
@@ -256,7 +275,7 @@ impl LoadedEquilibrium {
         w
     }
 
-    /// Total potential energy: stored elastic energy − [`Self::load_work`] [J].
+    /// Total potential energy: stored elastic energy − [`Self::load_work`] \[J\].
     pub fn potential_energy(&self) -> f64 {
         self.equilibrium.energy - self.load_work()
     }

@@ -9,7 +9,7 @@ use crate::section::Section;
 
 /// Energy, gradient and Hessian at fixed tube angles of the curved parts.
 pub struct Terms {
-    /// U [J].
+    /// U \[J\].
     pub energy: f64,
     /// ∂U/∂ψ^c [J/rad].
     pub gradient: Vec<f64>,
@@ -25,7 +25,7 @@ pub struct Energy<'a> {
     pub layout: &'a Layout,
     /// The configuration.
     pub cfg: &'a Configuration,
-    /// Transmission length D_i from the actuator to where the curve starts in the robot [m].
+    /// Transmission length D_i from the actuator to where the curve starts in the robot \[m\].
     pub transmission: Vec<f64>,
     /// GJ_i [N·m²].
     pub gj: Vec<f64>,

@@ -1,4 +1,4 @@
-//! Transmission-torsion model (the paper's ref. [6], Webster et al.): tubes twist only along
+//! Transmission-torsion model (the paper's ref. \[6\], Webster et al.): tubes twist only along
 //! their straight parts; each tube's curved part keeps one angle ψ_i^c, and those angles minimise
 //!
 //! U(ψ^c) = Σ_i GJ_i (ψ_i^c − α_i)² / (2 D_i) + Σ_segments ℓ · ½ Σ_i EI_i |ū − z_i|²,
@@ -9,7 +9,7 @@
 
 mod energy;
 
-pub use energy::{Energy, Terms};
+use energy::Energy;
 
 use super::{bending_only, Method, ModelKind};
 use crate::backbone::integrate_shape;
@@ -28,11 +28,11 @@ const ITERATIONS: usize = 100;
 /// Largest number of Newton starts of the search (the grid is thinned for many tubes).
 pub const MAX_STARTS: usize = 4096;
 
-/// A stationary point has converged when the Newton step it would take is below this [rad].
+/// A stationary point has converged when the Newton step it would take is below this \[rad\].
 const STEP_TOLERANCE: f64 = 1e-10;
 
 /// All stationary points of the transmission model found from `starts` starts per relative
-/// angle (2π window), sorted by energy; shapes at `max_step` [m]. Only converged stationary
+/// angle (2π window), sorted by energy; shapes at `max_step` \[m\]. Only converged stationary
 /// points are returned (|∇U| < 1e-9 (1 + |U|) J/rad, or a Newton step below 1e-10 rad for
 /// stiff tubes; the residual reported is |∇U|); if none converges the bending-only
 /// angles are returned with `converged = false`.
@@ -143,8 +143,8 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
             energy,
             stability: Stability { stable: min_eig > 0.0, measure: min_eig, min_measure: min_eig },
             convergence: Convergence { converged: true, residual: gnorm, iterations: it },
-            jacobian: Vec::new(),
-            beta_jacobian: Vec::new(),
+            dalpha_dtip: Vec::new(),
+            dalpha_dbeta: Vec::new(),
         });
     }
     out.sort_by(|a, b| a.energy.total_cmp(&b.energy));
