@@ -10,6 +10,7 @@
 
 use crate::equilibrium::Equilibrium;
 use crate::models::bending_torsion::{ClosedForm, Problem, SearchRange, ShootingSolver};
+use crate::models::loaded::{LoadedSolver, LoadedSweeper, Loads};
 use crate::models::{bending_only, transmission, ModelKind, TRANSMISSION_STARTS};
 use crate::robot::{Configuration, Geometry, Material, Robot, Tube};
 use nalgebra::Vector3;
@@ -388,6 +389,20 @@ pub fn solvers() -> Vec<Solver> {
                         .0
                 }
                 Err(_) => Vec::new(),
+            },
+        },
+        Solver {
+            name: "bending + torsion (loaded model, no load)",
+            model: ModelKind::BendingTorsion,
+            applies: any,
+            solve: |r, c, h| {
+                let sweeper = LoadedSweeper {
+                    solver: LoadedSolver { shooting: ShootingSolver { max_step: h, ..Default::default() } },
+                    search: SearchRange { per_turn: 24, ..Default::default() },
+                    ..LoadedSweeper::default()
+                };
+                let found = sweeper.equilibria(r, c, &Loads::none(r.len()), None).unwrap_or_default();
+                found.into_iter().map(|l| l.equilibrium).collect()
             },
         },
         Solver {

@@ -5,7 +5,7 @@ use cannula_core::catalogue::{cases, solvers, Case, Known, Solver};
 use cannula_core::models::bending_only;
 use cannula_core::{Equilibrium, ModelKind};
 
-/// RK4 step / shape sampling of the harness [m].
+/// Integration step / shape sampling of the harness [m].
 const STEP: f64 = 2.5e-4;
 
 /// The selected equilibrium: the stable one of lowest energy (equilibria come sorted by energy).
@@ -93,7 +93,8 @@ fn every_case_against_every_solver_that_applies() {
         }
     }
     assert!(bad.is_empty(), "{} failures in {runs} runs:\n{}", bad.len(), bad.join("\n"));
-    assert!(runs >= 30, "only {runs} case × solver runs");
+    assert!(runs >= 45, "only {runs} case × solver runs");
+    eprintln!("{runs} case × solver runs");
 }
 
 /// Every kind of known answer is exercised by at least one solver of the model it names.
@@ -110,4 +111,41 @@ fn every_known_answer_is_checked_somewhere() {
         }
     }
     assert_eq!(seen.len(), 5, "Tip, Straight, BendingOnlyLimit, TorqueBalance, Equilibria");
+}
+
+/// The loaded model with no load is the unloaded model: on every case, each equilibrium of the
+/// unloaded shooting search has a loaded twin (the same tip angles continued with zero load) whose
+/// tip lies within 1e-12 m, with the same stability verdict, both with RK6 at 0.25 mm steps.
+#[test]
+fn loaded_without_load_equals_the_unloaded_model() {
+    let by_name = |name: &str| solvers().into_iter().find(|s| s.name.contains(name)).expect("solver");
+    let (unloaded, loaded) = (by_name("shooting, full search"), by_name("loaded model, no load"));
+    let mut bad = Vec::new();
+    let (mut compared, mut worst) = (0, 0.0f64);
+    for case in cases() {
+        let a = (unloaded.solve)(&case.robot, &case.config, STEP);
+        let b = (loaded.solve)(&case.robot, &case.config, STEP);
+        for e in &a {
+            let twin = b.iter().min_by(|x, y| {
+                let d = |q: &Equilibrium| cannula_core::math::max_abs_diff(&q.tip_angles, &e.tip_angles);
+                d(x).total_cmp(&d(y))
+            });
+            let Some(t) = twin else {
+                bad.push(format!("{}: no loaded equilibrium", case.name));
+                continue;
+            };
+            let d = (t.shape.tip_position() - e.shape.tip_position()).amax();
+            worst = worst.max(d);
+            if d > 1e-12 || t.stability.stable != e.stability.stable {
+                bad.push(format!(
+                    "{}: loaded twin {d:e} m away (stable {} vs {})",
+                    case.name, t.stability.stable, e.stability.stable
+                ));
+            }
+            compared += 1;
+        }
+    }
+    assert!(bad.is_empty(), "{} of {compared} equilibria differ:\n{}", bad.len(), bad.join("\n"));
+    assert!(compared >= 12, "only {compared} equilibria compared");
+    eprintln!("{compared} equilibria: loaded (no load) vs unloaded tips agree to {worst:.1e} m");
 }

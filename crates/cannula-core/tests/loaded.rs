@@ -438,3 +438,25 @@ fn a_load_sweep_snaps_at_a_fold_and_keeps_the_other_branch() {
     let moved = (last.equilibrium.equilibrium.shape.tip_position() - first).norm();
     assert!(moved > 1e-3, "unloaded again, the robot stays on the other branch ({moved} m from the start)");
 }
+
+/// The loaded model integrates with the solver's integrator: under mixed loads (tip force, tip
+/// moment, weights), RK6 at a 2 mm step lands within 1e-10 m of a 0.125 mm RK4 reference, more
+/// than ten times closer than RK4 at the same step (sixth against fourth order).
+#[test]
+fn loaded_model_uses_the_solvers_integrator() {
+    use cannula_core::models::bending_torsion::Integrator;
+    let (robot, cfg) = three_tube();
+    let loads = mixed_loads(&robot, 1.0);
+    let tip = |integrator: Integrator, max_step: f64| {
+        let s = LoadedSolver { shooting: ShootingSolver { max_step, integrator, ..ShootingSolver::default() } };
+        let prob = Problem::new(&robot, &cfg).unwrap();
+        let free = s.shooting.solve_from(&prob, &cfg.alpha);
+        let e = s.solve_ramped(&prob, &loads, (&Loads::none(3), &LoadedStart::from_equilibrium(&free))).unwrap();
+        assert!(e.equilibrium.convergence.converged && e.equilibrium.stability.stable);
+        e.equilibrium.shape.tip_position()
+    };
+    let reference = tip(Integrator::Rk4, 1.25e-4);
+    let (e6, e4) = ((tip(Integrator::Rk6, 2e-3) - reference).norm(), (tip(Integrator::Rk4, 2e-3) - reference).norm());
+    eprintln!("2 mm steps under load: RK6 {e6:.1e} m, RK4 {e4:.1e} m from the reference");
+    assert!(e6 < 1e-10 && e6 < e4 / 10.0, "RK6 {e6:e} m, RK4 {e4:e} m");
+}

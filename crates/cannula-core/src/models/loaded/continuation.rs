@@ -97,7 +97,7 @@ impl Default for LoadedSweeper {
 }
 
 impl LoadedSweeper {
-    /// This sweeper with the RK4 step, tolerance and iteration limit of `shooting`.
+    /// This sweeper with the step, integrator, tolerance and iteration limit of `shooting`.
     pub fn with_solver(self, shooting: crate::models::bending_torsion::ShootingSolver) -> LoadedSweeper {
         LoadedSweeper { solver: LoadedSolver { shooting }, ..self }
     }

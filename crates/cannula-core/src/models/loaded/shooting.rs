@@ -23,8 +23,9 @@
 //! B(s), ψ(s))/∂(w, ψ_tip), D(ℓ) = I.
 
 use super::loads::Loads;
-use crate::math::runge_kutta::{steps_for, Rk4, System};
+use crate::math::runge_kutta::{steps_for, Butcher6, Classical4, Explicit, System, Tableau};
 use crate::models::bending_torsion::Problem;
+use crate::models::bending_torsion::{Integrator, ShootingSolver};
 use crate::section::{transmission_energy, Local, Section};
 use crate::shape::{Node, Shape};
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
@@ -249,8 +250,28 @@ pub struct LoadedShot {
     pub shape: Option<Shape>,
 }
 
-/// Integrates from the tip for tip frame `tip_frame` (world) and tip angles `tips` \[rad\].
+/// Integrates from the tip for tip frame `tip_frame` (world) and tip angles `tips` \[rad\], with
+/// `solver`'s step and integrator (RK6 or RK4, as the unloaded model).
 pub(super) fn shoot(
+    prob: &Problem,
+    secs: &[LoadedSection],
+    loads: &Loads,
+    solver: &ShootingSolver,
+    (tip_frame, tips): (&Matrix3<f64>, &[f64]),
+    tangents: Tangents,
+    with_shape: bool,
+) -> LoadedShot {
+    match solver.integrator {
+        Integrator::Rk4 => {
+            shoot_with::<4, Classical4>(prob, secs, loads, solver.max_step, (tip_frame, tips), tangents, with_shape)
+        }
+        Integrator::Rk6 => {
+            shoot_with::<7, Butcher6>(prob, secs, loads, solver.max_step, (tip_frame, tips), tangents, with_shape)
+        }
+    }
+}
+
+fn shoot_with<const S: usize, T: Tableau<S>>(
     prob: &Problem,
     secs: &[LoadedSection],
     loads: &Loads,
@@ -260,13 +281,13 @@ pub(super) fn shoot(
     with_shape: bool,
 ) -> LoadedShot {
     crate::with_tube_count!(prob.robot.len(), N => if with_shape {
-        shoot_n::<N, true>(prob, secs, loads, max_step, (tip_frame, tips), tangents)
+        shoot_n::<N, true, S, T>(prob, secs, loads, max_step, (tip_frame, tips), tangents)
     } else {
-        shoot_n::<N, false>(prob, secs, loads, max_step, (tip_frame, tips), tangents)
+        shoot_n::<N, false, S, T>(prob, secs, loads, max_step, (tip_frame, tips), tangents)
     })
 }
 
-fn shoot_n<const N: usize, const SHAPE: bool>(
+fn shoot_n<const N: usize, const SHAPE: bool, const S: usize, T: Tableau<S>>(
     prob: &Problem,
     secs: &[LoadedSection],
     loads: &Loads,
@@ -333,7 +354,7 @@ fn shoot_n<const N: usize, const SHAPE: bool>(
         nodes.push((length, y[..at.first].to_vec(), l.u, layout.segments.len() - 1));
         min_det = conjugate_det(&y[..], at, None);
     }
-    let mut rk = Rk4::<LOADED_STATE_MAX>::default();
+    let mut rk = Explicit::<LOADED_STATE_MAX, S, T>::default();
     let dim = at.dim(cols);
     for (k, seg) in layout.segments.iter().enumerate().rev() {
         if tangents == Tangents::Sensitivity {

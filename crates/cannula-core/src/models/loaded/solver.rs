@@ -61,8 +61,8 @@ pub struct LoadedEquilibrium {
     pub sensitivity: TipSensitivity,
 }
 
-/// The loaded model's solver: the RK4 step, tolerance and iteration limit of a
-/// [`ShootingSolver`] (residuals in rad: rotation at the plate and actuator angles).
+/// The loaded model's solver: the step, integrator (RK6 or RK4), tolerance and iteration limit
+/// of a [`ShootingSolver`] (residuals in rad: rotation at the plate and actuator angles).
 ///
 /// ```
 /// use cannula_core::models::loaded::LoadedStart;
@@ -99,7 +99,7 @@ impl LoadedSolver {
         tangents: Tangents,
         shape: bool,
     ) -> LoadedShot {
-        shoot(prob, secs, loads, self.shooting.max_step, (&x.tip_frame, &x.tip_angles), tangents, shape)
+        shoot(prob, secs, loads, &self.shooting, (&x.tip_frame, &x.tip_angles), tangents, shape)
     }
 
     /// Damped Newton from `start` for `loads` (validated here). Always returns an equilibrium
