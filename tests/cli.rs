@@ -1,28 +1,15 @@
 //! End-to-end: the built binary renders every shipped scene; the .rrd is read back with Rerun's
 //! own decoder and holds the expected entities and values; bad input fails cleanly.
 
+mod common;
+
 use cannula::recording::paths;
+use common::{bin, repo, scratch};
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::StoreKind;
 use std::io::BufReader;
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cannula"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cannula-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
+use std::path::Path;
 
 /// Every chunk of the recording store (the blueprint store is skipped), and the store ids seen.
 fn read_chunks(path: &Path) -> (Vec<Chunk>, Vec<String>) {

@@ -4,19 +4,14 @@
 
 mod common;
 
+use common::scratch;
+
 use common::scene_text;
 
 use common::peak_kb;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cannula-hard-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// Runs the binary with a wall-clock limit (its output is drained while it runs).
 fn run(args: &[&str], limit: Duration) -> Output {

@@ -2,26 +2,13 @@
 //! JSON (against the force balance and the unloaded limit), the load sweep up and back, the
 //! load entities of the recording, and clear errors for bad loads.
 
+mod common;
+
+use common::{bin, repo, scratch};
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cannula"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cannula-loads-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
 
 fn vec3(v: &serde_json::Value) -> [f64; 3] {
     let a = v.as_array().unwrap();

@@ -3,7 +3,10 @@
 //! every view the layout names, and the same views for every `--until-step` of a sweep. Every
 //! shipped scene, plus a three-tube rotation sweep that snaps, a tip-moment sweep and a β sweep.
 
+mod common;
+
 use cannula::recording::paths;
+use common::{repo, scratch};
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::external::re_sdk_types::blueprint::archetypes::{ScalarAxis, TimeAxis, ViewBlueprint};
 use rerun::external::re_sdk_types::blueprint::components::{ViewClass, ViewOrigin};
@@ -13,17 +16,6 @@ use std::collections::BTreeMap;
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cannula-picture-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// A recording read back: the recording store's chunks and the last blueprint sent.
 struct Recording {

@@ -1,6 +1,9 @@
-//! Helpers shared by the integration tests that run the release binary.
+//! Helpers shared by the integration tests that run the release binary (each test crate uses
+//! some of them).
+#![allow(dead_code)]
 
 use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
@@ -48,4 +51,23 @@ pub fn long_list_scene(n: usize) -> Option<String> {
         .replace(r#"run = ["bending_only", "transmission_torsion", "bending_torsion"]"#, r#"run = ["bending_only"]"#);
     let list: Vec<String> = (0..n).map(|k| format!("{{ alpha_deg = [0.0, {}] }}", k % 360)).collect();
     Some(format!("{head}configurations = [{}]\n", list.join(", ")))
+}
+
+/// The release binary under test.
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_cannula"))
+}
+
+/// A fresh, empty scratch directory for this test process (named after the test crate, the
+/// process and `name`).
+pub fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cannula-{}-{}-{name}", env!("CARGO_CRATE_NAME"), std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A path inside the repository.
+pub fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
 }
