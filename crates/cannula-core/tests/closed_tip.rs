@@ -90,3 +90,27 @@ fn tips_match_the_shape_path_and_the_shooting_solver() {
     assert!(ClosedForm::new(&r, &c).unwrap().is_snap_free());
     assert!(!ClosedForm::new(&p, &paper(10.0).1).unwrap().is_snap_free());
 }
+
+/// The closed form's scan window is bounded a priori: on the link |θ̃'| ≤ √(2A), so the input
+/// h(θ_L) − θ_L stays within √(2A)(L + L_eff) of −δ for every tip value (checked on a dense grid
+/// over two turns for snap-free, bistable and long designs); a robot whose bound exceeds
+/// `MAX_TWIST_TURNS` is refused at once instead of scanned without bound.
+#[test]
+fn the_root_scan_window_is_bounded_and_absurd_twists_are_refused() {
+    use cannula_core::models::bending_torsion::MAX_TWIST_TURNS;
+    let designs = [pair(5.0, 0.05, 0.05), pair(20.0, 0.10, 0.10), pair(40.0, 0.20, 0.02), cross_check(), paper(10.0)];
+    for (robot, cfg) in &designs {
+        let c = ClosedForm::new(robot, cfg).unwrap();
+        let bound = (2.0 * c.a).sqrt() * (c.link_length + c.l_eff.abs());
+        let worst = (0..=4000)
+            .map(|k| -2.0 * PI + 4.0 * PI * k as f64 / 4000.0)
+            .map(|x| (c.input_for(x) - x + c.delta).abs())
+            .fold(0.0, f64::max);
+        assert!(worst <= bound * (1.0 + 1e-9) + 1e-12, "|h − θ_L + δ| reaches {worst} > bound {bound}");
+        assert!(worst > 0.05 * bound, "the bound {bound} is far from what h reaches ({worst})");
+    }
+    // κ = 1e5 /m (a 10 µm radius): the bound is ≈ 10⁴ turns.
+    let (robot, cfg) = pair(1e5, 0.10, 0.10);
+    let err = ClosedForm::new(&robot, &cfg).unwrap_err().to_string();
+    assert!(err.contains("turns") && err.contains(&format!("{MAX_TWIST_TURNS}")), "{err}");
+}

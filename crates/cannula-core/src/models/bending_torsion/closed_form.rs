@@ -87,11 +87,18 @@ impl Swing {
 /// Samples per 2π of θ_L in the root scan.
 pub const ROOT_SAMPLES: usize = 256;
 
+/// Largest window of tip values θ_L, in turns, that the root scan may have to cover; a robot whose
+/// twist can exceed it (absurd curvatures or lengths) is refused by [`ClosedForm::new`] rather than
+/// scanned without bound.
+pub const MAX_TWIST_TURNS: f64 = 1000.0;
+
 /// Derivative step for dh/dθ_L and the Jacobi field \[rad\].
 const FD: f64 = 1e-6;
 
 impl<'a> ClosedForm<'a> {
-    /// Sets up the closed form; needs exactly two tubes.
+    /// Sets up the closed form; needs exactly two tubes, and refuses a robot whose twist could
+    /// need a root scan wider than [`MAX_TWIST_TURNS`] (|θ̃'| ≤ √(2A) on the link, so the input
+    /// h(θ_L) − θ_L stays within √(2A)(L + L_eff) of δ).
     pub fn new(robot: &'a Robot, cfg: &'a Configuration) -> Result<ClosedForm<'a>> {
         if robot.len() != 2 {
             return Err(Error::NotApplicable {
@@ -114,6 +121,16 @@ impl<'a> ClosedForm<'a> {
         let sgn = |k: f64| if k < 0.0 { PI } else { 0.0 };
         let delta =
             (t[1].precurvature_angle + sgn(t[1].precurvature)) - (t[0].precurvature_angle + sgn(t[0].precurvature));
+        let twist_turns = (2.0 * a).sqrt() * (link_length + l_eff.abs()) / PI;
+        if link_length > 0.0 && (twist_turns.is_nan() || twist_turns > MAX_TWIST_TURNS) {
+            return Err(Error::NotApplicable {
+                model: "closed form",
+                reason: format!(
+                    "the twist on the doubly curved link can reach {twist_turns:.3e} turns (more than {MAX_TWIST_TURNS}): \
+                     curvatures or lengths out of any physical range"
+                ),
+            });
+        }
         Ok(ClosedForm {
             a,
             link_start: start,

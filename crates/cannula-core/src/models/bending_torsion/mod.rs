@@ -18,7 +18,7 @@ mod state;
 
 pub(crate) use crate::problem::Problem;
 pub use accuracy::StepChoice;
-pub use closed_form::ClosedForm;
+pub use closed_form::{ClosedForm, MAX_TWIST_TURNS};
 pub use closed_tip::ClosedTip;
 pub use newton::TipSolution;
 pub use predictor::{predict_from, rigid_guess, Linearisation};
