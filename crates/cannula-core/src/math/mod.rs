@@ -3,6 +3,7 @@
 
 pub(crate) mod det;
 pub mod elliptic;
+pub(crate) mod newton;
 pub mod random;
 pub(crate) mod roots;
 pub mod rotation;

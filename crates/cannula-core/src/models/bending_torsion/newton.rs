@@ -5,14 +5,28 @@ use super::predictor::Linearisation;
 use super::shooting::{Pass, ShootingSolver, Shot, TipPose};
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::math::max_abs_diff;
+use crate::math::newton::{Damped, Evaluated};
 use crate::models::{Method, ModelKind};
 use crate::problem::Problem;
 use crate::robot::Configuration;
 use crate::tolerance::{NEAR_CANDIDATE, QUADRATIC_REGION};
 use nalgebra::{DMatrix, DVector};
 
-/// Halvings of the Newton step before a step is given up.
-const LINE_SEARCH_HALVINGS: usize = 12;
+/// A shot and the actuator angles it should reach: F = α(ψ_tip) − α.
+struct Aimed<'t> {
+    shot: Shot,
+    target: &'t DVector<f64>,
+}
+
+impl Evaluated for Aimed<'_> {
+    fn residual(&self) -> DVector<f64> {
+        DVector::from_column_slice(&self.shot.alpha) - self.target
+    }
+
+    fn jacobian(&self) -> &DMatrix<f64> {
+        &self.shot.jacobian
+    }
+}
 
 /// A solution without the shape: the tip, energy, stability and the Jacobians a warm start
 /// needs (what a study of many configurations keeps).
@@ -126,35 +140,22 @@ impl ShootingSolver {
         known: &[Vec<f64>],
     ) -> (Vec<f64>, Convergence, Shot) {
         let target = DVector::from_column_slice(&prob.cfg.alpha);
-        let mut x = DVector::from_column_slice(guess);
-        let mut shot = self.shoot(prob, x.as_slice(), Pass::Newton);
-        let mut f = DVector::from_column_slice(&shot.alpha) - &target;
-        let mut res = f.amax();
-        let mut iterations = 0;
-        while res >= self.tolerance && iterations < self.max_iterations && res.is_finite() {
-            iterations += 1;
-            let Some(step) = shot.jacobian.clone().lu().solve(&f) else { break };
-            let mut lambda = 1.0;
-            let mut accepted = false;
-            for _ in 0..LINE_SEARCH_HALVINGS {
-                let xn = &x - &step * lambda;
+        let at = |x: &DVector<f64>, pass: Pass| Aimed { shot: self.shoot(prob, x.as_slice(), pass), target: &target };
+        let x0 = DVector::from_column_slice(guess);
+        let e0 = at(&x0, Pass::Newton);
+        let damped = Damped { tolerance: self.tolerance, max_iterations: self.max_iterations };
+        let (x, e, convergence) = damped.solve(
+            (x0, e0),
+            |x, step, lambda, res| {
+                let xn = x - step * lambda;
+                // Near the root the full step's shot is the final pass too.
                 let pass = if res < QUADRATIC_REGION && lambda == 1.0 { last } else { Pass::Newton };
-                let sn = self.shoot(prob, xn.as_slice(), pass);
-                let fnew = DVector::from_column_slice(&sn.alpha) - &target;
-                let rn = fnew.amax();
-                if rn.is_finite() && rn < res {
-                    (x, shot, f, res) = (xn, sn, fnew, rn);
-                    accepted = true;
-                    break;
-                }
-                lambda *= 0.5;
-            }
-            if !accepted || known.iter().any(|k| max_abs_diff(k, x.as_slice()) < NEAR_CANDIDATE) {
-                break;
-            }
-        }
-        let convergence = Convergence { converged: res < self.tolerance, residual: res, iterations };
-        (x.as_slice().to_vec(), convergence, shot)
+                let en = at(&xn, pass);
+                (xn, en)
+            },
+            |x| known.iter().any(|k| max_abs_diff(k, x.as_slice()) < NEAR_CANDIDATE),
+        );
+        (x.as_slice().to_vec(), convergence, e.shot)
     }
 
     /// The full equilibrium (shape, energy, stability) at tip angles `x`, with the convergence

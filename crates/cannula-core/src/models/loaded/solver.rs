@@ -6,12 +6,10 @@ use super::sensitivity::TipSensitivity;
 use super::shooting::{shoot, LoadedSection, LoadedShot, Tangents};
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::error::Result;
+use crate::math::newton::{Damped, Evaluated};
 use crate::models::bending_torsion::{Problem, ShootingSolver};
 use crate::models::{Method, ModelKind};
-use nalgebra::{DVector, Matrix3, Rotation3, Vector3};
-
-/// Halvings of the Newton step before a step is given up.
-const LINE_SEARCH_HALVINGS: usize = 12;
+use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
 
 /// Smallest load increment of [`LoadedSolver::solve_ramped`] (fraction of the load).
 const MIN_LOAD_STEP: f64 = 1.0 / 1024.0;
@@ -135,34 +133,20 @@ impl LoadedSolver {
         start: &LoadedStart,
         max_iterations: usize,
     ) -> (LoadedStart, Convergence) {
-        let mut x = start.clone();
-        let mut shot = self.shot(prob, secs, loads, &x, Tangents::Newton, false);
-        let mut res = amax(&shot.residual);
-        let mut iterations = 0;
-        while res >= self.shooting.tolerance && iterations < max_iterations && res.is_finite() {
-            iterations += 1;
-            let f = DVector::from_column_slice(&shot.residual);
-            let Some(step) = shot.jacobian.clone().lu().solve(&f) else { break };
-            let mut lambda = 1.0;
-            let mut accepted = false;
-            for _ in 0..LINE_SEARCH_HALVINGS {
-                let xn = x.moved((-&step * lambda).as_slice());
-                let sn = self.shot(prob, secs, loads, &xn, Tangents::Newton, false);
-                let rn = amax(&sn.residual);
-                if rn.is_finite() && rn < res {
-                    (x, shot, res) = (xn, sn, rn);
-                    accepted = true;
-                    break;
-                }
-                lambda *= 0.5;
-            }
-            if !accepted {
-                break;
-            }
-        }
+        let at = |x: &LoadedStart| self.shot(prob, secs, loads, x, Tangents::Newton, false);
+        let damped = Damped { tolerance: self.shooting.tolerance, max_iterations };
+        let (x, shot, c) = damped.solve(
+            (start.clone(), at(start)),
+            |x, step, lambda, _| {
+                let xn = x.moved((-step * lambda).as_slice());
+                let sn = at(&xn);
+                (xn, sn)
+            },
+            |_| false,
+        );
         // A rotation residual also vanishes at R(0) = a half turn: not a solution.
         let upright = shot.residual.len() >= 3 && trace_positive(&x, &shot);
-        (x, Convergence { converged: res < self.shooting.tolerance && upright, residual: res, iterations })
+        (x, Convergence { converged: c.converged && upright, ..c })
     }
 
     /// The equilibrium at converged unknowns `x`: shape, stability and sensitivities.
@@ -249,8 +233,14 @@ impl LoadedSolver {
     }
 }
 
-fn amax(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| if x.is_nan() { f64::NAN } else { m.max(x.abs()) })
+impl Evaluated for LoadedShot {
+    fn residual(&self) -> DVector<f64> {
+        DVector::from_column_slice(&self.residual)
+    }
+
+    fn jacobian(&self) -> &DMatrix<f64> {
+        &self.jacobian
+    }
 }
 
 /// R(0) is near the identity rather than a half turn (tr R(0) > 0): the pass carries R(0) only
