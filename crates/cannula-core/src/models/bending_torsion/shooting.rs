@@ -24,7 +24,7 @@ use crate::math::runge_kutta::{steps_for, Butcher6, Classical4, Explicit, System
 use crate::problem::Problem;
 use crate::robot::{Segment, MAX_TUBES};
 use crate::section::{transmission_energy, Section};
-use crate::shape::{Node, Shape};
+use crate::shape::{Offsets, Shape};
 use crate::tolerance::LENGTH_EPS;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
 
@@ -299,7 +299,7 @@ impl ShootingSolver {
                 dalpha_dbeta = Some(beta_columns::<N>(prob, &y, at, &moved));
             }
         }
-        let shape = RECORD.then(|| assemble_shape(prob, &mut nodes, at));
+        let shape = RECORD.then(|| assemble_shape(prob, &nodes, at));
         Shot { alpha, jacobian, dpsi0, energy, min_det, tip, dalpha_dbeta, shape }
     }
 }
@@ -390,26 +390,13 @@ fn beta_columns<const N: usize>(
 }
 
 /// The shape from nodes recorded tip → base, re-based so that R(0) = I and p(0) = 0.
-fn assemble_shape(prob: &Problem, nodes: &mut [Recorded], at: StateLayout) -> Shape {
+fn assemble_shape(prob: &Problem, nodes: &[Recorded], at: StateLayout) -> Shape {
     let n = prob.robot.len();
-    let (ir, ipos, idp) = (at.r, at.p, at.dpsi);
-    nodes.reverse();
-    let base = &nodes[0].1;
-    let r0 = Matrix3::from_column_slice(&base[ir..ir + 9]).transpose();
-    let p0 = Vector3::from_column_slice(&base[ipos..ipos + 3]);
-    let mut shape = Shape::with_capacity(n, nodes.len(), prob.layout.tips.clone());
-    for (s, y, seg) in nodes.iter() {
-        let r = Matrix3::from_column_slice(&y[ir..ir + 9]);
-        let p = Vector3::from_column_slice(&y[ipos..ipos + 3]);
-        shape.push(Node {
-            s: *s,
-            position: r0 * (p - p0),
-            frame: r0 * r,
-            psi: &y[..n],
-            dpsi: &y[idp..idp + n],
-            curvature: prob.sections[*seg].curvature(&y[..n]),
-            outermost: prob.layout.outermost(*seg),
-        });
-    }
-    shape
+    let base = &nodes[nodes.len() - 1].1;
+    let to_plate = Matrix3::from_column_slice(&base[at.r..at.r + 9]).transpose();
+    let p0 = Vector3::from_column_slice(&base[at.p..at.p + 3]);
+    let offsets = Offsets { r: at.r, p: at.p, psi: 0, dpsi: at.dpsi };
+    Shape::from_recorded(&prob.layout, n, nodes, (offsets, to_plate, p0), |_, y, seg| {
+        prob.sections[seg].curvature(&y[..n])
+    })
 }

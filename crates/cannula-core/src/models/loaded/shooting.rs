@@ -27,7 +27,7 @@ use crate::math::runge_kutta::{steps_for, Butcher6, Classical4, Explicit, System
 use crate::models::bending_torsion::Problem;
 use crate::models::bending_torsion::{Integrator, ShootingSolver};
 use crate::section::{transmission_energy, Local, Section};
-use crate::shape::{Node, Shape};
+use crate::shape::{Offsets, Shape};
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 
 const R: usize = 0;
@@ -173,7 +173,8 @@ impl LoadedSection {
 }
 
 /// A node recorded tip → base: arc length, backbone state, ū, segment owning the node.
-type Recorded = (f64, Vec<f64>, Vector2<f64>, usize);
+/// A recorded node: arc length, the backbone state followed by ū (2), the segment owning it.
+type Recorded = (f64, Vec<f64>, usize);
 
 struct Pass<'a, const N: usize, const SHAPE: bool> {
     section: &'a LoadedSection,
@@ -201,9 +202,17 @@ impl<const N: usize, const SHAPE: bool> System<LOADED_STATE_MAX> for Pass<'_, N,
             let mut scratch = [0.0; 64];
             let l = self.section.rates::<N>(y, &mut scratch, false);
             *self.min_det = self.min_det.min(conjugate_det(y, at, None));
-            self.nodes.push((s, y[..at.first].to_vec(), l.u, owner));
+            self.nodes.push((s, recorded_state(y, at, l.u), owner));
         }
     }
+}
+
+/// The backbone part of state `y` followed by ū: what a shape node needs.
+fn recorded_state(y: &[f64], at: At, u: Vector2<f64>) -> Vec<f64> {
+    let mut v = Vec::with_capacity(at.first + 2);
+    v.extend_from_slice(&y[..at.first]);
+    v.extend([u.x, u.y]);
+    v
 }
 
 /// det D(s) at state `y`; with `plate = Some(t)`, the ψ rows continue linearly behind the plate
@@ -351,7 +360,7 @@ fn shoot_n<const N: usize, const SHAPE: bool, const S: usize, T: Tableau<S>>(
     if SHAPE {
         let mut scratch = [0.0; 64];
         let l = secs[secs.len() - 1].rates::<N>(&y[..], &mut scratch, false);
-        nodes.push((length, y[..at.first].to_vec(), l.u, layout.segments.len() - 1));
+        nodes.push((length, recorded_state(&y[..], at, l.u), layout.segments.len() - 1));
         min_det = conjugate_det(&y[..], at, None);
     }
     let mut rk = Explicit::<LOADED_STATE_MAX, S, T>::default();
@@ -470,7 +479,7 @@ fn finish<const N: usize, const SHAPE: bool>(
             let t = lowest * q as f64 / 16.0;
             min_det = min_det.min(conjugate_det(y, at, Some((t, &cfg.beta))));
         }
-        assemble(prob, nodes, &r0, &p0, at)
+        assemble(prob, &nodes, &r0, &p0, at)
     });
     LoadedShot {
         residual,
@@ -486,21 +495,12 @@ fn finish<const N: usize, const SHAPE: bool>(
     }
 }
 
-/// The shape from nodes recorded tip → base, in the plate frame.
-fn assemble(prob: &Problem, mut nodes: Vec<Recorded>, r0: &Matrix3<f64>, p0: &Vector3<f64>, at: At) -> Shape {
-    let n = at.n;
-    nodes.reverse();
-    let mut shape = Shape::with_capacity(n, nodes.len(), prob.layout.tips.clone());
-    for (s, y, u, seg) in nodes.iter() {
-        shape.push(Node {
-            s: *s,
-            position: r0.transpose() * (v3(y, P) - p0),
-            frame: r0.transpose() * Matrix3::from_column_slice(&y[R..R + 9]),
-            psi: &y[PSI..PSI + n],
-            dpsi: &y[at.dpsi..at.dpsi + n],
-            curvature: *u,
-            outermost: prob.layout.outermost(*seg),
-        });
-    }
-    shape
+/// The shape from nodes recorded tip → base, in the plate frame (each recorded state carries
+/// ū after the backbone's entries).
+fn assemble(prob: &Problem, nodes: &[Recorded], r0: &Matrix3<f64>, p0: &Vector3<f64>, at: At) -> Shape {
+    let offsets = Offsets { r: R, p: P, psi: PSI, dpsi: at.dpsi };
+    let u = at.first;
+    Shape::from_recorded(&prob.layout, at.n, nodes, (offsets, r0.transpose(), *p0), |_, y, _| {
+        Vector2::new(y[u], y[u + 1])
+    })
 }
