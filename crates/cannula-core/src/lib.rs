@@ -8,6 +8,7 @@ pub mod batch;
 mod branch;
 #[cfg(feature = "catalogue")]
 pub mod catalogue;
+mod conjugate;
 mod equilibrium;
 mod error;
 pub mod math;

@@ -19,6 +19,7 @@
 
 use super::state::{StateLayout, STATE_MAX};
 use crate::backbone::frame_rates;
+use crate::conjugate::min_behind_the_plate;
 use crate::math::det::det_small;
 use crate::math::runge_kutta::{steps_for, Butcher6, Classical4, Explicit, System, Tableau};
 use crate::problem::Problem;
@@ -281,17 +282,15 @@ impl ShootingSolver {
         let (mut tip, mut dalpha_dbeta) = (None, None);
         if FRAME {
             // Behind the plate: tube i's Jacobi field continues linearly until its actuator.
-            let lowest = cfg.beta.iter().cloned().fold(0.0, f64::min);
             let mut m = [0.0; MAX_TUBES * MAX_TUBES];
-            for q in 1..=16 {
-                let t = lowest * q as f64 / 16.0;
+            min_det = min_det.min(min_behind_the_plate(&cfg.beta, |t| {
                 for i in 0..N {
                     for j in 0..N {
                         m[i * N + j] = y[iv + i * N + j] + t.max(cfg.beta[i]) * y[idv + i * N + j];
                     }
                 }
-                min_det = min_det.min(det_small(N, &m));
-            }
+                det_small(N, &m)
+            }));
             let r0 = Matrix3::from_column_slice(&y[ir..ir + 9]).transpose();
             let p0 = Vector3::from_column_slice(&y[ipos..ipos + 3]);
             tip = Some(TipPose { position: -(r0 * p0), frame: r0 });

@@ -23,6 +23,7 @@
 //! B(s), ψ(s))/∂(w, ψ_tip), D(ℓ) = I.
 
 use super::loads::Loads;
+use crate::conjugate::min_behind_the_plate;
 use crate::math::runge_kutta::{steps_for, Butcher6, Classical4, Explicit, System, Tableau};
 use crate::models::bending_torsion::Problem;
 use crate::models::bending_torsion::{Integrator, ShootingSolver};
@@ -474,11 +475,7 @@ fn finish<const N: usize, const SHAPE: bool>(
     let energy = -y[at.energy] + transmission_energy(prob.robot, cfg, &dpsi0);
     let base_wrench = (r0.transpose() * v3(y, NF), r0.transpose() * v3(y, M));
     let shape = SHAPE.then(|| {
-        let lowest = cfg.beta.iter().cloned().fold(0.0, f64::min);
-        for q in 1..=16 {
-            let t = lowest * q as f64 / 16.0;
-            min_det = min_det.min(conjugate_det(y, at, Some((t, &cfg.beta))));
-        }
+        min_det = min_det.min(min_behind_the_plate(&cfg.beta, |t| conjugate_det(y, at, Some((t, &cfg.beta)))));
         assemble(prob, &nodes, &r0, &p0, at)
     });
     LoadedShot {
