@@ -65,7 +65,7 @@ pub(super) fn solve_loaded(
             eq
         }
         (Some((pcfg, _, p)), _, _) => {
-            let (eq, follow) = LoadedListSolver { sweeper: sw }.next(&scene.robot, Some((pcfg, p)), cfg, &loads)?;
+            let (eq, follow) = LoadedListSolver::new(sw).next(&scene.robot, Some((pcfg, p)), cfg, &loads)?;
             branch_changed = follow == Continuity::Restarted;
             eq
         }

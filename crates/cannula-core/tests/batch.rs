@@ -63,3 +63,34 @@ fn invalid_row_is_named() {
     let err = BatchSolver::default().solve(&robot, &[cfg, bad]).unwrap_err().to_string();
     assert!(err.starts_with("configuration 1:"), "{err}");
 }
+
+/// A loaded list (three tubes along a random walk moving every α and β, under a tip force):
+/// every row converged and stable, each chunk starts its own branch and the other rows continue
+/// it, every row equals a direct loaded solve from its own unloaded start (1e-10 m, so the
+/// continuation stayed on that branch), and the parallel rows equal the serial ones bit for bit.
+#[test]
+fn loaded_lists_follow_the_branch_and_parallel_equals_serial() {
+    use cannula_core::batch::LoadedListSolver;
+    use cannula_core::catalogue::random_walk;
+    use cannula_core::models::loaded::{LoadedSolver, LoadedStart, LoadedSweeper, Loads};
+    use cannula_core::Problem;
+    let (robot, cfgs) = random_walk(3, 24, 5);
+    let loads = Loads::tip_force(3, nalgebra::Vector3::new(0.05, -0.03, 0.0));
+    let list = LoadedListSolver { chunk: 10, ..LoadedListSolver::new(LoadedSweeper::default()) };
+    let rows = list.solve(&robot, &cfgs, &loads).unwrap();
+    assert_eq!(rows.len(), 24);
+    assert_eq!(rows, list.solve_parallel(&robot, &cfgs, &loads).unwrap());
+    let started = rows.iter().filter(|r| r.1 == Continuity::Started).count();
+    assert_eq!(started, 3, "one start per chunk of 10");
+    assert_eq!(rows.iter().filter(|r| r.1 == Continuity::Continued).count(), 24 - started);
+    let solver = LoadedSolver::default();
+    for ((e, _), cfg) in rows.iter().zip(&cfgs) {
+        assert!(e.equilibrium.convergence.converged && e.equilibrium.stability.stable);
+        let prob = Problem::new(&robot, cfg).unwrap();
+        let free = solver.shooting.solve_from(&prob, &e.equilibrium.tip_angles);
+        let none = Loads::none(3);
+        let direct = solver.solve_ramped(&prob, &loads, (&none, &LoadedStart::from_equilibrium(&free))).unwrap();
+        let d = (direct.equilibrium.shape.tip_position() - e.equilibrium.shape.tip_position()).norm();
+        assert!(d < 1e-10, "row differs from a direct solve by {d:e} m");
+    }
+}

@@ -219,7 +219,7 @@ impl BatchSolver {
     }
 }
 
-fn validate(robot: &Robot, cfgs: &[Configuration]) -> Result<()> {
+pub(super) fn validate(robot: &Robot, cfgs: &[Configuration]) -> Result<()> {
     for (index, c) in cfgs.iter().enumerate() {
         c.validate(robot).map_err(|e| Error::Configuration { index, source: Box::new(e) })?;
     }
