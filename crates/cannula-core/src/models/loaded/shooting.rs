@@ -173,8 +173,8 @@ impl LoadedSection {
     }
 }
 
-/// A node recorded tip → base: arc length, backbone state, ū, segment owning the node.
-/// A recorded node: arc length, the backbone state followed by ū (2), the segment owning it.
+/// A node recorded tip → base: arc length, the backbone state followed by ū (2), the segment
+/// owning the node.
 type Recorded = (f64, Vec<f64>, usize);
 
 struct Pass<'a, const N: usize, const SHAPE: bool> {
