@@ -51,7 +51,6 @@ pub(super) fn solve_loaded(
     let mut snaps = Vec::new();
     let mut branch_changed = false;
     let eq = match (prev, &scene.actuation, value) {
-        (None, _, _) => sw.start(&scene.robot, cfg, &loads)?,
         (Some((_, Some(v0), p)), Actuation::Sweep { base, input, .. }, Some(v)) => {
             let base_loads = scene.loads.clone().unwrap_or_else(|| Loads::none(scene.robot.len()));
             let (eq, found) = sw.advance(&scene.robot, (base, &base_loads), *input, (v0, p), v)?;
@@ -64,9 +63,11 @@ pub(super) fn solve_loaded(
             }));
             eq
         }
-        (Some((pcfg, _, p)), _, _) => {
-            let (eq, follow) = LoadedListSolver::new(sw).next(&scene.robot, Some((pcfg, p)), cfg, &loads)?;
-            branch_changed = follow == Continuity::Restarted;
+        // A list, or the first step of anything: the previous entry's branch continued, or a start.
+        _ => {
+            let before = prev.map(|(pcfg, _, p)| (pcfg, p));
+            let (eq, continuity) = LoadedListSolver::new(sw).next(&scene.robot, before, cfg, &loads)?;
+            branch_changed = continuity == Continuity::Restarted;
             eq
         }
     };

@@ -196,8 +196,8 @@ pub fn run_streaming(
                 _ => {
                     let list = ListSolver { model, options: scene.options, others: all };
                     let before = prev[mi].as_ref().map(|e| (&configs[k - 1], e));
-                    let (sol, follow) = list.next(&scene.robot, before, cfg)?;
-                    if follow == Continuity::Restarted {
+                    let (sol, continuity) = list.next(&scene.robot, before, cfg)?;
+                    if continuity == Continuity::Restarted {
                         summary.branch_changes.push((k, model));
                     }
                     sol

@@ -11,12 +11,12 @@
 //!
 //! let (robot, cfg) = cross_check();
 //! let list = ListSolver { model: ModelKind::BendingOnly, options: SolveOptions::default(), others: false };
-//! let (first, follow) = list.next(&robot, None, &cfg)?;
-//! assert_eq!(follow, Continuity::Started);
+//! let (first, continuity) = list.next(&robot, None, &cfg)?;
+//! assert_eq!(continuity, Continuity::Started);
 //! // The outer tube turned by 0.1 rad: the same branch, continued.
 //! let turned = Configuration { alpha: vec![cfg.alpha[0] + 0.1, cfg.alpha[1]], ..cfg.clone() };
-//! let (_, follow) = list.next(&robot, Some((&cfg, first.selected())), &turned)?;
-//! assert_eq!(follow, Continuity::Continued);
+//! let (_, continuity) = list.next(&robot, Some((&cfg, first.selected())), &turned)?;
+//! assert_eq!(continuity, Continuity::Continued);
 //! # Ok::<(), cannula_core::Error>(())
 //! ```
 
@@ -54,7 +54,7 @@ impl ListSolver {
         cfg: &Configuration,
     ) -> Result<(ModelSolution, Continuity)> {
         let sol = self.solve(robot, prev, cfg)?;
-        let follow = match prev {
+        let continuity = match prev {
             None => Continuity::Started,
             Some((pcfg, peq)) => {
                 let d = max_abs_diff(&sol.selected().tip_angles, &predict_from(peq, pcfg, cfg));
@@ -65,7 +65,7 @@ impl ListSolver {
                 }
             }
         };
-        Ok((sol, follow))
+        Ok((sol, continuity))
     }
 
     fn solve(
