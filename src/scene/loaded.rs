@@ -32,10 +32,6 @@ pub(super) struct Solved {
     pub(super) branch_changed: bool,
 }
 
-fn sweeper(scene: &Scene) -> LoadedSweeper {
-    LoadedSweeper { search: scene.options.search, ..LoadedSweeper::default() }.with_solver(scene.options.shooting())
-}
-
 /// Solves step `k` at `cfg` (input value `value` for sweeps) from the previous step's loaded
 /// equilibrium `prev`. With `all`, the first and last steps list every other loaded equilibrium.
 pub(super) fn solve_loaded(
@@ -47,7 +43,7 @@ pub(super) fn solve_loaded(
     all: bool,
 ) -> Result<Solved> {
     let loads = scene.loads_at(value).unwrap_or_else(|| Loads::none(scene.robot.len()));
-    let sw = sweeper(scene);
+    let sw = LoadedSweeper::of(&scene.options);
     let mut snaps = Vec::new();
     let mut branch_changed = false;
     let eq = match (prev, &scene.actuation, value) {

@@ -129,8 +129,7 @@ pub fn solve(
     let mut loaded = Vec::new();
     let equilibria = match (model, loads) {
         (ModelKind::BendingTorsion, Some(loads)) => {
-            let sweeper =
-                LoadedSweeper { search: opts.search, ..LoadedSweeper::default() }.with_solver(opts.shooting());
+            let sweeper = LoadedSweeper::of(opts);
             loaded = sweeper.equilibria(robot, cfg, loads, None)?;
             loaded.iter().map(|l| l.equilibrium.clone()).collect()
         }

@@ -97,6 +97,12 @@ impl Default for LoadedSweeper {
 }
 
 impl LoadedSweeper {
+    /// The sweeper of the models' options: their shooting solver (step, integrator, tolerance)
+    /// and search range.
+    pub fn of(opts: &crate::models::SolveOptions) -> LoadedSweeper {
+        LoadedSweeper { search: opts.search, ..LoadedSweeper::default() }.with_solver(opts.shooting())
+    }
+
     /// This sweeper with the step, integrator, tolerance and iteration limit of `shooting`.
     pub fn with_solver(self, shooting: crate::models::bending_torsion::ShootingSolver) -> LoadedSweeper {
         LoadedSweeper { solver: LoadedSolver { shooting }, ..self }
