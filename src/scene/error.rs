@@ -61,6 +61,9 @@ fn scene_key(field: &Field, prefix: &str) -> (String, Unit) {
                 Length => ("straight_length_mm + curved_length_mm", Unit::Mm),
                 Precurvature => ("curvature_per_mm", Unit::PerMm),
                 PrecurvatureAngle => ("precurvature_angle_deg", Unit::Deg),
+                PrecurvatureTorsion => ("torsion_per_mm", Unit::PerMm),
+                OnsetWidth => ("onset_width_mm", Unit::Mm),
+                CurvatureTable => ("curvature_table.s_mm", Unit::Mm),
                 // Derived from youngs_modulus_gpa or given directly.
                 BendingStiffness => ("bending_stiffness_nm2 (or youngs_modulus_gpa)", Unit::Nm2),
                 TorsionalStiffness => ("torsional_stiffness_nm2 (or youngs_modulus_gpa, poisson_ratio)", Unit::Nm2),

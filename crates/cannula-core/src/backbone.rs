@@ -25,8 +25,8 @@ pub(crate) fn frame_rates(y: &[f64], dy: &mut [f64], r: usize, p: usize, u: &Vec
     }
 }
 
-/// Tube angles ψ_i(s) and rates ψ_i'(s) on segment `seg` at arc length `s`, written into the
-/// two slices.
+/// Tube angles ψ_i(s) and torsional strains q_i(s) = ψ_i' − u*_iz on segment `seg` at arc
+/// length `s`, written into the two slices.
 pub type TwistField<'a> = dyn Fn(usize, f64, &mut [f64], &mut [f64]) + 'a;
 
 /// Integrates the shape forward from s = 0 for a known twist field, sampled at no more than
@@ -61,7 +61,7 @@ impl<const N: usize> Forward<'_, N> {
     fn at(&mut self, s: f64) -> (Vector2<f64>, f64) {
         if s != self.cached.0 {
             (self.twist)(self.segment, s, &mut self.psi, &mut self.dpsi);
-            let l = self.section.local::<N>(&self.psi);
+            let l = self.section.local::<N>(s, &self.psi);
             self.cached = (s, l.u, self.section.energy_density(&l, &self.dpsi));
         }
         (self.cached.1, self.cached.2)
@@ -96,7 +96,7 @@ fn integrate<const N: usize>(
     max_step: f64,
     twist: &TwistField,
 ) -> (Shape, f64) {
-    let secs = sections(robot, layout);
+    let secs = sections(robot, &cfg.beta, layout);
     let nodes = 1 + layout.segments.iter().map(|g| steps_for(g.s0, g.s1, max_step)).sum::<usize>();
     let mut shape = Shape::with_capacity(N, nodes, layout.tips.clone());
     let (mut psi, mut dpsi) = ([0.0; N], [0.0; N]);
@@ -108,7 +108,7 @@ fn integrate<const N: usize>(
         frame: Matrix3::identity(),
         psi: &psi,
         dpsi: &dpsi,
-        curvature: secs[0].curvature(&psi),
+        curvature: secs[0].curvature(0.0, &psi),
         outermost: layout.outermost(0),
     });
     let mut y = [0.0; DIM];

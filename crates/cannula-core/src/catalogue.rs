@@ -12,7 +12,7 @@ use crate::equilibrium::Equilibrium;
 use crate::models::bending_torsion::{ClosedForm, Problem, SearchRange, ShootingSolver};
 use crate::models::loaded::{LoadedSolver, LoadedSweeper, Loads};
 use crate::models::{bending_only, transmission, ModelKind, TRANSMISSION_STARTS};
-use crate::robot::{Configuration, Geometry, Material, Robot, Tube};
+use crate::robot::{Configuration, CurvatureTable, Curve, Geometry, Interpolation, Material, Robot, Tube};
 use nalgebra::Vector3;
 
 /// Nitinol with Young's modulus `e_gpa` [GPa] and Poisson's ratio `nu`.
@@ -151,6 +151,23 @@ pub fn three_tube() -> (Robot, Configuration) {
         m,
     );
     (robot(vec![t1, t2, t3]), Configuration { alpha: vec![0.0, 1.5, 3.0], beta: vec![-0.100, -0.130, -0.150] })
+}
+
+/// [`three_tube`] with tubes none of which is a plain arc: a helical outer tube (u*_z = 6 /m),
+/// a middle tube with 8 mm smoothed ends, an inner tube whose curvature follows a cubic table
+/// (growing and turning in the plane, u*_z falling from 2 /m); actuators where no two section
+/// ends coincide (so every β derivative is two-sided).
+pub fn real_tubes() -> (Robot, Configuration) {
+    let (r, cfg) = three_tube();
+    let mut t = r.tubes().to_vec();
+    t[0].precurvature_torsion = 6.0;
+    t[1].onset_width = 0.008;
+    let l = t[2].curved_length;
+    let knots: Vec<f64> = (0..6).map(|k| l * k as f64 / 5.0).collect();
+    let u = knots.iter().map(|&s| Vector3::new(8.0 + 120.0 * s + 900.0 * s * s, 30.0 * s, 2.0 - 20.0 * s)).collect();
+    let table = CurvatureTable::new(knots, u, Interpolation::Cubic).expect("a valid table");
+    t[2].curve = Curve::Table(std::sync::Arc::new(table));
+    (robot(t), Configuration { beta: vec![-0.095, -0.128, -0.153], ..cfg })
 }
 
 /// `n` nested tubes (1 ≤ n ≤ 4), each 30 mm longer in its straight part than the one around

@@ -20,6 +20,12 @@ pub enum TubeQuantity {
     Precurvature,
     /// Precurvature direction δ \[rad\].
     PrecurvatureAngle,
+    /// Torsional precurvature u*_z [1/m].
+    PrecurvatureTorsion,
+    /// Width of the smoothed curve ends \[m\].
+    OnsetWidth,
+    /// The last knot of the curvature table \[m\] from the curve's start.
+    CurvatureTable,
     /// Bending stiffness EI [N·m²].
     BendingStiffness,
     /// Torsional stiffness GJ [N·m²].
@@ -37,6 +43,9 @@ impl TubeQuantity {
             TubeQuantity::Length => ("length", "m"),
             TubeQuantity::Precurvature => ("precurvature", "1/m"),
             TubeQuantity::PrecurvatureAngle => ("precurvature_angle", "rad"),
+            TubeQuantity::PrecurvatureTorsion => ("precurvature_torsion", "1/m"),
+            TubeQuantity::OnsetWidth => ("onset_width", "m"),
+            TubeQuantity::CurvatureTable => ("curvature_table", "m"),
             TubeQuantity::BendingStiffness => ("bending_stiffness", "N·m²"),
             TubeQuantity::TorsionalStiffness => ("torsional_stiffness", "N·m²"),
         }

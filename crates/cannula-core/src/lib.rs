@@ -26,6 +26,9 @@ pub use error::{Error, Field, LoadQuantity, Result, TubeQuantity};
 pub use models::entry::{solve, ModelSolution, SolveOptions};
 pub use models::kind::{Method, ModelKind};
 pub use problem::Problem;
-pub use robot::{Configuration, Geometry, Layout, Material, Robot, Segment, Tube, MAX_TUBES};
+pub use robot::{
+    Configuration, CurvatureTable, Curve, Geometry, Interpolation, Layout, Material, Profile, Robot, Segment,
+    TableError, Tube, MAX_TUBES,
+};
 pub(crate) use section::with_tube_count;
 pub use shape::Shape;

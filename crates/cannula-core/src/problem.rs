@@ -22,7 +22,7 @@ impl<'a> Problem<'a> {
     pub fn new(robot: &'a Robot, cfg: &'a Configuration) -> Result<Problem<'a>> {
         cfg.validate(robot)?;
         let layout = cfg.layout(robot);
-        let sections = sections(robot, &layout);
+        let sections = sections(robot, &cfg.beta, &layout);
         Ok(Problem { robot, cfg, layout, sections })
     }
 }

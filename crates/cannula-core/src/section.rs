@@ -3,21 +3,26 @@
 //! of the core evaluates the physics here and nowhere else.
 //!
 //! Conventions: B(s) is the Bishop frame of the backbone (no rotation about its z axis). ψ_i(s)
-//! is tube i's material-frame angle about z measured from B, z_i = R_z(ψ_i) u*_i its
-//! precurvature seen in B (0 where straight or absent). Then, for the tubes present,
+//! is tube i's material-frame angle about z measured from B, z_i = R_z(ψ_i) u*_i its bending
+//! precurvature seen in B (0 where straight or absent), u*_iz its torsional precurvature, and
+//! q_i = ψ_i' − u*_iz its torsional strain (GJ_i q_i is the tube's axial moment). Then, for the
+//! tubes present,
 //!
 //! - backbone curvature ū = Σ EI_i z_i / Σ EI_i (u_z = 0), φ = atan2(ū_y, ū_x);
-//! - torsion law ψ_i'' = (EI_i/GJ_i)(ū_x z_iy − ū_y z_ix) (`model.md`: GJ ψ'' = EI (u*_y u_x −
-//!   u*_x u_y) in the tube frame), so Σ GJ_i ψ_i'' = 0;
-//! - its Jacobian ∂ψ_i''/∂ψ_k = (EI_i/GJ_i)(δ_ik ū·z_i − w_k z_k·z_i), w_k = EI_k/Σ EI;
-//! - energy density ½ Σ EI_i |ū − z_i|² + ½ Σ GJ_i ψ_i'² [J/m].
+//! - torsion law q_i' = (EI_i/GJ_i)(ū_x z_iy − ū_y z_ix) (`model.md`: GJ (u_z − u*_z)' =
+//!   EI (u*_y u_x − u*_x u_y) in the tube frame), so Σ GJ_i q_i' = 0; ψ_i' = q_i + u*_iz;
+//! - its Jacobian ∂q_i'/∂ψ_k = (EI_i/GJ_i)(δ_ik ū·z_i − w_k z_k·z_i), w_k = EI_k/Σ EI;
+//! - energy density ½ Σ EI_i |ū − z_i|² + ½ Σ GJ_i q_i² [J/m].
+//!
+//! u*_i is a constant of the section for arcs; where it varies along the section (a table, a
+//! smoothed end: [`Section::varying`]) it is evaluated at every arc length asked, u*_i(s − β_i).
 //!
 //! The functions are generic over the tube count `N` (fixed-size arrays the compiler unrolls,
 //! as the reference C++ code does with templates); `with_tube_count!`
 //! turns a run-time count into `N`.
 
 use crate::math::rotation::rot2;
-use crate::robot::{Configuration, Layout, Robot, Segment, MAX_TUBES};
+use crate::robot::{Configuration, Layout, Profile, Robot, Segment, MAX_TUBES};
 use nalgebra::Vector2;
 
 /// Runs `$body` with `$N` bound to the run-time tube count `$n` as a constant (1 ..= 8).
@@ -69,8 +74,14 @@ pub struct Section {
     pub present: [bool; MAX_TUBES],
     /// w_i = EI_i / Σ_present EI (0 for absent tubes).
     pub weight: [f64; MAX_TUBES],
-    /// Precurvature in the material frame where present and curved, else 0 [1/m].
+    /// Bending precurvature in the material frame where present and curved, else 0 [1/m] (at
+    /// the section's midpoint where it varies).
     pub precurvature: [Vector2<f64>; MAX_TUBES],
+    /// Torsional precurvature u*_z where present, else 0 [1/m] (at the midpoint where it varies).
+    pub twist: [f64; MAX_TUBES],
+    /// The tubes whose precurvature varies along the section, with their actuator position
+    /// β_i \[m\] (u*_i is evaluated at σ = s − β_i).
+    pub varying: [Option<(Profile, f64)>; MAX_TUBES],
     /// EI_i [N·m²].
     pub ei: [f64; MAX_TUBES],
     /// GJ_i [N·m²].
@@ -86,17 +97,38 @@ pub(crate) struct Local<const N: usize> {
     pub(crate) z: [Vector2<f64>; N],
     /// ū [1/m].
     pub(crate) u: Vector2<f64>,
+    /// u*_iz [1/m].
+    pub(crate) twist: [f64; N],
+}
+
+/// How a section's z_i and u*_iz change when tube i's precurvature slides distally along the
+/// backbone: d/dβ_i of (z_i, u*_iz) = −(R_z(ψ_i) du*_i/dσ, du*_iz/dσ) (0 where it is uniform).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Shift<const N: usize> {
+    pub(crate) dz: [Vector2<f64>; N],
+    pub(crate) dtwist: [f64; N],
+    /// Some tube's precurvature varies here.
+    pub(crate) any: bool,
+}
+
+impl<const N: usize> Shift<N> {
+    /// No tube's precurvature varies.
+    pub(crate) fn none() -> Shift<N> {
+        Shift { dz: [Vector2::zeros(); N], dtwist: [0.0; N], any: false }
+    }
 }
 
 impl Section {
-    /// Constants of one segment of a layout.
-    pub fn new(robot: &Robot, seg: &Segment) -> Section {
+    /// Constants of one segment of a layout whose actuators are at `beta` \[m\].
+    pub fn new(robot: &Robot, beta: &[f64], seg: &Segment) -> Section {
         let t = robot.tubes();
         let total: f64 = (0..t.len()).filter(|&i| seg.present[i]).map(|i| t[i].bending_stiffness).sum();
         let mut s = Section {
             present: [false; MAX_TUBES],
             weight: [0.0; MAX_TUBES],
             precurvature: [Vector2::zeros(); MAX_TUBES],
+            twist: [0.0; MAX_TUBES],
+            varying: Default::default(),
             ei: [0.0; MAX_TUBES],
             gj: [0.0; MAX_TUBES],
             ratio: [0.0; MAX_TUBES],
@@ -105,6 +137,8 @@ impl Section {
             s.present[i] = seg.present[i];
             s.weight[i] = if seg.present[i] { tube.bending_stiffness / total } else { 0.0 };
             s.precurvature[i] = seg.precurvature[i];
+            s.twist[i] = seg.twist[i];
+            s.varying[i] = seg.varying[i].then(|| (tube.profile(), beta[i]));
             s.ei[i] = tube.bending_stiffness;
             s.gj[i] = tube.torsional_stiffness;
             s.ratio[i] = if seg.curved[i] { tube.bending_stiffness / tube.torsional_stiffness } else { 0.0 };
@@ -112,22 +146,79 @@ impl Section {
         s
     }
 
-    /// z_i and ū for tube angles ψ (first `N` entries of `psi`).
+    /// z_i, ū and u*_iz at arc length `s` \[m\] for tube angles ψ (first `N` entries of `psi`).
     #[inline(always)]
-    pub(crate) fn local<const N: usize>(&self, psi: &[f64]) -> Local<N> {
+    pub(crate) fn local<const N: usize>(&self, s: f64, psi: &[f64]) -> Local<N> {
+        self.local_with(&self.precurvature_at::<N>(s), psi)
+    }
+
+    /// Each tube's (u*_x, u*_y) and u*_z at arc length `s` \[m\]: the section's constants, or
+    /// the profile where it varies.
+    #[inline(always)]
+    pub(crate) fn precurvature_at<const N: usize>(&self, s: f64) -> ([Vector2<f64>; N], [f64; N]) {
+        let (mut k, mut twist) = ([Vector2::zeros(); N], [0.0; N]);
+        for i in 0..N {
+            (k[i], twist[i]) = match &self.varying[i] {
+                None => (self.precurvature[i], self.twist[i]),
+                Some((p, beta)) => {
+                    let v = p.on_curve(s - beta).0;
+                    (v.xy(), v.z)
+                }
+            };
+        }
+        (k, twist)
+    }
+
+    /// z_i, ū and u*_iz for given precurvatures ([`Section::precurvature_at`]) and tube angles ψ.
+    #[inline(always)]
+    pub(crate) fn local_with<const N: usize>(
+        &self,
+        (k, twist): &([Vector2<f64>; N], [f64; N]),
+        psi: &[f64],
+    ) -> Local<N> {
         let mut z = [Vector2::zeros(); N];
         let mut u = Vector2::zeros();
         for i in 0..N {
-            let k = self.precurvature[i];
-            if k.x != 0.0 || k.y != 0.0 {
-                z[i] = rot2(psi[i], k);
+            if k[i].x != 0.0 || k[i].y != 0.0 {
+                z[i] = rot2(psi[i], k[i]);
                 u += self.weight[i] * z[i];
             }
         }
-        Local { z, u }
+        Local { z, u, twist: *twist }
     }
 
-    /// Torsion law ψ_i'' for every tube [rad/m²].
+    /// d/dβ_i of z_i and u*_iz at arc length `s` for tube angles ψ (see [`Shift`]).
+    #[inline(always)]
+    pub(crate) fn shift<const N: usize>(&self, s: f64, psi: &[f64]) -> Shift<N> {
+        let mut out = Shift::none();
+        for i in 0..N {
+            if let Some((p, beta)) = &self.varying[i] {
+                let rate = p.on_curve(s - beta).1;
+                out.dz[i] = -rot2(psi[i], rate.xy());
+                out.dtwist[i] = -rate.z;
+                out.any = true;
+            }
+        }
+        out
+    }
+
+    /// ∂q_i'/∂β_j (column j) from the precurvature sliding with β_j inside the section: the
+    /// torsion law's derivative along z_j, (EI_i/GJ_i)(w_j dz_j × z_i + δ_ij ū × dz_j).
+    #[inline(always)]
+    pub(crate) fn twist_shift<const N: usize>(&self, l: &Local<N>, shift: &Shift<N>, j: usize) -> [f64; N] {
+        let d = shift.dz[j];
+        let mut out = [0.0; N];
+        for i in 0..N {
+            let mut v = self.weight[j] * (d.x * l.z[i].y - d.y * l.z[i].x);
+            if i == j {
+                v += l.u.x * d.y - l.u.y * d.x;
+            }
+            out[i] = self.ratio[i] * v;
+        }
+        out
+    }
+
+    /// Torsion law q_i' for every tube [rad/m²].
     #[inline(always)]
     pub(crate) fn twist_acceleration<const N: usize>(&self, l: &Local<N>) -> [f64; N] {
         let mut out = [0.0; N];
@@ -137,7 +228,7 @@ impl Section {
         out
     }
 
-    /// ∂ψ_i''/∂ψ_k, `[i][k]` [1/m²].
+    /// ∂q_i'/∂ψ_k, `[i][k]` [1/m²].
     #[inline(always)]
     pub(crate) fn twist_jacobian<const N: usize>(&self, l: &Local<N>) -> [[f64; N]; N] {
         let mut jac = [[0.0; N]; N];
@@ -150,7 +241,7 @@ impl Section {
         jac
     }
 
-    /// Stored elastic energy per unit length for twist rates ψ' [J/m].
+    /// Stored elastic energy per unit length for torsional strains q [J/m].
     #[inline(always)]
     pub(crate) fn energy_density<const N: usize>(&self, l: &Local<N>, dpsi: &[f64]) -> f64 {
         let mut e = 0.0;
@@ -162,20 +253,26 @@ impl Section {
         e
     }
 
-    /// ū for `n` tube angles (run-time count) [1/m].
-    pub fn curvature(&self, psi: &[f64]) -> Vector2<f64> {
-        crate::with_tube_count!(psi.len(), N => self.local::<N>(psi).u)
+    /// ū at arc length `s` \[m\] for `n` tube angles (run-time count) [1/m].
+    pub fn curvature(&self, s: f64, psi: &[f64]) -> Vector2<f64> {
+        crate::with_tube_count!(psi.len(), N => self.local::<N>(s, psi).u)
     }
 
-    /// Energy density for `n` tube angles and twist rates (run-time count) [J/m].
-    pub fn energy(&self, psi: &[f64], dpsi: &[f64]) -> f64 {
-        crate::with_tube_count!(psi.len(), N => self.energy_density(&self.local::<N>(psi), dpsi))
+    /// Energy density at arc length `s` for `n` tube angles and torsional strains (run-time
+    /// count) [J/m].
+    pub fn energy(&self, s: f64, psi: &[f64], strain: &[f64]) -> f64 {
+        crate::with_tube_count!(psi.len(), N => self.energy_density(&self.local::<N>(s, psi), strain))
+    }
+
+    /// Some tube's precurvature varies along this section.
+    pub fn is_varying(&self) -> bool {
+        self.varying.iter().any(Option::is_some)
     }
 }
 
-/// The sections of every segment of a layout.
-pub fn sections(robot: &Robot, layout: &Layout) -> Vec<Section> {
-    layout.segments.iter().map(|s| Section::new(robot, s)).collect()
+/// The sections of every segment of a layout for actuators at `beta` \[m\].
+pub fn sections(robot: &Robot, beta: &[f64], layout: &Layout) -> Vec<Section> {
+    layout.segments.iter().map(|s| Section::new(robot, beta, s)).collect()
 }
 
 /// Energy stored in the straight transmissions behind the plate [J]: Σ ½ GJ_i ψ_i'(0)² (−β_i).

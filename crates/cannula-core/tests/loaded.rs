@@ -5,7 +5,7 @@
 //! evaluated from the shape alone (its first variation vanishes; its Hessian decides
 //! stability).
 
-use cannula_core::catalogue::{cross_check, nitinol, paper, three_tube};
+use cannula_core::catalogue::{cross_check, nitinol, paper, real_tubes, three_tube};
 use cannula_core::models::bending_torsion::{SearchRange, ShootingSolver};
 use cannula_core::models::loaded::{LoadedEquilibrium, LoadedInput, LoadedSolver, LoadedStart, LoadedSweeper, Loads};
 use cannula_core::section::Section;
@@ -189,11 +189,27 @@ fn tip_jacobian_and_compliance_match_central_differences() {
     // starts exactly at the plate, the β derivative is one-sided).
     let (robot, cfg) = three_tube();
     let cfg = Configuration { beta: vec![-0.095, -0.128, -0.153], ..cfg };
+    sensitivities_match_central_differences(&robot, &cfg);
+}
+
+#[test]
+fn tip_jacobian_and_compliance_match_central_differences_for_real_tubes() {
+    // A helical outer tube, a middle tube with smoothed ends, an inner tube whose curvature
+    // follows a cubic table: the β columns carry the precurvature sliding inside sections.
+    let (robot, cfg) = real_tubes();
+    sensitivities_match_central_differences(&robot, &cfg);
+}
+
+/// ∂pose/∂α, ∂pose/∂β and the compliance of a loaded solve against central differences of
+/// whole solves.
+fn sensitivities_match_central_differences(robot: &Robot, cfg: &Configuration) {
+    let (robot, cfg) = (robot.clone(), cfg.clone());
     let loads = mixed_loads(&robot, 1.0);
     let eq = loaded(&robot, &cfg, &loads);
     let s = &eq.sensitivity;
     for i in 0..3 {
-        let fd = central(&robot, &eq, 1e-5, &|h| {
+        // 1e-4 rad: the tip angles converge to ~1e-11 rad, which smaller steps would amplify.
+        let fd = central(&robot, &eq, 1e-4, &|h| {
             let mut c = cfg.clone();
             c.alpha[i] += h;
             (c, loads.clone())
@@ -253,7 +269,7 @@ fn potential(
     dpsi: &dyn Fn(usize, f64) -> (f64, f64),
 ) -> f64 {
     let layout = cfg.layout(robot);
-    let sections: Vec<Section> = layout.segments.iter().map(|g| Section::new(robot, g)).collect();
+    let sections: Vec<Section> = layout.segments.iter().map(|g| Section::new(robot, &cfg.beta, g)).collect();
     let sh = &eq.equilibrium.shape;
     let n = robot.len();
     let mut total = 0.0;

@@ -94,14 +94,14 @@ fn energy_with(robot: &Robot, cfg: &Configuration, e: &Equilibrium, delta: &dyn 
         }
     }
     let sh = &e.shape;
-    let mechs: Vec<Section> = layout.segments.iter().map(|g| Section::new(robot, g)).collect();
+    let mechs: Vec<Section> = layout.segments.iter().map(|g| Section::new(robot, &cfg.beta, g)).collect();
     let integrand = |k: usize, mech: &Section| -> f64 {
         let s = sh.s[k];
         let psi: Vec<f64> =
             (0..n).map(|i| sh.psi[i][k] + if s < layout.tips[i] { delta(i, s).0 } else { 0.0 }).collect();
         let dpsi: Vec<f64> =
             (0..n).map(|i| sh.dpsi[i][k] + if s < layout.tips[i] { delta(i, s).1 } else { 0.0 }).collect();
-        mech.energy(&psi, &dpsi)
+        mech.energy(s, &psi, &dpsi)
     };
     // Trapezoid on each step, with the constants of the segment that holds the step.
     for k in 1..sh.s.len() {

@@ -186,7 +186,7 @@ impl BatchSolver {
         let prob = Problem::new(robot, cfg)?;
         let (guess, first) = match &prev {
             Some((pcfg, lin)) => (lin.predict(pcfg, cfg), Continuity::Continued),
-            None => (rigid_guess(cfg), Continuity::Started),
+            None => (rigid_guess(robot, cfg), Continuity::Started),
         };
         let attempt = self.solve_at(&prob, &guess, first);
         let s = &attempt.solution;

@@ -1,25 +1,31 @@
-//! Bending-only model: infinitely stiff in torsion, so ψ_i(s) = α_i everywhere and the
-//! curvature is piecewise constant (the paper's baseline, its ref. \[6\] without torsion).
+//! Bending-only model: infinitely stiff in torsion, so each tube keeps its built-in twist,
+//! ψ_i(s) = α_i + ∫ u*_iz (= α_i for planar tubes), and the curvature is piecewise constant
+//! for arcs (the paper's baseline, its ref. \[6\] without torsion).
 
 use super::{Method, ModelKind};
 use crate::backbone::integrate_shape;
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::error::Result;
-use crate::robot::{Configuration, Robot};
+use crate::robot::{Configuration, Profile, Robot};
 
 /// The single bending-only equilibrium, shape sampled at `max_step` \[m\].
 pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64) -> Result<Equilibrium> {
     cfg.validate(robot)?;
     let layout = cfg.layout(robot);
-    let twist = |_: usize, _: f64, psi: &mut [f64], dpsi: &mut [f64]| {
-        psi.copy_from_slice(&cfg.alpha);
+    let free = free_twists(robot);
+    let twist = |_: usize, s: f64, psi: &mut [f64], dpsi: &mut [f64]| {
+        for i in 0..psi.len() {
+            psi[i] = cfg.alpha[i] + free[i].as_ref().map_or(0.0, |p| p.free_twist(s - cfg.beta[i]));
+        }
         dpsi.iter_mut().for_each(|d| *d = 0.0);
     };
     let (shape, energy) = integrate_shape(robot, cfg, &layout, max_step, &twist);
     Ok(Equilibrium {
         model: ModelKind::BendingOnly,
         method: Method::Explicit,
-        tip_angles: cfg.alpha.clone(),
+        tip_angles: (0..robot.len())
+            .map(|i| cfg.alpha[i] + free[i].as_ref().map_or(0.0, |p| p.free_twist(robot.tubes()[i].length())))
+            .collect(),
         base_twist_rate: vec![0.0; robot.len()],
         shape,
         energy,
@@ -28,4 +34,9 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64) -> Result<Equili
         dalpha_dtip: Vec::new(),
         dalpha_dbeta: Vec::new(),
     })
+}
+
+/// The profiles of the tubes with a torsional precurvature somewhere (their free twist is not 0).
+pub(crate) fn free_twists(robot: &Robot) -> Vec<Option<Profile>> {
+    robot.tubes().iter().map(|t| (!t.is_plain_arc()).then(|| t.profile())).collect()
 }

@@ -44,9 +44,11 @@ impl SolveOptions {
         ShootingSolver { max_step: self.max_step, ..self.solver }
     }
 
-    /// The bending-and-torsion model of this robot is solved by the two-tube closed form.
+    /// The bending-and-torsion model of this robot is solved by the two-tube closed form: two
+    /// tubes, both planar arcs with sharp ends (the closed form holds only for constant curvature
+    /// on one overlap; other robots are shot numerically).
     pub fn uses_closed_form(&self, robot: &Robot) -> bool {
-        robot.len() == 2 && self.closed_form
+        robot.len() == 2 && self.closed_form && robot.tubes().iter().all(|t| t.is_plain_arc())
     }
 }
 
@@ -153,7 +155,7 @@ pub fn solve(
                 failed_starts = failed;
                 if eqs.is_empty() {
                     // Report the unconverged attempt rather than nothing.
-                    vec![solver.solve_from(&prob, &rigid_guess(cfg))]
+                    vec![solver.solve_from(&prob, &rigid_guess(robot, cfg))]
                 } else {
                     eqs
                 }

@@ -1,10 +1,13 @@
 //! The piecewise layout of tube sections along the backbone: where each tube is present and
-//! curved, and its precurvature there.
+//! curved, and its precurvature there. Every breakpoint of a tube's precurvature (its curve's
+//! start, the ends of smoothed windows, a table's knots) is a segment boundary, so the
+//! integrators never step across a kink.
 
 use super::configuration::Configuration;
+use super::precurvature::Profile;
 use super::robot::Robot;
 use crate::tolerance::LENGTH_EPS;
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 
 /// One stretch of backbone on which the set of present and of curved tubes is constant.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,9 +20,15 @@ pub struct Segment {
     pub present: Vec<bool>,
     /// Tube i is in its curved part here (implies present).
     pub curved: Vec<bool>,
-    /// Tube i's precurvature vector in its material frame on this stretch [1/m] (0 where
-    /// straight or absent), from [`crate::Tube::precurvature_at`] at the stretch's midpoint.
+    /// Tube i's bending precurvature (u*_x, u*_y) in its material frame on this stretch [1/m]
+    /// (0 where straight or absent), from [`crate::Tube::precurvature_at`] at the stretch's
+    /// midpoint (where it varies along the stretch, its value there).
     pub precurvature: Vec<Vector2<f64>>,
+    /// Tube i's torsional precurvature u*_z at the midpoint [1/m].
+    pub twist: Vec<f64>,
+    /// Tube i's precurvature varies along this stretch (a table, a smoothed end): the
+    /// integrators evaluate it at every stage instead of using the midpoint value.
+    pub varying: Vec<bool>,
 }
 
 /// The segments of a configuration, from s = 0 to the distal tip of the longest tube.
@@ -47,12 +56,15 @@ impl Layout {
     /// Splits the backbone of a validated configuration into segments of constant tube sets.
     pub fn new(robot: &Robot, cfg: &Configuration) -> Layout {
         let n = robot.len();
-        let tips: Vec<f64> = (0..n).map(|i| cfg.beta[i] + robot.tubes()[i].length()).collect();
-        let curve_starts: Vec<f64> = (0..n).map(|i| cfg.beta[i] + robot.tubes()[i].straight_length).collect();
+        let tubes = robot.tubes();
+        let tips: Vec<f64> = (0..n).map(|i| cfg.beta[i] + tubes[i].length()).collect();
+        let curve_starts: Vec<f64> = (0..n).map(|i| cfg.beta[i] + tubes[i].straight_length).collect();
         let end = tips.iter().cloned().fold(0.0, f64::max);
+        let profiles: Vec<Option<Profile>> = tubes.iter().map(|t| (!t.is_plain_arc()).then(|| t.profile())).collect();
         let mut cuts: Vec<f64> = vec![0.0, end];
         for i in 0..n {
-            for &b in &[tips[i], curve_starts[i]] {
+            let extra = profiles[i].iter().flat_map(|p| p.breakpoints()).map(|b| cfg.beta[i] + b);
+            for b in [tips[i], curve_starts[i]].into_iter().chain(extra) {
                 if b > 0.0 && b < end {
                     cuts.push(b);
                 }
@@ -64,13 +76,25 @@ impl Layout {
         for w in cuts.windows(2) {
             let mid = 0.5 * (w[0] + w[1]);
             let present: Vec<bool> = (0..n).map(|i| mid < tips[i]).collect();
-            let precurvature: Vec<Vector2<f64>> = (0..n)
-                .map(
-                    |i| if present[i] { robot.tubes()[i].precurvature_at(mid - cfg.beta[i]) } else { Vector2::zeros() },
-                )
+            let value: Vec<Vector3<f64>> = (0..n)
+                .map(|i| if present[i] { tubes[i].precurvature_at(mid - cfg.beta[i]) } else { Vector3::zeros() })
                 .collect();
-            let curved = precurvature.iter().map(|k| *k != Vector2::zeros()).collect();
-            segments.push(Segment { s0: w[0], s1: w[1], present, curved, precurvature });
+            let varying: Vec<bool> = (0..n)
+                .map(|i| {
+                    present[i]
+                        && profiles[i].as_ref().is_some_and(|p| !p.uniform_on(w[0] - cfg.beta[i], w[1] - cfg.beta[i]))
+                })
+                .collect();
+            let curved = (0..n).map(|i| varying[i] || value[i] != Vector3::zeros()).collect();
+            segments.push(Segment {
+                s0: w[0],
+                s1: w[1],
+                present,
+                curved,
+                precurvature: value.iter().map(|v| v.xy()).collect(),
+                twist: value.iter().map(|v| v.z).collect(),
+                varying,
+            });
         }
         Layout { segments, tips, curve_starts }
     }

@@ -3,11 +3,14 @@
 
 mod configuration;
 mod layout;
+mod precurvature;
 #[allow(clippy::module_inception)]
 mod robot;
 mod tube;
 
 pub use configuration::Configuration;
 pub use layout::{Layout, Segment};
+pub(crate) use precurvature::GAUSS4;
+pub use precurvature::{CurvatureTable, Curve, Interpolation, Profile, TableError};
 pub use robot::{Robot, MAX_TUBES};
 pub use tube::{Geometry, Material, Tube};

@@ -1,14 +1,18 @@
 //! One precurved tube and the material it is made of. SI units: metres, pascals, N·m².
 
+use super::precurvature::{Curve, Profile};
 use crate::error::{Error, Field, Result, TubeQuantity};
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 
-/// One precurved superelastic tube: a straight part followed by a circular arc.
+/// One precurved superelastic tube: a straight part followed by a curved part.
 ///
-/// The precurvature vector in the tube's material frame is u* = κ (cos δ, sin δ, 0) with
-/// κ = `precurvature` and δ = `precurvature_angle`. δ = 0 is the convention of the seed paper
-/// and `model.md` (curvature about the material x axis, so at α = 0 the tube bends towards −y);
-/// δ = π/2 is the Dupont-lab convention (u* = (0, κ, 0), bends towards +x).
+/// The curved part is by default a circular arc, u* = (κ cos δ, κ sin δ, τ) in the tube's
+/// material frame, with κ = `precurvature`,
+/// δ = `precurvature_angle` and τ = `precurvature_torsion` (0: a planar arc; ≠ 0: a helix).
+/// δ = 0 is the convention of the seed paper and `model.md` (curvature about the material x
+/// axis, so at α = 0 the tube bends towards −y); δ = π/2 is the Dupont-lab convention
+/// (u* = (0, κ, 0), bends towards +x). `curve` may instead hold a table of u* along the curve,
+/// and `onset_width` smooths both ends of the curve (see [`Profile`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tube {
     /// Name used in outputs.
@@ -25,6 +29,13 @@ pub struct Tube {
     pub precurvature: f64,
     /// Direction δ of the precurvature in the material frame \[rad\].
     pub precurvature_angle: f64,
+    /// Torsional precurvature u*_z of an arc [1/m] (rad/m of built-in twist; 0 for a planar arc).
+    pub precurvature_torsion: f64,
+    /// The curved part: an arc (default) or a table of u* along it.
+    pub curve: Curve,
+    /// Width of the smoothed ends of the curve \[m\] (0: off, the curvature switches on and off
+    /// sharply).
+    pub onset_width: f64,
     /// Bending stiffness EI [N·m²].
     pub bending_stiffness: f64,
     /// Torsional stiffness GJ [N·m²].
@@ -92,6 +103,9 @@ impl Tube {
             curved_length,
             precurvature,
             precurvature_angle: 0.0,
+            precurvature_torsion: 0.0,
+            curve: Curve::Arc,
+            onset_width: 0.0,
             bending_stiffness: material.youngs_modulus * i,
             torsional_stiffness: g * 2.0 * i,
         }
@@ -108,15 +122,44 @@ impl Tube {
         Vector2::new(self.precurvature * c, self.precurvature * s)
     }
 
-    /// Precurvature vector in the material frame at arc length σ from the tube's proximal end
-    /// [1/m]: 0 on the straight part, u* = κ (cos δ, sin δ) on the curved part. Everything in the
-    /// core asks the tube through this function (per section, at the section's midpoint), so a
-    /// precurvature that varies along the tube changes this function and the section layout only.
-    pub fn precurvature_at(&self, sigma: f64) -> Vector2<f64> {
-        if sigma > self.straight_length && self.precurvature != 0.0 {
-            self.precurvature_vector()
-        } else {
-            Vector2::zeros()
+    /// The tube's precurvature along its length, as the integrators evaluate it.
+    pub fn profile(&self) -> Profile {
+        let k = self.precurvature_vector();
+        let table = match &self.curve {
+            Curve::Arc => None,
+            Curve::Table(t) => Some(t.clone()),
+        };
+        let twisted = match &table {
+            None => self.precurvature_torsion != 0.0,
+            Some(t) => t.values().iter().any(|v| v.z != 0.0),
+        };
+        Profile {
+            start: self.straight_length,
+            end: self.length(),
+            arc: Vector3::new(k.x, k.y, self.precurvature_torsion),
+            table,
+            width: self.onset_width,
+            twisted,
+        }
+    }
+
+    /// Precurvature u* = (u*_x, u*_y, u*_z) in the material frame at arc length σ from the
+    /// tube's proximal end [1/m]: 0 on the straight part.
+    pub fn precurvature_at(&self, sigma: f64) -> Vector3<f64> {
+        self.profile().at(sigma).0
+    }
+
+    /// A planar circular arc with sharp ends: the tube the two-tube closed form, the
+    /// snap-free design test and the paper's models assume.
+    pub fn is_plain_arc(&self) -> bool {
+        self.curve == Curve::Arc && self.precurvature_torsion == 0.0 && self.onset_width == 0.0
+    }
+
+    /// The largest bending precurvature |(u*_x, u*_y)| along the tube [1/m].
+    pub fn max_precurvature(&self) -> f64 {
+        match &self.curve {
+            Curve::Arc => self.precurvature.abs(),
+            Curve::Table(t) => t.values().iter().map(|v| v.xy().norm()).fold(0.0, f64::max),
         }
     }
 
@@ -138,6 +181,8 @@ impl Tube {
             (CurvedLength, self.curved_length),
             (Precurvature, self.precurvature),
             (PrecurvatureAngle, self.precurvature_angle),
+            (PrecurvatureTorsion, self.precurvature_torsion),
+            (OnsetWidth, self.onset_width),
             (BendingStiffness, self.bending_stiffness),
             (TorsionalStiffness, self.torsional_stiffness),
         ] {
@@ -153,6 +198,22 @@ impl Tube {
         check(StraightLength, self.straight_length, self.straight_length >= 0.0, "must not be negative")?;
         check(CurvedLength, self.curved_length, self.curved_length >= 0.0, "must not be negative")?;
         check(Length, self.length(), self.length() > 0.0, "straight + curved length must be positive")?;
+        check(OnsetWidth, self.onset_width, self.onset_width >= 0.0, "must not be negative")?;
+        check(
+            OnsetWidth,
+            self.onset_width,
+            2.0 * self.onset_width <= self.curved_length,
+            "is wider than half the curve: the rising and falling ends would overlap",
+        )?;
+        if let Curve::Table(t) = &self.curve {
+            let last = *t.knots().last().unwrap_or(&0.0);
+            check(
+                CurvatureTable,
+                last,
+                last <= self.curved_length * (1.0 + 1e-12),
+                "is a knot beyond the tube's curved part",
+            )?;
+        }
         check(BendingStiffness, self.bending_stiffness, self.bending_stiffness > 0.0, "must be positive")?;
         check(TorsionalStiffness, self.torsional_stiffness, self.torsional_stiffness > 0.0, "must be positive")?;
         Ok(())

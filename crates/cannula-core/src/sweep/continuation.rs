@@ -165,7 +165,7 @@ impl Continuation {
     pub fn start(&self, robot: &Robot, cfg: &Configuration) -> Result<Equilibrium> {
         let prob = Problem::new(robot, cfg)?;
         let rigid = Follower { branch_jump: f64::INFINITY, ..self.follower() };
-        if let Followed::Continued(eq) = rigid.correct(&prob, &rigid_guess(cfg)) {
+        if let Followed::Continued(eq) = rigid.correct(&prob, &rigid_guess(robot, cfg)) {
             return Ok(eq);
         }
         let (eqs, _) = self.solver.equilibria(&prob, &self.search);

@@ -106,6 +106,15 @@ impl<'a> ClosedForm<'a> {
                 reason: format!("needs exactly two tubes, robot has {}", robot.len()),
             });
         }
+        if let Some(t) = robot.tubes().iter().find(|t| !t.is_plain_arc()) {
+            return Err(Error::NotApplicable {
+                model: "closed form",
+                reason: format!(
+                    "holds only for planar arcs of constant curvature; tube {} has a torsional precurvature, a curvature table or smoothed ends",
+                    t.name
+                ),
+            });
+        }
         cfg.validate(robot)?;
         let layout = cfg.layout(robot);
         let t = robot.tubes();

@@ -198,7 +198,7 @@ impl ClosedForm<'_> {
         let mut field = (1.0f64, 0.0f64, 1.0f64); // J(0), J'(0), min J
         let mut dth_tip = 0.0;
         for seg in &layout.segments {
-            let sec = Section::new(robot, seg);
+            let sec = Section::new(robot, &cfg.beta, seg);
             let d = seg.s1 - seg.s0;
             let is_link =
                 l > 0.0 && seg.s0 >= sa - 1e-12 && seg.s1 <= sa + l + 1e-12 && sec.ratio[0] > 0.0 && sec.ratio[1] > 0.0;
@@ -214,7 +214,7 @@ impl ClosedForm<'_> {
                 continue;
             }
             let (psi, dpsi) = twist(seg.s0);
-            energy += sec.energy(&psi, &dpsi) * d;
+            energy += sec.energy(seg.s0, &psi, &dpsi) * d;
             let curved =
                 (0..2).find(|&i| sec.ratio[i] > 0.0 || (sec.present[i] && sec.precurvature[i] != Vector2::zeros()));
             match curved {

@@ -2,12 +2,18 @@
 //! predictor from a neighbouring solution, in α and β.
 
 use crate::equilibrium::Equilibrium;
-use crate::robot::Configuration;
+use crate::robot::{Configuration, Robot};
 use nalgebra::{DMatrix, DVector};
 
-/// Tip-angle guess from the torsionally rigid limit (ψ_tip = α).
-pub fn rigid_guess(cfg: &Configuration) -> Vec<f64> {
-    cfg.alpha.clone()
+/// Tip-angle guess from the torsionally rigid limit: ψ_tip = α plus each tube's built-in twist
+/// ∫ u*_z along it (0 for planar tubes).
+pub fn rigid_guess(robot: &Robot, cfg: &Configuration) -> Vec<f64> {
+    robot
+        .tubes()
+        .iter()
+        .zip(&cfg.alpha)
+        .map(|(t, a)| if t.is_plain_arc() { *a } else { a + t.profile().free_twist(t.length()) })
+        .collect()
 }
 
 /// A solution's first-order dependence on the actuators: α(ψ_tip, β) near its tip angles.

@@ -45,11 +45,11 @@ impl Default for SearchRange {
 /// straight length up to the curve.
 pub fn twist_bound(robot: &Robot, layout: &Layout, cfg: &Configuration, i: usize) -> f64 {
     let t = &robot.tubes()[i];
-    let kmax = robot.tubes().iter().map(|x| x.precurvature.abs()).fold(0.0, f64::max);
+    let kmax = robot.tubes().iter().map(|x| x.max_precurvature()).fold(0.0, f64::max);
     let start = layout.curve_starts[i].max(0.0);
     let ell = (layout.tips[i] - start).max(0.0);
     let d = start - cfg.beta[i];
-    t.bending_stiffness / t.torsional_stiffness * t.precurvature.abs() * kmax * (0.5 * ell * ell + ell * d)
+    t.bending_stiffness / t.torsional_stiffness * t.max_precurvature() * kmax * (0.5 * ell * ell + ell * d)
 }
 
 impl ShootingSolver {
@@ -105,10 +105,12 @@ impl ShootingSolver {
         };
         let mut candidates: Vec<Vec<f64>> = Vec::new();
         let mut idx = vec![0usize; n.saturating_sub(1)];
+        // Offsets around the torsionally rigid tip angles (α plus any built-in twist).
+        let rigid = super::rigid_guess(prob.robot, cfg);
         loop {
-            let mut guess = vec![cfg.alpha[0]; n];
+            let mut guess = rigid.clone();
             for i in 1..n {
-                guess[i] = cfg.alpha[0] + (cfg.alpha[i] - cfg.alpha[0]) + axes[i - 1][idx[i - 1]];
+                guess[i] = rigid[0] + (rigid[i] - rigid[0]) + axes[i - 1][idx[i - 1]];
             }
             let (x, conv, _) = search.newton_shots(prob, &guess, super::shooting::Pass::Newton, &candidates);
             if candidates.iter().any(|k| max_abs_diff(k, &x) < NEAR_CANDIDATE) {

@@ -1,8 +1,8 @@
 //! Integration from the tips (`model.md`, "integrate from the tips"): given every tube's angle at
-//! its own tip (ψ_i' = 0 there: no torque at a free end), integrate the torsion equations towards
-//! the plate on a grid with a node at every section boundary (Butcher's RK6 by default, RK4 on
-//! request), and read the actuator angles α_i = ψ_i(0) + β_i ψ_i'(0) off the straight
-//! transmissions.
+//! its own tip (torsional strain q_i = ψ_i' − u*_iz = 0 there: no torque at a free end),
+//! integrate the torsion equations towards the plate on a grid with a node at every section
+//! boundary (Butcher's RK6 by default, RK4 on request), and read the actuator angles
+//! α_i = ψ_i(0) + β_i ψ_i'(0) off the straight transmissions (where ψ' = q).
 //!
 //! The variational equations V' = ∂ψ'/∂ψ_tip ride along, so the Jacobian ∂α/∂ψ_tip is exact for
 //! the discretisation. The passes ([`Pass`]): Newton's (twist and V only); the tip pass, which
@@ -11,11 +11,13 @@
 //! actuators) and, unless it is [`Pass::Tip`], ∂α/∂β; and the shape pass, which also records
 //! every node.
 //!
-//! ∂α/∂β at fixed tip angles: moving actuator j by δβ_j moves tube j's tip and curve start by
-//! δβ_j. Integrating towards the plate, a boundary at s_b moved distally changes the state there
-//! by δβ_j (f_above − f_moved) (the right-hand side of the section above minus the one that holds
-//! there after the move); the fundamental matrix Φ = [[V, W], [V', W']] from the tip carries it to
-//! the plate: δy(0) = Φ(0) Φ(s_b)⁻¹ δy(s_b). With ∂α/∂ψ_tip this is the predictor's β column.
+//! ∂α/∂β at fixed tip angles: moving actuator j by δβ_j slides tube j's whole precurvature
+//! profile (tip, curve start, table) by δβ_j. Its columns (W, W') = ∂(ψ, q)/∂β_j ride along
+//! from 0 at the tip: a section boundary of tube j at s_b adds the jump δβ_j (f_above − f_moved)
+//! there (the right-hand side of the section above minus the one that holds there after the
+//! move), and where tube j's precurvature varies inside a section the variational equations
+//! gain the forcing ∂f/∂β_j = −∂f/∂σ_j. With ∂α/∂ψ_tip this is the predictor's β column and the
+//! loaded model's β sensitivities use the same construction.
 
 use super::state::{StateLayout, STATE_MAX};
 use crate::backbone::frame_rates;
@@ -27,7 +29,7 @@ use crate::robot::{Segment, MAX_TUBES};
 use crate::section::{transmission_energy, Section};
 use crate::shape::{Offsets, Shape};
 use crate::tolerance::LENGTH_EPS;
-use nalgebra::{DMatrix, DVector, Matrix3, Vector2, Vector3};
+use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 
 /// The integrator of the shooting solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -143,10 +145,6 @@ impl Shot {
 /// ends at it; segment 0 for s = 0).
 type Recorded = (f64, Vec<f64>, usize);
 
-/// A section boundary moved by an actuator: tube, Φ(s_b) (2n×2n) and the state jump δy(s_b)
-/// per unit δβ (2n).
-type MovedBoundary = (usize, DMatrix<f64>, DVector<f64>);
-
 /// The torsion equations with their variational equations on one section, tip → base.
 struct Backward<'a, const N: usize, const FRAME: bool, const RECORD: bool, const BETA: bool> {
     section: &'a Section,
@@ -175,13 +173,15 @@ impl<const N: usize, const FRAME: bool, const RECORD: bool, const BETA: bool> Sy
     for Backward<'_, N, FRAME, RECORD, BETA>
 {
     #[inline(always)]
-    fn rhs(&mut self, _s: f64, y: &[f64; STATE_MAX], dy: &mut [f64; STATE_MAX]) {
+    fn rhs(&mut self, s: f64, y: &[f64; STATE_MAX], dy: &mut [f64; STATE_MAX]) {
         let StateLayout { dpsi: idp, v: iv, dv: idv, energy: ie, w: iw, dw: idw, r: ir, p: ipos } = self.at;
         let sec = self.section;
-        let l = sec.local::<N>(&y[..N]);
+        let l = sec.local::<N>(s, &y[..N]);
         let acc = sec.twist_acceleration(&l);
         let jac = sec.twist_jacobian(&l);
-        dy[..N].copy_from_slice(&y[idp..idp + N]);
+        for i in 0..N {
+            dy[i] = y[idp + i] + l.twist[i];
+        }
         dy[idp..idp + N].copy_from_slice(&acc);
         dy[iv..iv + N * N].copy_from_slice(&y[idv..idv + N * N]);
         times::<N>(&jac, y, iv, dy, idv);
@@ -192,6 +192,18 @@ impl<const N: usize, const FRAME: bool, const RECORD: bool, const BETA: bool> Sy
         if BETA {
             dy[iw..iw + N * N].copy_from_slice(&y[idw..idw + N * N]);
             times::<N>(&jac, y, iw, dy, idw);
+            let shift = sec.shift::<N>(s, &y[..N]);
+            if shift.any {
+                for j in 0..N {
+                    if sec.varying[j].is_some() {
+                        let f = sec.twist_shift(&l, &shift, j);
+                        dy[iw + j * N + j] += shift.dtwist[j];
+                        for i in 0..N {
+                            dy[idw + i * N + j] += f[i];
+                        }
+                    }
+                }
+            }
         }
     }
 
@@ -243,12 +255,10 @@ impl ShootingSolver {
         y[..N].copy_from_slice(&tips[..N]);
         for i in 0..N {
             y[iv + i * N + i] = 1.0;
-            y[at.dw + i * N + i] = 1.0;
         }
         (y[ir], y[ir + 4], y[ir + 8]) = (1.0, 1.0, 1.0);
         let mut nodes: Vec<Recorded> = Vec::new();
         let mut min_det = if FRAME { det_small(N, &y[iv..iv + nv]) } else { f64::NAN };
-        let mut moved: Vec<MovedBoundary> = Vec::new();
         let last = prob.layout.segments.len() - 1;
         if RECORD {
             nodes.reserve(2 + (prob.layout.length() / self.max_step) as usize + prob.layout.segments.len());
@@ -258,7 +268,7 @@ impl ShootingSolver {
         for (k, seg) in prob.layout.segments.iter().enumerate().rev() {
             if BETA {
                 let above = (k < last).then_some(k + 1);
-                record_moved_boundaries::<N>(prob, (above, Some(k)), seg.s1, &y, at, &mut moved);
+                add_boundary_jumps::<N>(prob, (above, Some(k)), seg.s1, &mut y, at);
             }
             let steps = steps_for(seg.s0, seg.s1, self.max_step);
             let mut sys = Backward::<N, FRAME, RECORD, BETA> {
@@ -272,7 +282,7 @@ impl ShootingSolver {
             rk.integrate(&mut y, at.dim(FRAME, BETA), (seg.s1, seg.s0), steps, &mut sys);
         }
         if BETA {
-            record_moved_boundaries::<N>(prob, (Some(0), None), 0.0, &y, at, &mut moved);
+            add_boundary_jumps::<N>(prob, (Some(0), None), 0.0, &mut y, at);
         }
         let cfg = prob.cfg;
         let alpha: Vec<f64> = (0..N).map(|i| y[i] + cfg.beta[i] * y[idp + i]).collect();
@@ -295,7 +305,7 @@ impl ShootingSolver {
             let p0 = Vector3::from_column_slice(&y[ipos..ipos + 3]);
             tip = Some(TipPose { position: -(r0 * p0), frame: r0 });
             if BETA {
-                dalpha_dbeta = Some(beta_columns::<N>(prob, &y, at, &moved));
+                dalpha_dbeta = Some(beta_columns::<N>(prob, &y, at));
             }
         }
         let shape = RECORD.then(|| assemble_shape(prob, &nodes, at));
@@ -303,33 +313,30 @@ impl ShootingSolver {
     }
 }
 
-/// The fundamental matrix [[V, W], [V', W']] of the twist equations in state `y`.
-fn fundamental<const N: usize>(y: &[f64; STATE_MAX], at: StateLayout) -> DMatrix<f64> {
-    DMatrix::from_fn(2 * N, 2 * N, |r, c| {
-        let (block, i, j) = match (r < N, c < N) {
-            (true, true) => (at.v, r, c),
-            (true, false) => (at.w, r, c - N),
-            (false, true) => (at.dv, r - N, c),
-            (false, false) => (at.dw, r - N, c - N),
-        };
-        y[block + i * N + j]
-    })
-}
-
 /// At the boundary s_b between segments `above` and `below` (`None`: beyond the distal tip, or
-/// the straight transmissions behind the plate), in state `y`, records every tube whose tip or
-/// curve start lies there: Φ(s_b) and the jump δy(s_b) per unit δβ (only ψ'' changes: ψ' is
-/// continuous). A boundary exactly at the plate moves only distally: one-sided derivative.
-fn record_moved_boundaries<const N: usize>(
+/// the straight transmissions behind the plate), in state `y`, adds to tube j's β columns
+/// (W, W') the jump f_above − f_moved per unit δβ_j for every tube j whose tip or curve start
+/// lies there (its other breakpoints keep u* continuous: no jump). A boundary exactly at the
+/// plate moves only distally: one-sided derivative.
+fn add_boundary_jumps<const N: usize>(
     prob: &Problem,
     (above, below): (Option<usize>, Option<usize>),
     s_b: f64,
-    y: &[f64; STATE_MAX],
+    y: &mut [f64; STATE_MAX],
     at: StateLayout,
-    moved: &mut Vec<MovedBoundary>,
 ) {
     let layout = &prob.layout;
     let at_boundary = |b: f64| (b - s_b).abs() <= LENGTH_EPS;
+    // ψ' and q' of a section at s_b (none above the distal tip).
+    let rates = |sec: Option<&Section>, y: &[f64; STATE_MAX]| -> ([f64; N], [f64; N]) {
+        let Some(sec) = sec else { return ([0.0; N], [0.0; N]) };
+        let l = sec.local::<N>(s_b, &y[..N]);
+        let mut dpsi = [0.0; N];
+        for i in 0..N {
+            dpsi[i] = y[at.dpsi + i] + l.twist[i];
+        }
+        (dpsi, sec.twist_acceleration(&l))
+    };
     for j in 0..N {
         if !(at_boundary(layout.tips[j]) || at_boundary(layout.curve_starts[j])) {
             continue;
@@ -344,48 +351,38 @@ fn record_moved_boundaries<const N: usize>(
                 present: vec![false; N],
                 curved: vec![false; N],
                 precurvature: vec![Vector2::zeros(); N],
+                twist: vec![0.0; N],
+                varying: vec![false; N],
             },
         };
         match below {
             Some(k) => {
                 let b = &layout.segments[k];
-                (seg.present[j], seg.curved[j], seg.precurvature[j]) = (b.present[j], b.curved[j], b.precurvature[j]);
+                (seg.present[j], seg.curved[j], seg.precurvature[j], seg.twist[j], seg.varying[j]) =
+                    (b.present[j], b.curved[j], b.precurvature[j], b.twist[j], b.varying[j]);
             }
-            None => (seg.present[j], seg.curved[j], seg.precurvature[j]) = (true, false, Vector2::zeros()),
+            None => {
+                (seg.present[j], seg.curved[j], seg.precurvature[j], seg.twist[j], seg.varying[j]) =
+                    (true, false, Vector2::zeros(), 0.0, false)
+            }
         }
-        let after = Section::new(prob.robot, &seg);
-        let acc_moved = after.twist_acceleration(&after.local::<N>(&y[..N]));
-        let acc_above = match above {
-            Some(k) => {
-                let sec = &prob.sections[k];
-                sec.twist_acceleration(&sec.local::<N>(&y[..N]))
-            }
-            None => [0.0; N],
-        };
-        let jump = DVector::from_fn(2 * N, |r, _| if r < N { 0.0 } else { acc_above[r - N] - acc_moved[r - N] });
-        moved.push((j, fundamental::<N>(y, at), jump));
+        let after = Section::new(prob.robot, &prob.cfg.beta, &seg);
+        let (psi_moved, q_moved) = rates(Some(&after), y);
+        let (psi_above, q_above) = rates(above.map(|k| &prob.sections[k]), y);
+        for i in 0..N {
+            y[at.w + i * N + j] += psi_above[i] - psi_moved[i];
+            y[at.dw + i * N + j] += q_above[i] - q_moved[i];
+        }
     }
 }
 
-/// ∂α/∂β at fixed tip angles from the boundaries moved by each actuator and the explicit
-/// β_i ψ_i'(0) of the transmissions.
-fn beta_columns<const N: usize>(
-    prob: &Problem,
-    y: &[f64; STATE_MAX],
-    at: StateLayout,
-    moved: &[MovedBoundary],
-) -> DMatrix<f64> {
+/// ∂α/∂β at fixed tip angles: α_i = ψ_i(0) + β_i q_i(0), so W + β W' and the explicit q_i(0).
+fn beta_columns<const N: usize>(prob: &Problem, y: &[f64; STATE_MAX], at: StateLayout) -> DMatrix<f64> {
     let beta = &prob.cfg.beta;
-    let phi0 = fundamental::<N>(y, at);
-    let mut d = DMatrix::from_fn(N, N, |i, j| if i == j { y[at.dpsi + i] } else { 0.0 });
-    for (j, phi_b, jump) in moved {
-        let Some(x) = phi_b.clone().lu().solve(jump) else { continue };
-        let dy0 = &phi0 * x;
-        for i in 0..N {
-            d[(i, *j)] += dy0[i] + beta[i] * dy0[N + i];
-        }
-    }
-    d
+    DMatrix::from_fn(N, N, |i, j| {
+        let explicit = if i == j { y[at.dpsi + i] } else { 0.0 };
+        y[at.w + i * N + j] + beta[i] * y[at.dw + i * N + j] + explicit
+    })
 }
 
 /// The shape from nodes recorded tip → base, re-based so that R(0) = I and p(0) = 0.
@@ -395,7 +392,7 @@ fn assemble_shape(prob: &Problem, nodes: &[Recorded], at: StateLayout) -> Shape 
     let to_plate = Matrix3::from_column_slice(&base[at.r..at.r + 9]).transpose();
     let p0 = Vector3::from_column_slice(&base[at.p..at.p + 3]);
     let offsets = Offsets { r: at.r, p: at.p, psi: 0, dpsi: at.dpsi };
-    Shape::from_recorded(&prob.layout, n, nodes, (offsets, to_plate, p0), |_, y, seg| {
-        prob.sections[seg].curvature(&y[..n])
+    Shape::from_recorded(&prob.layout, n, nodes, (offsets, to_plate, p0), |k, y, seg| {
+        prob.sections[seg].curvature(nodes[k].0, &y[..n])
     })
 }

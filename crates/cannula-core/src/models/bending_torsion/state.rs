@@ -5,13 +5,13 @@ use crate::robot::MAX_TUBES;
 /// Largest state: 2n + 4n² + 13 for n = MAX_TUBES.
 pub const STATE_MAX: usize = 2 * MAX_TUBES + 4 * MAX_TUBES * MAX_TUBES + 13;
 
-/// Offsets into the shooting state for n tubes: ψ (n, from 0), ψ' (n), V = ∂ψ/∂ψ(ℓ) (n×n,
-/// row-major), V' (n×n), stored energy (1), R (9, column-major), p (3), W = ∂ψ/∂ψ'(ℓ) (n×n),
-/// W' (n×n). [[V, W], [V', W']] is the fundamental matrix of the twist equations from the distal
-/// tip ℓ; the Newton passes carry only V, V'; W, W' only when ∂α/∂β is wanted.
+/// Offsets into the shooting state for n tubes: ψ (n, from 0), q = ψ' − u*_z (n), V = ∂ψ/∂ψ(ℓ)
+/// (n×n, row-major), V' = ∂q/∂ψ(ℓ) (n×n), stored energy (1), R (9, column-major), p (3),
+/// W = ∂ψ/∂β (n×n), W' = ∂q/∂β (n×n) at fixed tip angles. The Newton passes carry only V, V';
+/// W, W' only when ∂α/∂β is wanted.
 #[derive(Clone, Copy)]
 pub struct StateLayout {
-    /// ψ'.
+    /// q = ψ' − u*_z, the torsional strain.
     pub dpsi: usize,
     /// V.
     pub v: usize,
@@ -19,9 +19,9 @@ pub struct StateLayout {
     pub dv: usize,
     /// Energy.
     pub energy: usize,
-    /// W.
+    /// W = ∂ψ/∂β.
     pub w: usize,
-    /// W'.
+    /// W' = ∂q/∂β.
     pub dw: usize,
     /// R.
     pub r: usize,

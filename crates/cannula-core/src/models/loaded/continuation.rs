@@ -209,7 +209,7 @@ impl LoadedSweeper {
     /// [`Self::equilibria`].
     pub fn start(&self, robot: &Robot, cfg: &Configuration, loads: &Loads) -> Result<LoadedEquilibrium> {
         let prob = Problem::new(robot, cfg)?;
-        let unloaded = self.solver.shooting.solve_from(&prob, &rigid_guess(cfg));
+        let unloaded = self.solver.shooting.solve_from(&prob, &rigid_guess(robot, cfg));
         if unloaded.convergence.converged && unloaded.stability.stable {
             let none = Loads::none(robot.len());
             let le = self.solver.solve_ramped(&prob, loads, (&none, &LoadedStart::from_equilibrium(&unloaded)))?;

@@ -8,17 +8,19 @@
 //! - R' = R û, p' = R e_z, n' = −f(s), m' = −p' × n (no distributed moment);
 //! - ū = (Σ EI)⁻¹ (Rᵀ m)_xy + Σ w_i z_i (bending balance: the section's bending moment is
 //!   Σ EI_i (ū − z_i));
-//! - ψ_i'' = (EI_i/GJ_i)(ū_x z_iy − ū_y z_ix) (each tube's torsion; `section.rs`).
+//! - q_i' = (EI_i/GJ_i)(ū_x z_iy − ū_y z_ix), ψ_i' = q_i + u*_iz (each tube's torsion, q_i its
+//!   torsional strain; `section.rs`).
 //!
-//! The z component of Rᵀ m equals Σ GJ_i ψ_i' on every solution (it is conserved by the
-//! equations), so it is not imposed twice. Tip conditions: n(ℓ) = F, m(ℓ) = M, ψ_i'(tip_i) = 0
-//! at free tips (GJ_i ψ_i' = share of M's axial part at the distal tip). Unknowns: the tip
+//! The z component of Rᵀ m equals Σ GJ_i q_i on every solution (it is conserved by the
+//! equations), so it is not imposed twice. Tip conditions: n(ℓ) = F, m(ℓ) = M, q_i(tip_i) = 0
+//! at free tips (GJ_i q_i = share of M's axial part at the distal tip). Unknowns: the tip
 //! frame R(ℓ) (perturbed as R(ℓ) exp(ŵ), w ∈ ℝ³) and the tip angles ψ_i(tip_i). Residuals at
 //! the plate: R(0) = I (as vee(skew R(0))) and α_i = ψ_i(0) + β_i ψ_i'(0).
 //!
 //! Tangent columns ride along: the Newton directions (w, ψ_tip), and for sensitivities the tip
 //! force F, the tip moment M and each β_j (a β_j shift moves tube j's section ends, which enters
-//! as the jump δy = f_above − f_below of the right-hand side at each moved end). With the shape,
+//! as the jump δy = f_above − f_below of the right-hand side at each moved end, and slides its
+//! precurvature where it varies, the forcing −∂f/∂σ_j inside the section). With the shape,
 //! the pass also records the nodes and the conjugate-point test det D(s), D = ∂(rotation of
 //! B(s), ψ(s))/∂(w, ψ_tip), D(ℓ) = I.
 
@@ -27,7 +29,7 @@ use crate::conjugate::min_behind_the_plate;
 use crate::math::runge_kutta::{steps_for, Butcher6, Classical4, Explicit, System, Tableau};
 use crate::models::bending_torsion::Problem;
 use crate::models::bending_torsion::{Integrator, ShootingSolver};
-use crate::section::{transmission_energy, Local, Section};
+use crate::section::{transmission_energy, Local, Section, Shift};
 use crate::shape::{Offsets, Shape};
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 
@@ -120,15 +122,15 @@ impl LoadedSection {
             .collect()
     }
 
-    /// The backbone right-hand side into `dy[..energy]` (and the energy density if `with_energy`);
-    /// returns z_i and ū.
+    /// The backbone right-hand side at arc length `s` into `dy[..energy]` (and the energy
+    /// density if `with_energy`); returns z_i, ū and u*_iz.
     #[inline(always)]
-    fn rates<const N: usize>(&self, y: &[f64], dy: &mut [f64], with_energy: bool) -> Local<N> {
+    fn rates<const N: usize>(&self, s: f64, y: &[f64], dy: &mut [f64], with_energy: bool) -> Local<N> {
         let at = At::new(N);
         let sec = &self.section;
         let c = [v3(y, R), v3(y, R + 3), v3(y, R + 6)];
         let (nf, m) = (v3(y, NF), v3(y, M));
-        let mut l = sec.local::<N>(&y[PSI..PSI + N]);
+        let mut l = sec.local::<N>(s, &y[PSI..PSI + N]);
         l.u += Vector2::new(c[0].dot(&m), c[1].dot(&m)) * self.inv_ei;
         let u = l.u;
         put(dy, R, -u.y * c[2]);
@@ -137,7 +139,9 @@ impl LoadedSection {
         put(dy, P, c[2]);
         put(dy, NF, -self.force);
         put(dy, M, -c[2].cross(&nf));
-        dy[PSI..PSI + N].copy_from_slice(&y[at.dpsi..at.dpsi + N]);
+        for i in 0..N {
+            dy[PSI + i] = y[at.dpsi + i] + l.twist[i];
+        }
         dy[at.dpsi..at.dpsi + N].copy_from_slice(&sec.twist_acceleration(&l));
         if with_energy {
             dy[at.energy] = sec.energy_density(&l, &y[at.dpsi..at.dpsi + N]);
@@ -145,9 +149,17 @@ impl LoadedSection {
         l
     }
 
-    /// The linearised right-hand side for tangent column at offset `o`.
+    /// The linearised right-hand side for tangent column at offset `o`; `slide = Some((shift, j))`
+    /// adds the forcing of tube j's precurvature sliding with β_j (its β column).
     #[inline(always)]
-    fn tangent_rates<const N: usize>(&self, y: &[f64], l: &Local<N>, o: usize, dy: &mut [f64]) {
+    fn tangent_rates<const N: usize>(
+        &self,
+        y: &[f64],
+        l: &Local<N>,
+        o: usize,
+        dy: &mut [f64],
+        slide: Option<(&Shift<N>, usize)>,
+    ) {
         let at = At::new(N);
         let sec = &self.section;
         let c = [v3(y, R), v3(y, R + 3), v3(y, R + 6)];
@@ -159,6 +171,9 @@ impl LoadedSection {
         for i in 0..N {
             du += sec.weight[i] * y[o + PSI + i] * Vector2::new(-l.z[i].y, l.z[i].x);
         }
+        if let Some((shift, j)) = slide {
+            du += sec.weight[j] * shift.dz[j];
+        }
         put(dy, o + R, -du.y * c[2] - u.y * dc[2]);
         put(dy, o + R + 3, du.x * c[2] + u.x * dc[2]);
         put(dy, o + R + 6, du.y * c[0] + u.y * dc[0] - du.x * c[1] - u.x * dc[1]);
@@ -169,6 +184,11 @@ impl LoadedSection {
             dy[o + PSI + i] = y[o + at.dpsi + i];
             let z = l.z[i];
             dy[o + at.dpsi + i] = sec.ratio[i] * (du.x * z.y - du.y * z.x + y[o + PSI + i] * u.dot(&z));
+        }
+        if let Some((shift, j)) = slide {
+            let d = shift.dz[j];
+            dy[o + PSI + j] += shift.dtwist[j];
+            dy[o + at.dpsi + j] += sec.ratio[j] * (u.x * d.y - u.y * d.x);
         }
     }
 }
@@ -188,11 +208,17 @@ struct Pass<'a, const N: usize, const SHAPE: bool> {
 
 impl<const N: usize, const SHAPE: bool> System<LOADED_STATE_MAX> for Pass<'_, N, SHAPE> {
     #[inline(always)]
-    fn rhs(&mut self, _s: f64, y: &[f64; LOADED_STATE_MAX], dy: &mut [f64; LOADED_STATE_MAX]) {
+    fn rhs(&mut self, s: f64, y: &[f64; LOADED_STATE_MAX], dy: &mut [f64; LOADED_STATE_MAX]) {
         let at = At::new(N);
-        let l = self.section.rates::<N>(y, dy, true);
+        let l = self.section.rates::<N>(s, y, dy, true);
+        // β columns (with the sensitivities) past the Newton, F and M columns.
+        let first_beta = 9 + N;
+        let shift =
+            if self.cols > first_beta { self.section.section.shift::<N>(s, &y[PSI..PSI + N]) } else { Shift::none() };
         for k in 0..self.cols {
-            self.section.tangent_rates::<N>(y, &l, at.col(k), dy);
+            let slide = (shift.any && k >= first_beta && self.section.section.varying[k - first_beta].is_some())
+                .then_some((&shift, k.wrapping_sub(first_beta)));
+            self.section.tangent_rates::<N>(y, &l, at.col(k), dy, slide);
         }
     }
 
@@ -201,7 +227,7 @@ impl<const N: usize, const SHAPE: bool> System<LOADED_STATE_MAX> for Pass<'_, N,
             let at = At::new(N);
             let owner = if j + 1 == self.steps { self.segment.saturating_sub(1) } else { self.segment };
             let mut scratch = [0.0; 64];
-            let l = self.section.rates::<N>(y, &mut scratch, false);
+            let l = self.section.rates::<N>(s, y, &mut scratch, false);
             *self.min_det = self.min_det.min(conjugate_det(y, at, None));
             self.nodes.push((s, recorded_state(y, at, l.u), owner));
         }
@@ -360,7 +386,7 @@ fn shoot_n<const N: usize, const SHAPE: bool, const S: usize, T: Tableau<S>>(
     let mut min_det = f64::INFINITY;
     if SHAPE {
         let mut scratch = [0.0; 64];
-        let l = secs[secs.len() - 1].rates::<N>(&y[..], &mut scratch, false);
+        let l = secs[secs.len() - 1].rates::<N>(length, &y[..], &mut scratch, false);
         nodes.push((length, recorded_state(&y[..], at, l.u), layout.segments.len() - 1));
         min_det = conjugate_det(&y[..], at, None);
     }
@@ -400,10 +426,10 @@ fn beta_jumps<const N: usize>(
 ) {
     let s1 = prob.layout.segments[k].s1;
     let mut below = [0.0; 64];
-    secs[k].rates::<N>(y, &mut below, false);
+    secs[k].rates::<N>(s1, y, &mut below, false);
     let mut above = [0.0; 64];
     if k + 1 < secs.len() {
-        secs[k + 1].rates::<N>(y, &mut above, false);
+        secs[k + 1].rates::<N>(s1, y, &mut above, false);
     }
     for j in 0..N {
         let ends = [prob.layout.tips[j], prob.layout.curve_starts[j]];

@@ -5,7 +5,10 @@
 //!
 //! D_i the straight length of tube i from its actuator to where its curve starts in the robot.
 //! For two tubes this is `model.md`'s (θ − Δα)²/(2K) + ½ L_c EI_1EI_2/(EI_1+EI_2)(κ_1² + κ_2² − 2κ_1κ_2 cos θ).
-//! Every local minimum found from a grid of starts is reported; stability is the Hessian.
+//! Every local minimum found from a grid of starts is reported; stability is the Hessian. A
+//! tube with a torsional precurvature keeps its built-in twist on the curved part,
+//! ψ_i(s) = ψ_i^c + ∫ u*_iz; where the precurvature varies along s the bending term is
+//! integrated by Gauss–Legendre quadrature.
 
 mod energy;
 
@@ -39,16 +42,17 @@ const STEP_TOLERANCE: f64 = 1e-10;
 pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -> Result<Vec<Equilibrium>> {
     cfg.validate(robot)?;
     let layout = cfg.layout(robot);
-    let secs = sections(robot, &layout);
+    let secs = sections(robot, &cfg.beta, &layout);
     let n = robot.len();
+    let free_twist = bending_only::free_twists(robot);
     let d: Vec<f64> = (0..n).map(|i| layout.curve_starts[i].max(0.0) - cfg.beta[i]).collect();
     let model = Energy {
         sections: &secs,
-        layout: &layout,
         cfg,
         gj: robot.tubes().iter().map(|t| t.torsional_stiffness).collect(),
-        free: (0..n).filter(|&i| d[i] > LENGTH_EPS && robot.tubes()[i].precurvature != 0.0).collect(),
+        free: (0..n).filter(|&i| d[i] > LENGTH_EPS && robot.tubes()[i].max_precurvature() != 0.0).collect(),
         transmission: d.clone(),
+        quadrature: energy::quadrature(&secs, &layout, &cfg.beta, &free_twist),
     };
     let free = &model.free;
     let grad_hess = |x: &[f64]| -> (f64, DVector<f64>, DMatrix<f64>) {
@@ -126,7 +130,7 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
                     dpsi[i] = (psi_c[i] - cfg.alpha[i]) / d[i];
                     psi[i] = cfg.alpha[i] + dpsi[i] * (s - cfg.beta[i]);
                 } else {
-                    psi[i] = psi_c[i];
+                    psi[i] = psi_c[i] + free_twist[i].as_ref().map_or(0.0, |p| p.free_twist(s - cfg.beta[i]));
                     dpsi[i] = 0.0;
                 }
             }

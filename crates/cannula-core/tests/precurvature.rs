@@ -1,0 +1,223 @@
+//! Tubes that are not planar arcs, against references independent of the code: the analytic
+//! helix (constant (u*_x, 0, u*_z)), the Euler spiral (curvature growing linearly along s,
+//! Fresnel integrals by their power series), today's arcs written as tables (every catalogue
+//! case, every model), central differences of ∂α/∂β where the precurvature slides with β, and the
+//! torque balance Σ GJ_i q_i = 0 with torsional precurvature.
+
+use cannula_core::catalogue::{cases, nitinol, real_tubes, three_tube};
+use cannula_core::models::bending_torsion::{Pass, ShootingSolver};
+use cannula_core::models::loaded::Loads;
+use cannula_core::{
+    solve, Configuration, CurvatureTable, Curve, Geometry, Interpolation, ModelKind, Problem, Robot, Shape,
+    SolveOptions, Tube,
+};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+fn hat(w: Vector3<f64>) -> Matrix3<f64> {
+    w.cross_matrix()
+}
+
+/// ∫₀^s exp(t Ω̂) e_z dt: the position along a curve of constant material curvature Ω from a
+/// frame at the identity (Rodrigues' formula integrated) \[m\].
+fn helix_position(omega: Vector3<f64>, s: f64) -> Vector3<f64> {
+    let w = omega.norm();
+    let h = hat(omega);
+    let m =
+        Matrix3::identity() * s + h * ((1.0 - (w * s).cos()) / (w * w)) + h * h * ((s - (w * s).sin() / w) / (w * w));
+    m * Vector3::z()
+}
+
+/// Fresnel integrals C(x) = ∫₀^x cos(πt²/2) dt and S(x) = ∫₀^x sin(πt²/2) dt by their power
+/// series (|x| ≲ 2: terms fall below 1e-17 well before 40).
+fn fresnel(x: f64) -> (f64, f64) {
+    let (mut c, mut s) = (0.0, 0.0);
+    let a = PI / 2.0 * x * x;
+    // term_k = (−1)^k a^(2k) / (2k)!  and a^(2k+1)/(2k+1)!
+    let mut even = 1.0; // a^(2k)/(2k)!
+    for k in 0..40 {
+        let odd = even * a / (2 * k + 1) as f64;
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        c += sign * even * x / (4 * k + 1) as f64;
+        s += sign * odd * x / (4 * k + 3) as f64;
+        even = odd * a / (2 * k + 2) as f64;
+    }
+    (c, s)
+}
+
+fn tube(straight: f64, curved: f64, kappa: f64) -> Tube {
+    Tube::new(
+        "t",
+        Geometry {
+            outer_diameter: 1.0e-3,
+            inner_diameter: 0.6e-3,
+            straight_length: straight,
+            curved_length: curved,
+            precurvature: kappa,
+        },
+        nitinol(50.0, 0.3),
+    )
+}
+
+/// The shapes of every model (and of the loaded model without load) for `robot` at `cfg`.
+fn shapes(robot: &Robot, cfg: &Configuration) -> Vec<(String, Shape)> {
+    let opts = SolveOptions { closed_form: false, ..SolveOptions::default() };
+    let mut out = Vec::new();
+    for model in ModelKind::ALL {
+        let sol = solve(robot, cfg, model, None, &opts, None).unwrap();
+        assert!(sol.selected().convergence.converged, "{model:?}");
+        out.push((model.name().to_string(), sol.selected().shape.clone()));
+    }
+    let loaded = solve(robot, cfg, ModelKind::BendingTorsion, Some(&Loads::none(robot.len())), &opts, None).unwrap();
+    assert!(loaded.selected().convergence.converged);
+    out.push(("loaded, no load".into(), loaded.selected().shape.clone()));
+    out
+}
+
+/// Largest distance between each node of `shape` and `exact(s)` \[m\].
+fn worst(shape: &Shape, exact: &dyn Fn(f64) -> Vector3<f64>) -> f64 {
+    shape.s.iter().zip(&shape.position).map(|(&s, p)| (p - exact(s)).norm()).fold(0.0, f64::max)
+}
+
+#[test]
+fn a_helical_tube_is_the_analytic_helix_in_every_model() {
+    // 10 mm straight in front of the plate, then 100 mm of u* = (8, 0, 12) /m, turned by α.
+    let mut t = tube(0.02, 0.10, 8.0);
+    t.precurvature_torsion = 12.0;
+    let robot = Robot::new(vec![t]).unwrap();
+    let alpha = 0.7;
+    let cfg = Configuration { alpha: vec![alpha], beta: vec![-0.01] };
+    let start = 0.01;
+    let omega = Vector3::new(8.0, 0.0, 12.0);
+    let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), alpha).into_inner();
+    let exact = |s: f64| {
+        if s <= start {
+            Vector3::new(0.0, 0.0, s)
+        } else {
+            Vector3::new(0.0, 0.0, start) + turn * helix_position(omega, s - start)
+        }
+    };
+    for (name, shape) in shapes(&robot, &cfg) {
+        let err = worst(&shape, &exact);
+        assert!(err < 1e-9, "{name}: {err:e} m from the helix");
+        // The tube turns by its built-in twist: ψ(tip) = α + τ ℓ.
+        let tip = shape.tube_tip_angle(0);
+        assert!((tip - (alpha + 12.0 * 0.10)).abs() < 1e-9, "{name}: tip angle {tip}");
+    }
+}
+
+#[test]
+fn a_tube_whose_curvature_grows_linearly_is_the_euler_spiral() {
+    // κ(t) = c t along a 100 mm curve (50 /m at its end), as a linear and as a cubic table.
+    let (c, len, start) = (500.0, 0.10, 0.005);
+    let alpha = -0.4;
+    let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), alpha).into_inner();
+    // u* = (κ, 0, 0) bends about the material x axis: the tangent is (0, −sin θ, cos θ),
+    // θ = c t²/2, so y = −√(π/c) S(t √(c/π)), z = √(π/c) C(t √(c/π)).
+    let exact = |s: f64| {
+        if s <= start {
+            return Vector3::new(0.0, 0.0, s);
+        }
+        let scale = (PI / c).sqrt();
+        let (fc, fs) = fresnel((s - start) / scale);
+        Vector3::new(0.0, 0.0, start) + turn * Vector3::new(0.0, -scale * fs, scale * fc)
+    };
+    for (interpolation, knots) in [(Interpolation::Linear, 2), (Interpolation::Cubic, 5)] {
+        let t: Vec<f64> = (0..knots).map(|k| len * k as f64 / (knots - 1) as f64).collect();
+        let u: Vec<Vector3<f64>> = t.iter().map(|&t| Vector3::new(c * t, 0.0, 0.0)).collect();
+        let mut tb = tube(0.015, len, c * len);
+        tb.curve = Curve::Table(Arc::new(CurvatureTable::new(t, u, interpolation).unwrap()));
+        let robot = Robot::new(vec![tb]).unwrap();
+        let cfg = Configuration { alpha: vec![alpha], beta: vec![-0.01] };
+        for (name, shape) in shapes(&robot, &cfg) {
+            let err = worst(&shape, &exact);
+            assert!(err < 1e-9, "{interpolation:?} table, {name}: {err:e} m from the Euler spiral");
+        }
+    }
+}
+
+/// `t` with its arc written as a two-knot table of the same constant u*.
+fn as_table(t: &Tube) -> Tube {
+    let k = t.precurvature_vector();
+    let u = Vector3::new(k.x, k.y, 0.0);
+    let table = CurvatureTable::new(vec![0.0, t.curved_length], vec![u, u], Interpolation::Cubic).unwrap();
+    Tube { curve: Curve::Table(Arc::new(table)), ..t.clone() }
+}
+
+#[test]
+fn tables_of_todays_arcs_give_todays_equilibria_in_every_model() {
+    let opts = SolveOptions { closed_form: false, ..SolveOptions::default() };
+    let mut compared = 0;
+    for case in cases() {
+        let tabled = Robot::new(case.robot.tubes().iter().map(as_table).collect()).unwrap();
+        for model in ModelKind::ALL {
+            let a = solve(&case.robot, &case.config, model, None, &opts, None).unwrap();
+            let b = solve(&tabled, &case.config, model, None, &opts, None).unwrap();
+            assert_eq!(a.equilibria.len(), b.equilibria.len(), "{}: {model:?}", case.name);
+            // Matched by tip (equal energies, as at Δα = π, may sort either way).
+            for x in &a.equilibria {
+                let near = |e: &&cannula_core::Equilibrium| (x.shape.tip_position() - e.shape.tip_position()).norm();
+                let y = b.equilibria.iter().min_by(|p, q| near(p).total_cmp(&near(q))).unwrap();
+                let d = near(&y);
+                assert!(d < 1e-12, "{}: {model:?} tips {d:e} m apart", case.name);
+                assert_eq!(x.stability.stable, y.stability.stable, "{}: {model:?}", case.name);
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 30, "{compared} equilibria compared");
+    // Under a tip force too.
+    let (robot, cfg) = three_tube();
+    let tabled = Robot::new(robot.tubes().iter().map(as_table).collect()).unwrap();
+    let push = Loads::tip_force(3, Vector3::new(0.1, -0.05, 0.02));
+    let a = solve(&robot, &cfg, ModelKind::BendingTorsion, Some(&push), &opts, None).unwrap();
+    let b = solve(&tabled, &cfg, ModelKind::BendingTorsion, Some(&push), &opts, None).unwrap();
+    let d = (a.selected().shape.tip_position() - b.selected().shape.tip_position()).norm();
+    assert!(d < 1e-12, "loaded tips {d:e} m apart");
+}
+
+#[test]
+fn the_beta_jacobian_matches_central_differences_when_precurvature_slides() {
+    let (robot, cfg) = real_tubes();
+    let solver = ShootingSolver { max_step: 5e-4, ..ShootingSolver::default() };
+    let prob = Problem::new(&robot, &cfg).unwrap();
+    let eq = solver.solve_from(&prob, &cfg.alpha);
+    assert!(eq.convergence.converged, "{:?}", eq.convergence);
+    let n = robot.len();
+    let h = 1e-6;
+    for j in 0..n {
+        let alpha_at = |d: f64| {
+            let mut c = cfg.clone();
+            c.beta[j] += d;
+            let p = Problem::new(&robot, &c).unwrap();
+            solver.shoot(&p, &eq.tip_angles, Pass::Newton).alpha().to_vec()
+        };
+        let (up, down) = (alpha_at(h), alpha_at(-h));
+        let fd: Vec<f64> = (0..n).map(|i| (up[i] - down[i]) / (2.0 * h)).collect();
+        let analytic: Vec<f64> = (0..n).map(|i| eq.dalpha_dbeta[i * n + j]).collect();
+        let scale = fd.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        assert!(scale > 1.0, "β_{j} moves α: {fd:?}");
+        for i in 0..n {
+            assert!(
+                (analytic[i] - fd[i]).abs() < 1e-7 * scale,
+                "∂α/∂β_{j}: variational {analytic:?} vs central differences {fd:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn torques_balance_with_torsional_precurvature() {
+    // Σ GJ_i q_i is conserved (Σ GJ_i q_i' = 0) and 0 at the free tips, so the transmissions'
+    // torques cancel at the plate; the strains are not 0 (the tubes do twist each other).
+    let (robot, cfg) = real_tubes();
+    let opts = SolveOptions::default();
+    let sol = solve(&robot, &cfg, ModelKind::BendingTorsion, None, &opts, None).unwrap();
+    for e in &sol.equilibria {
+        let gj: Vec<f64> = robot.tubes().iter().map(|t| t.torsional_stiffness).collect();
+        let torque: f64 = gj.iter().zip(&e.base_twist_rate).map(|(g, q)| g * q).sum();
+        let scale: f64 = gj.iter().zip(&e.base_twist_rate).map(|(g, q)| (g * q).abs()).sum();
+        assert!(scale > 0.0 && torque.abs() < 1e-10 * scale, "Σ GJ q(0) = {torque:e} of {scale:e} N·m");
+    }
+}
