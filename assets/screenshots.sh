@@ -13,6 +13,8 @@ shot snap-sweep assets/snap-sweep.png --port 19885
 shot snap-sweep assets/snap-before.png --step 139 --port 19886
 shot snap-sweep assets/snap-after.png --step 140 --port 19887
 shot tip-load assets/tip-load.png --step 10 --port 19889
+shot helical assets/helical.png --step 12 --port 19892
+shot scenes/shape-set.toml assets/shape-set.png --port 19893
 if [ -d ../shared/data/dupont-ctr-em ]; then shot scenes/dupont-em.toml assets/dupont-em.png --port 19888; fi
 # A design study: tips of the snap-sweep robot over α and both tubes' curvatures, and the
 # snap-free region of the design plane (the closed form's design test, per row).

@@ -4,7 +4,7 @@
 mod common;
 
 use cannula::recording::paths;
-use common::{bin, repo, scratch};
+use common::{bin, parse_scene_file, repo, scratch};
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use rerun::StoreKind;
@@ -71,8 +71,7 @@ fn every_shipped_scene_renders_and_reads_back() {
         if path.extension().and_then(|e| e.to_str()) != Some("toml") {
             continue;
         }
-        let text = std::fs::read_to_string(&path).unwrap();
-        let scene = cannula::scene::parse(&text).unwrap();
+        let scene = parse_scene_file(&path);
         if scene.markers.is_some() && !repo("../shared/data").exists() {
             eprintln!("skipping {}: it needs ../shared/data, which is absent", path.display());
             continue;

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::scratch;
+use common::{repo, scratch};
 
 use common::scene_text;
 
@@ -663,4 +663,95 @@ fn progress_lines_without_a_terminal() {
     assert!(lines.len() > 100, "{err}");
     let last = lines.last().unwrap();
     assert!(last.contains("of 361 steps") && last.contains("s elapsed") && last.contains("2 snaps"), "{last}");
+}
+
+#[test]
+fn bad_curvature_tables_and_curve_keys_are_refused() {
+    let dir = scratch("tables");
+    let base = scene_text("shape-set");
+    let out = dir.join("out.rrd").display().to_string();
+    let csv = std::fs::read_to_string(repo("scenes/shape-set.csv")).unwrap();
+    let good = write(&dir, "shape-set.csv", &csv);
+    let inline = |arrays: &str| {
+        base.replace(
+            "file = \"shape-set.csv\"                 # columns s_mm, x_per_mm, y_per_mm (z_per_mm optional)",
+            arrays,
+        )
+    };
+    assert_ne!(inline("x"), base, "the shape-set scene names shape-set.csv");
+    // (scene text, a table file to write beside it, what the message must say)
+    type Case<'a> = (String, Option<(&'a str, String)>, Vec<&'a str>);
+    let cases: Vec<Case> = vec![
+        // Knots not increasing (the value in mm), NaN, one value short, beyond the curve.
+        (
+            inline("s_mm = [0.0, 20.0, 10.0]\nx_per_mm = [0.01, 0.02, 0.03]"),
+            None,
+            vec!["curvature_table.s_mm[2]", "10 mm", "increase"],
+        ),
+        (
+            inline("s_mm = [0.0, 20.0, 40.0]\nx_per_mm = [0.01, nan, 0.03]"),
+            None,
+            vec!["curvature_table.s_mm[1]", "not a finite number"],
+        ),
+        (
+            inline("s_mm = [0.0, 20.0, 40.0]\nx_per_mm = [0.01, 0.02]"),
+            None,
+            vec!["curvature_table.x_per_mm", "one value per knot"],
+        ),
+        (
+            inline("s_mm = [0.0, 20.0, 90.0]\nx_per_mm = [0.01, 0.02, 0.03]"),
+            None,
+            vec!["curvature_table.s_mm", "90 mm", "beyond the tube"],
+        ),
+        // Files: missing, unreadable rows, too many rows for [limits].
+        (
+            base.replace("shape-set.csv\"", "missing.csv\""),
+            None,
+            vec!["curvature_table.file", "missing.csv", "cannot read"],
+        ),
+        (
+            base.clone(),
+            Some(("shape-set.csv", "s_mm,x_per_mm\n0,0.01\n10,abc\n".into())),
+            vec!["row 1 (x_per_mm)", "abc", "not a number"],
+        ),
+        (
+            base.replace("[models]", "[limits]\nmax_table_knots = 4\n\n[models]"),
+            None,
+            vec!["curvature_table", "max_table_knots = 4"],
+        ),
+        // Curve keys: an onset wider than half the curve, a negative one, both a table and a curvature.
+        (
+            base.replace("onset_width_mm = 3.0", "onset_width_mm = 31.0"),
+            None,
+            vec!["tubes[1] (middle).onset_width_mm", "31 mm", "wider than half the curve"],
+        ),
+        (
+            base.replace("onset_width_mm = 3.0", "onset_width_mm = -1.0"),
+            None,
+            vec!["onset_width_mm", "-1 mm", "negative"],
+        ),
+        (
+            base.replace("[tubes.curvature_table]", "curvature_per_mm = 0.01\n[tubes.curvature_table]"),
+            None,
+            vec!["tubes[2] (inner).curvature_per_mm", "not both"],
+        ),
+        (
+            base.replace("onset_width_mm = 3.0", "torsion_per_mm = nan"),
+            None,
+            vec!["tubes[1] (middle).torsion_per_mm", "finite"],
+        ),
+    ];
+    for (k, (text, table, needles)) in cases.iter().enumerate() {
+        let s = write(&dir, &format!("s{k}.toml"), text);
+        if let Some((name, body)) = table {
+            std::fs::write(dir.join(name), body).unwrap();
+        }
+        refused(&["render", &s, "-o", &out], needles, &dir, &[&format!("s{k}.toml"), "shape-set.csv"]);
+        std::fs::remove_file(&s).unwrap();
+        std::fs::write(&good, &csv).unwrap();
+    }
+    // The table file is an input: no output may replace it.
+    let s = write(&dir, "ok.toml", &base);
+    refused(&["render", &s, "-o", &good], &["curvature table", "shape-set.csv"], &dir, &["ok.toml", "shape-set.csv"]);
+    assert_eq!(std::fs::read_to_string(&good).unwrap(), csv, "the table is untouched");
 }

@@ -6,7 +6,7 @@
 mod common;
 
 use cannula::recording::paths;
-use common::{repo, scratch};
+use common::{parse_scene_file, repo, scratch};
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::external::re_sdk_types::blueprint::archetypes::{ScalarAxis, TimeAxis, ViewBlueprint};
 use rerun::external::re_sdk_types::blueprint::components::{ViewClass, ViewOrigin};
@@ -334,13 +334,16 @@ fn extra_scenes(dir: &Path) -> Vec<PathBuf> {
 #[test]
 fn what_the_viewer_shows_is_what_the_recording_means() {
     let dir = scratch("all");
-    let mut scenes: Vec<PathBuf> = std::fs::read_dir(repo("scenes")).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut scenes: Vec<PathBuf> = std::fs::read_dir(repo("scenes"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
     scenes.sort();
     scenes.extend(extra_scenes(&dir));
     let mut snapped = false;
     for path in scenes {
-        let text = std::fs::read_to_string(&path).unwrap();
-        let scene = cannula::scene::parse(&text).unwrap();
+        let scene = parse_scene_file(&path);
         if scene.markers.is_some() && !repo("../shared/data").exists() {
             eprintln!("skipping {}: it needs ../shared/data, which is absent", path.display());
             continue;

@@ -15,6 +15,8 @@ pub struct Loaded {
     /// The file's text (None for embedded scenes).
     pub text: Option<String>,
     pub max_file_mib: u64,
+    /// Files the scene names that were read with it (curvature tables).
+    pub table_files: Vec<PathBuf>,
 }
 
 /// A scene argument: an existing path, else the name of an embedded scene.
@@ -28,20 +30,29 @@ pub fn load(arg: Option<&str>, max_file_mib: u64) -> Result<Loaded> {
         })?;
         let origin = format!("embedded:{name}");
         let scene = scene::parse(text).with_context(|| format!("{origin}: invalid scene"))?;
-        Ok(Loaded { scene, origin, dir: None, text: None, max_file_mib })
+        Ok(Loaded { scene, origin, dir: None, text: None, max_file_mib, table_files: Vec::new() })
     };
     match arg {
         None => embedded(scene::DEFAULT),
         Some(a) if !Path::new(a).exists() => embedded(a),
         Some(a) => {
             let text = read_text(Path::new(a), "scene file", max_file_mib)?;
-            let scene = scene::parse(&text).with_context(|| format!("{a}: invalid scene"))?;
+            let dir = Path::new(a).parent().map(Path::to_path_buf);
+            // Curvature tables, relative to the scene file, under the same size limit.
+            let read_files = std::cell::RefCell::new(Vec::new());
+            let reader = |name: &str| -> Result<String, String> {
+                let path = dir.as_deref().map_or_else(|| PathBuf::from(name), |d| d.join(name));
+                read_files.borrow_mut().push(path.clone());
+                read_text(&path, "curvature table", max_file_mib).map_err(|e| format!("{e:#}"))
+            };
+            let scene = scene::parse_with(&text, &reader).with_context(|| format!("{a}: invalid scene"))?;
             Ok(Loaded {
                 scene,
                 origin: a.to_string(),
-                dir: Path::new(a).parent().map(Path::to_path_buf),
+                dir,
                 text: Some(text),
                 max_file_mib,
+                table_files: read_files.into_inner(),
             })
         }
     }
@@ -68,6 +79,9 @@ impl Loaded {
         }
         if let Some(p) = &markers {
             inputs.push(Named { what: "the marker file (markers.file)", path: p });
+        }
+        for p in &self.table_files {
+            inputs.push(Named { what: "a curvature table (curvature_table.file)", path: p });
         }
         let outputs: Vec<Named> = outputs.iter().filter_map(|(what, p)| p.map(|path| Named { what, path })).collect();
         distinct(&inputs, &outputs)

@@ -141,7 +141,14 @@ fn render(l: &Loaded, sink: Sink, until: Option<usize>, id: Option<String>) -> R
     };
     // The recorder lays out the whole scene (the same views for every --until-step).
     let whole = &l.scene;
-    let l = &Loaded { scene, origin: l.origin.clone(), dir: l.dir.clone(), text: None, max_file_mib: l.max_file_mib };
+    let l = &Loaded {
+        scene,
+        origin: l.origin.clone(),
+        dir: l.dir.clone(),
+        text: None,
+        max_file_mib: l.max_file_mib,
+        table_files: l.table_files.clone(),
+    };
     rec.set_log_time_enabled(false);
     let recorder = recording::Recorder::begin(&rec, whole, &plan).context("logging failed")?;
     let mut logger = Logger { recorder, stream: &rec, file: file.as_ref(), viewer, steps: 0, failed: false };

@@ -84,6 +84,9 @@ fn design_axis(scene: &Scene, text: &str) -> Result<DesignAxis> {
         .position(|n| *n == tube)
         .with_context(|| format!("{flag} {text:?}: no tube {tube:?} (tubes: {})", names.join(", ")))?;
     let (unit, scale, p) = match param {
+        "kappa_per_m" if scene.robot.tubes()[i].curve != cannula_core::Curve::Arc => {
+            bail!("{flag} {text:?}: tube {tube:?} has a curvature_table, not one curvature to vary")
+        }
         "kappa_per_m" => ("1/m", 1.0, DesignParam::Precurvature(i)),
         "curved_length_mm" => ("mm", 1e-3, DesignParam::CurvedLength(i)),
         _ => bail!("{flag} {text:?}: unknown parameter {param:?} (kappa_per_m, curved_length_mm)"),

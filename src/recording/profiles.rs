@@ -1,7 +1,8 @@
 //! The profiles along the backbone of the current step, in plots with numbered axes (x: s in
 //! mm; y: degrees, or 1/m for |u|): φ(s) the direction of the backbone curvature, θ(s) = ψ₂ − ψ₁
 //! for two tubes, each tube's ψ_i(s) (the primary model's, in the tube colours of the twist
-//! arrows), and |u|(s). One line per model in the model colours; the colour key names them
+//! arrows), |u|(s), and for tubes that are not planar arcs each tube's precurvature |u*_i|(s)
+//! (and u*_iz where it is not 0, thin) at the step's β. One line per model in the model colours; the colour key names them
 //! (no legend over the data) and hovering a line names it. Angles are shown in (−180°, 180°],
 //! broken where they wrap. The axes are fixed per scene (s up to the longest backbone, |u| up to
 //! a bound on the curvature), so the lines animate with the step timeline against steady axes.
@@ -31,6 +32,8 @@ const THETA: Quantity =
 const PSI: Quantity = Quantity { key: "psi_deg", title: "ψ_i(s): twist per tube", y_title: "ψ_i [deg]", angle: true };
 const CURVATURE: Quantity =
     Quantity { key: "curvature_per_m", title: "|u|(s): curvature", y_title: "|u| [1/m]", angle: false };
+const PRECURVATURE: Quantity =
+    Quantity { key: "precurvature_per_m", title: "u*(s): precurvature per tube", y_title: "u* [1/m]", angle: false };
 
 /// The profiles of a scene: (key, title, chart).
 pub type Charts = Vec<(&'static str, &'static str, Chart)>;
@@ -45,7 +48,23 @@ fn quantities(scene: &Scene) -> Vec<&'static Quantity> {
         q.push(&PSI);
     }
     q.push(&CURVATURE);
+    if scene.robot.tubes().iter().any(|t| !t.is_plain_arc()) {
+        q.push(&PRECURVATURE);
+    }
     q
+}
+
+/// The y range of the precurvature profile [1/m]: 0 (or the lowest u*_z) to the largest |u*|.
+fn precurvature_range(scene: &Scene) -> (f64, f64) {
+    let (mut lo, mut hi) = (0.0f64, 1e-9f64);
+    for t in scene.robot.tubes() {
+        let p = t.profile();
+        for k in 0..=400 {
+            let v = p.at(t.length() * k as f64 / 400.0).0;
+            (lo, hi) = (lo.min(v.z), hi.max(v.xy().norm()).max(v.z));
+        }
+    }
+    (1.05 * lo, 1.05 * hi)
 }
 
 /// How many profiles a scene shows.
@@ -111,6 +130,8 @@ pub fn charts(scene: &Scene, aspects: &[f64]) -> Charts {
         .map(|(i, q)| {
             let chart = if q.angle {
                 Chart::new((0.0, length), (-180.0, 180.0), Some(90.0))
+            } else if q.key == PRECURVATURE.key {
+                Chart::new((0.0, length), precurvature_range(scene), None)
             } else {
                 Chart::new((0.0, length), (0.0, 1.05 * curvature_bound(scene)), None)
             };
@@ -120,7 +141,7 @@ pub fn charts(scene: &Scene, aspects: &[f64]) -> Charts {
 }
 
 fn quantity(key: &str) -> &'static Quantity {
-    [&PHI, &THETA, &PSI, &CURVATURE].into_iter().find(|q| q.key == key).unwrap_or(&PHI)
+    [&PHI, &THETA, &PSI, &CURVATURE, &PRECURVATURE].into_iter().find(|q| q.key == key).unwrap_or(&PHI)
 }
 
 /// The axes of every profile (static).
@@ -182,6 +203,24 @@ pub fn step(rec: &RecordingStream, scene: &Scene, charts: &Charts, sol: &ModelSo
             "curvature_per_m" => {
                 let v: Vec<f64> = sh.curvature.iter().map(|u| u.norm()).collect();
                 rec.log(paths::profile(key, m.name()), &line(chart, sh, &v, (false, main), c, name.clone()))?;
+            }
+            "precurvature_per_m" if main => {
+                for (i, t) in scene.robot.tubes().iter().enumerate() {
+                    // σ = s − β_i along the backbone, up to the tube's tip (β_i = tip_i − length).
+                    let (p, tip) = (t.profile(), sh.tube_tips[i]);
+                    let beta = tip - t.length();
+                    let u: Vec<_> = sh.s.iter().map(|&s| (s <= tip).then(|| p.at(s - beta).0)).collect();
+                    let bend: Vec<f64> = u.iter().map(|v| v.map_or(f64::NAN, |v| v.xy().norm())).collect();
+                    let path = paths::profile(key, &t.name);
+                    let label = format!("|u*| of tube {}", t.name);
+                    rec.log(path, &line(chart, sh, &bend, (false, true), tube_color(i), label))?;
+                    if u.iter().flatten().any(|v| v.z != 0.0) {
+                        let twist: Vec<f64> = u.iter().map(|v| v.map_or(f64::NAN, |v| v.z)).collect();
+                        let path = paths::profile(key, &format!("{}_z", t.name));
+                        let label = format!("u*_z of tube {}", t.name);
+                        rec.log(path, &line(chart, sh, &twist, (false, false), tube_color(i), label))?;
+                    }
+                }
             }
             _ => {}
         }

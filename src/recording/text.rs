@@ -206,6 +206,9 @@ pub fn summary(rec: &RecordingStream, scene: &Scene, rows: &str, summary: &RunSu
     rec.log(paths::EVENTS, &rerun::TextLog::new(end).with_level(rerun::TextLogLevel::INFO))?;
     let mut md =
         format!("# {}\n\n{}\n\n**s = 0:** {}\n\n", scene.name, scene.description, scene.arc_length_origin.trim());
+    for note in crate::report::design::tube_notes(&scene.robot) {
+        md.push_str(&format!("**Note:** {note}.\n\n"));
+    }
     md.push_str("Units: metres in the 3D view (Z up); the table is in mm.\n\n");
     md.push_str("| step | model | tip x | tip y | tip z | equilibria | stable | residual |\n|---|---|---|---|---|---|---|---|\n");
     md.push_str(rows);

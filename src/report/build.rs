@@ -166,6 +166,7 @@ impl<'a> ReportBuilder<'a> {
             marker_summary,
             branch_changes: summary.branch_changes.iter().map(|&(step, model)| BranchChange { step, model }).collect(),
             design: self.design,
+            notes: super::design::tube_notes(&self.scene.robot),
         }
     }
 }

@@ -58,6 +58,9 @@ impl Digest {
         if !r.branch_changes.is_empty() {
             md.push_str(&format!("\n**{} branch changes** in the list.\n", r.branch_changes.len()));
         }
+        for note in &r.notes {
+            md.push_str(&format!("\nNote: {note}.\n"));
+        }
         if let Some(d) = &r.design {
             md.push_str(&format!(
                 "\nTwo-tube design check: λ = {:.3}, b = {:.3}: {}.\n",

@@ -33,6 +33,8 @@ pub struct Report {
     pub branch_changes: Vec<BranchChange>,
     /// Two-tube snap-free design test at the first configuration (see [`super::design::design_check`]).
     pub design: Option<DesignCheck>,
+    /// What the tubes allow (tubes that are not planar arcs: no closed form, no design test).
+    pub notes: Vec<String>,
 }
 
 /// The two-tube snap-free test of `model.md` for one configuration's overlap.

@@ -52,6 +52,9 @@ pub fn tail(r: &Report, swept: Option<Unit>) -> String {
             sn.energy_released_j
         ));
     }
+    for note in &r.notes {
+        s.push_str(&format!("note: {note}\n"));
+    }
     if let Some(d) = &r.design {
         s.push_str(&format!(
             "design (first configuration): λ = {:.4}, b = {:.4}, margin {:.4} → {}\n",

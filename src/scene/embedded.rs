@@ -8,6 +8,7 @@ pub const EMBEDDED: &[(&str, &str)] = &[
     ("three-tube", include_str!("../../scenes/three-tube.toml")),
     ("snap-sweep", include_str!("../../scenes/snap-sweep.toml")),
     ("tip-load", include_str!("../../scenes/tip-load.toml")),
+    ("helical", include_str!("../../scenes/helical.toml")),
 ];
 
 /// Name of the default embedded scene.

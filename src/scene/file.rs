@@ -35,15 +35,45 @@ pub(crate) struct TubeFile {
     pub(crate) inner_diameter_mm: f64,
     pub(crate) straight_length_mm: f64,
     pub(crate) curved_length_mm: f64,
-    pub(crate) curvature_per_mm: f64,
+    /// The arc's curvature; absent when `curvature_table` gives u* along the curve.
+    pub(crate) curvature_per_mm: Option<f64>,
     #[serde(default)]
     pub(crate) precurvature_angle_deg: f64,
+    /// u*_z of the arc (a helix).
+    #[serde(default)]
+    pub(crate) torsion_per_mm: f64,
+    /// Width of the smoothed ends of the curve (0: off).
+    #[serde(default)]
+    pub(crate) onset_width_mm: f64,
+    pub(crate) curvature_table: Option<CurvatureTableFile>,
     pub(crate) youngs_modulus_gpa: Option<f64>,
     pub(crate) poisson_ratio: Option<f64>,
     pub(crate) shear_modulus_gpa: Option<f64>,
     /// Direct stiffness overrides (e.g. when only relative stiffness is known).
     pub(crate) bending_stiffness_nm2: Option<f64>,
     pub(crate) torsional_stiffness_nm2: Option<f64>,
+}
+
+/// u* along a tube's curve, inline or from a CSV file (columns s_mm, x_per_mm and optionally
+/// y_per_mm, z_per_mm), arc length from the start of the curve.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CurvatureTableFile {
+    pub(crate) s_mm: Option<Vec<f64>>,
+    pub(crate) x_per_mm: Option<Vec<f64>>,
+    pub(crate) y_per_mm: Option<Vec<f64>>,
+    pub(crate) z_per_mm: Option<Vec<f64>>,
+    pub(crate) file: Option<String>,
+    #[serde(default)]
+    pub(crate) interpolation: InterpolationFile,
+}
+
+#[derive(Debug, Deserialize, Default, Clone, Copy)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum InterpolationFile {
+    #[default]
+    Linear,
+    Cubic,
 }
 
 #[derive(Debug, Deserialize)]
@@ -183,6 +213,7 @@ pub(crate) struct LimitsFile {
     pub(crate) max_nodes_per_shape: u64,
     pub(crate) max_bending_turns: f64,
     pub(crate) max_load_number: f64,
+    pub(crate) max_table_knots: u64,
 }
 
 impl Default for LimitsFile {
@@ -193,6 +224,7 @@ impl Default for LimitsFile {
             max_nodes_per_shape: d.max_nodes_per_shape as u64,
             max_bending_turns: d.max_bending_turns,
             max_load_number: d.max_load_number,
+            max_table_knots: d.max_table_knots as u64,
         }
     }
 }

@@ -3,6 +3,7 @@
 //! running a scene through the solver core ([`mod@run`]). No file-system access here: the caller
 //! reads files and passes their text.
 
+mod curvature_table;
 pub mod embedded;
 mod error;
 pub mod file;
@@ -12,9 +13,10 @@ pub mod parse;
 pub mod run;
 pub mod write;
 
+pub use curvature_table::FileReader;
 pub use embedded::{embedded, DEFAULT, EMBEDDED};
 pub use error::SceneError;
-pub use parse::parse;
+pub use parse::{parse, parse_with};
 pub use run::{plan, run, run_streaming, Plan, Run, RunSummary, SnapReport, StepResult, StepSink};
 
 use crate::measurement::input_model::InputModel;
@@ -152,6 +154,8 @@ pub struct Limits {
     /// Largest dimensionless load on the softest tube, with L its length in front of the plate at
     /// β = 0: F L²/EI (tip force), M L/EI (tip moment), w L³/EI (all weights together).
     pub max_load_number: f64,
+    /// Knots of one tube's curvature table (each is an integration breakpoint).
+    pub max_table_knots: usize,
 }
 
 impl Default for Limits {
@@ -161,6 +165,7 @@ impl Default for Limits {
             max_nodes_per_shape: 20_000,
             max_bending_turns: 10.0,
             max_load_number: 100.0,
+            max_table_knots: 1_000,
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Scene text → a validated [`Scene`]. Every error names the key as written in the file, its
 //! value in the key's unit, and the reason ([`SceneError`]).
 
+use super::curvature_table::{self, FileReader};
 use super::error::SceneError;
 use super::file::{ActuationFile, LimitsFile, LoadsFile, MarkersFile, SceneFile, SweepFile, TubeFile};
 use super::{Actuation, Limits, MarkerSource, Scene};
@@ -9,7 +10,7 @@ use crate::measurement::markers::RowSelection;
 use crate::units::{from_deg, from_gpa, from_mm, from_per_mm, number, show, Unit, DEG, MM};
 use cannula_core::models::loaded::{LoadedInput, Loads, NITINOL_DENSITY};
 use cannula_core::sweep::{ramp, ramp_len};
-use cannula_core::{Configuration, Geometry, Material, Robot, SolveOptions, Tube};
+use cannula_core::{Configuration, Curve, Geometry, Material, Robot, SolveOptions, Tube};
 
 type Result<T> = std::result::Result<T, SceneError>;
 
@@ -21,13 +22,19 @@ fn positive(key: &str, v: f64, unit: Unit) -> Result<f64> {
     Ok(v)
 }
 
-/// Parses and validates a scene from TOML text.
+/// Parses and validates a scene from TOML text that names no files (an embedded scene).
 pub fn parse(text: &str) -> Result<Scene> {
+    parse_with(text, &|_| Err("an embedded scene cannot name files".to_string()))
+}
+
+/// Parses and validates a scene from TOML text; `read` reads the files it names (curvature
+/// tables), relative to the scene.
+pub fn parse_with(text: &str, read: &FileReader) -> Result<Scene> {
     let f: SceneFile =
         toml::from_str(text).map_err(|e| SceneError::Format { reason: e.to_string().trim_end().to_string() })?;
     let parameters = toml::from_str::<toml::Table>(text).map(|t| super::parameters::flatten(&t)).unwrap_or_default();
     let limits = limits(&f.limits)?;
-    let robot = robot(&f.tubes, &limits)?;
+    let robot = robot(&f.tubes, &limits, read)?;
     let loads = f.loads.as_ref().map(|l| loads(l, &robot, &limits)).transpose()?;
     let actuation = actuation(&f.actuation, &robot, &limits, loads.is_some())?;
     // A load sweep reaches its largest scale: the loads are bounded there, not only at scale 1.
@@ -89,11 +96,12 @@ fn limits(l: &LimitsFile) -> Result<Limits> {
         max_nodes_per_shape: count("max_nodes_per_shape", l.max_nodes_per_shape)?,
         max_bending_turns: positive("limits.max_bending_turns", l.max_bending_turns, Unit::One)?,
         max_load_number: positive("limits.max_load_number", l.max_load_number, Unit::One)?,
+        max_table_knots: count("max_table_knots", l.max_table_knots)?,
     })
 }
 
 /// The tubes, outermost first, with stiffnesses from the material or given directly.
-fn robot(tubes: &[TubeFile], limits: &Limits) -> Result<Robot> {
+fn robot(tubes: &[TubeFile], limits: &Limits, read: &FileReader) -> Result<Robot> {
     let mut out = Vec::new();
     for (i, t) in tubes.iter().enumerate() {
         let key = |k: &str| format!("tubes[{i}] ({}).{k}", t.name);
@@ -131,11 +139,39 @@ fn robot(tubes: &[TubeFile], limits: &Limits) -> Result<Robot> {
                 inner_diameter: from_mm(t.inner_diameter_mm),
                 straight_length: from_mm(t.straight_length_mm),
                 curved_length: from_mm(t.curved_length_mm),
-                precurvature: from_per_mm(t.curvature_per_mm),
+                precurvature: from_per_mm(t.curvature_per_mm.unwrap_or(0.0)),
             },
             material,
         );
         tube.precurvature_angle = from_deg(t.precurvature_angle_deg);
+        tube.precurvature_torsion = from_per_mm(t.torsion_per_mm);
+        tube.onset_width = from_mm(t.onset_width_mm);
+        match (t.curvature_per_mm, &t.curvature_table) {
+            (Some(_), None) => {}
+            (None, None) => {
+                return Err(SceneError::field(key("curvature_per_mm"), None, "missing (or give a curvature_table)"))
+            }
+            (Some(k), Some(_)) => {
+                return Err(SceneError::field(
+                    key("curvature_per_mm"),
+                    Some(show(from_per_mm(k), Unit::PerMm)),
+                    "give curvature_per_mm or curvature_table, not both",
+                ))
+            }
+            (None, Some(table)) => {
+                if t.torsion_per_mm != 0.0 {
+                    return Err(SceneError::field(
+                        key("torsion_per_mm"),
+                        Some(show(from_per_mm(t.torsion_per_mm), Unit::PerMm)),
+                        "belongs to an arc; a table gives u*_z in its z_per_mm column",
+                    ));
+                }
+                let table = curvature_table::table(table, &key("curvature_table"), limits.max_table_knots, read)?;
+                tube.curve = Curve::Table(std::sync::Arc::new(table));
+                // The largest bending precurvature stands for the table in bounds and reports.
+                tube.precurvature = tube.max_precurvature();
+            }
+        }
         if let Some(ei) = t.bending_stiffness_nm2 {
             tube.bending_stiffness = positive(&key("bending_stiffness_nm2"), ei, Unit::Nm2)?;
             tube.torsional_stiffness = ei / (1.0 + material.poisson_ratio);

@@ -37,7 +37,9 @@ pub fn calibrated_toml(original: &str, c: &Calibrated, header: &str) -> Result<S
         .ok_or_else(|| SceneError::field("tubes", None, "missing"))?;
     for (t, tube) in tubes.iter_mut().zip(robot.tubes()) {
         let t = t.as_table_mut().ok_or_else(|| SceneError::field("tubes", None, "not a table"))?;
-        t.insert("curvature_per_mm".into(), toml::Value::Float(to_per_mm(tube.precurvature)));
+        if tube.curve == cannula_core::Curve::Arc {
+            t.insert("curvature_per_mm".into(), toml::Value::Float(to_per_mm(tube.precurvature)));
+        }
         t.insert("straight_length_mm".into(), toml::Value::Float(to_mm(tube.straight_length)));
         t.insert("curved_length_mm".into(), toml::Value::Float(to_mm(tube.curved_length)));
         t.insert("bending_stiffness_nm2".into(), toml::Value::Float(tube.bending_stiffness));

@@ -71,3 +71,11 @@ pub fn scratch(name: &str) -> PathBuf {
 pub fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
 }
+
+/// A shipped scene file parsed as the CLI does, files it names (curvature tables) read beside it.
+pub fn parse_scene_file(path: &std::path::Path) -> cannula::scene::Scene {
+    let text = std::fs::read_to_string(path).unwrap();
+    let dir = path.parent().unwrap().to_path_buf();
+    cannula::scene::parse_with(&text, &|name| std::fs::read_to_string(dir.join(name)).map_err(|e| e.to_string()))
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}

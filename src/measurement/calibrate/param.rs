@@ -56,7 +56,11 @@ impl Param {
             .iter()
             .position(|t| t.name == tube)
             .ok_or_else(|| bad(format!("{s:?}: no tube named {tube:?}")))?;
+        let arc = robot.tubes()[i].curve == cannula_core::Curve::Arc;
         Ok(match kind {
+            "kappa" if !arc => {
+                return Err(bad(format!("{s:?}: tube {tube:?} has a curvature_table; its knots are not a fit parameter yet")))
+            }
             "kappa" => Param::Curvature(i),
             "stiffness" => Param::Stiffness(i),
             "curved_length" => Param::CurvedLength(i),
