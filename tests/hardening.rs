@@ -755,3 +755,37 @@ fn bad_curvature_tables_and_curve_keys_are_refused() {
     refused(&["render", &s, "-o", &good], &["curvature table", "shape-set.csv"], &dir, &["ok.toml", "shape-set.csv"]);
     assert_eq!(std::fs::read_to_string(&good).unwrap(), csv, "the table is untouched");
 }
+
+#[test]
+fn bad_stiffness_steps_are_refused() {
+    let dir = scratch("steps");
+    let base = scene_text("three-tube");
+    let out = dir.join("out.rrd").display().to_string();
+    let step = |body: &str| {
+        base.replacen(
+            "poisson_ratio = 0.33\n",
+            &format!("poisson_ratio = 0.33\n[[tubes.stiffness_steps]]\n{body}\n"),
+            1,
+        )
+    };
+    let cases = [
+        (
+            step("from_mm = 200.0\nbending_stiffness_nm2 = 0.01"),
+            vec!["tubes[0] (outer).stiffness_steps[0].from_mm", "200 mm", "inside the tube"],
+        ),
+        (
+            step("from_mm = 120.0\nbending_stiffness_nm2 = -1.0"),
+            vec!["stiffness_steps[0].bending_stiffness_nm2", "positive"],
+        ),
+        (
+            step("from_mm = 120.0\nouter_diameter_mm = 2.0\ninner_diameter_mm = 2.2"),
+            vec!["stiffness_steps[0].inner_diameter_mm", "2.2 mm"],
+        ),
+        (step("from_mm = 120.0"), vec!["stiffness_steps[0].from_mm", "give bending_stiffness_nm2"]),
+    ];
+    for (k, (text, needles)) in cases.iter().enumerate() {
+        let s = write(&dir, &format!("s{k}.toml"), text);
+        refused(&["render", &s, "-o", &out], needles, &dir, &[&format!("s{k}.toml")]);
+        std::fs::remove_file(&s).unwrap();
+    }
+}

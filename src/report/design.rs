@@ -11,7 +11,8 @@ pub fn design_check(robot: &Robot, cfg: &Configuration) -> Option<DesignCheck> {
     Some(DesignCheck { lambda: tt.lambda(), b: tt.b(), margin: tt.snap_free_margin(), snap_free: tt.is_snap_free() })
 }
 
-/// What a tube's curve is when it is not a planar arc with sharp ends (None for those).
+/// What a tube is when it is not a planar arc with sharp ends and uniform stiffness (None for
+/// those).
 fn curve_words(t: &Tube) -> Option<String> {
     let mut parts = Vec::new();
     if let Curve::Table(table) = &t.curve {
@@ -27,6 +28,10 @@ fn curve_words(t: &Tube) -> Option<String> {
     if t.onset_width > 0.0 {
         parts.push(format!("ends smoothed over {}", show(t.onset_width, Unit::Mm)));
     }
+    if !t.stiffness_steps.is_empty() {
+        let at: Vec<String> = t.stiffness_steps.iter().map(|s| show(s.from, Unit::Mm)).collect();
+        parts.push(format!("stiffness steps at {}", at.join(", ")));
+    }
     (!parts.is_empty()).then(|| format!("{} has {}", t.name, parts.join(" and ")))
 }
 
@@ -37,10 +42,10 @@ pub fn tube_notes(robot: &Robot) -> Vec<String> {
     if words.is_empty() {
         return Vec::new();
     }
-    let mut note = format!("not planar arcs: {}", words.join("; "));
+    let mut note = format!("not planar arcs of uniform stiffness: {}", words.join("; "));
     if robot.len() == 2 {
         note.push_str(
-            "; the two-tube closed form and the snap-free design test hold only for planar arcs of constant curvature, so bending_torsion is solved numerically and the design test is not made",
+            "; the two-tube closed form and the snap-free design test hold only for planar arcs of constant curvature and stiffness, so bending_torsion is solved numerically and the design test is not made",
         );
     }
     vec![note]

@@ -64,6 +64,15 @@ fn scene_key(field: &Field, prefix: &str) -> (String, Unit) {
                 PrecurvatureTorsion => ("torsion_per_mm", Unit::PerMm),
                 OnsetWidth => ("onset_width_mm", Unit::Mm),
                 CurvatureTable => ("curvature_table.s_mm", Unit::Mm),
+                StiffnessStepFrom(k) => {
+                    return (format!("tubes[{index}] ({name}).stiffness_steps[{k}].from_mm"), Unit::Mm)
+                }
+                StiffnessStepBending(k) => {
+                    return (format!("tubes[{index}] ({name}).stiffness_steps[{k}].bending_stiffness_nm2"), Unit::Nm2)
+                }
+                StiffnessStepTorsional(k) => {
+                    return (format!("tubes[{index}] ({name}).stiffness_steps[{k}].torsional_stiffness_nm2"), Unit::Nm2)
+                }
                 // Derived from youngs_modulus_gpa or given directly.
                 BendingStiffness => ("bending_stiffness_nm2 (or youngs_modulus_gpa)", Unit::Nm2),
                 TorsionalStiffness => ("torsional_stiffness_nm2 (or youngs_modulus_gpa, poisson_ratio)", Unit::Nm2),

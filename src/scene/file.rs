@@ -46,12 +46,27 @@ pub(crate) struct TubeFile {
     #[serde(default)]
     pub(crate) onset_width_mm: f64,
     pub(crate) curvature_table: Option<CurvatureTableFile>,
+    /// Where EI and GJ change along the tube (stepped or laser-cut tubes).
+    #[serde(default)]
+    pub(crate) stiffness_steps: Vec<StiffnessStepFile>,
     pub(crate) youngs_modulus_gpa: Option<f64>,
     pub(crate) poisson_ratio: Option<f64>,
     pub(crate) shear_modulus_gpa: Option<f64>,
     /// Direct stiffness overrides (e.g. when only relative stiffness is known).
     pub(crate) bending_stiffness_nm2: Option<f64>,
     pub(crate) torsional_stiffness_nm2: Option<f64>,
+}
+
+/// A change of a tube's stiffness from `from_mm` (arc length from its proximal end) on: EI and GJ
+/// given directly, or a cross section (OD, ID) of the tube's material.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct StiffnessStepFile {
+    pub(crate) from_mm: f64,
+    pub(crate) bending_stiffness_nm2: Option<f64>,
+    pub(crate) torsional_stiffness_nm2: Option<f64>,
+    pub(crate) outer_diameter_mm: Option<f64>,
+    pub(crate) inner_diameter_mm: Option<f64>,
 }
 
 /// u* along a tube's curve, inline or from a CSV file (columns s_mm, x_per_mm and optionally

@@ -10,7 +10,7 @@ use crate::measurement::markers::RowSelection;
 use crate::units::{from_deg, from_gpa, from_mm, from_per_mm, number, show, Unit, DEG, MM};
 use cannula_core::models::loaded::{LoadedInput, Loads, NITINOL_DENSITY};
 use cannula_core::sweep::{ramp, ramp_len};
-use cannula_core::{Configuration, Curve, Geometry, Material, Robot, SolveOptions, Tube};
+use cannula_core::{Configuration, Curve, Geometry, Material, Robot, SolveOptions, StiffnessStep, Tube};
 
 type Result<T> = std::result::Result<T, SceneError>;
 
@@ -179,6 +179,7 @@ fn robot(tubes: &[TubeFile], limits: &Limits, read: &FileReader) -> Result<Robot
         if let Some(gj) = t.torsional_stiffness_nm2 {
             tube.torsional_stiffness = positive(&key("torsional_stiffness_nm2"), gj, Unit::Nm2)?;
         }
+        tube.stiffness_steps = stiffness_steps(t, &material, &key)?;
         if t.bending_stiffness_nm2.is_none()
             && !(tube.bending_stiffness.is_finite() && tube.torsional_stiffness.is_finite())
         {
@@ -203,6 +204,48 @@ fn robot(tubes: &[TubeFile], limits: &Limits, read: &FileReader) -> Result<Robot
         out.push(tube);
     }
     Robot::new(out).map_err(|e| SceneError::from_core(e, "actuation"))
+}
+
+/// A tube's `stiffness_steps` in SI: EI and GJ given, or from OD/ID with the tube's material
+/// (only when the tube gives youngs_modulus_gpa). `key` names the tube's keys.
+fn stiffness_steps(t: &TubeFile, material: &Material, key: &dyn Fn(&str) -> String) -> Result<Vec<StiffnessStep>> {
+    let mut out = Vec::new();
+    for (k, s) in t.stiffness_steps.iter().enumerate() {
+        let key = |f: &str| key(&format!("stiffness_steps[{k}].{f}"));
+        let (bending, torsional) = match (s.bending_stiffness_nm2, s.outer_diameter_mm) {
+            (Some(ei), None) => {
+                let ei = positive(&key("bending_stiffness_nm2"), ei, Unit::Nm2)?;
+                let gj = match s.torsional_stiffness_nm2 {
+                    Some(gj) => positive(&key("torsional_stiffness_nm2"), gj, Unit::Nm2)?,
+                    None => ei / (1.0 + material.poisson_ratio),
+                };
+                (ei, gj)
+            }
+            (None, Some(od)) if t.youngs_modulus_gpa.is_some() => {
+                let od = from_mm(positive(&key("outer_diameter_mm"), od, Unit::Mm)?);
+                let id = from_mm(s.inner_diameter_mm.unwrap_or(0.0));
+                if !(id >= 0.0 && id < od) || s.torsional_stiffness_nm2.is_some() {
+                    return Err(SceneError::field(
+                        key("inner_diameter_mm"),
+                        s.inner_diameter_mm.map(|v| show(from_mm(v), Unit::Mm)),
+                        "must be at least 0 and less than outer_diameter_mm (and GJ follows from them)",
+                    ));
+                }
+                let g = Geometry { outer_diameter: od, inner_diameter: id, straight_length: 0.0, curved_length: 0.0, precurvature: 0.0 };
+                let section = Tube::new("", g, *material);
+                (section.bending_stiffness, section.torsional_stiffness)
+            }
+            _ => {
+                return Err(SceneError::field(
+                    key("from_mm"),
+                    Some(show(from_mm(s.from_mm), Unit::Mm)),
+                    "give bending_stiffness_nm2 (and optionally torsional_stiffness_nm2), or outer_diameter_mm and inner_diameter_mm with the tube's youngs_modulus_gpa",
+                ))
+            }
+        };
+        out.push(StiffnessStep { from: from_mm(s.from_mm), bending, torsional });
+    }
+    Ok(out)
 }
 
 /// A configuration from file values (degrees, mm), validated against the robot; `key` names it.

@@ -12,7 +12,9 @@ use crate::equilibrium::Equilibrium;
 use crate::models::bending_torsion::{ClosedForm, Problem, SearchRange, ShootingSolver};
 use crate::models::loaded::{LoadedSolver, LoadedSweeper, Loads};
 use crate::models::{bending_only, transmission, ModelKind, TRANSMISSION_STARTS};
-use crate::robot::{Configuration, CurvatureTable, Curve, Geometry, Interpolation, Material, Robot, Tube};
+use crate::robot::{
+    Configuration, CurvatureTable, Curve, Geometry, Interpolation, Material, Robot, StiffnessStep, Tube,
+};
 use nalgebra::Vector3;
 
 /// Nitinol with Young's modulus `e_gpa` [GPa] and Poisson's ratio `nu`.
@@ -153,15 +155,21 @@ pub fn three_tube() -> (Robot, Configuration) {
     (robot(vec![t1, t2, t3]), Configuration { alpha: vec![0.0, 1.5, 3.0], beta: vec![-0.100, -0.130, -0.150] })
 }
 
-/// [`three_tube`] with tubes none of which is a plain arc: a helical outer tube (u*_z = 6 /m),
-/// a middle tube with 8 mm smoothed ends, an inner tube whose curvature follows a cubic table
-/// (growing and turning in the plane, u*_z falling from 2 /m); actuators where no two section
-/// ends coincide (so every β derivative is two-sided).
+/// [`three_tube`] with tubes none of which is a plain arc: a helical outer tube (u*_z = 6 /m)
+/// whose transmission is 30 % softer beyond 60 mm (behind the plate), a middle tube with 8 mm
+/// smoothed ends, laser-cut to 60 % EI and 50 % GJ from 170 mm on (in front of the plate), an
+/// inner tube whose curvature follows a cubic table (growing and turning in the plane, u*_z
+/// falling from 2 /m); actuators where no two section ends coincide (so every β derivative is
+/// two-sided).
 pub fn real_tubes() -> (Robot, Configuration) {
     let (r, cfg) = three_tube();
     let mut t = r.tubes().to_vec();
     t[0].precurvature_torsion = 6.0;
+    let (ei, gj) = (t[0].bending_stiffness, t[0].torsional_stiffness);
+    t[0].stiffness_steps = vec![StiffnessStep { from: 0.06, bending: 0.7 * ei, torsional: 0.7 * gj }];
     t[1].onset_width = 0.008;
+    let (ei, gj) = (t[1].bending_stiffness, t[1].torsional_stiffness);
+    t[1].stiffness_steps = vec![StiffnessStep { from: 0.17, bending: 0.6 * ei, torsional: 0.5 * gj }];
     let l = t[2].curved_length;
     let knots: Vec<f64> = (0..6).map(|k| l * k as f64 / 5.0).collect();
     let u = knots.iter().map(|&s| Vector3::new(8.0 + 120.0 * s + 900.0 * s * s, 30.0 * s, 2.0 - 20.0 * s)).collect();

@@ -26,6 +26,12 @@ pub enum TubeQuantity {
     OnsetWidth,
     /// The last knot of the curvature table \[m\] from the curve's start.
     CurvatureTable,
+    /// Where stiffness step k starts \[m\] from the proximal end.
+    StiffnessStepFrom(usize),
+    /// EI of stiffness step k [N·m²].
+    StiffnessStepBending(usize),
+    /// GJ of stiffness step k [N·m²].
+    StiffnessStepTorsional(usize),
     /// Bending stiffness EI [N·m²].
     BendingStiffness,
     /// Torsional stiffness GJ [N·m²].
@@ -46,6 +52,9 @@ impl TubeQuantity {
             TubeQuantity::PrecurvatureTorsion => ("precurvature_torsion", "1/m"),
             TubeQuantity::OnsetWidth => ("onset_width", "m"),
             TubeQuantity::CurvatureTable => ("curvature_table", "m"),
+            TubeQuantity::StiffnessStepFrom(_) => ("stiffness_steps.from", "m"),
+            TubeQuantity::StiffnessStepBending(_) => ("stiffness_steps.bending", "N·m²"),
+            TubeQuantity::StiffnessStepTorsional(_) => ("stiffness_steps.torsional", "N·m²"),
             TubeQuantity::BendingStiffness => ("bending_stiffness", "N·m²"),
             TubeQuantity::TorsionalStiffness => ("torsional_stiffness", "N·m²"),
         }

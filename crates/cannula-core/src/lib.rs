@@ -28,7 +28,7 @@ pub use models::kind::{Method, ModelKind};
 pub use problem::Problem;
 pub use robot::{
     Configuration, CurvatureTable, Curve, Geometry, Interpolation, Layout, Material, Profile, Robot, Segment,
-    TableError, Tube, MAX_TUBES,
+    StiffnessStep, TableError, Tube, MAX_TUBES,
 };
 pub(crate) use section::with_tube_count;
 pub use shape::Shape;

@@ -15,6 +15,9 @@ pub struct Problem<'a> {
     pub layout: Layout,
     /// Constants of each segment of the layout.
     pub sections: Vec<Section>,
+    /// Each tube's plate lever λ_i \[m\]: α_i = ψ_i(0) + λ_i q_i(0) (= β_i for uniform tubes; see
+    /// [`crate::Tube::plate_lever`]).
+    pub levers: Vec<f64>,
 }
 
 impl<'a> Problem<'a> {
@@ -23,6 +26,7 @@ impl<'a> Problem<'a> {
         cfg.validate(robot)?;
         let layout = cfg.layout(robot);
         let sections = sections(robot, &cfg.beta, &layout);
-        Ok(Problem { robot, cfg, layout, sections })
+        let levers = robot.tubes().iter().zip(&cfg.beta).map(|(t, &b)| t.plate_lever(b, b)).collect();
+        Ok(Problem { robot, cfg, layout, sections, levers })
     }
 }

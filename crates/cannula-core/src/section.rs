@@ -122,7 +122,7 @@ impl Section {
     /// Constants of one segment of a layout whose actuators are at `beta` \[m\].
     pub fn new(robot: &Robot, beta: &[f64], seg: &Segment) -> Section {
         let t = robot.tubes();
-        let total: f64 = (0..t.len()).filter(|&i| seg.present[i]).map(|i| t[i].bending_stiffness).sum();
+        let total: f64 = (0..t.len()).filter(|&i| seg.present[i]).map(|i| seg.stiffness[i].0).sum();
         let mut s = Section {
             present: [false; MAX_TUBES],
             weight: [0.0; MAX_TUBES],
@@ -135,13 +135,14 @@ impl Section {
         };
         for (i, tube) in t.iter().enumerate() {
             s.present[i] = seg.present[i];
-            s.weight[i] = if seg.present[i] { tube.bending_stiffness / total } else { 0.0 };
+            let (ei, gj) = seg.stiffness[i];
+            s.weight[i] = if seg.present[i] { ei / total } else { 0.0 };
             s.precurvature[i] = seg.precurvature[i];
             s.twist[i] = seg.twist[i];
             s.varying[i] = seg.varying[i].then(|| (tube.profile(), beta[i]));
-            s.ei[i] = tube.bending_stiffness;
-            s.gj[i] = tube.torsional_stiffness;
-            s.ratio[i] = if seg.curved[i] { tube.bending_stiffness / tube.torsional_stiffness } else { 0.0 };
+            s.ei[i] = ei;
+            s.gj[i] = gj;
+            s.ratio[i] = if seg.curved[i] { ei / gj } else { 0.0 };
         }
         s
     }
@@ -270,12 +271,28 @@ impl Section {
     }
 }
 
+/// At a boundary where a tube's GJ steps (a stiffness step), its torque GJ q is continuous, not
+/// its strain q: integrating from `above` into `below`, q_i is multiplied by GJ_above/GJ_below.
+/// The ratios per tube (1 where GJ does not change), or None where no tube's GJ changes.
+pub(crate) fn torque_ratios<const N: usize>(above: &Section, below: &Section) -> Option<[f64; N]> {
+    let mut r = [1.0; N];
+    let mut any = false;
+    for i in 0..N {
+        if above.present[i] && below.present[i] && above.gj[i] != below.gj[i] {
+            r[i] = above.gj[i] / below.gj[i];
+            any = true;
+        }
+    }
+    any.then_some(r)
+}
+
 /// The sections of every segment of a layout for actuators at `beta` \[m\].
 pub fn sections(robot: &Robot, beta: &[f64], layout: &Layout) -> Vec<Section> {
     layout.segments.iter().map(|s| Section::new(robot, beta, s)).collect()
 }
 
-/// Energy stored in the straight transmissions behind the plate [J]: Σ ½ GJ_i ψ_i'(0)² (−β_i).
+/// Energy stored in the straight transmissions behind the plate [J]: Σ ½ GJ_i ψ_i'(0)² (−β_i)
+/// for uniform tubes ([`crate::Tube::transmission_energy`]).
 pub(crate) fn transmission_energy(robot: &Robot, cfg: &Configuration, dpsi0: &[f64]) -> f64 {
-    robot.tubes().iter().zip(dpsi0).zip(&cfg.beta).map(|((t, d), b)| 0.5 * t.torsional_stiffness * d * d * (-b)).sum()
+    robot.tubes().iter().zip(dpsi0).zip(&cfg.beta).map(|((t, d), b)| t.transmission_energy(*b, *d)).sum()
 }

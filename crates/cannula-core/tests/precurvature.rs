@@ -1,15 +1,17 @@
-//! Tubes that are not planar arcs, against references independent of the code: the analytic
-//! helix (constant (u*_x, 0, u*_z)), the Euler spiral (curvature growing linearly along s,
-//! Fresnel integrals by their power series), today's arcs written as tables (every catalogue
-//! case, every model), central differences of ∂α/∂β where the precurvature slides with β, and the
-//! torque balance Σ GJ_i q_i = 0 with torsional precurvature.
+//! Tubes that are not planar arcs of uniform stiffness, against references independent of the
+//! code: the analytic helix (constant (u*_x, 0, u*_z)), the Euler spiral (curvature growing
+//! linearly along s, Fresnel integrals by their power series), today's arcs written as tables and
+//! steps to the same stiffness (every catalogue case, every model), central differences of ∂α/∂β
+//! where the precurvature and the stiffness steps slide with β, the torque balance
+//! Σ GJ_i q_i = 0 with torsional precurvature, and a stepped cantilever's compliance against
+//! linear beam theory.
 
 use cannula_core::catalogue::{cases, nitinol, real_tubes, three_tube};
 use cannula_core::models::bending_torsion::{Pass, ShootingSolver};
 use cannula_core::models::loaded::Loads;
 use cannula_core::{
     solve, Configuration, CurvatureTable, Curve, Geometry, Interpolation, ModelKind, Problem, Robot, Shape,
-    SolveOptions, Tube,
+    SolveOptions, StiffnessStep, Tube,
 };
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::f64::consts::PI;
@@ -215,9 +217,87 @@ fn torques_balance_with_torsional_precurvature() {
     let opts = SolveOptions::default();
     let sol = solve(&robot, &cfg, ModelKind::BendingTorsion, None, &opts, None).unwrap();
     for e in &sol.equilibria {
-        let gj: Vec<f64> = robot.tubes().iter().map(|t| t.torsional_stiffness).collect();
+        // GJ just in front of the plate (the outer tube's transmission is stepped).
+        let gj: Vec<f64> = robot.tubes().iter().zip(&cfg.beta).map(|(t, b)| t.stiffness_at(-b).1).collect();
         let torque: f64 = gj.iter().zip(&e.base_twist_rate).map(|(g, q)| g * q).sum();
         let scale: f64 = gj.iter().zip(&e.base_twist_rate).map(|(g, q)| (g * q).abs()).sum();
         assert!(scale > 0.0 && torque.abs() < 1e-10 * scale, "Σ GJ q(0) = {torque:e} of {scale:e} N·m");
+    }
+}
+
+#[test]
+fn a_stepped_straight_tube_has_the_compliance_of_beam_theory() {
+    // A straight tube, 20 mm of it behind the plate; EI and GJ step down at σ = 10 mm (behind the
+    // plate), 70 mm and 120 mm (in front). Linear beam theory of the clamped cantilever of length
+    // L = 130 mm: ∂δ_x/∂F_x = ∫₀^L (L − s)²/EI ds, ∂θ_x/∂M_x = ∫₀^L ds/EI; the roll per axial moment
+    // includes the whole transmission to the actuator: ∫ dσ/GJ over the tube's 150 mm.
+    let mut t = tube(0.15, 0.0, 0.0);
+    let (ei, gj) = (t.bending_stiffness, t.torsional_stiffness);
+    let steps = [(0.01, 0.8), (0.07, 0.5), (0.12, 0.3)];
+    t.stiffness_steps =
+        steps.iter().map(|&(from, f)| StiffnessStep { from, bending: f * ei, torsional: f * 0.9 * gj }).collect();
+    let robot = Robot::new(vec![t.clone()]).unwrap();
+    let cfg = Configuration { alpha: vec![0.3], beta: vec![-0.02] };
+    let opts = SolveOptions::default();
+    let sol = solve(&robot, &cfg, ModelKind::BendingTorsion, Some(&Loads::none(1)), &opts, None).unwrap();
+    let c = &sol.loaded[sol.selected].sensitivity.compliance;
+    let l = 0.13;
+    // Piecewise-constant integrals, exact.
+    let pieces = |f: &dyn Fn(f64, f64) -> f64, from_s: f64| -> f64 {
+        let mut cuts = vec![from_s];
+        cuts.extend(steps.iter().map(|s| s.0 - 0.02).filter(|&s| s > from_s));
+        cuts.push(l);
+        cuts.windows(2).map(|w| f(w[0], w[1])).sum()
+    };
+    let ei_at = |s: f64| t.stiffness_at(s + 0.02).0;
+    let bend = pieces(&|a, b| ((l - a).powi(3) - (l - b).powi(3)) / 3.0 / ei_at(0.5 * (a + b)), 0.0);
+    let tilt = pieces(&|a, b| (b - a) / ei_at(0.5 * (a + b)), 0.0);
+    let roll = t.torsional_compliance(0.0, 0.15);
+    let by_hand = 0.01 / gj + 0.06 / (0.8 * 0.9 * gj) + 0.05 / (0.5 * 0.9 * gj) + 0.03 / (0.3 * 0.9 * gj);
+    assert!((roll - by_hand).abs() < 1e-12 * roll, "∫ dσ/GJ {roll:e} vs {by_hand:e}");
+    for (what, got, want) in [
+        ("∂δx/∂Fx", c[(0, 0)], bend),
+        ("∂δy/∂Fy", c[(1, 1)], bend),
+        ("∂θx/∂Mx", c[(3, 3)], tilt),
+        ("∂θz/∂Mz", c[(5, 5)], roll),
+    ] {
+        assert!((got - want).abs() < 1e-9 * want, "{what}: {got:e} vs beam theory {want:e}");
+    }
+}
+
+#[test]
+fn steps_of_equal_stiffness_change_nothing() {
+    // Every catalogue robot with a stiffness "step" to its own EI, GJ in its middle: same
+    // equilibria, in every model.
+    let opts = SolveOptions { closed_form: false, ..SolveOptions::default() };
+    for case in cases() {
+        let stepped = Robot::new(
+            case.robot
+                .tubes()
+                .iter()
+                .map(|t| Tube {
+                    stiffness_steps: vec![StiffnessStep {
+                        from: 0.5 * t.length(),
+                        bending: t.bending_stiffness,
+                        torsional: t.torsional_stiffness,
+                    }],
+                    ..t.clone()
+                })
+                .collect(),
+        )
+        .unwrap();
+        for model in ModelKind::ALL {
+            let a = solve(&case.robot, &case.config, model, None, &opts, None).unwrap();
+            let b = solve(&stepped, &case.config, model, None, &opts, None).unwrap();
+            assert_eq!(a.equilibria.len(), b.equilibria.len(), "{}: {model:?}", case.name);
+            let d = (a.selected().shape.tip_position() - b.selected().shape.tip_position()).norm();
+            assert!(d < 1e-12, "{}: {model:?} tips {d:e} m apart", case.name);
+            let de = (a.selected().energy - b.selected().energy).abs();
+            assert!(
+                de <= 1e-12 * a.selected().energy.abs().max(1e-9),
+                "{}: {model:?} energies {de:e} J apart",
+                case.name
+            );
+        }
     }
 }

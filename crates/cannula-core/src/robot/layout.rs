@@ -29,6 +29,8 @@ pub struct Segment {
     /// Tube i's precurvature varies along this stretch (a table, a smoothed end): the
     /// integrators evaluate it at every stage instead of using the midpoint value.
     pub varying: Vec<bool>,
+    /// Tube i's (EI, GJ) on this stretch [N·m²] (its stiffness steps are segment boundaries).
+    pub stiffness: Vec<(f64, f64)>,
 }
 
 /// The segments of a configuration, from s = 0 to the distal tip of the longest tube.
@@ -63,7 +65,8 @@ impl Layout {
         let profiles: Vec<Option<Profile>> = tubes.iter().map(|t| (!t.is_plain_arc()).then(|| t.profile())).collect();
         let mut cuts: Vec<f64> = vec![0.0, end];
         for i in 0..n {
-            let extra = profiles[i].iter().flat_map(|p| p.breakpoints()).map(|b| cfg.beta[i] + b);
+            let steps = tubes[i].stiffness_steps.iter().map(|s| s.from);
+            let extra = profiles[i].iter().flat_map(|p| p.breakpoints()).chain(steps).map(|b| cfg.beta[i] + b);
             for b in [tips[i], curve_starts[i]].into_iter().chain(extra) {
                 if b > 0.0 && b < end {
                     cuts.push(b);
@@ -94,6 +97,7 @@ impl Layout {
                 precurvature: value.iter().map(|v| v.xy()).collect(),
                 twist: value.iter().map(|v| v.z).collect(),
                 varying,
+                stiffness: (0..n).map(|i| tubes[i].stiffness_at(mid - cfg.beta[i])).collect(),
             });
         }
         Layout { segments, tips, curve_starts }

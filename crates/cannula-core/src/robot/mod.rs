@@ -6,6 +6,7 @@ mod layout;
 mod precurvature;
 #[allow(clippy::module_inception)]
 mod robot;
+mod stiffness;
 mod tube;
 
 pub use configuration::Configuration;
@@ -13,4 +14,5 @@ pub use layout::{Layout, Segment};
 pub(crate) use precurvature::GAUSS4;
 pub use precurvature::{CurvatureTable, Curve, Interpolation, Profile, TableError};
 pub use robot::{Robot, MAX_TUBES};
+pub use stiffness::StiffnessStep;
 pub use tube::{Geometry, Material, Tube};

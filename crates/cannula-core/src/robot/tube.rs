@@ -1,6 +1,7 @@
 //! One precurved tube and the material it is made of. SI units: metres, pascals, N·m².
 
 use super::precurvature::{Curve, Profile};
+use super::stiffness::{self, StiffnessStep};
 use crate::error::{Error, Field, Result, TubeQuantity};
 use nalgebra::{Vector2, Vector3};
 
@@ -40,6 +41,9 @@ pub struct Tube {
     pub bending_stiffness: f64,
     /// Torsional stiffness GJ [N·m²].
     pub torsional_stiffness: f64,
+    /// Where EI and GJ change along the tube (ascending `from`; empty: uniform). Before the first
+    /// step the tube has `bending_stiffness` and `torsional_stiffness`.
+    pub stiffness_steps: Vec<StiffnessStep>,
 }
 
 /// Material and geometry from which stiffnesses are derived.
@@ -108,6 +112,7 @@ impl Tube {
             onset_width: 0.0,
             bending_stiffness: material.youngs_modulus * i,
             torsional_stiffness: g * 2.0 * i,
+            stiffness_steps: Vec::new(),
         }
     }
 
@@ -149,10 +154,57 @@ impl Tube {
         self.profile().at(sigma).0
     }
 
-    /// A planar circular arc with sharp ends: the tube the two-tube closed form, the
-    /// snap-free design test and the paper's models assume.
+    /// A planar circular arc with sharp ends and uniform stiffness: the tube the two-tube closed
+    /// form, the snap-free design test and the paper's models assume.
     pub fn is_plain_arc(&self) -> bool {
-        self.curve == Curve::Arc && self.precurvature_torsion == 0.0 && self.onset_width == 0.0
+        self.curve == Curve::Arc
+            && self.precurvature_torsion == 0.0
+            && self.onset_width == 0.0
+            && self.stiffness_steps.is_empty()
+    }
+
+    /// (EI, GJ) at arc length σ from the proximal end [N·m²].
+    pub fn stiffness_at(&self, sigma: f64) -> (f64, f64) {
+        stiffness::at((self.bending_stiffness, self.torsional_stiffness), &self.stiffness_steps, sigma)
+    }
+
+    /// The plate lever λ(t) at arc length t ∈ [β, 0] behind the plate (actuator at β \[m\]):
+    /// the transmission's angle there is ψ(0) + λ(t) q(0), λ(t) = −GJ(plate) ∫ dσ/GJ from t to
+    /// the plate (= max(t, β) for a uniform tube); λ(β) gives the actuator angle α.
+    pub fn plate_lever(&self, beta: f64, t: f64) -> f64 {
+        let t = t.max(beta);
+        if self.stiffness_steps.is_empty() {
+            return t;
+        }
+        let plate = -beta;
+        -self.stiffness_at(plate).1 * self.torsional_compliance(t - beta, plate)
+    }
+
+    /// ∫ dσ/GJ(σ) from σ0 to σ1 along the tube [1/(N·m)].
+    pub fn torsional_compliance(&self, sigma0: f64, sigma1: f64) -> f64 {
+        stiffness::torsional_compliance(
+            (self.bending_stiffness, self.torsional_stiffness),
+            &self.stiffness_steps,
+            (sigma0, sigma1),
+        )
+    }
+
+    /// Energy stored in the transmission behind the plate for the torsional strain `q0` just in
+    /// front of it \[J\] (actuator at β \[m\]): ½ T² ∫ dσ/GJ with T = GJ(plate) q0.
+    pub fn transmission_energy(&self, beta: f64, q0: f64) -> f64 {
+        if self.stiffness_steps.is_empty() {
+            return 0.5 * self.torsional_stiffness * q0 * q0 * (-beta);
+        }
+        let torque = self.stiffness_at(-beta).1 * q0;
+        0.5 * torque * torque * self.torsional_compliance(0.0, -beta)
+    }
+
+    /// The largest EI/GJ along the tube.
+    pub fn max_stiffness_ratio(&self) -> f64 {
+        self.stiffness_steps
+            .iter()
+            .map(|s| s.bending / s.torsional)
+            .fold(self.bending_stiffness / self.torsional_stiffness, f64::max)
     }
 
     /// The largest bending precurvature |(u*_x, u*_y)| along the tube [1/m].
@@ -215,6 +267,29 @@ impl Tube {
             )?;
         }
         check(BendingStiffness, self.bending_stiffness, self.bending_stiffness > 0.0, "must be positive")?;
+        let mut from = 0.0;
+        for (k, s) in self.stiffness_steps.iter().enumerate() {
+            let quantity = StiffnessStepFrom(k);
+            check(
+                quantity,
+                s.from,
+                s.from.is_finite() && s.from > from && s.from < self.length(),
+                "must lie inside the tube, after the step before it",
+            )?;
+            check(
+                StiffnessStepBending(k),
+                s.bending,
+                s.bending.is_finite() && s.bending > 0.0,
+                "must be a positive number",
+            )?;
+            check(
+                StiffnessStepTorsional(k),
+                s.torsional,
+                s.torsional.is_finite() && s.torsional > 0.0,
+                "must be a positive number",
+            )?;
+            from = s.from;
+        }
         check(TorsionalStiffness, self.torsional_stiffness, self.torsional_stiffness > 0.0, "must be positive")?;
         Ok(())
     }

@@ -49,7 +49,7 @@ pub fn twist_bound(robot: &Robot, layout: &Layout, cfg: &Configuration, i: usize
     let start = layout.curve_starts[i].max(0.0);
     let ell = (layout.tips[i] - start).max(0.0);
     let d = start - cfg.beta[i];
-    t.bending_stiffness / t.torsional_stiffness * t.max_precurvature() * kmax * (0.5 * ell * ell + ell * d)
+    t.max_stiffness_ratio() * t.max_precurvature() * kmax * (0.5 * ell * ell + ell * d)
 }
 
 impl ShootingSolver {

@@ -26,7 +26,7 @@ use crate::math::det::det_small;
 use crate::math::runge_kutta::{steps_for, Butcher6, Classical4, Explicit, System, Tableau};
 use crate::problem::Problem;
 use crate::robot::{Segment, MAX_TUBES};
-use crate::section::{transmission_energy, Section};
+use crate::section::{torque_ratios, transmission_energy, Section};
 use crate::shape::{Offsets, Shape};
 use crate::tolerance::LENGTH_EPS;
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
@@ -266,9 +266,22 @@ impl ShootingSolver {
         }
         let mut rk = Explicit::<STATE_MAX, S, T>::default();
         for (k, seg) in prob.layout.segments.iter().enumerate().rev() {
+            let above = (k < last).then_some(k + 1);
+            // A stiffness step: the torque GJ q carries over (and so do its derivatives).
+            let ratios = above.and_then(|a| torque_ratios::<N>(&prob.sections[a], &prob.sections[k]));
+            let before = ratios.map(|_| y);
+            if let Some(r) = ratios {
+                for i in 0..N {
+                    y[idp + i] *= r[i];
+                    for j in 0..N {
+                        y[idv + i * N + j] *= r[i];
+                        y[at.dw + i * N + j] *= r[i];
+                    }
+                }
+            }
             if BETA {
-                let above = (k < last).then_some(k + 1);
-                add_boundary_jumps::<N>(prob, (above, Some(k)), seg.s1, &mut y, at);
+                let plus = before.as_ref().map(|b| (b, ratios.unwrap_or([1.0; N])));
+                add_boundary_jumps::<N>(prob, (above, Some(k)), seg.s1, &mut y, plus, at);
             }
             let steps = steps_for(seg.s0, seg.s1, self.max_step);
             let mut sys = Backward::<N, FRAME, RECORD, BETA> {
@@ -282,11 +295,12 @@ impl ShootingSolver {
             rk.integrate(&mut y, at.dim(FRAME, BETA), (seg.s1, seg.s0), steps, &mut sys);
         }
         if BETA {
-            add_boundary_jumps::<N>(prob, (Some(0), None), 0.0, &mut y, at);
+            add_boundary_jumps::<N>(prob, (Some(0), None), 0.0, &mut y, None, at);
         }
         let cfg = prob.cfg;
-        let alpha: Vec<f64> = (0..N).map(|i| y[i] + cfg.beta[i] * y[idp + i]).collect();
-        let jacobian = DMatrix::from_fn(N, N, |i, j| y[iv + i * N + j] + cfg.beta[i] * y[idv + i * N + j]);
+        let lever = &prob.levers;
+        let alpha: Vec<f64> = (0..N).map(|i| y[i] + lever[i] * y[idp + i]).collect();
+        let jacobian = DMatrix::from_fn(N, N, |i, j| y[iv + i * N + j] + lever[i] * y[idv + i * N + j]);
         let dpsi0 = y[idp..idp + N].to_vec();
         let energy = -y[ie] + transmission_energy(prob.robot, cfg, &dpsi0);
         let (mut tip, mut dalpha_dbeta) = (None, None);
@@ -296,7 +310,8 @@ impl ShootingSolver {
             min_det = min_det.min(min_behind_the_plate(&cfg.beta, |t| {
                 for i in 0..N {
                     for j in 0..N {
-                        m[i * N + j] = y[iv + i * N + j] + t.max(cfg.beta[i]) * y[idv + i * N + j];
+                        let l = prob.robot.tubes()[i].plate_lever(cfg.beta[i], t);
+                        m[i * N + j] = y[iv + i * N + j] + l * y[idv + i * N + j];
                     }
                 }
                 det_small(N, &m)
@@ -314,15 +329,18 @@ impl ShootingSolver {
 }
 
 /// At the boundary s_b between segments `above` and `below` (`None`: beyond the distal tip, or
-/// the straight transmissions behind the plate), in state `y`, adds to tube j's β columns
-/// (W, W') the jump f_above − f_moved per unit δβ_j for every tube j whose tip or curve start
-/// lies there (its other breakpoints keep u* continuous: no jump). A boundary exactly at the
-/// plate moves only distally: one-sided derivative.
+/// the straight transmissions behind the plate), in state `y` (just below s_b), adds to tube j's
+/// β columns (W, W') the jump J f_above(y⁺) − f_moved(y) per unit δβ_j for every tube j whose
+/// tip, curve start or stiffness step lies there (its other breakpoints keep u* continuous: no
+/// jump); J scales q by the torque ratios where a stiffness step carried the state over
+/// (`plus` = (y⁺, ratios)), else J = I and y⁺ = y. A boundary exactly at the plate moves only
+/// distally: one-sided derivative.
 fn add_boundary_jumps<const N: usize>(
     prob: &Problem,
     (above, below): (Option<usize>, Option<usize>),
     s_b: f64,
     y: &mut [f64; STATE_MAX],
+    plus: Option<(&[f64; STATE_MAX], [f64; N])>,
     at: StateLayout,
 ) {
     let layout = &prob.layout;
@@ -338,7 +356,7 @@ fn add_boundary_jumps<const N: usize>(
         (dpsi, sec.twist_acceleration(&l))
     };
     for j in 0..N {
-        if !(at_boundary(layout.tips[j]) || at_boundary(layout.curve_starts[j])) {
+        if !moves_with(prob, j, at_boundary) {
             continue;
         }
         // The section just above s_b once tube j's boundary has moved past it: the section above
@@ -353,6 +371,7 @@ fn add_boundary_jumps<const N: usize>(
                 precurvature: vec![Vector2::zeros(); N],
                 twist: vec![0.0; N],
                 varying: vec![false; N],
+                stiffness: vec![(1.0, 1.0); N],
             },
         };
         match below {
@@ -360,15 +379,22 @@ fn add_boundary_jumps<const N: usize>(
                 let b = &layout.segments[k];
                 (seg.present[j], seg.curved[j], seg.precurvature[j], seg.twist[j], seg.varying[j]) =
                     (b.present[j], b.curved[j], b.precurvature[j], b.twist[j], b.varying[j]);
+                seg.stiffness[j] = b.stiffness[j];
             }
             None => {
                 (seg.present[j], seg.curved[j], seg.precurvature[j], seg.twist[j], seg.varying[j]) =
-                    (true, false, Vector2::zeros(), 0.0, false)
+                    (true, false, Vector2::zeros(), 0.0, false);
+                let t = &prob.robot.tubes()[j];
+                seg.stiffness[j] = t.stiffness_at(-prob.cfg.beta[j]);
             }
         }
         let after = Section::new(prob.robot, &prob.cfg.beta, &seg);
         let (psi_moved, q_moved) = rates(Some(&after), y);
-        let (psi_above, q_above) = rates(above.map(|k| &prob.sections[k]), y);
+        let (y_plus, ratio) = plus.unwrap_or((y, [1.0; N]));
+        let (psi_above, mut q_above) = rates(above.map(|k| &prob.sections[k]), y_plus);
+        for i in 0..N {
+            q_above[i] *= ratio[i];
+        }
         for i in 0..N {
             y[at.w + i * N + j] += psi_above[i] - psi_moved[i];
             y[at.dw + i * N + j] += q_above[i] - q_moved[i];
@@ -376,12 +402,22 @@ fn add_boundary_jumps<const N: usize>(
     }
 }
 
+/// Tube j has a section end at the boundary `at_boundary` accepts: its tip, its curve's start
+/// or a stiffness step (where the right-hand side jumps; its other breakpoints keep it continuous).
+pub(crate) fn moves_with(prob: &Problem, j: usize, at_boundary: impl Fn(f64) -> bool) -> bool {
+    let beta = prob.cfg.beta[j];
+    at_boundary(prob.layout.tips[j])
+        || at_boundary(prob.layout.curve_starts[j])
+        || prob.robot.tubes()[j].stiffness_steps.iter().any(|s| at_boundary(beta + s.from))
+}
+
 /// ∂α/∂β at fixed tip angles: α_i = ψ_i(0) + β_i q_i(0), so W + β W' and the explicit q_i(0).
 fn beta_columns<const N: usize>(prob: &Problem, y: &[f64; STATE_MAX], at: StateLayout) -> DMatrix<f64> {
-    let beta = &prob.cfg.beta;
+    // dλ_i/dβ_i = 1: the plate slides along the transmission.
+    let lever = &prob.levers;
     DMatrix::from_fn(N, N, |i, j| {
         let explicit = if i == j { y[at.dpsi + i] } else { 0.0 };
-        y[at.w + i * N + j] + beta[i] * y[at.dw + i * N + j] + explicit
+        y[at.w + i * N + j] + lever[i] * y[at.dw + i * N + j] + explicit
     })
 }
 

@@ -29,7 +29,7 @@ use crate::conjugate::min_behind_the_plate;
 use crate::math::runge_kutta::{steps_for, Butcher6, Classical4, Explicit, System, Tableau};
 use crate::models::bending_torsion::Problem;
 use crate::models::bending_torsion::{Integrator, ShootingSolver};
-use crate::section::{transmission_energy, Local, Section, Shift};
+use crate::section::{torque_ratios, transmission_energy, Local, Section, Shift};
 use crate::shape::{Offsets, Shape};
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 
@@ -244,7 +244,7 @@ fn recorded_state(y: &[f64], at: At, u: Vector2<f64>) -> Vec<f64> {
 
 /// det D(s) at state `y`; with `plate = Some(t)`, the ψ rows continue linearly behind the plate
 /// to arc length t ≤ 0 (each tube's row stopping at its actuator β_i).
-fn conjugate_det(y: &[f64], at: At, plate: Option<(f64, &[f64])>) -> f64 {
+fn conjugate_det(y: &[f64], at: At, plate: Option<(f64, (&crate::Robot, &[f64]))>) -> f64 {
     let n = at.n;
     let c = [v3(y, R), v3(y, R + 3), v3(y, R + 6)];
     DMatrix::from_fn(3 + n, 3 + n, |row, k| {
@@ -253,7 +253,7 @@ fn conjugate_det(y: &[f64], at: At, plate: Option<(f64, &[f64])>) -> f64 {
             relative_rotation(c, [v3(y, o + R), v3(y, o + R + 3), v3(y, o + R + 6)])[row]
         } else {
             let i = row - 3;
-            let t = plate.map(|(t, beta)| t.max(beta[i])).unwrap_or(0.0);
+            let t = plate.map(|(t, (robot, beta))| robot.tubes()[i].plate_lever(beta[i], t)).unwrap_or(0.0);
             y[o + PSI + i] + t * y[o + at.dpsi + i]
         }
     })
@@ -348,7 +348,7 @@ fn shoot_n<const N: usize, const SHAPE: bool, const S: usize, T: Tableau<S>>(
     // moment's axial part in proportion to GJ_i.
     let axial = tip_frame.column(2).dot(&loads.tip_moment);
     let share = distal_shares(prob);
-    let gj: Vec<f64> = prob.robot.tubes().iter().map(|t| t.torsional_stiffness).collect();
+    let gj: Vec<f64> = prob.robot.tubes().iter().map(|t| t.stiffness_at(t.length()).1).collect();
     let distal: Vec<usize> = (0..N).filter(|&i| share[i] > 0.0).collect();
     for &i in &distal {
         y[at.dpsi + i] = axial * share[i] / gj[i];
@@ -393,8 +393,19 @@ fn shoot_n<const N: usize, const SHAPE: bool, const S: usize, T: Tableau<S>>(
     let mut rk = Explicit::<LOADED_STATE_MAX, S, T>::default();
     let dim = at.dim(cols);
     for (k, seg) in layout.segments.iter().enumerate().rev() {
+        // A stiffness step: the torque GJ q carries over, in the state and every tangent column.
+        let ratios = (k + 1 < secs.len()).then(|| torque_ratios::<N>(&secs[k + 1].section, &secs[k].section)).flatten();
+        let before = ratios.map(|_| y[..dim].to_vec());
+        if let Some(r) = ratios {
+            for o in std::iter::once(0).chain((0..cols).map(|c| at.col(c))) {
+                for i in 0..N {
+                    y[o + at.dpsi + i] *= r[i];
+                }
+            }
+        }
         if tangents == Tangents::Sensitivity {
-            beta_jumps::<N>(prob, secs, k, &mut y[..], at, newton + 6);
+            let plus = before.as_deref().map(|b| (b, ratios.unwrap_or([1.0; N])));
+            beta_jumps::<N>(prob, secs, k, (&mut y[..], plus), at, newton + 6);
         }
         let steps = steps_for(seg.s0, seg.s1, max_step);
         let mut sys =
@@ -408,19 +419,27 @@ fn shoot_n<const N: usize, const SHAPE: bool, const S: usize, T: Tableau<S>>(
 /// the tip moment's axial part divides, and how their twists make the tip's roll.
 pub(super) fn distal_shares(prob: &Problem) -> Vec<f64> {
     let length = prob.layout.length();
-    let gj = |i: usize| prob.robot.tubes()[i].torsional_stiffness;
+    let gj = |i: usize| {
+        let t = &prob.robot.tubes()[i];
+        t.stiffness_at(t.length()).1
+    };
     let distal: Vec<usize> = (0..prob.robot.len()).filter(|&i| (prob.layout.tips[i] - length).abs() < 1e-9).collect();
     let total: f64 = distal.iter().map(|&i| gj(i)).sum();
     (0..prob.robot.len()).map(|i| if distal.contains(&i) { gj(i) / total } else { 0.0 }).collect()
 }
 
-/// At the upper end of segment `k`: each β_j direction (tangent column `first_beta + j`) gains
-/// f_above − f_below for every section end of tube j there (its tip or curve start).
+/// The state above a stiffness step and the torque ratios that carried it below.
+type CarriedOver<'a, const N: usize> = (&'a [f64], [f64; N]);
+
+/// At the upper end of segment `k`, in state `y` just below it: each β_j direction (tangent
+/// column `first_beta + j`) gains J f_above(y⁺) − f_below(y) for every section end of tube j
+/// there (its tip, curve start or stiffness step); J scales q by the torque ratios where a
+/// stiffness step carried the state over (`plus` = (y⁺, ratios)), else J = I and y⁺ = y.
 fn beta_jumps<const N: usize>(
     prob: &Problem,
     secs: &[LoadedSection],
     k: usize,
-    y: &mut [f64],
+    (y, plus): (&mut [f64], Option<CarriedOver<N>>),
     at: At,
     first_beta: usize,
 ) {
@@ -429,11 +448,17 @@ fn beta_jumps<const N: usize>(
     secs[k].rates::<N>(s1, y, &mut below, false);
     let mut above = [0.0; 64];
     if k + 1 < secs.len() {
-        secs[k + 1].rates::<N>(s1, y, &mut above, false);
+        let (y_plus, ratio) = plus.unwrap_or((&*y, [1.0; N]));
+        secs[k + 1].rates::<N>(s1, y_plus, &mut above, false);
+        for i in 0..N {
+            above[at.dpsi + i] *= ratio[i];
+        }
     }
     for j in 0..N {
-        let ends = [prob.layout.tips[j], prob.layout.curve_starts[j]];
-        let moved = ends.iter().filter(|&&e| (e - s1).abs() < 1e-9).count();
+        let (beta, steps) = (prob.cfg.beta[j], &prob.robot.tubes()[j].stiffness_steps);
+        let ends =
+            [prob.layout.tips[j], prob.layout.curve_starts[j]].into_iter().chain(steps.iter().map(|s| beta + s.from));
+        let moved = ends.filter(|&e| (e - s1).abs() < 1e-9).count();
         if moved > 0 {
             let o = at.col(first_beta + j);
             for q in 0..at.energy {
@@ -459,12 +484,13 @@ fn finish<const N: usize, const SHAPE: bool>(
     let r0 = Matrix3::from_column_slice(&y[R..R + 9]);
     let p0 = v3(y, P);
     let mut residual = relative_rotation(identity, c).as_slice().to_vec();
-    residual.extend((0..N).map(|i| y[PSI + i] + cfg.beta[i] * y[at.dpsi + i] - cfg.alpha[i]));
+    let lever = &prob.levers;
+    residual.extend((0..N).map(|i| y[PSI + i] + lever[i] * y[at.dpsi + i] - cfg.alpha[i]));
     let column = |k: usize| -> Vec<f64> {
         let o = at.col(k);
         let dc = [v3(y, o + R), v3(y, o + R + 3), v3(y, o + R + 6)];
         let mut r = relative_rotation(identity, dc).as_slice().to_vec();
-        r.extend((0..N).map(|i| y[o + PSI + i] + cfg.beta[i] * y[o + at.dpsi + i]));
+        r.extend((0..N).map(|i| y[o + PSI + i] + lever[i] * y[o + at.dpsi + i]));
         r
     };
     let cols_res: Vec<Vec<f64>> = (0..cols).map(column).collect();
@@ -501,7 +527,8 @@ fn finish<const N: usize, const SHAPE: bool>(
     let energy = -y[at.energy] + transmission_energy(prob.robot, cfg, &dpsi0);
     let base_wrench = (r0.transpose() * v3(y, NF), r0.transpose() * v3(y, M));
     let shape = SHAPE.then(|| {
-        min_det = min_det.min(min_behind_the_plate(&cfg.beta, |t| conjugate_det(y, at, Some((t, &cfg.beta)))));
+        let plate = (prob.robot, &cfg.beta[..]);
+        min_det = min_det.min(min_behind_the_plate(&cfg.beta, |t| conjugate_det(y, at, Some((t, plate)))));
         assemble(prob, &nodes, &r0, &p0, at)
     });
     LoadedShot {

@@ -81,7 +81,7 @@ pub struct Energy<'a> {
     pub cfg: &'a Configuration,
     /// Transmission length D_i from the actuator to where the curve starts in the robot \[m\].
     pub transmission: Vec<f64>,
-    /// GJ_i [N·m²].
+    /// GJ_i of the transmission [N·m²] (D_i / ∫ dσ/GJ for a stepped tube).
     pub gj: Vec<f64>,
     /// Tubes with a transmission and a curve: the others keep ψ^c = α.
     pub free: Vec<usize>,
@@ -112,9 +112,9 @@ impl Energy<'_> {
                 let acc = sec.twist_acceleration(&l);
                 let jac = sec.twist_jacobian(&l);
                 for i in 0..N {
-                    t.gradient[i] += w * self.gj[i] * acc[i];
+                    t.gradient[i] += w * sec.gj[i] * acc[i];
                     for q in 0..N {
-                        t.hessian[i * N + q] += w * self.gj[i] * jac[i][q];
+                        t.hessian[i * N + q] += w * sec.gj[i] * jac[i][q];
                     }
                 }
             }

@@ -46,10 +46,18 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
     let n = robot.len();
     let free_twist = bending_only::free_twists(robot);
     let d: Vec<f64> = (0..n).map(|i| layout.curve_starts[i].max(0.0) - cfg.beta[i]).collect();
+    let tubes = robot.tubes();
+    // A stepped transmission acts as one of length D_i with GJ = D_i / ∫ dσ/GJ.
+    let transmission_gj: Vec<f64> = (0..n)
+        .map(|i| match tubes[i].stiffness_steps.is_empty() {
+            true => tubes[i].torsional_stiffness,
+            false => d[i] / tubes[i].torsional_compliance(0.0, d[i]),
+        })
+        .collect();
     let model = Energy {
         sections: &secs,
         cfg,
-        gj: robot.tubes().iter().map(|t| t.torsional_stiffness).collect(),
+        gj: transmission_gj.clone(),
         free: (0..n).filter(|&i| d[i] > LENGTH_EPS && robot.tubes()[i].max_precurvature() != 0.0).collect(),
         transmission: d.clone(),
         quadrature: energy::quadrature(&secs, &layout, &cfg.beta, &free_twist),
@@ -126,9 +134,15 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
         let twist = |_: usize, s: f64, psi: &mut [f64], dpsi: &mut [f64]| {
             for i in 0..n {
                 let cs = layout.curve_starts[i].max(0.0);
-                if d[i] > LENGTH_EPS && s < cs {
+                if d[i] > LENGTH_EPS && s < cs && tubes[i].stiffness_steps.is_empty() {
                     dpsi[i] = (psi_c[i] - cfg.alpha[i]) / d[i];
                     psi[i] = cfg.alpha[i] + dpsi[i] * (s - cfg.beta[i]);
+                } else if d[i] > LENGTH_EPS && s < cs {
+                    // The torque T = GJ_eff (ψ^c − α)/D_i, constant along the transmission.
+                    let torque = transmission_gj[i] * (psi_c[i] - cfg.alpha[i]) / d[i];
+                    let sigma = s - cfg.beta[i];
+                    dpsi[i] = torque / tubes[i].stiffness_at(sigma).1;
+                    psi[i] = cfg.alpha[i] + torque * tubes[i].torsional_compliance(0.0, sigma);
                 } else {
                     psi[i] = psi_c[i] + free_twist[i].as_ref().map_or(0.0, |p| p.free_twist(s - cfg.beta[i]));
                     dpsi[i] = 0.0;
@@ -141,7 +155,14 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
             method: Method::Minimization,
             tip_angles: psi_c.clone(),
             base_twist_rate: (0..n)
-                .map(|i| if d[i] > LENGTH_EPS { (psi_c[i] - cfg.alpha[i]) / d[i] } else { 0.0 })
+                .map(|i| match (d[i] > LENGTH_EPS, tubes[i].stiffness_steps.is_empty()) {
+                    (false, _) => 0.0,
+                    (true, true) => (psi_c[i] - cfg.alpha[i]) / d[i],
+                    // q(0) = T / GJ(plate).
+                    (true, false) => {
+                        transmission_gj[i] * (psi_c[i] - cfg.alpha[i]) / d[i] / tubes[i].stiffness_at(-cfg.beta[i]).1
+                    }
+                })
                 .collect(),
             shape,
             energy,
