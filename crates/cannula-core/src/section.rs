@@ -23,7 +23,7 @@
 
 use crate::math::rotation::rot2;
 use crate::robot::{Configuration, Layout, Profile, Robot, Segment, MAX_TUBES};
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 
 /// Runs `$body` with `$N` bound to the run-time tube count `$n` as a constant (1 ..= 8).
 macro_rules! with_tube_count {
@@ -150,24 +150,42 @@ impl Section {
     /// z_i, ū and u*_iz at arc length `s` \[m\] for tube angles ψ (first `N` entries of `psi`).
     #[inline(always)]
     pub(crate) fn local<const N: usize>(&self, s: f64, psi: &[f64]) -> Local<N> {
-        self.local_with(&self.precurvature_at::<N>(s), psi)
+        self.local_with(&self.precurvature_at::<N>(s).0, psi)
+    }
+
+    /// [`Section::local`] and the [`Shift`] of each varying tube's precurvature, from one
+    /// evaluation of each profile.
+    #[inline(always)]
+    pub(crate) fn local_and_shift<const N: usize>(&self, s: f64, psi: &[f64]) -> (Local<N>, Shift<N>) {
+        let (k, rates) = self.precurvature_at::<N>(s);
+        let mut shift = Shift::none();
+        for i in 0..N {
+            if self.varying[i].is_some() {
+                shift.dz[i] = -rot2(psi[i], rates[i].xy());
+                shift.dtwist[i] = -rates[i].z;
+                shift.any = true;
+            }
+        }
+        (self.local_with(&k, psi), shift)
     }
 
     /// Each tube's (u*_x, u*_y) and u*_z at arc length `s` \[m\]: the section's constants, or
-    /// the profile where it varies.
+    /// the profile where it varies; and du*/dσ there (0 where uniform).
     #[inline(always)]
-    pub(crate) fn precurvature_at<const N: usize>(&self, s: f64) -> ([Vector2<f64>; N], [f64; N]) {
-        let (mut k, mut twist) = ([Vector2::zeros(); N], [0.0; N]);
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn precurvature_at<const N: usize>(&self, s: f64) -> (([Vector2<f64>; N], [f64; N]), [Vector3<f64>; N]) {
+        let (mut k, mut twist, mut rates) = ([Vector2::zeros(); N], [0.0; N], [Vector3::zeros(); N]);
         for i in 0..N {
             (k[i], twist[i]) = match &self.varying[i] {
                 None => (self.precurvature[i], self.twist[i]),
                 Some((p, beta)) => {
-                    let v = p.on_curve(s - beta).0;
+                    let (v, r) = p.on_curve(s - beta);
+                    rates[i] = r;
                     (v.xy(), v.z)
                 }
             };
         }
-        (k, twist)
+        ((k, twist), rates)
     }
 
     /// z_i, ū and u*_iz for given precurvatures ([`Section::precurvature_at`]) and tube angles ψ.
@@ -186,21 +204,6 @@ impl Section {
             }
         }
         Local { z, u, twist: *twist }
-    }
-
-    /// d/dβ_i of z_i and u*_iz at arc length `s` for tube angles ψ (see [`Shift`]).
-    #[inline(always)]
-    pub(crate) fn shift<const N: usize>(&self, s: f64, psi: &[f64]) -> Shift<N> {
-        let mut out = Shift::none();
-        for i in 0..N {
-            if let Some((p, beta)) = &self.varying[i] {
-                let rate = p.on_curve(s - beta).1;
-                out.dz[i] = -rot2(psi[i], rate.xy());
-                out.dtwist[i] = -rate.z;
-                out.any = true;
-            }
-        }
-        out
     }
 
     /// ∂q_i'/∂β_j (column j) from the precurvature sliding with β_j inside the section: the

@@ -14,7 +14,8 @@ pub struct Shape {
     pub frame: Vec<Matrix3<f64>>,
     /// ψ_i at each node \[rad\], `psi[i][k]`; beyond its tip a tube keeps its tip value.
     pub psi: Vec<Vec<f64>>,
-    /// ψ_i' at each node [rad/m]; 0 beyond a tube's tip.
+    /// The torsional strain q_i = ψ_i' − u*_iz at each node [rad/m] (ψ_i' for tubes without
+    /// torsional precurvature; GJ_i q_i is the tube's axial moment); 0 beyond a tube's tip.
     pub dpsi: Vec<Vec<f64>>,
     /// Backbone curvature ū in B at each node [1/m].
     pub curvature: Vec<Vector2<f64>>,

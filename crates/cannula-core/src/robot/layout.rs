@@ -1,7 +1,7 @@
 //! The piecewise layout of tube sections along the backbone: where each tube is present and
 //! curved, and its precurvature there. Every breakpoint of a tube's precurvature (its curve's
-//! start, the ends of smoothed windows, a table's knots) is a segment boundary, so the
-//! integrators never step across a kink.
+//! start, the ends of smoothed windows, a linear table's knots) and every stiffness step is a
+//! segment boundary, so the integrators never step across a kink.
 
 use super::configuration::Configuration;
 use super::precurvature::Profile;

@@ -25,7 +25,8 @@ pub enum Interpolation {
     /// Straight lines between knots (each knot a kink, so each an integration breakpoint).
     #[default]
     Linear,
-    /// The natural cubic spline through the knots (second derivative 0 at both ends).
+    /// The natural cubic spline through the knots (second derivative 0 at both ends; C² at the
+    /// knots, which are therefore not integration breakpoints).
     Cubic,
 }
 
@@ -208,13 +209,16 @@ impl Profile {
     }
 
     /// Arc lengths σ where u* or one of its first two derivatives may jump: the curve's start
-    /// and end, the ends of the smoothed windows, the table's knots (ascending, within the curve).
+    /// and end, the ends of the smoothed windows, a linear table's knots (ascending, within the
+    /// curve).
     pub fn breakpoints(&self) -> Vec<f64> {
         let mut b = vec![self.start, self.end];
         if self.width > 0.0 {
             b.extend([self.start + self.width, self.end - self.width]);
         }
-        if let Some(t) = &self.table {
+        // A linear table's knots are kinks; a cubic spline is C² there (its third derivative
+        // jumps, which costs an RK6 step crossing a knot a little of its order, not a cut each).
+        if let Some(t) = self.table.as_ref().filter(|t| t.interpolation() == Interpolation::Linear) {
             b.extend(t.knots().iter().map(|k| self.start + k).filter(|&s| s < self.end));
         }
         b.sort_by(f64::total_cmp);

@@ -2,7 +2,9 @@
 //!
 //! The step is taken from the ladder h_k = ℓ · 2^(−k/4) (ℓ the backbone length), coarsest
 //! first, starting at half the longest section (so that refining the step refines every long
-//! section: a section shorter than the step gets one step whatever the step). The tip error of
+//! section: a section shorter than the step gets one step whatever the step). Sections are
+//! counted between tube tips and curve starts: the extra cuts of tables, smoothed ends and
+//! stiffness steps would otherwise start the ladder needlessly fine. The tip error of
 //! step h is estimated against h/4 (eight rungs down; its own error is 4^p times smaller for an
 //! integrator of order p): e(h) ≈ |tip(h) − tip(h/4)|. The first rung whose estimate and the next
 //! rung's are both within half the requested accuracy is chosen (the factor 2 covers nearby
@@ -48,6 +50,21 @@ impl StepChoice {
     }
 }
 
+/// The longest stretch between tube tips and curve starts \[m\] (for robots of plain arcs, the
+/// longest segment of the layout).
+fn longest_section(prob: &Problem) -> f64 {
+    let layout = &prob.layout;
+    if prob.robot.tubes().iter().all(|t| t.is_plain_arc()) {
+        return layout.segments.iter().map(|g| g.s1 - g.s0).fold(0.0, f64::max);
+    }
+    let end = layout.length();
+    let mut cuts: Vec<f64> =
+        layout.tips.iter().chain(&layout.curve_starts).copied().filter(|&c| c > 0.0 && c < end).collect();
+    cuts.extend([0.0, end]);
+    cuts.sort_by(f64::total_cmp);
+    cuts.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max)
+}
+
 impl ShootingSolver {
     /// This solver with the coarsest step whose tip lies within `accuracy` \[m\] of the converged
     /// answer at `prob`'s configuration (Richardson estimate with a safety factor 2; see the
@@ -55,7 +72,7 @@ impl ShootingSolver {
     pub fn for_accuracy(&self, prob: &Problem, accuracy: f64) -> StepChoice {
         let len = prob.layout.length();
         let step = |k: i32| len * 2f64.powf(-(k as f64) / RUNGS_PER_HALVING as f64);
-        let longest = prob.layout.segments.iter().map(|g| g.s1 - g.s0).fold(0.0, f64::max);
+        let longest = longest_section(prob);
         let first = (0..).find(|&k| step(k) <= 0.5 * longest).unwrap_or(0) as usize;
         let mut guess = self.start(prob);
         let mut tips: Vec<Option<Vector3<f64>>> = Vec::new();

@@ -26,7 +26,7 @@ use crate::math::det::det_small;
 use crate::math::runge_kutta::{steps_for, Butcher6, Classical4, Explicit, System, Tableau};
 use crate::problem::Problem;
 use crate::robot::{Segment, MAX_TUBES};
-use crate::section::{torque_ratios, transmission_energy, Section};
+use crate::section::{torque_ratios, transmission_energy, Section, Shift};
 use crate::shape::{Offsets, Shape};
 use crate::tolerance::LENGTH_EPS;
 use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
@@ -176,7 +176,8 @@ impl<const N: usize, const FRAME: bool, const RECORD: bool, const BETA: bool> Sy
     fn rhs(&mut self, s: f64, y: &[f64; STATE_MAX], dy: &mut [f64; STATE_MAX]) {
         let StateLayout { dpsi: idp, v: iv, dv: idv, energy: ie, w: iw, dw: idw, r: ir, p: ipos } = self.at;
         let sec = self.section;
-        let l = sec.local::<N>(s, &y[..N]);
+        let (l, shift) =
+            if BETA { sec.local_and_shift::<N>(s, &y[..N]) } else { (sec.local::<N>(s, &y[..N]), Shift::none()) };
         let acc = sec.twist_acceleration(&l);
         let jac = sec.twist_jacobian(&l);
         for i in 0..N {
@@ -192,7 +193,6 @@ impl<const N: usize, const FRAME: bool, const RECORD: bool, const BETA: bool> Sy
         if BETA {
             dy[iw..iw + N * N].copy_from_slice(&y[idw..idw + N * N]);
             times::<N>(&jac, y, iw, dy, idw);
-            let shift = sec.shift::<N>(s, &y[..N]);
             if shift.any {
                 for j in 0..N {
                     if sec.varying[j].is_some() {

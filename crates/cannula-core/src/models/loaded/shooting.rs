@@ -126,11 +126,16 @@ impl LoadedSection {
     /// density if `with_energy`); returns z_i, ū and u*_iz.
     #[inline(always)]
     fn rates<const N: usize>(&self, s: f64, y: &[f64], dy: &mut [f64], with_energy: bool) -> Local<N> {
+        self.rates_with(self.section.local::<N>(s, &y[PSI..PSI + N]), y, dy, with_energy)
+    }
+
+    /// [`LoadedSection::rates`] from the section's z_i, ū and u*_iz at the point.
+    #[inline(always)]
+    fn rates_with<const N: usize>(&self, mut l: Local<N>, y: &[f64], dy: &mut [f64], with_energy: bool) -> Local<N> {
         let at = At::new(N);
         let sec = &self.section;
         let c = [v3(y, R), v3(y, R + 3), v3(y, R + 6)];
         let (nf, m) = (v3(y, NF), v3(y, M));
-        let mut l = sec.local::<N>(s, &y[PSI..PSI + N]);
         l.u += Vector2::new(c[0].dot(&m), c[1].dot(&m)) * self.inv_ei;
         let u = l.u;
         put(dy, R, -u.y * c[2]);
@@ -210,11 +215,14 @@ impl<const N: usize, const SHAPE: bool> System<LOADED_STATE_MAX> for Pass<'_, N,
     #[inline(always)]
     fn rhs(&mut self, s: f64, y: &[f64; LOADED_STATE_MAX], dy: &mut [f64; LOADED_STATE_MAX]) {
         let at = At::new(N);
-        let l = self.section.rates::<N>(s, y, dy, true);
         // β columns (with the sensitivities) past the Newton, F and M columns.
         let first_beta = 9 + N;
-        let shift =
-            if self.cols > first_beta { self.section.section.shift::<N>(s, &y[PSI..PSI + N]) } else { Shift::none() };
+        let psi = &y[PSI..PSI + N];
+        let (local, shift) = match self.cols > first_beta {
+            true => self.section.section.local_and_shift::<N>(s, psi),
+            false => (self.section.section.local::<N>(s, psi), Shift::none()),
+        };
+        let l = self.section.rates_with::<N>(local, y, dy, true);
         for k in 0..self.cols {
             let slide = (shift.any && k >= first_beta && self.section.section.varying[k - first_beta].is_some())
                 .then_some((&shift, k.wrapping_sub(first_beta)));
