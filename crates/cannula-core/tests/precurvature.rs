@@ -84,28 +84,32 @@ fn worst(shape: &Shape, exact: &dyn Fn(f64) -> Vector3<f64>) -> f64 {
 
 #[test]
 fn a_helical_tube_is_the_analytic_helix_in_every_model() {
-    // 10 mm straight in front of the plate, then 100 mm of u* = (8, 0, 12) /m, turned by α.
+    // 20 mm straight, then 100 mm of u* = (8, 0, 12) /m, turned by α: with its curve starting
+    // 10 mm in front of the plate, and 10 mm behind it (the transmission is straight, so the
+    // tube twists from the plate on).
     let mut t = tube(0.02, 0.10, 8.0);
     t.precurvature_torsion = 12.0;
     let robot = Robot::new(vec![t]).unwrap();
     let alpha = 0.7;
-    let cfg = Configuration { alpha: vec![alpha], beta: vec![-0.01] };
-    let start = 0.01;
     let omega = Vector3::new(8.0, 0.0, 12.0);
     let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), alpha).into_inner();
-    let exact = |s: f64| {
-        if s <= start {
-            Vector3::new(0.0, 0.0, s)
-        } else {
-            Vector3::new(0.0, 0.0, start) + turn * helix_position(omega, s - start)
+    for beta in [-0.01, -0.03] {
+        let cfg = Configuration { alpha: vec![alpha], beta: vec![beta] };
+        let start = (beta + 0.02f64).max(0.0);
+        let exact = |s: f64| {
+            if s <= start {
+                Vector3::new(0.0, 0.0, s)
+            } else {
+                Vector3::new(0.0, 0.0, start) + turn * helix_position(omega, s - start)
+            }
+        };
+        for (name, shape) in shapes(&robot, &cfg) {
+            let err = worst(&shape, &exact);
+            assert!(err < 1e-9, "β = {beta}: {name}: {err:e} m from the helix");
+            // The tube turns by its built-in twist in front of the plate: ψ(tip) = α + τ ℓ.
+            let (tip, ell) = (shape.tube_tip_angle(0), beta + 0.12 - start);
+            assert!((tip - (alpha + 12.0 * ell)).abs() < 1e-9, "β = {beta}: {name}: tip angle {tip}");
         }
-    };
-    for (name, shape) in shapes(&robot, &cfg) {
-        let err = worst(&shape, &exact);
-        assert!(err < 1e-9, "{name}: {err:e} m from the helix");
-        // The tube turns by its built-in twist: ψ(tip) = α + τ ℓ.
-        let tip = shape.tube_tip_angle(0);
-        assert!((tip - (alpha + 12.0 * 0.10)).abs() < 1e-9, "{name}: tip angle {tip}");
     }
 }
 

@@ -15,7 +15,7 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64) -> Result<Equili
     let free = free_twists(robot);
     let twist = |_: usize, s: f64, psi: &mut [f64], dpsi: &mut [f64]| {
         for i in 0..psi.len() {
-            psi[i] = cfg.alpha[i] + free[i].as_ref().map_or(0.0, |p| p.free_twist(s - cfg.beta[i]));
+            psi[i] = cfg.alpha[i] + free[i].as_ref().map_or(0.0, |p| p.free_twist_in_front(cfg.beta[i], s));
         }
         dpsi.iter_mut().for_each(|d| *d = 0.0);
     };
@@ -24,7 +24,10 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64) -> Result<Equili
         model: ModelKind::BendingOnly,
         method: Method::Explicit,
         tip_angles: (0..robot.len())
-            .map(|i| cfg.alpha[i] + free[i].as_ref().map_or(0.0, |p| p.free_twist(robot.tubes()[i].length())))
+            .map(|i| {
+                let tip = cfg.beta[i] + robot.tubes()[i].length();
+                cfg.alpha[i] + free[i].as_ref().map_or(0.0, |p| p.free_twist_in_front(cfg.beta[i], tip))
+            })
             .collect(),
         base_twist_rate: vec![0.0; robot.len()],
         shape,

@@ -235,6 +235,13 @@ impl Profile {
             && (self.width <= 0.0 || (sigma0 >= self.start + self.width && sigma1 <= self.end - self.width))
     }
 
+    /// The free twist in front of the plate, ∫ u*_z from the plate (σ = −β) to σ = s − β, for a
+    /// tube whose actuator is at β \[m\] and backbone arc length `s` \[m\]: behind the plate the
+    /// tube is a straight transmission, so a curve that starts there twists from the plate on.
+    pub fn free_twist_in_front(&self, beta: f64, s: f64) -> f64 {
+        self.free_twist(s - beta) - self.free_twist(-beta)
+    }
+
     /// The free twist ∫_0^σ u*_z dσ' \[rad\]: how far a tube that is rigid in torsion turns about
     /// its own axis by σ (exact for arcs and tables: Gauss–Legendre between breakpoints).
     pub fn free_twist(&self, sigma: f64) -> f64 {

@@ -6,13 +6,11 @@ use crate::robot::{Configuration, Robot};
 use nalgebra::{DMatrix, DVector};
 
 /// Tip-angle guess from the torsionally rigid limit: ψ_tip = α plus each tube's built-in twist
-/// ∫ u*_z along it (0 for planar tubes).
+/// ∫ u*_z in front of the plate (0 for planar tubes).
 pub fn rigid_guess(robot: &Robot, cfg: &Configuration) -> Vec<f64> {
-    robot
-        .tubes()
-        .iter()
-        .zip(&cfg.alpha)
-        .map(|(t, a)| if t.is_plain_arc() { *a } else { a + t.profile().free_twist(t.length()) })
+    let tubes = robot.tubes().iter().zip(&cfg.alpha).zip(&cfg.beta);
+    tubes
+        .map(|((t, a), b)| if t.is_plain_arc() { *a } else { a + t.profile().free_twist_in_front(*b, b + t.length()) })
         .collect()
 }
 

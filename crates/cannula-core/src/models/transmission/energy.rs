@@ -55,7 +55,7 @@ pub fn quadrature(
                         })
                         .collect(),
                     free_twist: (0..n)
-                        .map(|i| profiles[i].as_ref().map_or(0.0, |p| p.free_twist(s - beta[i])))
+                        .map(|i| profiles[i].as_ref().map_or(0.0, |p| p.free_twist_in_front(beta[i], s)))
                         .collect(),
                 })
                 .collect()

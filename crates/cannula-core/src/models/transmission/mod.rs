@@ -144,7 +144,7 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
                     dpsi[i] = torque / tubes[i].stiffness_at(sigma).1;
                     psi[i] = cfg.alpha[i] + torque * tubes[i].torsional_compliance(0.0, sigma);
                 } else {
-                    psi[i] = psi_c[i] + free_twist[i].as_ref().map_or(0.0, |p| p.free_twist(s - cfg.beta[i]));
+                    psi[i] = psi_c[i] + free_twist[i].as_ref().map_or(0.0, |p| p.free_twist_in_front(cfg.beta[i], s));
                     dpsi[i] = 0.0;
                 }
             }
