@@ -6,16 +6,19 @@ use super::{Method, ModelKind};
 use crate::backbone::integrate_shape;
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::error::Result;
-use crate::robot::{Configuration, Profile, Robot};
+use crate::robot::{Configuration, Robot};
 
 /// The single bending-only equilibrium, shape sampled at `max_step` \[m\].
 pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64) -> Result<Equilibrium> {
     cfg.validate(robot)?;
     let layout = cfg.layout(robot);
-    let free = free_twists(robot);
+    let profiles = robot.profiles();
+    // Tube i's angle at backbone arc length s: α_i plus its built-in twist in front of the plate.
+    let rigid =
+        |i: usize, s: f64| cfg.alpha[i] + profiles[i].as_ref().map_or(0.0, |p| p.free_twist_in_front(cfg.beta[i], s));
     let twist = |_: usize, s: f64, psi: &mut [f64], dpsi: &mut [f64]| {
         for i in 0..psi.len() {
-            psi[i] = cfg.alpha[i] + free[i].as_ref().map_or(0.0, |p| p.free_twist_in_front(cfg.beta[i], s));
+            psi[i] = rigid(i, s);
         }
         dpsi.iter_mut().for_each(|d| *d = 0.0);
     };
@@ -23,12 +26,7 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64) -> Result<Equili
     Ok(Equilibrium {
         model: ModelKind::BendingOnly,
         method: Method::Explicit,
-        tip_angles: (0..robot.len())
-            .map(|i| {
-                let tip = cfg.beta[i] + robot.tubes()[i].length();
-                cfg.alpha[i] + free[i].as_ref().map_or(0.0, |p| p.free_twist_in_front(cfg.beta[i], tip))
-            })
-            .collect(),
+        tip_angles: (0..robot.len()).map(|i| rigid(i, cfg.beta[i] + robot.tubes()[i].length())).collect(),
         base_twist_rate: vec![0.0; robot.len()],
         shape,
         energy,
@@ -37,9 +35,4 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64) -> Result<Equili
         dalpha_dtip: Vec::new(),
         dalpha_dbeta: Vec::new(),
     })
-}
-
-/// The profiles of the tubes with a torsional precurvature somewhere (their free twist is not 0).
-pub(crate) fn free_twists(robot: &Robot) -> Vec<Option<Profile>> {
-    robot.tubes().iter().map(|t| (!t.is_plain_arc()).then(|| t.profile())).collect()
 }

@@ -4,7 +4,6 @@
 //! segment boundary, so the integrators never step across a kink.
 
 use super::configuration::Configuration;
-use super::precurvature::Profile;
 use super::robot::Robot;
 use crate::tolerance::LENGTH_EPS;
 use nalgebra::{Vector2, Vector3};
@@ -62,7 +61,7 @@ impl Layout {
         let tips: Vec<f64> = (0..n).map(|i| cfg.beta[i] + tubes[i].length()).collect();
         let curve_starts: Vec<f64> = (0..n).map(|i| cfg.beta[i] + tubes[i].straight_length).collect();
         let end = tips.iter().cloned().fold(0.0, f64::max);
-        let profiles: Vec<Option<Profile>> = tubes.iter().map(|t| (!t.is_plain_arc()).then(|| t.profile())).collect();
+        let profiles = robot.profiles();
         let mut cuts: Vec<f64> = vec![0.0, end];
         for i in 0..n {
             let steps = tubes[i].stiffness_steps.iter().map(|s| s.from);

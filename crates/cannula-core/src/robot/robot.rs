@@ -1,5 +1,6 @@
 //! The robot: a validated set of nested tubes, outermost first.
 
+use super::precurvature::Profile;
 use super::tube::Tube;
 use crate::error::{Error, Field, Result, TubeQuantity};
 
@@ -33,6 +34,12 @@ pub struct Robot {
 }
 
 impl Robot {
+    /// Each tube's precurvature profile where it is not a plain arc (None for plain arcs, whose
+    /// sections keep constants): what the layout cuts at and the rigid-twist models integrate.
+    pub(crate) fn profiles(&self) -> Vec<Option<Profile>> {
+        self.tubes().iter().map(|t| (!t.is_plain_arc()).then(|| t.profile())).collect()
+    }
+
     /// Validates each tube and the nesting (tube i+1 fits inside tube i: OD_{i+1} ≤ ID_i).
     pub fn new(tubes: Vec<Tube>) -> Result<Robot> {
         if tubes.is_empty() || tubes.len() > MAX_TUBES {

@@ -8,10 +8,9 @@ use nalgebra::{DMatrix, DVector};
 /// Tip-angle guess from the torsionally rigid limit: ψ_tip = α plus each tube's built-in twist
 /// ∫ u*_z in front of the plate (0 for planar tubes).
 pub fn rigid_guess(robot: &Robot, cfg: &Configuration) -> Vec<f64> {
-    let tubes = robot.tubes().iter().zip(&cfg.alpha).zip(&cfg.beta);
-    tubes
-        .map(|((t, a), b)| if t.is_plain_arc() { *a } else { a + t.profile().free_twist_in_front(*b, b + t.length()) })
-        .collect()
+    let profiles = robot.profiles();
+    let tubes = robot.tubes().iter().zip(&profiles).zip(cfg.alpha.iter().zip(&cfg.beta));
+    tubes.map(|((t, p), (a, b))| p.as_ref().map_or(*a, |p| a + p.free_twist_in_front(*b, b + t.length()))).collect()
 }
 
 /// A solution's first-order dependence on the actuators: α(ψ_tip, β) near its tip angles.

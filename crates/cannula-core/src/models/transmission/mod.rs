@@ -44,7 +44,7 @@ pub fn solve(robot: &Robot, cfg: &Configuration, max_step: f64, starts: usize) -
     let layout = cfg.layout(robot);
     let secs = sections(robot, &cfg.beta, &layout);
     let n = robot.len();
-    let free_twist = bending_only::free_twists(robot);
+    let free_twist = robot.profiles();
     let d: Vec<f64> = (0..n).map(|i| layout.curve_starts[i].max(0.0) - cfg.beta[i]).collect();
     let tubes = robot.tubes();
     // A stepped transmission acts as one of length D_i with GJ = D_i / ∫ dσ/GJ.
