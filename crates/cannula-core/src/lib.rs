@@ -16,6 +16,7 @@ pub mod models;
 pub mod prelude;
 mod problem;
 mod robot;
+mod rod;
 pub mod section;
 mod shape;
 pub mod sweep;

@@ -206,22 +206,6 @@ impl Section {
         Local { z, u, twist: *twist }
     }
 
-    /// ∂q_i'/∂β_j (column j) from the precurvature sliding with β_j inside the section: the
-    /// torsion law's derivative along z_j, (EI_i/GJ_i)(w_j dz_j × z_i + δ_ij ū × dz_j).
-    #[inline(always)]
-    pub(crate) fn twist_shift<const N: usize>(&self, l: &Local<N>, shift: &Shift<N>, j: usize) -> [f64; N] {
-        let d = shift.dz[j];
-        let mut out = [0.0; N];
-        for i in 0..N {
-            let mut v = self.weight[j] * (d.x * l.z[i].y - d.y * l.z[i].x);
-            if i == j {
-                v += l.u.x * d.y - l.u.y * d.x;
-            }
-            out[i] = self.ratio[i] * v;
-        }
-        out
-    }
-
     /// Torsion law q_i' for every tube [rad/m²].
     #[inline(always)]
     pub(crate) fn twist_acceleration<const N: usize>(&self, l: &Local<N>) -> [f64; N] {

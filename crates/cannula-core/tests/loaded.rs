@@ -193,6 +193,28 @@ fn tip_jacobian_and_compliance_match_central_differences() {
 }
 
 #[test]
+fn beta_sensitivities_at_coinciding_section_ends_are_the_forward_differences() {
+    // The catalogue's three tubes: the outer curve starts exactly at the plate and the outer
+    // tip coincides with the inner curve's start (s = 50 mm). Moving tube j alone distally is
+    // what the β columns describe there (the jump of the section above with tube j as below),
+    // so they match forward, not central, differences; in both passes alike.
+    let (robot, cfg) = three_tube();
+    let loads = mixed_loads(&robot, 1.0);
+    let eq = loaded(&robot, &cfg, &loads);
+    let h = 1e-7;
+    let (p0, r0) = pose(&robot, &cfg, &loads, &eq);
+    for j in 0..3 {
+        let mut c = cfg.clone();
+        c.beta[j] += h;
+        let (p1, r1) = pose(&robot, &c, &loads, &eq);
+        let dp = (p1 - p0) / h;
+        let w = Rotation3::from_matrix(&(r1 * r0.transpose())).scaled_axis() / h;
+        let fd = [dp.x, dp.y, dp.z, w.x, w.y, w.z];
+        assert_column(&format!("∂pose/∂β_{j} (forward)"), eq.sensitivity.beta.column(j).as_slice(), &fd, 1e-4);
+    }
+}
+
+#[test]
 fn tip_jacobian_and_compliance_match_central_differences_for_real_tubes() {
     // A helical outer tube, a middle tube with smoothed ends, an inner tube whose curvature
     // follows a cubic table: the β columns carry the precurvature sliding inside sections.

@@ -1,13 +1,11 @@
 //! Determinants of small matrices without allocation.
 
-/// Largest order [`det_small`] handles.
-pub const MAX_ORDER: usize = 8;
+/// Largest order the conjugate-point tests need: the loaded conjugate-point matrix of 8 tubes (3 + 8).
+pub const MAX_ORDER: usize = 11;
 
-/// Determinant of a row-major n×n matrix (n ≤ [`MAX_ORDER`]) by Gaussian elimination with
-/// partial pivoting. NaN if an entry is NaN.
-pub fn det_small(n: usize, m: &[f64]) -> f64 {
-    let mut a = [0.0; MAX_ORDER * MAX_ORDER];
-    a[..n * n].copy_from_slice(&m[..n * n]);
+/// Determinant of the row-major n×n matrix in `a[..n²]` (n ≤ [`MAX_ORDER`]) by Gaussian
+/// elimination with partial pivoting, overwriting it. NaN if an entry is NaN.
+pub fn det_in_place(n: usize, a: &mut [f64]) -> f64 {
     if a[..n * n].iter().any(|x| x.is_nan()) {
         return f64::NAN;
     }
@@ -36,13 +34,13 @@ pub fn det_small(n: usize, m: &[f64]) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::det_small;
+    use super::det_in_place;
 
     #[test]
     fn matches_nalgebra_and_handles_nan() {
         let m = [2.0, -1.0, 0.5, 1.0, 3.0, -2.0, 0.25, 4.0, 1.0];
         let want = nalgebra::Matrix3::from_row_slice(&m).determinant();
-        assert!((det_small(3, &m) - want).abs() < 1e-12);
-        assert!(det_small(2, &[f64::NAN, 1.0, 1.0, 1.0]).is_nan());
+        assert!((det_in_place(3, &mut m.clone()) - want).abs() < 1e-12);
+        assert!(det_in_place(2, &mut [f64::NAN, 1.0, 1.0, 1.0]).is_nan());
     }
 }

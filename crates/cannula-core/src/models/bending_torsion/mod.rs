@@ -14,7 +14,6 @@ mod newton;
 mod predictor;
 mod search;
 mod shooting;
-mod state;
 
 pub(crate) use crate::problem::Problem;
 pub use accuracy::StepChoice;

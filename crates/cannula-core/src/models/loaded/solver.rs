@@ -3,12 +3,13 @@
 
 use super::loads::Loads;
 use super::sensitivity::TipSensitivity;
-use super::shooting::{shoot, LoadedSection, LoadedShot, Tangents};
+use super::shooting::{shoot, LoadedShot, Tangents};
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::error::Result;
 use crate::math::newton::{Damped, Evaluated};
 use crate::models::bending_torsion::{Problem, ShootingSolver};
 use crate::models::{Method, ModelKind};
+use crate::rod::SectionLoad;
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
 
 /// Smallest load increment of [`LoadedSolver::solve_ramped`] (fraction of the load).
@@ -91,7 +92,7 @@ impl LoadedSolver {
     fn shot(
         &self,
         prob: &Problem,
-        secs: &[LoadedSection],
+        secs: &[SectionLoad],
         loads: &Loads,
         x: &LoadedStart,
         tangents: Tangents,
@@ -104,7 +105,7 @@ impl LoadedSolver {
     /// when the inputs are valid; check `convergence.converged` and `stability.stable`.
     pub fn solve(&self, prob: &Problem, loads: &Loads, start: &LoadedStart) -> Result<LoadedEquilibrium> {
         loads.validate(prob.robot)?;
-        let secs = LoadedSection::all(prob, loads);
+        let secs = SectionLoad::all(&prob.sections, prob.robot.len(), loads);
         let (x, convergence) = self.newton(prob, &secs, loads, start, self.shooting.max_iterations);
         Ok(self.equilibrium(prob, &secs, loads, x, convergence))
     }
@@ -119,7 +120,7 @@ impl LoadedSolver {
         max_iterations: usize,
     ) -> Result<Option<LoadedStart>> {
         loads.validate(prob.robot)?;
-        let secs = LoadedSection::all(prob, loads);
+        let secs = SectionLoad::all(&prob.sections, prob.robot.len(), loads);
         let (x, c) = self.newton(prob, &secs, loads, start, max_iterations);
         Ok(c.converged.then_some(x))
     }
@@ -128,7 +129,7 @@ impl LoadedSolver {
     fn newton(
         &self,
         prob: &Problem,
-        secs: &[LoadedSection],
+        secs: &[SectionLoad],
         loads: &Loads,
         start: &LoadedStart,
         max_iterations: usize,
@@ -153,7 +154,7 @@ impl LoadedSolver {
     fn equilibrium(
         &self,
         prob: &Problem,
-        secs: &[LoadedSection],
+        secs: &[SectionLoad],
         loads: &Loads,
         x: LoadedStart,
         convergence: Convergence,
