@@ -26,6 +26,6 @@ shot "$study/study.rrd" assets/study.png --port 19890
 if [ -d ../shared/data/dupont-ctr-em ]; then
   cal=$(mktemp -d)
   cargo run --release -q -- fit scenes/dupont-em.toml --register -o "$cal/calibrated.toml" \
-    --params ratio,stiffness:tube3,kappa:tube1,kappa:tube2,kappa:tube3,play:tube2,play:tube3,beta_play:tube3,drag:tube1 >/dev/null
+    --params ratio,stiffness:tube3,kappa:tube1,kappa:tube2,kappa:tube3,play:tube2,play:tube3,beta_play:tube3,drag:tube1,onset:tube3,latency >/dev/null
   shot "$cal/calibrated.toml" assets/dupont-calibrated.png --port 19891
 fi

@@ -25,15 +25,8 @@ fn main() {
     let rows = markers::parse(&text, "measured.csv", &m.columns, &sc.robot, m.rows.as_deref(), 100_000).unwrap();
     let (train, test) = rows::default_split(rows.len());
     for names in FITS {
-        let params = names.split(',').map(|p| calibrate::Param::parse(p, &sc.robot).unwrap()).collect();
-        let spec = calibrate::FitSpec {
-            params,
-            train: train.clone(),
-            test: test.clone(),
-            register: true,
-            solver: sc.options.shooting(),
-            orientation_weight: 0.0,
-        };
+        let split = (train.clone(), test.clone());
+        let spec = calibrate::FitSpec::registered(names, &sc.robot, split, sc.options.shooting()).unwrap();
         println!("{names}");
         for threads in [1, rayon::current_num_threads()] {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();

@@ -174,31 +174,44 @@ fn the_direction_dependent_lag_helps_on_the_test_rows() {
 /// The drag of the outer tube by the middle one's rotation (friction into a compliant mount):
 /// positive (tube 1 turns *with* tube 2; the opposite sign would pin it at 0) and worth more than
 /// 0.2 mm on the test rows on top of tube 2's backlash.
+/// A fit of the comma-separated parameters `names` with the registration in the loop.
+fn fit_registered(
+    sc: &Scene,
+    markers: &[Marker],
+    names: &str,
+    split: &(Vec<usize>, Vec<usize>),
+    solver: ShootingSolver,
+) -> calibrate::FitOutcome {
+    let spec = calibrate::FitSpec::registered(names, &sc.robot, split.clone(), solver).unwrap();
+    calibrate::fit(&sc.robot, &InputModel::none(3), markers, &spec).unwrap()
+}
+
 #[test]
 fn the_outer_tube_drag_helps_on_the_test_rows() {
     let Some(dir) = data_dir() else { return };
     let (sc, markers) = load(&dir);
-    let (train, test) = rows::default_split(markers.len());
-    let run = |names: &[&str]| {
-        let params = names.iter().map(|p| calibrate::Param::parse(p, &sc.robot).unwrap()).collect();
-        let spec = calibrate::FitSpec {
-            params,
-            train: train.clone(),
-            test: test.clone(),
-            register: true,
-            solver: fit_solver(),
-            orientation_weight: 0.0,
-        };
-        calibrate::fit(&sc.robot, &InputModel::none(3), &markers, &spec).unwrap()
-    };
-    let play = run(&["play:tube2"]);
-    let drag = run(&["play:tube2", "drag:tube1"]);
+    let split = rows::default_split(markers.len());
+    let play = fit_registered(&sc, &markers, "play:tube2", &split, fit_solver());
+    let drag = fit_registered(&sc, &markers, "play:tube2,drag:tube1", &split, fit_solver());
     let (a, b) = (play.after.test_registered.tip_mm.mean, drag.after.test_registered.tip_mm.mean);
     eprintln!("test rows: play {a:.3} mm, play + drag {b:.3} mm; fitted {:?} ± {:?}", drag.fitted, drag.std_error);
     assert!(drag.fitted[1] > 0.02 && drag.fitted[1] < 0.15, "drag {} rad", drag.fitted[1]);
     assert!(drag.std_error[1] < 0.3 * drag.fitted[1], "drag determined by the rows");
     assert!(b < a - 0.2, "the drag is worth {:.3} mm on the test rows", a - b);
     assert!(drag.warnings.is_empty(), "{:?}", drag.warnings);
+}
+
+/// `cannula solve` on a calibrated scene: the bending + torsion model's mean tip error on its
+/// test rows with its stored registration \[mm\].
+fn solved_test_error(scene: &std::path::Path) -> f64 {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["solve", scene.to_str().unwrap(), "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let bt = s["marker_summary"].as_array().unwrap().iter().find(|m| m["model"] == "bending_torsion").unwrap();
+    bt["registration"]["test_raw"]["tip_mm"]["mean"].as_f64().unwrap()
 }
 
 #[test]
@@ -237,16 +250,9 @@ fn fit_command_writes_a_calibrated_scene_that_loads() {
     let t3 = &cal.robot.tubes()[2];
     assert!((t3.curved_length - v["fitted"][2].as_f64().unwrap()).abs() < 1e-12, "curved length written back");
     assert!((t3.curved_length + t3.straight_length - 0.2703938).abs() < 1e-6, "at the tube's length");
-    // The calibrated scene solves, and its tip errors reflect the lag.
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
-        .args(["solve", out.to_str().unwrap(), "--format", "json"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    // ... and reproduces the fit's test errors: the registration and the row split are in it.
-    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let bt = s["marker_summary"].as_array().unwrap().iter().find(|m| m["model"] == "bending_torsion").unwrap();
-    let solved = bt["registration"]["test_raw"]["tip_mm"]["mean"].as_f64().unwrap();
+    // The calibrated scene solves and reproduces the fit's test errors: the registration and
+    // the row split are in it.
+    let solved = solved_test_error(&out);
     let fitted = v["after"]["test_registered"]["tip_mm"]["mean"].as_f64().unwrap();
     assert!((solved - fitted).abs() < 1e-9, "solve gives {solved} mm on the test rows, the fit reported {fitted} mm");
     assert!(cal.markers.as_ref().unwrap().registration.is_some());
@@ -317,4 +323,85 @@ fn tip_roll_matches_the_data_readme_and_orientation_can_join_the_fit() {
     };
     let (t0, t1) = (tangent("0"), tangent("0.3"));
     assert!(t1 < t0 - 0.3, "test tangent error {t0}° without, {t1}° with orientation in the fit");
+}
+
+/// Issue 23, item 7: the onset width of tube 3's curve and the tracker's latency behind the
+/// encoders take the best fit below 1.0 % of the robot's length on the rows that come after
+/// every training row (first half → second half) and on the reverse split, where the fit
+/// without them stays above (1.12 %, 1.17 %). Both are determined by the rows (standard error
+/// below a fifth of the value) and physical (a smoothed end of about 10 mm, some 50 ms).
+#[test]
+fn onset_width_and_latency_reach_one_percent_on_both_half_splits() {
+    let Some(dir) = data_dir() else { return };
+    let (sc, markers) = load(&dir);
+    let best =
+        "ratio,stiffness:tube3,kappa:tube1,kappa:tube2,kappa:tube3,play:tube2,play:tube3,beta_play:tube3,drag:tube1";
+    let (first, second): (Vec<usize>, Vec<usize>) = ((0..435).collect(), (435..870).collect());
+    for (train, test) in [(&first, &second), (&second, &first)] {
+        // The scene's solver (RK4 at 2 mm), as `cannula fit` runs it.
+        let solver = sc.options.shooting();
+        let split = (train.clone(), test.clone());
+        let run = |names: &str| fit_registered(&sc, &markers, names, &split, solver);
+        let without = run(best);
+        let with = run(&format!("{best},onset:tube3,latency"));
+        let pct = |f: &calibrate::FitOutcome| f.after.test_registered.tip_percent_length.mean;
+        let n = with.fitted.len();
+        let (onset, latency) = (with.fitted[n - 2], with.fitted[n - 1]);
+        eprintln!(
+            "train {}..: test {:.3} % → {:.3} % of length; onset {:.2} ± {:.2} mm, latency {:.1} ± {:.1} ms",
+            train[0],
+            pct(&without),
+            pct(&with),
+            onset * 1e3,
+            with.std_error[n - 2] * 1e3,
+            latency * 1e3,
+            with.std_error[n - 1] * 1e3
+        );
+        assert!(pct(&without) > 1.0 && pct(&with) <= 1.0, "{} % → {} %", pct(&without), pct(&with));
+        assert!((5e-3..20e-3).contains(&onset) && with.std_error[n - 2] < 0.2 * onset, "onset {onset} m");
+        assert!((0.02..0.12).contains(&latency) && with.std_error[n - 1] < 0.2 * latency, "latency {latency} s");
+        assert!(with.warnings.is_empty(), "{:?}", with.warnings);
+    }
+}
+
+/// The calibrated scene carries a fitted onset width, latency, axial drag and a table's knot, and
+/// solving it reproduces the fit's test errors.
+#[test]
+fn calibrated_scene_keeps_onset_latency_axial_drag_and_table_knots() {
+    let Some(data) = data_dir() else { return };
+    let dir = std::env::temp_dir().join(format!("cannula-fit-knots-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // dupont-em with tube 3's arc written as a three-knot table (the data file by absolute path).
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dupont-em.toml")).unwrap();
+    let arc = "curvature_per_mm = 0.01818181818181818     # 1/55\nprecurvature_angle_deg = 90.0\n";
+    assert!(text.contains(arc));
+    let (head, tail) = text.split_once(arc).unwrap();
+    let (tube3, rest) = tail.split_once("\n[models]").unwrap();
+    let table = "[tubes.curvature_table]\ns_mm = [0.0, 43.19689898685966, 86.39379797371932]\nx_per_mm = [0.0, 0.0, 0.0]\ny_per_mm = [0.01818181818181818, 0.01818181818181818, 0.01818181818181818]\n";
+    let scene_text = format!("{head}{tube3}\n{table}\n[models]{rest}")
+        .replace("../../shared/data/dupont-ctr-em/measured.csv", data.join("measured.csv").to_str().unwrap());
+    let scene = dir.join("table.toml");
+    std::fs::write(&scene, scene_text).unwrap();
+    let out = dir.join("calibrated.toml");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
+        .args(["fit", scene.to_str().unwrap(), "--params", "knot:tube3:1,onset:tube3,latency,beta_drag:tube2"])
+        .args(["--register", "--format", "json", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let fitted: Vec<f64> = v["fitted"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let cal = scene::parse(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let t3 = &cal.robot.tubes()[2];
+    let cannula::core::Curve::Table(t) = &t3.curve else { panic!("tube 3 keeps its table") };
+    assert!((t.values()[1].y - fitted[0]).abs() < 1e-9, "knot 1 written back: {:?} vs {}", t.values(), fitted[0]);
+    assert!((t.values()[0].y - 1.0 / 55e-3).abs() < 1e-9, "the other knots kept");
+    assert!((t3.onset_width - fitted[1]).abs() < 1e-12, "onset written back");
+    let input = &cal.markers.as_ref().unwrap().input;
+    assert!((input.latency - fitted[2]).abs() < 1e-12 && (input.beta_drag[1] - fitted[3]).abs() < 1e-12);
+    let solved = solved_test_error(&out);
+    let want = v["after"]["test_registered"]["tip_mm"]["mean"].as_f64().unwrap();
+    assert!((solved - want).abs() < 1e-9, "solve gives {solved} mm on the test rows, the fit reported {want} mm");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -177,13 +177,18 @@ fn only_regular_files_are_read() {
     );
     // A drag needs a tube turning inside: none for the innermost tube, and no negative limit.
     let mut files = vec!["fifo.toml", "m.csv", "m.toml", "r.toml", "q.toml"];
-    for (name, drag, why) in [
-        ("d1.toml", "[0.0, 3.0]", "innermost tube has no inner neighbour"),
-        ("d2.toml", "[-1.0, 0.0]", "cannot be negative"),
+    for (name, key, value, why) in [
+        ("d1.toml", "alpha_drag_deg", "[0.0, 3.0]", "innermost tube has no inner neighbour"),
+        ("d2.toml", "alpha_drag_deg", "[-1.0, 0.0]", "cannot be negative"),
+        ("d3.toml", "beta_drag_mm", "[0.0, 0.5]", "innermost tube has no inner neighbour"),
+        ("d4.toml", "beta_drag_mm", "[-0.5, 0.0]", "cannot be negative"),
+        // A latency needs the rows' times; this marker file has no time column.
+        ("d5.toml", "latency_s", "0.05", "needs the rows' times"),
+        ("d6.toml", "latency_s", "-0.05", "finite number ≥ 0"),
     ] {
-        let d = write(&dir, name, &format!("{head}\n[markers]\nfile = \"m.csv\"\nalpha_drag_deg = {drag}\n"));
+        let d = write(&dir, name, &format!("{head}\n[markers]\nfile = \"m.csv\"\n{key} = {value}\n"));
         files.push(name);
-        refused(&["solve", &d], &["markers.alpha_drag_deg", why], &dir, &files);
+        refused(&["solve", &d], &[format!("markers.{key}").as_str(), why], &dir, &files);
     }
 }
 

@@ -234,3 +234,51 @@ fn drag_turns_the_outer_tube_with_the_inner_one_and_holds_at_rest() {
     // The inner tube is not moved by its own (meaningless) entry.
     assert!(eff.iter().zip(&m).all(|(e, r)| e.alpha[1] == r.config.alpha[1] && e.beta == r.config.beta));
 }
+
+/// The axial drag: the same friction element on the translations. The outer tube slides with the
+/// inner one up to the limit d, slides back after a reversal, and holds at rest.
+#[test]
+fn axial_drag_slides_the_outer_tube_with_the_inner_one_and_holds_at_rest() {
+    // β_b (mm): −80 → −74 in steps of 1, back to −78, then at rest; β_a fixed at −50 mm.
+    let path = [-80.0, -79.0, -78.0, -77.0, -76.0, -75.0, -74.0, -75.0, -76.0, -77.0, -78.0, -78.0, -78.0];
+    let mut text = String::from("alpha_deg_a,alpha_deg_b,beta_mm_a,beta_mm_b,tip_x_mm,tip_y_mm,tip_z_mm\n");
+    for b in path {
+        text.push_str(&format!("0,0,-50,{b},0,0,90\n"));
+    }
+    let m = parse(&text, "m.csv", &ColumnMap::default(), &robot(), None, 100_000).unwrap();
+    let model = InputModel { beta_drag: vec![1.5e-3, 0.0], ..InputModel::none(2) };
+    let eff = model.effective(&m, &motion_signs(&m));
+    let outer = |k: usize| eff[k].beta[0] * 1e3;
+    // Up: +1.5 mm. Reversal at −74: −75 (stuck, 1.5 − 1 = 0.5), −76 (−0.5), −77 (−1.5, sliding),
+    // then −1.5 through the rest rows.
+    for (k, want) in [(0, 1.5), (6, 1.5), (7, 0.5), (8, -0.5), (9, -1.5), (10, -1.5), (12, -1.5)] {
+        assert!(
+            (outer(k) - (-50.0 + want)).abs() < 1e-9,
+            "row {k}: outer tube at {} mm, want {}",
+            outer(k),
+            -50.0 + want
+        );
+    }
+    assert!(eff.iter().zip(&m).all(|(e, r)| e.beta[1] == r.config.beta[1] && e.alpha == r.config.alpha));
+}
+
+/// A latency τ takes each row's commands at t − τ, linear between the rows (the first row's own
+/// before the first time), before the plays and drags.
+#[test]
+fn latency_takes_the_commands_at_the_earlier_time() {
+    // β_b (mm) −80, −79, … one mm per 0.1 s row; α_b 0, 10, 20, … deg.
+    let mut text = String::from("t_s,alpha_deg_a,alpha_deg_b,beta_mm_a,beta_mm_b,tip_x_mm,tip_y_mm,tip_z_mm\n");
+    for k in 0..6 {
+        text.push_str(&format!("{},0,{},-50,{},0,0,90\n", 0.1 * k as f64, 10 * k, -80 + k));
+    }
+    let map = ColumnMap { time_s: Some("t_s".into()), ..ColumnMap::default() };
+    let m = parse(&text, "m.csv", &map, &robot(), None, 100_000).unwrap();
+    let model = InputModel { latency: 0.03, ..InputModel::none(2) };
+    let eff = model.effective(&m, &motion_signs(&m));
+    assert_eq!(eff[0], m[0].config, "before the first time: the first row's commands");
+    for (k, e) in eff.iter().enumerate().skip(1) {
+        let (beta, alpha) = (e.beta[1] * 1e3, e.alpha[1].to_degrees());
+        let (want_b, want_a) = (-80.0 + k as f64 - 0.3, 10.0 * k as f64 - 3.0);
+        assert!((beta - want_b).abs() < 1e-9 && (alpha - want_a).abs() < 1e-9, "row {k}: β {beta} α {alpha}");
+    }
+}

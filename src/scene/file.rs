@@ -199,6 +199,8 @@ pub(crate) struct MarkersFile {
     pub(crate) alpha_play_deg: Option<Vec<f64>>,
     pub(crate) beta_play_mm: Option<Vec<f64>>,
     pub(crate) alpha_drag_deg: Option<Vec<f64>>,
+    pub(crate) beta_drag_mm: Option<Vec<f64>>,
+    pub(crate) latency_s: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

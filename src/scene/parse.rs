@@ -408,18 +408,42 @@ fn markers(m: &MarkersFile, n: usize) -> Result<MarkerSource> {
         alpha_play: per_tube(&m.alpha_play_deg, "alpha_play_deg", Unit::Deg)?,
         beta_play: per_tube(&m.beta_play_mm, "beta_play_mm", Unit::Mm)?,
         alpha_drag: per_tube(&m.alpha_drag_deg, "alpha_drag_deg", Unit::Deg)?,
+        beta_drag: per_tube(&m.beta_drag_mm, "beta_drag_mm", Unit::Mm)?,
+        latency: match m.latency_s {
+            None => 0.0,
+            Some(t) if t > 0.0 && m.columns.time_s.is_none() => {
+                return Err(SceneError::field(
+                    "markers.latency_s",
+                    Some(format!("{t} s")),
+                    "needs the rows' times: map a time column ([markers.columns] time_s)",
+                ))
+            }
+            Some(t) if t.is_finite() && t >= 0.0 => t,
+            Some(t) => {
+                return Err(SceneError::field(
+                    "markers.latency_s",
+                    Some(format!("{t} s")),
+                    "must be a finite number ≥ 0",
+                ))
+            }
+        },
     };
-    if input.alpha_drag.last().is_some_and(|d| *d != 0.0) {
-        return Err(SceneError::field(
-            "markers.alpha_drag_deg",
-            m.alpha_drag_deg.as_ref().map(|v| format!("{v:?}")),
-            "the innermost tube has no inner neighbour to drag it: its entry must be 0",
-        ));
+    for (key, written, v) in
+        [("alpha_drag_deg", &m.alpha_drag_deg, &input.alpha_drag), ("beta_drag_mm", &m.beta_drag_mm, &input.beta_drag)]
+    {
+        if v.last().is_some_and(|d| *d != 0.0) {
+            return Err(SceneError::field(
+                format!("markers.{key}"),
+                written.as_ref().map(|v| format!("{v:?}")),
+                "the innermost tube has no inner neighbour to drag it: its entry must be 0",
+            ));
+        }
     }
     for (key, v, unit) in [
         ("alpha_play_deg", &input.alpha_play, Unit::Deg),
         ("beta_play_mm", &input.beta_play, Unit::Mm),
         ("alpha_drag_deg", &input.alpha_drag, Unit::Deg),
+        ("beta_drag_mm", &input.beta_drag, Unit::Mm),
     ] {
         if let Some(x) = v.iter().find(|x| **x < 0.0) {
             return Err(SceneError::field(

@@ -21,6 +21,23 @@ pub struct Calibrated<'a> {
     pub rows: (&'a [usize], &'a [usize]),
 }
 
+/// A curvature table as the scene's inline `curvature_table` (mm, 1/mm).
+fn table_toml(table: &cannula_core::CurvatureTable) -> toml::Table {
+    let floats = |v: Vec<f64>| toml::Value::Array(v.into_iter().map(toml::Value::Float).collect());
+    let column = |c: usize| floats(table.values().iter().map(|u| to_per_mm(u[c])).collect());
+    let mut t = toml::Table::new();
+    t.insert("s_mm".into(), floats(table.knots().iter().map(|&s| to_mm(s)).collect()));
+    for (c, key) in ["x_per_mm", "y_per_mm", "z_per_mm"].into_iter().enumerate() {
+        t.insert(key.into(), column(c));
+    }
+    let interpolation = match table.interpolation() {
+        cannula_core::Interpolation::Linear => "linear",
+        cannula_core::Interpolation::Cubic => "cubic",
+    };
+    t.insert("interpolation".into(), toml::Value::String(interpolation.into()));
+    t
+}
+
 /// The scene text with calibrated tubes, input model, registration and row split written in (for
 /// `cannula fit`): `solve` on it reproduces the fit's errors. Each tube gets explicit
 /// `bending_stiffness_nm2` / `torsional_stiffness_nm2`, its (possibly fitted) curvature and
@@ -37,11 +54,20 @@ pub fn calibrated_toml(original: &str, c: &Calibrated, header: &str) -> Result<S
         .ok_or_else(|| SceneError::field("tubes", None, "missing"))?;
     for (t, tube) in tubes.iter_mut().zip(robot.tubes()) {
         let t = t.as_table_mut().ok_or_else(|| SceneError::field("tubes", None, "not a table"))?;
-        if tube.curve == cannula_core::Curve::Arc {
-            t.insert("curvature_per_mm".into(), toml::Value::Float(to_per_mm(tube.precurvature)));
+        match &tube.curve {
+            cannula_core::Curve::Arc => {
+                t.insert("curvature_per_mm".into(), toml::Value::Float(to_per_mm(tube.precurvature)));
+            }
+            // The (possibly fitted) table, inline: the calibrated scene stands alone.
+            cannula_core::Curve::Table(table) => {
+                t.insert("curvature_table".into(), toml::Value::Table(table_toml(table)));
+            }
         }
         t.insert("straight_length_mm".into(), toml::Value::Float(to_mm(tube.straight_length)));
         t.insert("curved_length_mm".into(), toml::Value::Float(to_mm(tube.curved_length)));
+        if tube.onset_width > 0.0 {
+            t.insert("onset_width_mm".into(), toml::Value::Float(to_mm(tube.onset_width)));
+        }
         t.insert("bending_stiffness_nm2".into(), toml::Value::Float(tube.bending_stiffness));
         t.insert("torsional_stiffness_nm2".into(), toml::Value::Float(tube.torsional_stiffness));
         for key in ["youngs_modulus_gpa", "poisson_ratio", "shear_modulus_gpa"] {
@@ -57,6 +83,8 @@ pub fn calibrated_toml(original: &str, c: &Calibrated, header: &str) -> Result<S
         m.insert("alpha_play_deg".into(), arr(&input.alpha_play, Unit::Deg));
         m.insert("beta_play_mm".into(), arr(&input.beta_play, Unit::Mm));
         m.insert("alpha_drag_deg".into(), arr(&input.alpha_drag, Unit::Deg));
+        m.insert("beta_drag_mm".into(), arr(&input.beta_drag, Unit::Mm));
+        m.insert("latency_s".into(), toml::Value::Float(input.latency));
         if let Some(f) = markers_file {
             m.insert("file".into(), toml::Value::String(f.to_string()));
         }

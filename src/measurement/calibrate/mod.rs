@@ -122,6 +122,12 @@ pub fn fit(robot: &Robot, input: &InputModel, markers: &[Marker], spec: &FitSpec
             }
         }
     }
+    if spec.params.contains(&Param::Latency) && markers.iter().any(|m| m.time.is_none()) {
+        return Err(MeasurementError::Parameter {
+            param: Param::Latency.name(robot),
+            reason: "needs the rows' times: map a time column ([markers.columns] time_s)".into(),
+        });
+    }
     if spec.params.contains(&Param::Poisson) && spec.params.contains(&Param::EffectiveRatio) {
         return Err(MeasurementError::Parameter {
             param: "nu, ratio".into(),

@@ -26,6 +26,20 @@ pub struct FitSpec {
     pub orientation_weight: f64,
 }
 
+impl FitSpec {
+    /// The parameters of the comma-separated `list` (as `--params` takes it) fitted with the
+    /// registration in the loop on `train`, judged on `test`, tip positions only.
+    pub fn registered(
+        list: &str,
+        robot: &Robot,
+        (train, test): (Vec<usize>, Vec<usize>),
+        solver: ShootingSolver,
+    ) -> Result<FitSpec, crate::measurement::MeasurementError> {
+        let params = list.split(',').map(|p| Param::parse(p.trim(), robot)).collect::<Result<_, _>>()?;
+        Ok(FitSpec { params, train, test, register: true, solver, orientation_weight: 0.0 })
+    }
+}
+
 /// Outcome of a fit.
 #[derive(Debug, Clone)]
 pub struct FitOutcome {

@@ -37,7 +37,25 @@ pub enum Param {
     /// Drag limit of tube i by its inner neighbour's relative rotation \[rad\], kept in [0, 45°)
     /// (not the innermost tube).
     AlphaDrag(usize),
+    /// Axial drag limit of tube i by its inner neighbour's relative translation \[m\], kept in
+    /// [0, 5 mm) (not the innermost tube).
+    BetaDrag(usize),
+    /// Bending precurvature |(u*_x, u*_y)| at knot k of tube i's curvature table [1/m] (its
+    /// direction and u*_z kept).
+    KnotCurvature(usize, usize),
+    /// Latency of the measured tips behind the commands \[s\], kept in [0, 1 s) (needs the
+    /// rows' times).
+    Latency,
+    /// Onset width of tube i's curve (the smoothed ends of its precurvature) \[m\], kept in
+    /// [0, 20 mm) (and at most half the curve: the robot refuses more).
+    OnsetWidth(usize),
 }
+
+/// Largest onset width a fit may reach \[m\].
+const MAX_ONSET_WIDTH: f64 = 20e-3;
+
+/// Largest latency a fit may reach \[s\].
+const MAX_LATENCY: f64 = 1.0;
 
 impl Param {
     /// Parses `kappa:<tube>`, `stiffness:<tube>`, `nu`, `offset:<tube>`, `lag:<tube>`,
@@ -50,16 +68,41 @@ impl Param {
         if s == "ratio" {
             return Ok(Param::EffectiveRatio);
         }
+        if s == "latency" {
+            return Ok(Param::Latency);
+        }
         let (kind, tube) = s.split_once(':').ok_or_else(|| bad(format!("{s:?}: expected nu or kind:tube")))?;
+        // knot:<tube>:<k>: the tube name, then the knot's index.
+        let (tube, knot) = match (kind, tube.rsplit_once(':')) {
+            ("knot", Some((t, k))) => {
+                (t, Some(k.parse::<usize>().map_err(|_| bad(format!("{s:?}: the knot index {k:?} is no number")))?))
+            }
+            ("knot", None) => return Err(bad(format!("{s:?}: expected knot:<tube>:<index>"))),
+            _ => (tube, None),
+        };
         let i = robot
             .tubes()
             .iter()
             .position(|t| t.name == tube)
             .ok_or_else(|| bad(format!("{s:?}: no tube named {tube:?}")))?;
-        let arc = robot.tubes()[i].curve == cannula_core::Curve::Arc;
+        let curve = &robot.tubes()[i].curve;
+        let arc = *curve == cannula_core::Curve::Arc;
         Ok(match kind {
             "kappa" if !arc => {
-                return Err(bad(format!("{s:?}: tube {tube:?} has a curvature_table; its knots are not a fit parameter yet")))
+                return Err(bad(format!("{s:?}: tube {tube:?} has a curvature_table: fit its knots (knot:{tube}:<index>)")))
+            }
+            "knot" => {
+                let k = knot.unwrap_or_default();
+                let cannula_core::Curve::Table(t) = curve else {
+                    return Err(bad(format!("{s:?}: tube {tube:?} has no curvature_table (fit kappa:{tube})")));
+                };
+                match t.values().get(k) {
+                    None => return Err(bad(format!("{s:?}: the table has {} knots (0 … {})", t.knots().len(), t.knots().len() - 1))),
+                    Some(v) if v.xy().norm() == 0.0 => {
+                        return Err(bad(format!("{s:?}: knot {k} has no bending precurvature, so no direction to scale")))
+                    }
+                    Some(_) => Param::KnotCurvature(i, k),
+                }
             }
             "kappa" => Param::Curvature(i),
             "stiffness" => Param::Stiffness(i),
@@ -73,9 +116,14 @@ impl Param {
                 return Err(bad(format!("{s:?}: the innermost tube has no inner neighbour to drag it")))
             }
             "drag" => Param::AlphaDrag(i),
+            "beta_drag" if i + 1 == robot.len() => {
+                return Err(bad(format!("{s:?}: the innermost tube has no inner neighbour to drag it")))
+            }
+            "beta_drag" => Param::BetaDrag(i),
+            "onset" => Param::OnsetWidth(i),
             k => {
                 return Err(bad(format!(
-                    "{s:?}: unknown kind {k:?} (kappa, stiffness, curved_length, offset, lag, beta_lag, play, beta_play, drag, or nu, ratio)"
+                    "{s:?}: unknown kind {k:?} (kappa, knot, stiffness, curved_length, onset, offset, lag, beta_lag, play, beta_play, drag, beta_drag, or nu, ratio)"
                 )))
             }
         })
@@ -96,6 +144,10 @@ impl Param {
             Param::AlphaPlay(i) => format!("play:{} [rad]", t(i)),
             Param::BetaPlay(i) => format!("beta_play:{} [m]", t(i)),
             Param::AlphaDrag(i) => format!("drag:{} [rad]", t(i)),
+            Param::BetaDrag(i) => format!("beta_drag:{} [m]", t(i)),
+            Param::OnsetWidth(i) => format!("onset:{} [m]", t(i)),
+            Param::KnotCurvature(i, k) => format!("knot:{}:{k} [1/m]", t(i)),
+            Param::Latency => "latency [s]".into(),
         }
     }
 
@@ -113,6 +165,13 @@ impl Param {
             Param::AlphaPlay(i) => input.alpha_play[i],
             Param::BetaPlay(i) => input.beta_play[i],
             Param::AlphaDrag(i) => input.alpha_drag[i],
+            Param::BetaDrag(i) => input.beta_drag[i],
+            Param::OnsetWidth(i) => t[i].onset_width,
+            Param::Latency => input.latency,
+            Param::KnotCurvature(i, k) => match &t[i].curve {
+                cannula_core::Curve::Table(table) => table.values()[k].xy().norm(),
+                cannula_core::Curve::Arc => f64::NAN,
+            },
         }
     }
 
@@ -121,7 +180,11 @@ impl Param {
     /// linearly on their typical scale. Returns (value, dvalue/du).
     pub(super) fn value(&self, u: f64, nominal: f64) -> (f64, f64) {
         match *self {
-            Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio | Param::CurvedLength(_) => {
+            Param::Curvature(_)
+            | Param::KnotCurvature(..)
+            | Param::Stiffness(_)
+            | Param::EffectiveRatio
+            | Param::CurvedLength(_) => {
                 let v = nominal * u.exp();
                 (v, v)
             }
@@ -137,8 +200,18 @@ impl Param {
             // 0, so the derivative does not vanish there). h_max: 45° of rotation, 5 mm of
             // translation, far beyond any backlash or friction a transmission of a working robot
             // has (an unbounded play let the fit reach 263 rad, where no row moves at all).
-            Param::AlphaPlay(_) | Param::BetaPlay(_) | Param::AlphaDrag(_) => {
-                let (h_max, small) = if matches!(self, Param::BetaPlay(_)) { (5e-3, 1e-7) } else { (FRAC_PI_4, 1e-5) };
+            Param::AlphaPlay(_)
+            | Param::BetaPlay(_)
+            | Param::AlphaDrag(_)
+            | Param::BetaDrag(_)
+            | Param::OnsetWidth(_)
+            | Param::Latency => {
+                let (h_max, small) = match self {
+                    Param::BetaPlay(_) | Param::BetaDrag(_) => (5e-3, 1e-7),
+                    Param::OnsetWidth(_) => (MAX_ONSET_WIDTH, 1e-5),
+                    Param::Latency => (MAX_LATENCY, 1e-3),
+                    _ => (FRAC_PI_4, 1e-5),
+                };
                 let h0 = nominal.clamp(small, 0.5 * h_max);
                 let w = (h0 / (h_max - h0)).sqrt() + u;
                 let q = w * w;
@@ -150,7 +223,11 @@ impl Param {
     /// Why `nominal` cannot start a fit of this parameter in its admissible form, if it cannot.
     pub(super) fn inadmissible(&self, nominal: f64) -> Option<String> {
         match *self {
-            Param::Curvature(_) | Param::Stiffness(_) | Param::EffectiveRatio | Param::CurvedLength(_)
+            Param::Curvature(_)
+            | Param::KnotCurvature(..)
+            | Param::Stiffness(_)
+            | Param::EffectiveRatio
+            | Param::CurvedLength(_)
                 if nominal.is_nan() || nominal <= 0.0 =>
             {
                 Some(format!("starts at {nominal}: only a positive value can be fitted (it stays positive)"))
@@ -192,6 +269,25 @@ pub fn apply(params: &[Param], values: &[f64], robot: &Robot, input: &InputModel
             Param::AlphaPlay(i) => inp.alpha_play[i] = v,
             Param::BetaPlay(i) => inp.beta_play[i] = v,
             Param::AlphaDrag(i) => inp.alpha_drag[i] = v,
+            Param::BetaDrag(i) => inp.beta_drag[i] = v,
+            Param::OnsetWidth(i) => tubes[i].onset_width = v,
+            Param::Latency => inp.latency = v,
+            Param::KnotCurvature(i, k) => {
+                if let cannula_core::Curve::Table(t) = &tubes[i].curve {
+                    let mut u = t.values().to_vec();
+                    let xy = u[k].xy();
+                    let scaled = xy * (v / xy.norm());
+                    (u[k].x, u[k].y) = (scaled.x, scaled.y);
+                    let table =
+                        cannula_core::CurvatureTable::new(t.knots().to_vec(), u, t.interpolation()).map_err(|e| {
+                            MeasurementError::Parameter {
+                                param: format!("knot:{}:{k}", tubes[i].name),
+                                reason: e.reason,
+                            }
+                        })?;
+                    tubes[i].curve = cannula_core::Curve::Table(std::sync::Arc::new(table));
+                }
+            }
             Param::Poisson | Param::EffectiveRatio => {}
         }
     }
@@ -241,9 +337,14 @@ mod tests {
         assert!(Param::Poisson.inadmissible(-0.3).is_some() && Param::Curvature(0).inadmissible(0.0).is_some());
         // Plays and drag limits stay in [0, h_max) for any step, start at their nominal (or at a
         // small positive value from 0), and the derivative is the map's slope.
-        for (p, h_max) in
-            [(Param::AlphaPlay(0), FRAC_PI_4), (Param::AlphaDrag(0), FRAC_PI_4), (Param::BetaPlay(0), 5e-3)]
-        {
+        for (p, h_max) in [
+            (Param::AlphaPlay(0), FRAC_PI_4),
+            (Param::AlphaDrag(0), FRAC_PI_4),
+            (Param::BetaPlay(0), 5e-3),
+            (Param::BetaDrag(0), 5e-3),
+            (Param::OnsetWidth(0), 20e-3),
+            (Param::Latency, 1.0),
+        ] {
             assert!((p.value(0.0, 0.1 * h_max).0 - 0.1 * h_max).abs() < 1e-15 && p.value(0.0, 0.0).0 > 0.0);
             for u in [-1e6, -30.0, -1.0, 0.0, 0.7, 30.0, 1e6] {
                 let (v, d) = p.value(u, 0.0);
