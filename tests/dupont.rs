@@ -9,6 +9,8 @@ use cannula::report;
 use cannula::scene::{self, Scene};
 use std::path::PathBuf;
 
+mod common;
+
 /// The solver the tests' fits use: the scenes' (RK4) at 1 mm.
 fn fit_solver() -> ShootingSolver {
     ShootingSolver { max_step: 1e-3, ..cannula::core::SolveOptions::default().solver }
@@ -217,8 +219,7 @@ fn solved_test_error(scene: &std::path::Path) -> f64 {
 #[test]
 fn fit_command_writes_a_calibrated_scene_that_loads() {
     let Some(_) = data_dir() else { return };
-    let dir = std::env::temp_dir().join(format!("cannula-fit-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("fit");
     let out = dir.join("calibrated.toml");
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dupont-em.toml");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_cannula"))
@@ -369,8 +370,7 @@ fn onset_width_and_latency_reach_one_percent_on_both_half_splits() {
 #[test]
 fn calibrated_scene_keeps_onset_latency_axial_drag_and_table_knots() {
     let Some(data) = data_dir() else { return };
-    let dir = std::env::temp_dir().join(format!("cannula-fit-knots-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("fit-knots");
     // dupont-em with tube 3's arc written as a three-knot table (the data file by absolute path).
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dupont-em.toml")).unwrap();
     let arc = "curvature_per_mm = 0.01818181818181818     # 1/55\nprecurvature_angle_deg = 90.0\n";
@@ -403,5 +403,4 @@ fn calibrated_scene_keeps_onset_latency_axial_drag_and_table_knots() {
     let solved = solved_test_error(&out);
     let want = v["after"]["test_registered"]["tip_mm"]["mean"].as_f64().unwrap();
     assert!((solved - want).abs() < 1e-9, "solve gives {solved} mm on the test rows, the fit reported {want} mm");
-    std::fs::remove_dir_all(&dir).ok();
 }

@@ -4,14 +4,11 @@
 
 use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cannula-sample-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::scratch as dir;
 
 fn sample(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_cannula")).arg("sample").args(args).output().unwrap()
