@@ -49,6 +49,9 @@ pub struct CurvatureTable {
     u: Vec<Vector3<f64>>,
     /// Second derivatives of the natural spline at the knots (zeros for linear tables).
     m: Vec<Vector3<f64>>,
+    /// Per interval k: 1/h, h²/6 and h/6 (h = t_{k+1} − t_k), so that an evaluation divides
+    /// nothing.
+    per_interval: Vec<(f64, f64, f64)>,
     interpolation: Interpolation,
 }
 
@@ -78,7 +81,9 @@ impl CurvatureTable {
             Interpolation::Linear => vec![Vector3::zeros(); t.len()],
             Interpolation::Cubic => natural_spline(&t, &u),
         };
-        Ok(CurvatureTable { t, u, m, interpolation })
+        let per_interval =
+            t.windows(2).map(|w| (w[1] - w[0], 1.0 / (w[1] - w[0]))).map(|(h, r)| (r, h * h / 6.0, h / 6.0)).collect();
+        Ok(CurvatureTable { t, u, m, per_interval, interpolation })
     }
 
     /// Knot arc lengths from the start of the curve \[m\].
@@ -99,6 +104,7 @@ impl CurvatureTable {
     /// u*(t) and du*/dt at arc length t from the start of the curve ([1/m], [1/m²]); at the
     /// first and last knot the one-sided derivative of the table (an integrator's stage lands
     /// exactly there), beyond them the end values with derivative 0.
+    #[inline]
     pub fn at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
         let last = self.t.len() - 1;
         if t < self.t[0] {
@@ -108,11 +114,11 @@ impl CurvatureTable {
             return (self.u[last], Vector3::zeros());
         }
         let k = (self.t.partition_point(|&x| x <= t).max(1) - 1).min(last - 1);
-        let h = self.t[k + 1] - self.t[k];
-        let (a, b) = ((self.t[k + 1] - t) / h, (t - self.t[k]) / h);
+        let (inv_h, h2_6, h_6) = self.per_interval[k];
+        let (a, b) = ((self.t[k + 1] - t) * inv_h, (t - self.t[k]) * inv_h);
         let (u0, u1, m0, m1) = (self.u[k], self.u[k + 1], self.m[k], self.m[k + 1]);
-        let value = a * u0 + b * u1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h / 6.0);
-        let rate = (u1 - u0) / h + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * (h / 6.0);
+        let value = a * u0 + b * u1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h2_6;
+        let rate = (u1 - u0) * inv_h + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * h_6;
         (value, rate)
     }
 }
@@ -192,6 +198,7 @@ impl Profile {
 
     /// u*(σ) and du*/dσ of the curved part, σ clamped to it: what a section that lies on the
     /// curve evaluates, also at its ends (where rounding may put σ a hair outside the curve).
+    #[inline]
     pub fn on_curve(&self, sigma: f64) -> (Vector3<f64>, Vector3<f64>) {
         let sigma = sigma.clamp(self.start, self.end);
         let (base, rate) = match &self.table {
