@@ -201,7 +201,9 @@ fn beta_sensitivities_at_coinciding_section_ends_are_the_forward_differences() {
     let (robot, cfg) = three_tube();
     let loads = mixed_loads(&robot, 1.0);
     let eq = loaded(&robot, &cfg, &loads);
-    let h = 1e-7;
+    // 1e-6 m, as the central differences of β: the tip angles converge to ~1e-11 rad, which
+    // 1e-7 amplified to ~1e-3 in the rotation rows (the roll), the truncation error stays ~1e-6.
+    let h = 1e-6;
     let (p0, r0) = pose(&robot, &cfg, &loads, &eq);
     for j in 0..3 {
         let mut c = cfg.clone();
