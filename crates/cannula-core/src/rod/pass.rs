@@ -164,13 +164,15 @@ fn conjugate_det<const N: usize>(y: &[f64], at: Slots, plate: Option<(f64, &Prob
 /// the tip moment's axial part divides, and how their twists make the tip's roll.
 pub(crate) fn distal_shares(prob: &Problem) -> Vec<f64> {
     let length = prob.layout.length();
-    let gj = |i: usize| {
-        let t = &prob.robot.tubes()[i];
-        t.stiffness_at(t.length()).1
-    };
+    let gj = tip_torsional_stiffness(prob);
     let distal: Vec<usize> = (0..prob.robot.len()).filter(|&i| (prob.layout.tips[i] - length).abs() < 1e-9).collect();
-    let total: f64 = distal.iter().map(|&i| gj(i)).sum();
-    (0..prob.robot.len()).map(|i| if distal.contains(&i) { gj(i) / total } else { 0.0 }).collect()
+    let total: f64 = distal.iter().map(|&i| gj[i]).sum();
+    (0..prob.robot.len()).map(|i| if distal.contains(&i) { gj[i] / total } else { 0.0 }).collect()
+}
+
+/// GJ of each tube at its own tip [N·m²].
+fn tip_torsional_stiffness(prob: &Problem) -> Vec<f64> {
+    prob.robot.tubes().iter().map(|t| t.stiffness_at(t.length()).1).collect()
 }
 
 /// The loads' part of the tip conditions: n(ℓ) = F, m(ℓ) = M, GJ_i q_i = the share of M's
@@ -180,12 +182,13 @@ fn load_the_tip<const N: usize>(prob: &Problem, y: &mut [f64], at: Slots, frame:
     let (_, first_beta, _) = column_plan(N, true, true);
     y[at.nf()..at.nf() + 3].copy_from_slice(loads.tip_force.as_slice());
     y[at.m()..at.m() + 3].copy_from_slice(loads.tip_moment.as_slice());
-    let share = distal_shares(prob);
-    let gj: Vec<f64> = prob.robot.tubes().iter().map(|t| t.stiffness_at(t.length()).1).collect();
+    // q_i per unit axial tip moment: share_i / GJ_i (0 for the tubes not at the distal tip).
+    let (share, gj) = (distal_shares(prob), tip_torsional_stiffness(prob));
+    let per_moment: Vec<f64> = (0..N).map(|i| share[i] / gj[i]).collect();
     let distal: Vec<usize> = (0..N).filter(|&i| share[i] > 0.0).collect();
     let axial = frame.column(2).dot(&loads.tip_moment);
     for &i in &distal {
-        y[N + i] = axial * share[i] / gj[i];
+        y[N + i] = axial * per_moment[i];
     }
     for k in 0..3 {
         let d = frame * Vector3::ith(k, 1.0).cross_matrix();
@@ -194,7 +197,7 @@ fn load_the_tip<const N: usize>(prob: &Problem, y: &mut [f64], at: Slots, frame:
         // The axial tip moment's share moves with the tip tangent.
         let daxial = d.column(2).dot(&loads.tip_moment);
         for &i in &distal {
-            y[o + N + i] = daxial * share[i] / gj[i];
+            y[o + N + i] = daxial * per_moment[i];
         }
     }
     if at.cols > first_beta {
@@ -203,7 +206,7 @@ fn load_the_tip<const N: usize>(prob: &Problem, y: &mut [f64], at: Slots, frame:
             y[at.col(f + j) + within::nf(N) + j] = 1.0;
             y[at.col(m + j) + within::m(N) + j] = 1.0;
             for &i in &distal {
-                y[at.col(m + j) + N + i] = frame.column(2)[j] * share[i] / gj[i];
+                y[at.col(m + j) + N + i] = frame.column(2)[j] * per_moment[i];
             }
         }
     }
