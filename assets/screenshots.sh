@@ -29,3 +29,8 @@ if [ -d ../shared/data/dupont-ctr-em ]; then
     --params ratio,stiffness:tube3,kappa:tube1,kappa:tube2,kappa:tube3,play:tube2,play:tube3,beta_play:tube3,drag:tube1,onset:tube3,latency >/dev/null
   shot "$cal/calibrated.toml" assets/dupont-calibrated.png --port 19891
 fi
+# cannula from Python: the robot in a user's own recording (needs the package in the venv:
+# pip install ./crates/cannula-py).
+mine=$(mktemp -d)
+"$py" crates/cannula-py/examples/own_recording.py "$mine/my-experiment.rrd"
+shot "$mine/my-experiment.rrd" assets/python-recording.png --port 19894

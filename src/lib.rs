@@ -8,7 +8,9 @@
 //! - [`report`]: the JSON schema of results and its CSV / table renderings;
 //! - [`recording`]: the scene builder that turns results into Rerun archetypes;
 //! - [`units`]: every conversion between file units (mm, deg, GPa) and SI;
-//! - the binary (`src/main.rs`): files, flags, exit codes.
+//! - [`cli`]: the front end shared by the command line (`src/main.rs`: flags, exit codes) and the
+//!   Python module (`crates/cannula-py`): files read and written atomically, one function per
+//!   command, errors worded for the user (anyhow: this is the program's edge).
 //!
 //! Units: SI (m, rad, Pa, N·m², J) everywhere inside.
 //!
@@ -31,6 +33,7 @@
 
 pub use cannula_core as core;
 
+pub mod cli;
 pub mod diff;
 pub mod error;
 pub mod measurement;

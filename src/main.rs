@@ -2,8 +2,7 @@
 //! (`src/cli/`), and maps errors to exit codes: 0 success, 1 bad input or failed solve or write,
 //! 2 usage error (clap), 130 interrupted; `diff`: 0 same, 1 differs, 2 cannot compare.
 
-mod cli;
-
+use cannula::cli;
 use clap::{Parser, Subcommand};
 use cli::files::DEFAULT_MAX_FILE_MIB;
 use cli::loaded::load;

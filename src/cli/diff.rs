@@ -1,10 +1,10 @@
 //! `cannula diff OLD NEW`: two recordings (.rrd) or `solve --format json` reports, or two
-//! directories of them matched by file name; prints what changed (`cannula::diff`) and exits 0
+//! directories of them matched by file name; prints what changed (`crate::diff`) and exits 0
 //! when the runs agree within the thresholds, 1 when they differ, 2 when they cannot be read.
 
 use super::files::read_text;
+use crate::diff::{self, render, Digest, Thresholds};
 use anyhow::{bail, Context, Result};
-use cannula::diff::{self, render, Digest, Thresholds};
 use std::path::{Path, PathBuf};
 
 /// The flags of `cannula diff`.

@@ -5,10 +5,10 @@ use super::files::Output;
 use super::loaded::{read_markers, Loaded};
 use super::stdout::emit;
 use super::Format;
+use crate::measurement::{calibrate, rows};
+use crate::report;
+use crate::scene;
 use anyhow::{bail, Context, Result};
-use cannula::measurement::{calibrate, rows};
-use cannula::report;
-use cannula::scene;
 use std::path::{Path, PathBuf};
 
 /// The flags of `cannula fit`.

@@ -2,18 +2,22 @@
 //! where it came from, the files it names, and the check that no output replaces one of them.
 
 use super::files::{distinct, read_text, Named};
+use crate::measurement::{markers, rows};
+use crate::scene::{self, Scene};
 use anyhow::{Context, Result};
-use cannula::measurement::{markers, rows};
-use cannula::scene::{self, Scene};
 use std::path::{Path, PathBuf};
 
 /// A scene with where it came from (for relative marker paths and error messages).
 pub struct Loaded {
+    /// The validated scene.
     pub scene: Scene,
+    /// Where it came from: its path, `embedded:<name>` or `<string>`.
     pub origin: String,
+    /// The directory files it names are relative to.
     pub dir: Option<PathBuf>,
     /// The file's text (None for embedded scenes).
     pub text: Option<String>,
+    /// Largest file read [MiB].
     pub max_file_mib: u64,
     /// Files the scene names that were read with it (curvature tables).
     pub table_files: Vec<PathBuf>,
@@ -38,24 +42,22 @@ pub fn load(arg: Option<&str>, max_file_mib: u64) -> Result<Loaded> {
         Some(a) => {
             let text = read_text(Path::new(a), "scene file", max_file_mib)?;
             let dir = Path::new(a).parent().map(Path::to_path_buf);
-            // Curvature tables, relative to the scene file, under the same size limit.
-            let read_files = std::cell::RefCell::new(Vec::new());
-            let reader = |name: &str| -> Result<String, String> {
-                let path = dir.as_deref().map_or_else(|| PathBuf::from(name), |d| d.join(name));
-                read_files.borrow_mut().push(path.clone());
-                read_text(&path, "curvature table", max_file_mib).map_err(|e| format!("{e:#}"))
-            };
-            let scene = scene::parse_with(&text, &reader).with_context(|| format!("{a}: invalid scene"))?;
-            Ok(Loaded {
-                scene,
-                origin: a.to_string(),
-                dir,
-                text: Some(text),
-                max_file_mib,
-                table_files: read_files.into_inner(),
-            })
+            from_text(text, a.to_string(), dir, max_file_mib)
         }
     }
+}
+
+/// A scene from its TOML text read from `origin` (a path, or a name for text from elsewhere),
+/// with the files it names (curvature tables) read relative to `dir` under the same size limit.
+pub fn from_text(text: String, origin: String, dir: Option<PathBuf>, max_file_mib: u64) -> Result<Loaded> {
+    let read_files = std::cell::RefCell::new(Vec::new());
+    let reader = |name: &str| -> Result<String, String> {
+        let path = dir.as_deref().map_or_else(|| PathBuf::from(name), |d| d.join(name));
+        read_files.borrow_mut().push(path.clone());
+        read_text(&path, "curvature table", max_file_mib).map_err(|e| format!("{e:#}"))
+    };
+    let scene = scene::parse_with(&text, &reader).with_context(|| format!("{origin}: invalid scene"))?;
+    Ok(Loaded { scene, origin, dir, text: Some(text), max_file_mib, table_files: read_files.into_inner() })
 }
 
 impl Loaded {
@@ -88,6 +90,7 @@ impl Loaded {
     }
 }
 
+/// The scene's measured markers (`markers.file`), in the robot's frame; None without markers.
 pub fn read_markers(l: &Loaded) -> Result<Option<Vec<markers::Marker>>> {
     let (Some(m), Some(path)) = (&l.scene.markers, l.marker_path()) else { return Ok(None) };
     let text = read_text(&path, "marker file (markers.file)", l.max_file_mib).with_context(|| l.origin.clone())?;

@@ -3,9 +3,9 @@
 
 use super::files::Output;
 use super::loaded::{read_markers, Loaded};
+use crate::recording;
+use crate::scene::{self, RunSummary, StepResult, StepSink};
 use anyhow::{bail, Context, Result};
-use cannula::recording;
-use cannula::scene::{self, RunSummary, StepResult, StepSink};
 use std::path::PathBuf;
 
 /// The flags of `cannula render`.
@@ -58,7 +58,7 @@ struct Logger<'a> {
 }
 
 impl StepSink for Logger<'_> {
-    fn step(&mut self, st: &StepResult, summary: &RunSummary) -> cannula::Result<()> {
+    fn step(&mut self, st: &StepResult, summary: &RunSummary) -> crate::Result<()> {
         self.recorder.step(st, summary)?;
         self.steps += 1;
         if !self.steps.is_multiple_of(DRAIN_EVERY) {
@@ -74,7 +74,7 @@ impl StepSink for Logger<'_> {
         };
         if let Err(e) = drained {
             self.failed = true;
-            return Err(cannula::Error::Sink(e.into()));
+            return Err(crate::Error::Sink(e.into()));
         }
         Ok(())
     }

@@ -1,14 +1,14 @@
 //! `cannula sample`: a study of a scene over many configurations, one shard at a time, written as
 //! Parquet (and optionally a recording of the reachable tips). Parses the study flags, streams
-//! blocks of rows from the study (`cannula::study`) into the Parquet writer, writes atomically.
+//! blocks of rows from the study (`crate::study`) into the Parquet writer, writes atomically.
 
 use super::files::Output;
 use super::loaded::Loaded;
+use crate::recording::study::{self as rec_study, Cloud};
+use crate::report::parquet::StudyWriter;
+use crate::scene::Scene;
+use crate::study::{min_accuracy, DesignAxis, DesignParam, Sampling, Study};
 use anyhow::{bail, Context, Result};
-use cannula::recording::study::{self as rec_study, Cloud};
-use cannula::report::parquet::StudyWriter;
-use cannula::scene::Scene;
-use cannula::study::{min_accuracy, DesignAxis, DesignParam, Sampling, Study};
 use cannula_core::batch::{BatchSolver, Continuity};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -199,7 +199,7 @@ pub fn run(l: &Loaded, a: &SampleArgs) -> Result<()> {
     let solver = study
         .solver_for(robot, &base, a.accuracy_m)?
         .with_context(|| format!("--accuracy-m {}: not reached with steps ≥ 10 µm [m]", a.accuracy_m))?;
-    study.batch = BatchSolver { solver, search: cannula::study::ROW_SEARCH, ..BatchSolver::default() };
+    study.batch = BatchSolver { solver, search: crate::study::ROW_SEARCH, ..BatchSolver::default() };
     let file = std::fs::File::create(out.tmp()).map_err(|e| out.explain(e))?;
     let meta = vec![
         ("cannula.scene".to_string(), scene.name.clone()),
@@ -265,9 +265,9 @@ pub fn run(l: &Loaded, a: &SampleArgs) -> Result<()> {
 }
 
 fn write_recording(scene: &Scene, study: &Study, cloud: &Cloud, out: Output, (k, n): (u64, u64)) -> Result<()> {
-    let rec = rerun::RecordingStreamBuilder::new(cannula::recording::APP_ID)
+    let rec = rerun::RecordingStreamBuilder::new(crate::recording::APP_ID)
         .recording_id(format!("cannula-study-{}-{k}-of-{n}", scene.name))
-        .batcher_config(cannula::recording::batcher_config())
+        .batcher_config(crate::recording::batcher_config())
         .save(out.tmp())
         .map_err(|_| out.diagnose())?;
     rec.set_log_time_enabled(false);

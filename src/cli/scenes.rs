@@ -1,7 +1,7 @@
 //! `cannula scenes`: the embedded scenes, one line each.
 
+use crate::scene;
 use anyhow::Result;
-use cannula::scene;
 
 /// Lists the embedded scenes with their descriptions.
 pub fn exec() -> Result<()> {

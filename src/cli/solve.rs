@@ -5,9 +5,9 @@ use super::files::Output;
 use super::loaded::{read_markers, Loaded};
 use super::stdout::emit;
 use super::Format;
+use crate::report::{self, Columns, Digest, JsonStream, ReportBuilder};
+use crate::scene::{self, RunSummary, StepResult, StepSink};
 use anyhow::Result;
-use cannula::report::{self, Columns, Digest, JsonStream, ReportBuilder};
-use cannula::scene::{self, RunSummary, StepResult, StepSink};
 use std::path::{Path, PathBuf};
 
 /// The flags of `cannula solve`.
@@ -29,11 +29,21 @@ pub struct SolveArgs {
 
 /// Runs `cannula solve` on a loaded scene.
 pub fn exec(l: &Loaded, a: &SolveArgs) -> Result<()> {
-    solve(l, a.format, a.shape, a.summary.as_deref())
+    solve(l, a.format, a.shape, a.summary.as_deref(), &mut emit)
+}
+
+/// The text `cannula solve` prints for `l` in `format` (with the backbones: `shape`).
+pub fn report_text(l: &Loaded, format: Format, shape: bool) -> Result<String> {
+    let mut text = String::new();
+    solve(l, format, shape, None, &mut |t| {
+        text.push_str(t);
+        Ok(())
+    })?;
+    Ok(text)
 }
 
 /// `solve`: the report written step by step in the chosen format.
-struct Printer<'a> {
+struct Printer<'a, 'o> {
     builder: ReportBuilder<'a>,
     format: Format,
     shape: bool,
@@ -41,10 +51,11 @@ struct Printer<'a> {
     json: JsonStream,
     digest: Digest,
     failed: Option<anyhow::Error>,
+    out: &'o mut dyn FnMut(&str) -> Result<()>,
 }
 
-impl StepSink for Printer<'_> {
-    fn step(&mut self, st: &StepResult, _: &RunSummary) -> cannula::Result<()> {
+impl StepSink for Printer<'_, '_> {
+    fn step(&mut self, st: &StepResult, _: &RunSummary) -> crate::Result<()> {
         let rep = self.builder.step(st, self.shape && self.format == Format::Json);
         self.digest.step(&rep);
         let text = match self.format {
@@ -52,14 +63,20 @@ impl StepSink for Printer<'_> {
             Format::Csv => report::csv::step(&self.columns, &rep),
             Format::Table => report::table::step(&self.columns, &rep),
         };
-        if let Err(e) = emit(&text) {
+        if let Err(e) = (self.out)(&text) {
             self.failed.get_or_insert(e);
         }
         Ok(())
     }
 }
 
-fn solve(l: &Loaded, format: Format, shape: bool, summary_file: Option<&Path>) -> Result<()> {
+fn solve(
+    l: &Loaded,
+    format: Format,
+    shape: bool,
+    summary_file: Option<&Path>,
+    out: &mut dyn FnMut(&str) -> Result<()>,
+) -> Result<()> {
     l.check_outputs(&[("--summary", summary_file)])?;
     let summary_out = summary_file.map(Output::new).transpose()?;
     let markers = read_markers(l)?;
@@ -79,11 +96,12 @@ fn solve(l: &Loaded, format: Format, shape: bool, summary_file: Option<&Path>) -
         json: JsonStream::default(),
         digest: Digest::default(),
         failed: None,
+        out,
     };
     match format {
-        Format::Json => emit(&p.json.begin(&empty(&plan)))?,
-        Format::Csv => emit(&report::csv::header(&p.columns))?,
-        Format::Table => emit(&report::table::header(&p.columns, &l.scene.name, plan.steps))?,
+        Format::Json => (p.out)(&p.json.begin(&empty(&plan)))?,
+        Format::Csv => (p.out)(&report::csv::header(&p.columns))?,
+        Format::Table => (p.out)(&report::table::header(&p.columns, &l.scene.name, plan.steps))?,
     }
     let summary = super::steps::run(l, markers, &mut p)?;
     if let Some(e) = p.failed.take() {
@@ -91,9 +109,9 @@ fn solve(l: &Loaded, format: Format, shape: bool, summary_file: Option<&Path>) -
     }
     let rep = p.builder.finish(&summary);
     match format {
-        Format::Json => emit(&p.json.finish(&rep))?,
+        Format::Json => (p.out)(&p.json.finish(&rep))?,
         Format::Csv => {}
-        Format::Table => emit(&report::table::tail(&rep, p.columns.swept()))?,
+        Format::Table => (p.out)(&report::table::tail(&rep, p.columns.swept()))?,
     }
     if let Some(file) = summary_out {
         file.write_all(&p.digest.markdown(&l.scene.name, &rep, p.columns.swept()))?;

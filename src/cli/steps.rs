@@ -2,9 +2,9 @@
 //! otherwise, and a warning for selected equilibria that are unconverged or unstable.
 
 use super::loaded::Loaded;
+use crate::measurement::markers;
+use crate::scene::{self, RunSummary, StepResult, StepSink};
 use anyhow::Result;
-use cannula::measurement::markers;
-use cannula::scene::{self, RunSummary, StepResult, StepSink};
 
 /// A progress bar on a terminal (hidden otherwise) counting solves.
 fn progress_bar() -> indicatif::ProgressBar {
@@ -27,7 +27,7 @@ pub fn run(l: &Loaded, markers: Option<Vec<markers::Marker>>, sink: &mut dyn Ste
     let summary = match ran {
         Ok(s) => s,
         // The sink's own error (it names its output), not a solver failure.
-        Err(cannula::Error::Sink(e)) => return Err(anyhow::Error::from_boxed(e)),
+        Err(crate::Error::Sink(e)) => return Err(anyhow::Error::from_boxed(e)),
         Err(e) => return Err(anyhow::Error::new(e).context(format!("{}: solving failed", l.origin))),
     };
     bar.finish_and_clear();
@@ -48,7 +48,7 @@ struct Warnings<'a> {
 }
 
 impl StepSink for Warnings<'_> {
-    fn step(&mut self, st: &StepResult, summary: &RunSummary) -> cannula::Result<()> {
+    fn step(&mut self, st: &StepResult, summary: &RunSummary) -> crate::Result<()> {
         let snaps = summary.snaps.len();
         let snaps = format!("{snaps} snap{}", if snaps == 1 { "" } else { "s" });
         self.lines.tick(st.index as u64 + 1, summary.plan.steps as u64, "steps", &snaps);

@@ -219,7 +219,8 @@ impl BatchSolver {
     }
 }
 
-pub(super) fn validate(robot: &Robot, cfgs: &[Configuration]) -> Result<()> {
+/// Checks every configuration against the robot; the error names the first bad one's index.
+pub fn validate(robot: &Robot, cfgs: &[Configuration]) -> Result<()> {
     for (index, c) in cfgs.iter().enumerate() {
         c.validate(robot).map_err(|e| Error::Configuration { index, source: Box::new(e) })?;
     }

@@ -1,0 +1,162 @@
+"""Solves from Python against independent references: the closed form against the numerical
+solver, the CLI's own report, central differences of the loaded model, the batch against single
+solves."""
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import cannula
+
+
+def selected(eqs):
+    return next(e for e in eqs if e.selected)
+
+
+def test_report_is_the_cli_json(cli):
+    # The same text as `cannula solve SCENE --format json --shape`, for scenes with sweeps,
+    # lists, loads and three tubes.
+    for name in ["full-overlap", "snap-sweep", "tip-load", "three-tube"]:
+        scene = cannula.Scene.load(name)
+        got = scene.report_json(shape=True)
+        want = subprocess.run([cli, "solve", name, "--format", "json", "--shape"], capture_output=True, text=True, check=True).stdout
+        assert got == want, name
+        assert scene.report(shape=True) == json.loads(want)
+
+
+def test_solve_equals_the_report_and_the_closed_form_equals_shooting():
+    scene = cannula.Scene.load("full-overlap")
+    a, b = scene.configurations()
+    rep = scene.report()
+    for k in [0, 7, 14]:
+        eqs = scene.robot.solve(a[k], b[k])
+        e = selected(eqs)
+        step = rep["steps"][k]["models"]
+        bt = next(m for m in step if m["model"] == "bending_torsion")
+        tip = np.array(bt["equilibria"][bt["selected"]]["tip_m"])
+        assert np.max(np.abs(e.tip_position - tip)) < 1e-12
+        assert e.method == "closed_form"
+        # A second method: the numerical boundary-value solver finds the same equilibria.
+        numeric = cannula.Robot(scene.robot.tubes, max_step=2.5e-4, closed_form=False).solve(a[k], b[k])
+        assert len(numeric) == len(eqs)
+        for x, y in zip(sorted(eqs, key=lambda e: e.energy), sorted(numeric, key=lambda e: e.energy)):
+            assert x.stable == y.stable
+            assert np.max(np.abs(x.tip_position - y.tip_position)) < 1e-9
+            assert abs(x.energy - y.energy) < 1e-9 * abs(x.energy)
+
+
+def test_shape_arrays_are_consistent():
+    scene = cannula.Scene.load("three-tube")
+    a, b = scene.configurations()
+    e = selected(scene.robot.solve(a[0], b[0]))
+    sh = e.shape
+    k = len(sh["s"])
+    assert sh["position"].shape == (k, 3) and sh["frame"].shape == (k, 3, 3)
+    assert sh["psi"].shape == (3, k) and sh["phi"].shape == (k,)
+    assert np.allclose(sh["position"][-1], e.tip_position, atol=0)
+    # The frames are rotations; the tangent integrates to the positions (trapezoid, 0.25 mm).
+    f = sh["frame"]
+    assert np.max(np.abs(np.einsum("kji,kjl->kil", f, f) - np.eye(3))) < 1e-12
+    ds = np.diff(sh["s"])
+    chord = np.diff(sh["position"], axis=0)
+    trapezoid = 0.5 * (f[1:, :, 2] + f[:-1, :, 2]) * ds[:, None]
+    assert np.max(np.abs(chord - trapezoid)) < 1e-7
+    # ψ_i at each tube's tip is the reported tip angle.
+    for i in range(3):
+        j = np.searchsorted(sh["s"], sh["tube_tips"][i])
+        assert abs(sh["psi"][i, j] - e.tip_angles[i]) < 1e-12
+
+
+def test_loaded_compliance_is_the_central_difference():
+    scene = cannula.Scene.load("three-tube")
+    a, b = scene.configurations()
+    robot = scene.robot
+    f0 = np.array([0.05, -0.02, 0.01])
+    e = selected(robot.solve(a[0], b[0], force=f0))
+    assert e.compliance.shape == (6, 6) and e.jacobian_alpha.shape == (6, 3)
+    assert np.allclose(e.base_force, -f0, atol=1e-12)
+    h = 1e-4  # [N]
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = h
+        up = selected(robot.solve(a[0], b[0], force=f0 + d, shape=False)).tip_position
+        dn = selected(robot.solve(a[0], b[0], force=f0 - d, shape=False)).tip_position
+        fd = (up - dn) / (2 * h)
+        assert np.max(np.abs(fd - e.compliance[:3, j])) < 1e-6 * np.max(np.abs(e.compliance[:3, :3]))
+    # ∂tip/∂α against central differences.
+    h = 1e-6
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = h
+        up = selected(robot.solve(a[0] + d, b[0], force=f0, shape=False)).tip_position
+        dn = selected(robot.solve(a[0] - d, b[0], force=f0, shape=False)).tip_position
+        assert np.max(np.abs((up - dn) / (2 * h) - e.jacobian_alpha[:3, j])) < 1e-6
+
+
+def walk(n_rows, seed=1):
+    """A random walk of the three-tube scene's configurations (every α and β moves)."""
+    scene = cannula.Scene.load("three-tube")
+    a, b = scene.configurations()
+    rng = np.random.default_rng(seed)
+    alpha = a[0] + np.cumsum(rng.uniform(-1, 1, (n_rows, 3)) * np.radians(3), axis=0)
+    beta = np.clip(b[0] + np.cumsum(rng.uniform(-1, 1, (n_rows, 3)) * 1e-4, axis=0), b[0] - 0.005, b[0] + 0.005)
+    beta = np.minimum(beta, 0.0)
+    beta[:, 1] = np.minimum(beta[:, 1], beta[:, 0])
+    beta[:, 2] = np.minimum(beta[:, 2], beta[:, 1])
+    return scene.robot, alpha, beta
+
+
+def test_batch_rows_equal_single_solves_and_do_not_depend_on_threads():
+    robot, alpha, beta = walk(300)
+    par = robot.batch(alpha, beta, accuracy=1e-9)
+    ser = robot.batch(alpha, beta, accuracy=1e-9, parallel=False)
+    for k in par:
+        assert np.array_equal(par[k], ser[k]), k
+    assert par["tip_position"].shape == (300, 3) and par["tip_frame"].shape == (300, 3, 3)
+    assert par["stable"].all() and par["converged"].all()
+    names = cannula.follow_names(par["follow"])
+    assert (names[::64] == "started").all() and (names == "continued").sum() == 300 - 5
+    # Each row is the stable equilibrium a full solve selects (tip within the accuracy asked for).
+    for k in [0, 63, 64, 150, 299]:
+        e = selected(robot.solve(alpha[k], beta[k], shape=False))
+        assert np.max(np.abs(par["tip_position"][k] - e.tip_position)) < 2e-9
+    # A (n,) β is used for every row.
+    one = robot.batch(alpha[:10], beta[0])
+    assert one["tip_position"].shape == (10, 3)
+    # The follower's warm solves continue the branch like the batch's rows.
+    f = robot.follower(alpha[0], beta[0])
+    tips = np.array([f.solve(alpha[k], beta[k]).tip_position for k in range(64)])
+    assert np.max(np.abs(tips - par["tip_position"][:64])) < 1e-12
+
+
+def test_sweep_snaps_where_the_cli_does():
+    scene = cannula.Scene.load("snap-sweep")
+    rep = scene.report()
+    a, b = scene.configurations()
+    sw = scene.robot.sweep(a[0], b[0], input="alpha", tube=1, values=a[:, 1])
+    assert len(sw["snaps"]) == len(rep["snaps"]) >= 1
+    for got, want in zip(sw["snaps"], rep["snaps"]):
+        assert abs(got["at"] - want["at"]) < 1e-6  # [rad]
+        assert abs(got["energy_released"] - want["energy_released_j"]) < 1e-9
+        assert got["before"].stable and got["after"].stable
+        assert got["energy_released"] > 0
+    assert sw["stable"].all()
+
+
+def test_arrays_are_rust_buffers_not_copies():
+    """Arrays come back in the Vec Rust filled (numpy's view of a PySliceContainer), not copied."""
+    scene = cannula.Scene.load("three-tube")
+    a, b = scene.configurations()
+
+    def owner(x):
+        while isinstance(x, np.ndarray):
+            assert not x.flags.owndata
+            x = x.base
+        return type(x).__name__
+
+    eq = scene.robot.solve(a[0], b[0])[0]
+    rows = scene.robot.batch(a, b)
+    for arr in [eq.tip_position, eq.shape["position"], eq.shape["psi"], rows["tip_position"], rows["tip_frame"], rows["stable"]]:
+        assert owner(arr) == "PySliceContainer"
+        assert arr.flags.c_contiguous
