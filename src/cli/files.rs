@@ -190,7 +190,7 @@ pub struct Named<'a> {
 }
 
 /// Refuses, before any work, an output that is one of the run's inputs or another of its
-/// outputs (compared as files, see [`FileId`]): the message names both.
+/// outputs (compared as files: device and inode): the message names both.
 pub fn distinct(inputs: &[Named], outputs: &[Named]) -> Result<()> {
     let ins: Vec<_> = inputs.iter().map(|n| (n, FileId::of(n.path))).collect();
     let mut seen: Vec<(&Named, FileId)> = Vec::new();
