@@ -35,7 +35,7 @@ pub use cannula_core as core;
 
 // The doc comments of the command's flags are its `--help` text, written for a terminal
 // (`<tube>`, `[MiB]`), not rustdoc links or HTML.
-#[allow(rustdoc::invalid_html_tags, rustdoc::broken_intra_doc_links)]
+#[allow(rustdoc::invalid_html_tags, rustdoc::broken_intra_doc_links, rustdoc::private_intra_doc_links)]
 pub mod cli;
 pub mod diff;
 pub mod error;

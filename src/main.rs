@@ -24,6 +24,7 @@ use std::process::ExitCode;
   cannula fit scenes/dupont-em.toml --params lag:tube2 --train 0..435   # test on the rest
   cannula sample three-tube --count 1000000 --beta-span-mm 10 --shard 0/4 -o part-0.parquet
   cannula sample snap-sweep --grid 8 --design kappa_per_m:outer=2..12 --design kappa_per_m:inner=2..12 --recording study.rrd
+  cannula reach three-tube --target-mm 10,-20,95 --stroke-mm inner=-160..-140 --margin 0.1
   cannula diff old-artifacts/ new-artifacts/ --format markdown   # what changed between two CI runs
   rerun full-overlap.rrd                        # replay (pip install rerun-sdk==0.36.3)
 
@@ -49,6 +50,9 @@ enum Command {
     /// A study: the scene's robot over many configurations (random or grid over α, β and
     /// design parameters), one deterministic shard per process, written as Parquet.
     Sample(cli::sample::SampleArgs),
+    /// Inverse kinematics: the α and β that put the tip at targets on a stable equilibrium with
+    /// a stability margin, within the actuator strokes, under the scene's loads.
+    Reach(cli::reach::ReachArgs),
     /// What changed between two runs: recordings (.rrd), `solve --format json` reports, or
     /// directories of them. Exit 0 same within the thresholds, 1 differs, 2 cannot compare.
     Diff(cli::diff::DiffArgs),
@@ -65,6 +69,7 @@ fn main() -> ExitCode {
         Command::Solve(a) => load(Some(&a.scene), max).and_then(|l| cli::solve::exec(&l, &a)),
         Command::Fit(a) => load(Some(&a.scene), max).and_then(|l| cli::fit::exec(&l, &a)),
         Command::Sample(a) => load(Some(&a.scene), max).and_then(|l| cli::sample::run(&l, &a)),
+        Command::Reach(a) => load(Some(&a.scene), max).and_then(|l| cli::reach::exec(&l, &a)),
         Command::Diff(a) => {
             return match cli::diff::run(&a, max) {
                 Ok(differs) => ExitCode::from(u8::from(differs)),

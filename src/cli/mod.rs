@@ -1,5 +1,5 @@
-//! The command-line front end: one file per command (`render`, `solve`, `fit`, `sample`, `diff`,
-//! `scenes`) and the pieces that touch the outside world: the scene as loaded with the files it
+//! The command-line front end: one file per command (`render`, `solve`, `fit`, `sample`, `reach`,
+//! `diff`, `scenes`) and the pieces that touch the outside world: the scene as loaded with the files it
 //! names, files, the viewer address, progress, standard output.
 
 pub mod diff;
@@ -7,6 +7,7 @@ pub mod files;
 pub mod fit;
 pub mod loaded;
 pub mod progress;
+pub mod reach;
 pub mod render;
 pub mod sample;
 pub mod scenes;

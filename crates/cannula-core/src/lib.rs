@@ -15,6 +15,7 @@ pub mod math;
 pub mod models;
 pub mod prelude;
 mod problem;
+pub mod reach;
 mod robot;
 mod rod;
 pub mod section;

@@ -1,0 +1,209 @@
+//! Levenberg–Marquardt from one start on the analytic tip Jacobian of the loaded model, each
+//! step projected into the limits, solved warm from the sensitivity's prediction and accepted
+//! only on the same stable branch with the margin.
+
+use super::starts::Start;
+use super::{Limits, Reach, Reached, Target, Unreached};
+use crate::error::Result;
+use crate::models::loaded::{LoadedEquilibrium, Loads};
+use crate::problem::Problem;
+use crate::robot::{Configuration, Robot};
+use crate::tolerance::BRANCH_JUMP;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+/// Marquardt's damping at the start, its bounds, and the tries per iteration.
+const LAMBDA_START: f64 = 1e-3;
+const LAMBDA_MIN: f64 = 1e-12;
+const LAMBDA_MAX: f64 = 1e8;
+const TRIES: usize = 12;
+
+/// The tip's tangent (the frame's third column).
+fn tangent(e: &LoadedEquilibrium) -> Vector3<f64> {
+    e.equilibrium.shape.tip_frame().column(2).into_owned()
+}
+
+/// Residual r (position [m], then the weighted tangent error) and its Jacobian ∂r/∂(α, β).
+fn residual(e: &LoadedEquilibrium, target: &Target) -> (DVector<f64>, DMatrix<f64>) {
+    let n = e.equilibrium.tip_angles.len();
+    let s = &e.sensitivity;
+    let rows = if target.direction.is_some() { 6 } else { 3 };
+    let mut r = DVector::zeros(rows);
+    let mut j = DMatrix::zeros(rows, 2 * n);
+    let p = e.equilibrium.shape.tip_position() - target.position;
+    r.rows_mut(0, 3).copy_from(&p);
+    j.view_mut((0, 0), (3, n)).copy_from(&s.alpha.rows(0, 3));
+    j.view_mut((0, n), (3, n)).copy_from(&s.beta.rows(0, 3));
+    if let Some(d) = target.direction {
+        let t = tangent(e);
+        r.rows_mut(3, 3).copy_from(&(target.weight * (t - d)));
+        // δt = ω × t = −[t]× ω for a small rotation ω of the tip frame.
+        let cross = -target.weight * Matrix3::new(0.0, -t.z, t.y, t.z, 0.0, -t.x, -t.y, t.x, 0.0);
+        let wa = cross * s.alpha.rows(3, 3);
+        let wb = cross * s.beta.rows(3, 3);
+        j.view_mut((3, 0), (3, n)).copy_from(&wa);
+        j.view_mut((3, n), (3, n)).copy_from(&wb);
+    }
+    (r, j)
+}
+
+/// ½|r|² of an answer (for choosing between starts).
+pub fn cost(r: &Reached, target: &Target) -> f64 {
+    0.5 * residual(&r.equilibrium, target).0.norm_squared()
+}
+
+/// Whether `e` is on a stable branch with the margin and converged.
+fn acceptable(reach: &Reach, e: &LoadedEquilibrium) -> bool {
+    let s = &e.equilibrium;
+    s.convergence.converged && s.stability.stable && s.stability.min_measure >= reach.margin
+}
+
+fn reached(reach: &Reach, e: &LoadedEquilibrium, target: &Target) -> (f64, f64, bool) {
+    let err = (e.equilibrium.shape.tip_position() - target.position).norm();
+    let dir = target.direction.map_or(0.0, |d| tangent(e).angle(&d));
+    (err, dir, err <= reach.tolerance && dir <= reach.direction_tolerance)
+}
+
+/// The damped Gauss–Newton step from `cfg` for normal matrix `a`, gradient `g` and damping
+/// `lambda`, shortened to the largest step and projected into the limits. An actuator whose
+/// step the limits cut is held where the projection puts it and the step solved again without it
+/// (an active set), so that a robot at a limit still slides along it. `None` if no step exists.
+#[allow(clippy::too_many_arguments)]
+fn step(
+    reach: &Reach,
+    robot: &Robot,
+    limits: &Limits,
+    cfg: &Configuration,
+    a: &DMatrix<f64>,
+    g: &DVector<f64>,
+    lambda: f64,
+    scale: f64,
+) -> Option<Configuration> {
+    let n = cfg.alpha.len();
+    let mut held = vec![false; n];
+    for _ in 0..=n {
+        let mut m = a.clone();
+        let mut rhs = -g;
+        for k in 0..2 * n {
+            m[(k, k)] += lambda * a[(k, k)] + 1e-14 * scale;
+        }
+        for i in (0..n).filter(|&i| held[i]) {
+            let k = n + i;
+            m.row_mut(k).fill(0.0);
+            m.column_mut(k).fill(0.0);
+            m[(k, k)] = 1.0;
+            rhs[k] = 0.0;
+        }
+        let d = m.lu().solve(&rhs)?;
+        // Keep each step small enough to stay on the branch the warm start follows.
+        let sa = d.rows(0, n).amax() / reach.max_step.0;
+        let sb = d.rows(n, n).amax() / reach.max_step.1;
+        let shrink = 1.0 / sa.max(sb).max(1.0);
+        let mut next = Configuration {
+            alpha: (0..n).map(|i| cfg.alpha[i] + shrink * d[i]).collect(),
+            beta: (0..n).map(|i| cfg.beta[i] + shrink * d[n + i]).collect(),
+        };
+        let wanted = next.beta.clone();
+        if !limits.project(robot, &mut next.beta) {
+            return None;
+        }
+        let cut: Vec<usize> = (0..n).filter(|&i| !held[i] && (next.beta[i] - wanted[i]).abs() > 1e-12).collect();
+        if cut.is_empty() {
+            return Some(next);
+        }
+        for i in cut {
+            held[i] = true;
+        }
+    }
+    None
+}
+
+/// Refines `start`; `None` where its equilibrium under the loads is not acceptable.
+pub fn refine(
+    reach: &Reach,
+    robot: &Robot,
+    limits: &Limits,
+    loads: &Loads,
+    target: &Target,
+    start: Start,
+) -> Result<Option<Reached>> {
+    let n = robot.len();
+    let mut cfg = start.configuration;
+    let prob = Problem::new(robot, &cfg)?;
+    let none = Loads::none(n);
+    let mut eq = if loads.is_zero() {
+        reach.solver.solve(&prob, loads, &start.unknowns)?
+    } else {
+        reach.solver.solve_ramped(&prob, loads, (&none, &start.unknowns))?
+    };
+    let mut solves = 1;
+    if !acceptable(reach, &eq) {
+        return Ok(None);
+    }
+    let (mut r, mut jac) = residual(&eq, target);
+    let mut lambda = LAMBDA_START;
+    let mut refused_by_margin = false;
+    let mut iterations = 0;
+    while iterations < reach.max_iterations && !reached(reach, &eq, target).2 {
+        iterations += 1;
+        let a = jac.transpose() * &jac;
+        let g = jac.transpose() * &r;
+        let scale = a.diagonal().max().max(1e-300);
+        let mut accepted = false;
+        refused_by_margin = false;
+        for _ in 0..TRIES {
+            let Some(next) = step(reach, robot, limits, &cfg, &a, &g, lambda, scale) else {
+                lambda *= 4.0;
+                continue;
+            };
+            let moved = (0..n).any(|i| next.alpha[i] != cfg.alpha[i] || next.beta[i] != cfg.beta[i]);
+            if !moved {
+                break;
+            }
+            let Ok(prob) = Problem::new(robot, &next) else {
+                lambda *= 4.0;
+                continue;
+            };
+            let guess = eq.sensitivity.predict(&eq.start, (&cfg, loads), (&next, loads));
+            let cand = reach.solver.solve(&prob, loads, &guess)?;
+            solves += 1;
+            let jump = crate::math::max_abs_diff(&cand.equilibrium.tip_angles, &guess.tip_angles);
+            if !acceptable(reach, &cand) || jump > BRANCH_JUMP {
+                refused_by_margin |= cand.equilibrium.convergence.converged;
+                lambda = (lambda * 4.0).min(LAMBDA_MAX);
+                continue;
+            }
+            let (r2, j2) = residual(&cand, target);
+            if r2.norm_squared() < r.norm_squared() {
+                (cfg, eq, r, jac) = (next, cand, r2, j2);
+                lambda = (lambda / 3.0).max(LAMBDA_MIN);
+                accepted = true;
+                break;
+            }
+            lambda = (lambda * 4.0).min(LAMBDA_MAX);
+        }
+        if !accepted {
+            break;
+        }
+    }
+    let (error, direction_error, done) = reached(reach, &eq, target);
+    let unreached = (!done).then(|| {
+        if refused_by_margin {
+            Unreached::Margin
+        } else if (0..n).any(|i| limits.at_limit(robot, &cfg.beta, i)) {
+            Unreached::Limit
+        } else {
+            Unreached::Workspace
+        }
+    });
+    let margin = eq.equilibrium.stability.min_measure;
+    Ok(Some(Reached {
+        configuration: cfg,
+        equilibrium: eq,
+        error,
+        direction_error,
+        margin,
+        unreached,
+        iterations,
+        solves,
+    }))
+}

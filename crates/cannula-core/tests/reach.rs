@@ -1,0 +1,160 @@
+//! Inverse kinematics (`cannula_core::reach`) checked against the forward model: targets made by
+//! the forward model from random stable configurations are reached (the tip within 1e-9 m of the
+//! target, forward-solved again from the answer by the unloaded shooting solver, a different code
+//! path), the answer's margin is above the value asked for, unreachable targets are really
+//! outside (a dense set of forward tips comes no closer than the reported closest tip), bad
+//! input is refused with the field named.
+
+use cannula_core::catalogue::three_tube;
+use cannula_core::models::bending_torsion::ShootingSolver;
+use cannula_core::prelude::*;
+use cannula_core::reach::{Limits, Reach, Target, Unreached};
+use nalgebra::Vector3;
+
+/// Uniform numbers in [0, 1) from the core's counter-based stream.
+struct Stream(u64, u64);
+
+impl Stream {
+    fn new(seed: u64) -> Self {
+        Stream(seed, 0)
+    }
+    fn next_f64(&mut self) -> f64 {
+        self.1 += 1;
+        cannula_core::math::random::unit(self.0, self.1)
+    }
+}
+
+/// A random configuration within `limits` (α over a full turn, β over the stroke, projected).
+fn random_cfg(robot: &Robot, limits: &Limits, rng: &mut Stream) -> Configuration {
+    let n = robot.len();
+    let alpha = (0..n).map(|_| std::f64::consts::TAU * (rng.next_f64() - 0.5)).collect();
+    let mut beta: Vec<f64> =
+        (0..n).map(|i| limits.beta[i].0 + (limits.beta[i].1 - limits.beta[i].0) * rng.next_f64()).collect();
+    assert!(limits.project(robot, &mut beta));
+    Configuration { alpha, beta }
+}
+
+/// The forward tip at `cfg` from the rigid guess, if stable with `margin`.
+fn forward(robot: &Robot, cfg: &Configuration, margin: f64) -> Option<TipSolution> {
+    let prob = Problem::new(robot, cfg).ok()?;
+    let tip =
+        ShootingSolver::default().solve_tip(&prob, &cannula_core::models::bending_torsion::rigid_guess(robot, cfg));
+    (tip.convergence.converged && tip.stability.stable && tip.stability.min_measure >= margin).then_some(tip)
+}
+
+/// Limits around the catalogue robot's actuators: ±10 mm strokes.
+fn limits(robot: &Robot, cfg: &Configuration) -> Limits {
+    Limits { beta: cfg.beta.iter().map(|b| (b - 0.01, (b + 0.01).min(0.0))).collect(), ..Limits::of(robot) }
+}
+
+#[test]
+fn forward_targets_are_reached_and_solve_forward_to_the_target() {
+    let (robot, base) = three_tube();
+    let lim = limits(&robot, &base);
+    let reach = Reach::default();
+    let none = Loads::none(3);
+    let mut rng = Stream::new(11);
+    let mut tried = 0;
+    while tried < 8 {
+        let cfg = random_cfg(&robot, &lim, &mut rng);
+        let Some(tip) = forward(&robot, &cfg, 0.2) else { continue };
+        tried += 1;
+        let target = Target::at(tip.tip.position);
+        let r = reach.solve(&robot, &lim, &none, &target).unwrap();
+        assert_eq!(r.unreached, None, "target {tried} at {:?}: {r:?}", tip.tip.position);
+        assert!(r.error <= 1e-10, "{}", r.error);
+        assert!(r.margin >= reach.margin && r.equilibrium.equilibrium.stability.stable);
+        assert!(lim.satisfied(&robot, &r.configuration.beta));
+        // Forward again from the answer, by the unloaded solver.
+        let prob = Problem::new(&robot, &r.configuration).unwrap();
+        let again = ShootingSolver::default().solve_tip(&prob, &r.equilibrium.equilibrium.tip_angles);
+        assert!(again.convergence.converged && again.stability.stable);
+        let e = (again.tip.position - target.position).norm();
+        assert!(e < 1e-9, "forward from the answer misses the target by {e:.2e} m");
+    }
+}
+
+#[test]
+fn a_direction_target_is_reached_with_its_direction() {
+    let (robot, base) = three_tube();
+    let lim = limits(&robot, &base);
+    let mut rng = Stream::new(5);
+    let (cfg, tip) = loop {
+        let cfg = random_cfg(&robot, &lim, &mut rng);
+        if let Some(t) = forward(&robot, &cfg, 0.2) {
+            break (cfg, t);
+        }
+    };
+    let _ = cfg;
+    let target =
+        Target { position: tip.tip.position, direction: Some(tip.tip.frame.column(2).into_owned()), weight: 0.01 };
+    let r = Reach::default().solve(&robot, &lim, &Loads::none(3), &target).unwrap();
+    assert_eq!(r.unreached, None, "{r:?}");
+    assert!(r.error < 1e-9 && r.direction_error < 1e-8, "{} m, {} rad", r.error, r.direction_error);
+}
+
+#[test]
+fn the_margin_asked_for_holds() {
+    let (robot, base) = three_tube();
+    let lim = limits(&robot, &base);
+    let mut rng = Stream::new(3);
+    for margin in [0.3, 0.6] {
+        let tip = loop {
+            if let Some(t) = forward(&robot, &random_cfg(&robot, &lim, &mut rng), margin + 0.05) {
+                break t;
+            }
+        };
+        let reach = Reach { margin, ..Reach::default() };
+        let r = reach.solve(&robot, &lim, &Loads::none(3), &Target::at(tip.tip.position)).unwrap();
+        assert!(r.margin >= margin, "margin {} < {margin}", r.margin);
+        assert_eq!(r.unreached, None);
+    }
+}
+
+#[test]
+fn an_unreachable_target_gets_the_closest_stable_tip_and_is_really_outside() {
+    let (robot, base) = three_tube();
+    let lim = limits(&robot, &base);
+    let reach = Reach::default();
+    // 40 mm beyond the straight robot's tip along the axis: longer than any stroke allows.
+    let far = Vector3::new(0.0, 0.0, 0.25);
+    let r = reach.solve(&robot, &lim, &Loads::none(3), &Target::at(far)).unwrap();
+    assert!(r.unreached.is_some(), "{r:?}");
+    assert!(r.equilibrium.equilibrium.stability.stable && r.margin >= reach.margin);
+    // A dense study of the same robot within the same limits comes no closer.
+    let mut rng = Stream::new(99);
+    let mut closest = f64::INFINITY;
+    let mut count = 0;
+    while count < 3000 {
+        if let Some(t) = forward(&robot, &random_cfg(&robot, &lim, &mut rng), reach.margin) {
+            closest = closest.min((t.tip.position - far).norm());
+            count += 1;
+        }
+    }
+    assert!(r.error <= closest + 1e-6, "reported closest {:.6} m, a sample reaches {:.6} m", r.error, closest);
+    assert!(closest > 1e-3, "the target is reachable after all: {closest}");
+    // A reason is given (which one depends on where the refinement stops: a stroke, the margin,
+    // or a minimum of the distance).
+    assert!(matches!(r.unreached, Some(Unreached::Limit | Unreached::Margin | Unreached::Workspace)));
+}
+
+#[test]
+fn bad_input_is_refused_with_the_field() {
+    let (robot, base) = three_tube();
+    let lim = limits(&robot, &base);
+    let none = Loads::none(3);
+    let err = |reach: &Reach, lim: &Limits, t: &Target| reach.solve(&robot, lim, &none, t).unwrap_err().to_string();
+    let t = Target::at(Vector3::new(0.0, 0.0, 0.1));
+    let e = err(&Reach::default(), &lim, &Target::at(Vector3::new(0.0, f64::NAN, 0.1)));
+    assert!(e.contains("target.y = NaN"), "{e}");
+    let e = err(&Reach { margin: -0.1, ..Reach::default() }, &lim, &t);
+    assert!(e.contains("margin = -0.1") && e.contains("[0, 1)"), "{e}");
+    let bad = Limits { beta: vec![(-0.11, -0.09), (-0.05, -0.04), (-0.16, -0.14)], ..lim.clone() };
+    let e = err(&Reach::default(), &bad, &t);
+    assert!(e.contains("limits"), "{e}");
+    let front = Limits { beta: vec![(-0.11, 0.01), lim.beta[1], lim.beta[2]], ..lim.clone() };
+    let e = err(&Reach::default(), &front, &t);
+    assert!(e.contains("β") || e.contains("beta") || e.contains("plate"), "{e}");
+    let dir = Target { direction: Some(Vector3::zeros()), ..t };
+    assert!(err(&Reach::default(), &lim, &dir).contains("target.direction"));
+}

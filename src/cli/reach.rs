@@ -1,0 +1,210 @@
+//! `cannula reach`: the actuator values that put the scene's robot's tip at targets, on a stable
+//! equilibrium with a stability margin, within the actuator limits, under the scene's loads
+//! (`cannula_core::reach`). Targets and limits are given in mm and degrees; the answers are
+//! printed as a table or JSON.
+
+use super::loaded::Loaded;
+use super::Format;
+use anyhow::{bail, Context, Result};
+use cannula_core::models::loaded::Loads;
+use cannula_core::reach::{Limits, Reach, Reached, Target};
+use nalgebra::Vector3;
+
+/// Flags of `cannula reach`.
+#[derive(clap::Args)]
+pub struct ReachArgs {
+    /// Scene file or embedded scene name.
+    pub scene: String,
+    /// A target tip position x,y,z [mm] in the plate frame (repeatable).
+    #[arg(long = "target-mm", value_name = "X,Y,Z", required = true, allow_hyphen_values = true)]
+    pub target_mm: Vec<String>,
+    /// The tip direction x,y,z wanted at every target (normalised; default: position only).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub direction: Option<String>,
+    /// Weight of the direction: a 1° direction error costs as much as this many mm of position.
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub weight_mm_per_deg: f64,
+    /// Smallest accepted stability margin (the smallest det of the Jacobi field matrix along the
+    /// backbone: 1 at the tip, 0 at a fold), in [0, 1).
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
+    pub margin: f64,
+    /// A tube's β stroke [mm] as TUBE=LO..HI (repeatable; default: from 1 mm short of pulling
+    /// the tip behind the plate to the plate).
+    #[arg(long = "stroke-mm", value_name = "TUBE=LO..HI")]
+    pub stroke_mm: Vec<String>,
+    /// Tip accuracy of each solve [m]: the integration step is chosen for it at the scene's
+    /// configurations (as `sample` does).
+    #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
+    pub accuracy_m: f64,
+    /// Output format (table or json).
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+/// Three finite numbers "x,y,z" of flag `flag` in `unit`.
+fn vector(text: &str, flag: &str, unit: &str) -> Result<Vector3<f64>> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        bail!("{flag} = {text:?}: expected three numbers x,y,z [{unit}]");
+    }
+    let mut v = Vector3::zeros();
+    for (k, p) in parts.iter().enumerate() {
+        let x: f64 = p.parse().with_context(|| format!("{flag} = {text:?}: {p:?} is not a number [{unit}]"))?;
+        if !x.is_finite() {
+            bail!("{flag} = {text:?}: {} = {x} {unit}: must be finite", ["x", "y", "z"][k]);
+        }
+        v[k] = x;
+    }
+    Ok(v)
+}
+
+/// The limits of the robot with the strokes of `--stroke-mm`.
+fn limits(l: &Loaded, strokes: &[String]) -> Result<Limits> {
+    let robot = &l.scene.robot;
+    let mut lim = Limits::of(robot);
+    for s in strokes {
+        let (name, range) = s.split_once('=').with_context(|| format!("--stroke-mm = {s:?}: expected TUBE=LO..HI"))?;
+        let i = robot
+            .tubes()
+            .iter()
+            .position(|t| t.name == name.trim())
+            .with_context(|| format!("--stroke-mm = {s:?}: no tube {name:?} in {}", l.origin))?;
+        let (lo, hi) = range.split_once("..").with_context(|| format!("--stroke-mm = {s:?}: expected LO..HI [mm]"))?;
+        let num = |t: &str| -> Result<f64> {
+            let v: f64 =
+                t.trim().parse().with_context(|| format!("--stroke-mm = {s:?}: {t:?} is not a number [mm]"))?;
+            if !v.is_finite() {
+                bail!("--stroke-mm = {s:?}: {v} mm must be finite");
+            }
+            Ok(v * 1e-3)
+        };
+        lim.beta[i] = (num(lo)?, num(hi)?);
+    }
+    lim.validate(robot)
+        .map_err(|e| anyhow::anyhow!("{}: {}", l.origin, crate::scene::SceneError::from_core(e, "--stroke-mm")))?;
+    Ok(lim)
+}
+
+/// Runs `cannula reach`.
+pub fn exec(l: &Loaded, a: &ReachArgs) -> Result<()> {
+    if !(a.margin.is_finite() && (0.0..1.0).contains(&a.margin)) {
+        bail!("--margin = {}: must lie in [0, 1)", a.margin);
+    }
+    if !(a.weight_mm_per_deg.is_finite() && a.weight_mm_per_deg >= 0.0) {
+        bail!("--weight-mm-per-deg = {}: must be finite and ≥ 0", a.weight_mm_per_deg);
+    }
+    let direction = a.direction.as_deref().map(|d| vector(d, "--direction", "1")).transpose()?;
+    if direction.is_some_and(|d| d.norm() < 1e-12) {
+        bail!("--direction = {:?}: must not be zero", a.direction.as_deref().unwrap_or_default());
+    }
+    let targets: Vec<Target> = a
+        .target_mm
+        .iter()
+        .map(|t| {
+            Ok(Target {
+                position: vector(t, "--target-mm", "mm")? * 1e-3,
+                direction,
+                weight: a.weight_mm_per_deg * 1e-3 / 1f64.to_radians(),
+            })
+        })
+        .collect::<Result<_>>()?;
+    let lim = limits(l, &a.stroke_mm)?;
+    let robot = &l.scene.robot;
+    let loads = l.scene.loads.clone().unwrap_or_else(|| Loads::none(robot.len()));
+    let finest = crate::study::min_accuracy(robot);
+    if !(a.accuracy_m.is_finite() && a.accuracy_m >= finest) {
+        bail!("--accuracy-m = {}: must be a finite number ≥ {finest:.1e} m for this robot", a.accuracy_m);
+    }
+    let choice =
+        l.scene.options.shooting().for_accuracy_on(robot, &l.scene.actuation.configurations(), a.accuracy_m)?;
+    if !choice.reached {
+        bail!(
+            "--accuracy-m = {}: not reached with steps ≥ 10 µm (estimated {:.1e} m)",
+            a.accuracy_m,
+            choice.estimated_error
+        );
+    }
+    let reach = Reach { margin: a.margin, ..Reach::default() }.with_solver(choice.solver);
+    let mut answers = Vec::with_capacity(targets.len());
+    for (k, t) in targets.iter().enumerate() {
+        let r = reach.solve(robot, &lim, &loads, t).with_context(|| format!("target {k} ({})", a.target_mm[k]))?;
+        answers.push(r);
+    }
+    let unreached = answers.iter().filter(|r| r.unreached.is_some()).count();
+    let text = match a.format {
+        Format::Json => json(l, &targets, &answers)?,
+        _ => table(l, &targets, &answers),
+    };
+    super::stdout::emit(&text)?;
+    if unreached > 0 {
+        eprintln!("{unreached} of {} targets not reached (the closest stable tips are reported)", answers.len());
+    }
+    Ok(())
+}
+
+fn mm(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x * 1e3, v.y * 1e3, v.z * 1e3]
+}
+
+fn status(r: &Reached) -> &'static str {
+    r.unreached.map_or("reached", |u| u.name())
+}
+
+fn table(l: &Loaded, targets: &[Target], answers: &[Reached]) -> String {
+    let names: Vec<&str> = l.scene.robot.tubes().iter().map(|t| t.name.as_str()).collect();
+    let mut s = format!(
+        "{:>4} {:>26} {:>10} {:>11} {:>9} {:>7}  α [deg] / β [mm] ({})\n",
+        "#",
+        "target [mm]",
+        "status",
+        "error [mm]",
+        "dir [deg]",
+        "margin",
+        names.join(", ")
+    );
+    for (k, (t, r)) in targets.iter().zip(answers).enumerate() {
+        let p = mm(&t.position);
+        let c = &r.configuration;
+        let alpha: Vec<String> = c.alpha.iter().map(|a| format!("{:.4}", a.to_degrees())).collect();
+        let beta: Vec<String> = c.beta.iter().map(|b| format!("{:.4}", b * 1e3)).collect();
+        s.push_str(&format!(
+            "{k:>4} {:>26} {:>10} {:>11.3e} {:>9.2e} {:>7.3}  [{}] / [{}]\n",
+            format!("{:.3}, {:.3}, {:.3}", p[0], p[1], p[2]),
+            status(r),
+            r.error * 1e3,
+            r.direction_error.to_degrees(),
+            r.margin,
+            alpha.join(", "),
+            beta.join(", ")
+        ));
+    }
+    s
+}
+
+fn json(l: &Loaded, targets: &[Target], answers: &[Reached]) -> Result<String> {
+    let rows: Vec<serde_json::Value> = targets
+        .iter()
+        .zip(answers)
+        .map(|(t, r)| {
+            let e = &r.equilibrium.equilibrium;
+            serde_json::json!({
+                "target_mm": mm(&t.position),
+                "direction": t.direction.map(|d| [d.x, d.y, d.z]),
+                "status": status(r),
+                "error_mm": r.error * 1e3,
+                "direction_error_deg": r.direction_error.to_degrees(),
+                "alpha_deg": r.configuration.alpha.iter().map(|a| a.to_degrees()).collect::<Vec<_>>(),
+                "beta_mm": r.configuration.beta.iter().map(|b| b * 1e3).collect::<Vec<_>>(),
+                "tip_mm": mm(&e.shape.tip_position()),
+                "stable": e.stability.stable,
+                "margin": r.margin,
+                "converged": e.convergence.converged,
+                "residual_rad": e.convergence.residual,
+                "iterations": r.iterations,
+                "solves": r.solves,
+            })
+        })
+        .collect();
+    let doc = serde_json::json!({ "scene": l.scene.name, "command": "reach", "targets": rows });
+    Ok(serde_json::to_string_pretty(&doc)? + "\n")
+}

@@ -1,0 +1,62 @@
+//! `cannula reach`: a target made by `cannula solve` from a scene configuration is reached (the
+//! answer solved forward again lands on it), and bad flags are named with their values in the
+//! flag's unit, exit 1, nothing on standard output.
+
+use std::process::Command;
+
+fn cannula(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_cannula")).args(args).output().unwrap()
+}
+
+fn json(o: &std::process::Output) -> serde_json::Value {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn a_solved_tip_is_reached_and_solves_forward_to_the_target() {
+    // The three-tube scene's second configuration, bending + torsion: its selected tip.
+    let report = json(&cannula(&["solve", "three-tube", "--format", "json"]));
+    let step = &report["steps"][1];
+    let model = step["models"].as_array().unwrap().iter().find(|m| m["model"] == "bending_torsion").unwrap();
+    let eq = &model["equilibria"][model["selected"].as_u64().unwrap() as usize];
+    let tip: Vec<f64> = eq["tip_m"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap() * 1e3).collect();
+    let target = format!("{},{},{}", tip[0], tip[1], tip[2]);
+    let strokes = ["outer=-110..-90", "middle=-140..-120", "inner=-160..-140"];
+    let mut args = vec!["reach", "three-tube", "--target-mm", &target, "--format", "json"];
+    for s in &strokes {
+        args.extend(["--stroke-mm", s]);
+    }
+    let r = json(&cannula(&args));
+    let t = &r["targets"][0];
+    assert_eq!(t["status"], "reached", "{t}");
+    assert!(t["error_mm"].as_f64().unwrap() < 1e-6, "{t}");
+    assert!(t["margin"].as_f64().unwrap() >= 0.05 && t["stable"] == true);
+    let beta: Vec<f64> = t["beta_mm"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    for (b, (lo, hi)) in beta.iter().zip([(-110.0, -90.0), (-140.0, -120.0), (-160.0, -140.0)]) {
+        assert!((lo - 1e-9..=hi + 1e-9).contains(b), "β {b} outside {lo}..{hi}");
+    }
+}
+
+#[test]
+fn bad_flags_are_named_and_print_nothing() {
+    for (args, want) in [
+        (vec!["--target-mm", "0,nan,90"], "--target-mm = \"0,nan,90\": y = NaN mm: must be finite"),
+        (vec!["--target-mm", "0,90"], "expected three numbers x,y,z [mm]"),
+        (vec!["--target-mm", "0,0,90", "--margin", "-0.1"], "--margin = -0.1: must lie in [0, 1)"),
+        (
+            vec!["--target-mm", "0,0,90", "--stroke-mm", "middle=-125..-120", "--stroke-mm", "inner=-200..-190"],
+            "no actuator position satisfies the strokes",
+        ),
+        (vec!["--target-mm", "-5,0,90", "--weight-mm-per-deg", "-1"], "--weight-mm-per-deg = -1"),
+        (vec!["--target-mm", "0,0,90", "--stroke-mm", "outer=-110..5"], "in front of the constraint plate"),
+        (vec!["--target-mm", "0,0,90", "--stroke-mm", "nosuch=-1..0"], "no tube \"nosuch\""),
+        (vec!["--target-mm", "0,0,90", "--direction", "0,0,0"], "--direction"),
+    ] {
+        let o = cannula(&[&["reach", "three-tube"][..], &args].concat());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(o.stdout.is_empty());
+    }
+}
