@@ -9,6 +9,7 @@ use cannula_core::catalogue::three_tube;
 use cannula_core::models::bending_torsion::ShootingSolver;
 use cannula_core::prelude::*;
 use cannula_core::reach::{Limits, Reach, Target, Unreached};
+use cannula_core::{Geometry, Material, Tube};
 use nalgebra::Vector3;
 
 /// Uniform numbers in [0, 1) from the core's counter-based stream.
@@ -157,4 +158,89 @@ fn bad_input_is_refused_with_the_field() {
     assert!(e.contains("β") || e.contains("beta") || e.contains("plate"), "{e}");
     let dir = Target { direction: Some(Vector3::zeros()), ..t };
     assert!(err(&Reach::default(), &lim, &dir).contains("target.direction"));
+}
+
+#[test]
+fn a_line_between_two_reachable_tips_is_followed() {
+    let (robot, base) = three_tube();
+    let lim = limits(&robot, &base);
+    let reach = Reach::default();
+    let none = Loads::none(3);
+    let mut rng = Stream::new(17);
+    let (a, b) = loop {
+        let cfg = random_cfg(&robot, &lim, &mut rng);
+        let Some(t0) = forward(&robot, &cfg, 0.3) else { continue };
+        let mut near = cfg.clone();
+        near.alpha[2] += 0.3;
+        near.beta[2] = (near.beta[2] + 0.003).min(lim.beta[2].1);
+        if let Some(t1) = forward(&robot, &near, 0.3) {
+            break (t0.tip.position, t1.tip.position);
+        }
+    };
+    let start = reach.solve(&robot, &lim, &none, &Target::at(a)).unwrap();
+    let line: Vec<Vector3<f64>> = (1..=20).map(|k| a + (b - a) * (k as f64 / 20.0)).collect();
+    let path = reach.follow(&robot, &lim, &none, &start, &line).unwrap();
+    assert!(
+        path.failure.is_none(),
+        "{:?}",
+        path.failure.map(|f| (
+            f.step,
+            f.reason,
+            f.closest.error,
+            f.closest.iterations,
+            f.closest.margin,
+            f.closest.configuration
+        ))
+    );
+    assert_eq!(path.steps.len(), 20);
+    for s in &path.steps {
+        assert!(s.error <= reach.path_tolerance && s.margin >= reach.margin, "{s:?}");
+        assert!((s.tip - s.target).norm() <= reach.path_tolerance);
+    }
+    let reached = path.steps.iter().filter(|s| s.error <= reach.tolerance).count();
+    assert_eq!(reached, 20, "only {reached} of 20 targets within {} m", reach.tolerance);
+}
+
+#[test]
+fn a_path_through_a_fold_is_refused_before_the_fold() {
+    // The seed paper's full-overlap robot: turning the inner tube from 0° it snaps at 279.55°.
+    let m = Material { youngs_modulus: 58e9, poisson_ratio: 0.33, shear_modulus: None };
+    let outer = Geometry {
+        outer_diameter: 2.39e-3,
+        inner_diameter: 2.01e-3,
+        straight_length: 0.0935,
+        curved_length: 0.0923,
+        precurvature: 9.9,
+    };
+    let inner = Geometry {
+        outer_diameter: 1.6e-3,
+        inner_diameter: 0.0,
+        straight_length: 0.2185,
+        curved_length: 0.085,
+        precurvature: 13.8,
+    };
+    let robot = Robot::new(vec![Tube::new("outer", outer, m), Tube::new("inner", inner, m)]).unwrap();
+    let base = Configuration { alpha: vec![0.0, 0.0], beta: vec![-0.0935, -0.2085] };
+    let values: Vec<f64> = (0..=300).map(|d| (d as f64).to_radians()).collect();
+    let c = Continuation::default();
+    let first = c.start(&robot, &base).unwrap();
+    let sweep = c.sweep(&robot, &base, Input::Alpha(1), &values, first).unwrap();
+    let fold = sweep.snaps[0].at;
+    assert!((fold.to_degrees() - 279.55).abs() < 0.05, "{}", fold.to_degrees());
+    let tips: Vec<Vector3<f64>> = sweep.steps.iter().map(|s| s.equilibrium.shape.tip_position()).collect();
+    // β held where the sweep has it; α free: the tip path is followed on the branch to the fold.
+    let lim = Limits { beta: base.beta.iter().map(|&b| (b, b)).collect(), ..Limits::of(&robot) };
+    let reach = Reach::default();
+    let none = Loads::none(2);
+    let start = reach.solve(&robot, &lim, &none, &Target::at(tips[0])).unwrap();
+    let path = reach.follow(&robot, &lim, &none, &start, &tips[1..]).unwrap();
+    let failure = path.failure.as_ref().expect("the path through the fold is refused");
+    // Targets 1..=279° (before the fold) are all followed; it stops at the first one after it.
+    let before = values.iter().filter(|&&v| v < fold).count() - 1;
+    assert_eq!(failure.step, before, "stopped at target {} ({:?})", failure.step, failure.reason);
+    for s in &path.steps {
+        assert!(s.error <= reach.path_tolerance && s.margin >= reach.margin, "{s:?}");
+    }
+    // The last state reached is near the fold: its margin is small.
+    eprintln!("closest margin {}, error {}", failure.closest.margin, failure.closest.error);
 }

@@ -245,6 +245,55 @@ impl PyRobot {
         Ok(d)
     }
 
+    /// Inverse kinematics: α and β that put the tip at ``target`` (3,) [m] (and its tangent along
+    /// ``direction`` (3,), weighed by ``weight`` [m/rad]) on a stable equilibrium whose stability
+    /// margin (1 at the tip, 0 at a fold) is at least ``margin``, with each tube's β within
+    /// ``strokes`` (a list of (lo, hi) [m], outermost first; default: the whole tube), under a tip
+    /// ``force`` [N] / ``moment`` [N·m]. Returns a dict: ``alpha`` (n,) [rad], ``beta`` (n,) [m],
+    /// ``status`` ("reached", or why not: "limit", "margin", "workspace"), ``error`` [m],
+    /// ``direction_error`` [rad], ``margin``, ``iterations``, ``solves`` and ``equilibrium`` (an
+    /// ``Equilibrium`` with the tip Jacobian and compliance).
+    #[pyo3(signature = (target, *, direction = None, weight = 0.0, margin = 0.05, strokes = None, force = None, moment = None))]
+    #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call
+    fn reach<'py>(
+        &self,
+        py: Python<'py>,
+        target: &Bound<'py, PyAny>,
+        direction: Option<&Bound<'py, PyAny>>,
+        weight: f64,
+        margin: f64,
+        strokes: Option<Vec<(f64, f64)>>,
+        force: Option<&Bound<'py, PyAny>>,
+        moment: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        use cannula_core::reach::{Limits, Reach, Target};
+        let n = self.robot.len();
+        let target = Target {
+            position: vector3(target, "target", "m")?,
+            direction: direction.map(|d| vector3(d, "direction", "1")).transpose()?,
+            weight,
+        };
+        let mut limits = Limits::of(&self.robot);
+        if let Some(s) = strokes {
+            limits.beta = s;
+        }
+        let loads = self.loads(force, moment)?.unwrap_or_else(|| Loads::none(n));
+        let reach = Reach { margin, ..Reach::default() }.with_solver(self.options.shooting());
+        let robot = &self.robot;
+        let r = py.detach(|| reach.solve(robot, &limits, &loads, &target)).map_err(from_core)?;
+        let d = PyDict::new(py);
+        d.set_item("alpha", array(py, r.configuration.alpha.clone(), &[n])?)?;
+        d.set_item("beta", array(py, r.configuration.beta.clone(), &[n])?)?;
+        d.set_item("status", r.unreached.map_or("reached", |u| u.name()))?;
+        d.set_item("error", r.error)?;
+        d.set_item("direction_error", r.direction_error)?;
+        d.set_item("margin", r.margin)?;
+        d.set_item("iterations", r.iterations)?;
+        d.set_item("solves", r.solves)?;
+        d.set_item("equilibrium", equilibrium(py, &r.equilibrium.equilibrium, Some(&r.equilibrium), true, true)?)?;
+        Ok(d)
+    }
+
     /// A branch follower for warm solves one configuration at a time (a control loop): each
     /// ``solve(alpha, beta)`` starts from the previous solution (tip only, step for ``accuracy``
     /// [m] at ``alpha``, ``beta``).

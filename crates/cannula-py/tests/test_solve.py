@@ -160,3 +160,21 @@ def test_arrays_are_rust_buffers_not_copies():
     for arr in [eq.tip_position, eq.shape["position"], eq.shape["psi"], rows["tip_position"], rows["tip_frame"], rows["stable"]]:
         assert owner(arr) == "PySliceContainer"
         assert arr.flags.c_contiguous
+
+
+def test_reach_finds_a_forward_tip_and_refuses_bad_input():
+    scene = cannula.Scene.load("three-tube")
+    robot = scene.robot
+    a, b = scene.configurations()
+    eq = next(e for e in robot.solve(a[1], b[1], shape=False) if e.selected)
+    strokes = [(x - 0.01, min(x + 0.01, 0.0)) for x in b[1]]
+    r = robot.reach(eq.tip_position, strokes=strokes, margin=0.05)
+    assert r["status"] == "reached" and r["error"] < 1e-9 and r["margin"] >= 0.05
+    assert all(lo - 1e-12 <= x <= hi + 1e-12 for x, (lo, hi) in zip(r["beta"], strokes))
+    again = next(e for e in robot.solve(r["alpha"], r["beta"], shape=False) if e.stable and np.linalg.norm(e.tip_position - eq.tip_position) < 1e-6)
+    assert np.linalg.norm(again.tip_position - eq.tip_position) < 1e-9
+    assert r["equilibrium"].jacobian_alpha.shape == (6, 3)
+    with pytest.raises(ValueError, match=r"target\[1\] = NaN"):
+        robot.reach([0.0, float("nan"), 0.1])
+    with pytest.raises(ValueError, match="margin = -0.1"):
+        robot.reach([0.0, 0.0, 0.1], margin=-0.1)

@@ -66,7 +66,9 @@ fn reached(reach: &Reach, e: &LoadedEquilibrium, target: &Target) -> (f64, f64, 
 /// The damped Gauss–Newton step from `cfg` for normal matrix `a`, gradient `g` and damping
 /// `lambda`, shortened to the largest step and projected into the limits. An actuator whose
 /// step the limits cut is held where the projection puts it and the step solved again without it
-/// (an active set), so that a robot at a limit still slides along it. `None` if no step exists.
+/// (an active set), so that a robot at a limit still slides along it; `hold_beta` holds every β
+/// (α steps only: the tip is smooth in α, while in β it has kinks where section ends of two
+/// tubes cross). `None` if no step exists.
 #[allow(clippy::too_many_arguments)]
 fn step(
     reach: &Reach,
@@ -77,9 +79,11 @@ fn step(
     g: &DVector<f64>,
     lambda: f64,
     scale: f64,
+    hold_beta: bool,
 ) -> Option<Configuration> {
     let n = cfg.alpha.len();
-    let mut held = vec![false; n];
+    let kinks = at_kink(robot, &cfg.beta);
+    let mut held: Vec<bool> = (0..n).map(|i| hold_beta || kinks[i]).collect();
     for _ in 0..=n {
         let mut m = a.clone();
         let mut rhs = -g;
@@ -117,6 +121,25 @@ fn step(
     None
 }
 
+/// Distance within which a β sits on a kink of the tip \[m\].
+const KINK: f64 = 1e-7;
+
+/// Which β sit (within [`KINK`]) where a section end of their tube (the start of its curve, its
+/// tip) meets the plate or a section end of another tube: there the tip is not smooth in that β
+/// (the one-sided derivatives differ) and Levenberg–Marquardt would crawl along the kink, so the
+/// step holds it and moves the other actuators.
+fn at_kink(robot: &Robot, beta: &[f64]) -> Vec<bool> {
+    let t = robot.tubes();
+    let ends = |i: usize| [beta[i] + t[i].straight_length, beta[i] + t[i].length()];
+    (0..beta.len())
+        .map(|i| {
+            ends(i).iter().any(|&e| {
+                e.abs() < KINK || (0..beta.len()).any(|j| j != i && ends(j).iter().any(|&f| (e - f).abs() < KINK))
+            })
+        })
+        .collect()
+}
+
 /// Refines `start`; `None` where its equilibrium under the loads is not acceptable.
 pub fn refine(
     reach: &Reach,
@@ -130,7 +153,7 @@ pub fn refine(
     let mut cfg = start.configuration;
     let prob = Problem::new(robot, &cfg)?;
     let none = Loads::none(n);
-    let mut eq = if loads.is_zero() {
+    let mut eq = if loads.is_zero() || start.under_loads {
         reach.solver.solve(&prob, loads, &start.unknowns)?
     } else {
         reach.solver.solve_ramped(&prob, loads, (&none, &start.unknowns))?
@@ -150,14 +173,21 @@ pub fn refine(
         let scale = a.diagonal().max().max(1e-300);
         let mut accepted = false;
         refused_by_margin = false;
-        for _ in 0..TRIES {
-            let Some(next) = step(reach, robot, limits, &cfg, &a, &g, lambda, scale) else {
+        // First with every actuator; where no step is accepted, α alone (from the same damping).
+        let lambda0 = lambda;
+        for t in 0..2 * TRIES {
+            let hold_beta = t >= TRIES;
+            if t == TRIES {
+                lambda = lambda0;
+            }
+            let Some(next) = step(reach, robot, limits, &cfg, &a, &g, lambda, scale, hold_beta) else {
                 lambda *= 4.0;
                 continue;
             };
             let moved = (0..n).any(|i| next.alpha[i] != cfg.alpha[i] || next.beta[i] != cfg.beta[i]);
             if !moved {
-                break;
+                lambda = (lambda * 4.0).min(LAMBDA_MAX);
+                continue;
             }
             let Ok(prob) = Problem::new(robot, &next) else {
                 lambda *= 4.0;

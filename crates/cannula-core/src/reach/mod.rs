@@ -12,9 +12,11 @@
 
 mod limits;
 mod lm;
+mod path;
 mod starts;
 
 pub use limits::Limits;
+pub use path::{Path, PathFailure, PathStep};
 
 use crate::error::{Error, Field, Result};
 use crate::models::bending_torsion::ShootingSolver;
@@ -74,6 +76,9 @@ pub struct Reach {
     pub margin: f64,
     /// Position tolerance \[m\]: the target is reached when the tip is this close.
     pub tolerance: f64,
+    /// Tracking tolerance of a followed path \[m\]: a target of [`Reach::follow`] not reached
+    /// within `tolerance` still counts as followed within this (its error is reported).
+    pub path_tolerance: f64,
     /// Direction tolerance \[rad\] (with a direction target).
     pub direction_tolerance: f64,
     /// Levenberg–Marquardt iterations per start.
@@ -92,6 +97,7 @@ impl Default for Reach {
             solver: LoadedSolver::default(),
             margin: 0.05,
             tolerance: 1e-10,
+            path_tolerance: 1e-6,
             direction_tolerance: 1e-8,
             max_iterations: 60,
             starts: 64,

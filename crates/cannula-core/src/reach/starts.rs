@@ -24,6 +24,9 @@ pub struct Start {
     pub unknowns: LoadedStart,
     /// Distance from the target \[m\].
     pub distance: f64,
+    /// Whether `unknowns` already hold under the loads (else they are unloaded and the loads
+    /// are ramped in).
+    pub under_loads: bool,
 }
 
 /// Element `k` of the radical inverse in base `b`, in [0, 1).
@@ -72,6 +75,7 @@ pub fn screen(reach: &Reach, robot: &Robot, limits: &Limits, _loads: &Loads, tar
                     configuration: cfg,
                     unknowns: LoadedStart { tip_frame: tip.tip.frame, tip_angles: tip.tip_angles },
                     distance,
+                    under_loads: false,
                 }
             })
         })

@@ -172,6 +172,18 @@ class Robot:
     def sweep(self, alpha: _Floats, beta: _Floats, *, input: str, tube: int, values: _Floats) -> dict[str, Any]:
         """One actuator (``input`` "alpha" [rad] or "beta" [m] of ``tube``) through ``values``."""
     def follower(self, alpha: _Floats, beta: _Floats, *, accuracy: float = 1e-9) -> Follower: ...
+    def reach(
+        self,
+        target: _Floats,
+        *,
+        direction: Optional[_Floats] = None,
+        weight: float = 0.0,
+        margin: float = 0.05,
+        strokes: Optional[Sequence[tuple[float, float]]] = None,
+        force: Optional[_Floats] = None,
+        moment: Optional[_Floats] = None,
+    ) -> dict[str, Any]:
+        """Inverse kinematics: target (3,) [m], direction (3,), weight [m/rad], strokes [(lo, hi)] [m]."""
 
 class Scene:
     """A validated scene (file, TOML text or embedded)."""

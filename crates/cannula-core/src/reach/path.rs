@@ -1,0 +1,92 @@
+//! Following a path of tip targets on one stable branch: at each target a few damped
+//! Gauss–Newton (resolved-rate) steps from the current state, each accepted only on the same
+//! branch, stable, above the margin (`lm.rs`); the path stops at the first target the robot
+//! cannot reach that way, and says why (a fold ahead: the margin; a stroke; the workspace).
+
+use super::starts::Start;
+use super::{lm, Limits, Reach, Reached, Target, Unreached};
+use crate::error::Result;
+use crate::models::loaded::Loads;
+use crate::robot::{Configuration, Robot};
+use nalgebra::Vector3;
+
+/// One target of a followed path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathStep {
+    /// The target \[m\].
+    pub target: Vector3<f64>,
+    /// The actuator values reached.
+    pub configuration: Configuration,
+    /// The tip there \[m\].
+    pub tip: Vector3<f64>,
+    /// Tracking error |tip − target| \[m\].
+    pub error: f64,
+    /// Stability margin there.
+    pub margin: f64,
+}
+
+/// Where and why a path stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathFailure {
+    /// Index of the target not reached.
+    pub step: usize,
+    /// Why: `Margin` where the next steps would cross a fold (or fall below the margin).
+    pub reason: Unreached,
+    /// The closest state reached toward that target (stable, above the margin).
+    pub closest: Reached,
+}
+
+/// A followed path: the targets reached, in order, and the failure if it stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Path {
+    /// The targets reached.
+    pub steps: Vec<PathStep>,
+    /// Where it stopped, if it did.
+    pub failure: Option<PathFailure>,
+}
+
+impl Reach {
+    /// Follows `targets` from `start` (e.g. [`Reach::solve`] of the first one): at each target
+    /// at most `max_iterations` steps, the target reached when within `tolerance`, followed when
+    /// within `path_tolerance` (where the tip is not smooth in β, at a section end crossing
+    /// another, the steps converge slowly).
+    pub fn follow(
+        &self,
+        robot: &Robot,
+        limits: &Limits,
+        loads: &Loads,
+        start: &Reached,
+        targets: &[Vector3<f64>],
+    ) -> Result<Path> {
+        self.validate()?;
+        limits.validate(robot)?;
+        let mut current = start.clone();
+        let mut steps = Vec::with_capacity(targets.len());
+        for (k, &p) in targets.iter().enumerate() {
+            let target = Target::at(p);
+            target.validate()?;
+            let from = Start {
+                configuration: current.configuration.clone(),
+                unknowns: current.equilibrium.start.clone(),
+                distance: 0.0,
+                under_loads: true,
+            };
+            let Some(r) = lm::refine(self, robot, limits, loads, &target, from)? else {
+                let closest = current.clone();
+                return Ok(Path { steps, failure: Some(PathFailure { step: k, reason: Unreached::Margin, closest }) });
+            };
+            if let Some(reason) = r.unreached.filter(|_| r.error > self.path_tolerance) {
+                return Ok(Path { steps, failure: Some(PathFailure { step: k, reason, closest: r }) });
+            }
+            steps.push(PathStep {
+                target: p,
+                configuration: r.configuration.clone(),
+                tip: r.equilibrium.equilibrium.shape.tip_position(),
+                error: r.error,
+                margin: r.margin,
+            });
+            current = r;
+        }
+        Ok(Path { steps, failure: None })
+    }
+}
