@@ -69,7 +69,7 @@ fn main() -> ExitCode {
         Command::Solve(a) => load(Some(&a.scene), max).and_then(|l| cli::solve::exec(&l, &a)),
         Command::Fit(a) => load(Some(&a.scene), max).and_then(|l| cli::fit::exec(&l, &a)),
         Command::Sample(a) => load(Some(&a.scene), max).and_then(|l| cli::sample::run(&l, &a)),
-        Command::Reach(a) => load(Some(&a.scene), max).and_then(|l| cli::reach::exec(&l, &a)),
+        Command::Reach(a) => load(Some(&a.scene), max).and_then(|l| cli::reach::exec(&l, &a, max)),
         Command::Diff(a) => {
             return match cli::diff::run(&a, max) {
                 Ok(differs) => ExitCode::from(u8::from(differs)),

@@ -60,3 +60,75 @@ fn bad_flags_are_named_and_print_nothing() {
         assert!(o.stdout.is_empty());
     }
 }
+
+mod common;
+
+/// The selected bending-and-torsion tips of the first `count` steps of `cannula solve SCENE`.
+fn solved_tips(scene: &str, count: usize) -> Vec<[f64; 3]> {
+    let report = json(&cannula(&["solve", scene, "--format", "json"]));
+    report["steps"].as_array().unwrap()[..count]
+        .iter()
+        .map(|st| {
+            let m = st["models"].as_array().unwrap().iter().find(|m| m["model"] == "bending_torsion").unwrap();
+            let e = &m["equilibria"][m["selected"].as_u64().unwrap() as usize];
+            let t: Vec<f64> = e["tip_m"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap() * 1e3).collect();
+            [t[0], t[1], t[2]]
+        })
+        .collect()
+}
+
+#[test]
+fn a_path_through_the_fold_stops_at_the_fold() {
+    // snap-sweep turns the inner tube by 2° steps; it snaps at 279.55°: targets 0°…278° are
+    // followed, 280° is refused (margin).
+    let d = common::scratch("reach-path");
+    let csv = d.join("fold.csv");
+    let rows: String =
+        solved_tips("snap-sweep", 151).iter().map(|t| format!("{:?},{:?},{:?}\n", t[0], t[1], t[2])).collect();
+    std::fs::write(&csv, format!("x_mm,y_mm,z_mm\n{rows}")).unwrap();
+    let args = [
+        "reach",
+        "snap-sweep",
+        "--targets",
+        csv.to_str().unwrap(),
+        "--path",
+        "--stroke-mm",
+        "outer=-93.5..-93.5",
+        "--stroke-mm",
+        "inner=-208.5..-208.5",
+        "--format",
+        "json",
+    ];
+    let r = json(&cannula(&args));
+    let followed = r["followed"].as_array().unwrap();
+    assert_eq!(followed.len(), 140, "{}", r["stopped"]);
+    assert_eq!(r["stopped"]["target"], 140);
+    assert_eq!(r["stopped"]["reason"], "margin");
+    for s in followed {
+        assert!(s["error_mm"].as_f64().unwrap() < 1e-6 && s["margin"].as_f64().unwrap() >= 0.05, "{s}");
+    }
+}
+
+#[test]
+fn a_bad_target_file_names_the_file_row_and_column() {
+    let d = common::scratch("reach-csv");
+    for (name, text, want) in [
+        ("nan.csv", "x_mm,y_mm,z_mm\n0,0,90\n0,nan,90\n", "row 3: y_mm = NaN mm: must be finite"),
+        ("word.csv", "x_mm,y_mm,z_mm\n0,zero,90\n", "row 2: y_mm = \"zero\" is not a number [mm]"),
+        ("header.csv", "x,y,z\n0,0,90\n", "must name x_mm, y_mm and z_mm"),
+        ("short.csv", "x_mm,y_mm,z_mm\n0,0\n", "row 2: no z_mm (column 3)"),
+        ("dir.csv", "x_mm,y_mm,z_mm,dir_x\n0,0,90,1\n", "give all three or none"),
+        ("empty.csv", "x_mm,y_mm,z_mm\n", "no targets below the header"),
+    ] {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        let o = cannula(&["reach", "three-tube", "--targets", p.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(err.contains(p.to_str().unwrap()) && err.contains(want), "{name}: {err}");
+        assert!(o.stdout.is_empty());
+    }
+    let o = cannula(&["reach", "three-tube", "--targets", d.join("missing.csv").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing.csv: cannot read the target file"));
+}

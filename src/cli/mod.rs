@@ -14,6 +14,7 @@ pub mod scenes;
 pub mod solve;
 pub mod stdout;
 pub mod steps;
+pub mod targets;
 pub mod viewer;
 
 /// Output formats of `solve` and `fit`.

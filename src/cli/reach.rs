@@ -8,6 +8,7 @@ use super::Format;
 use anyhow::{bail, Context, Result};
 use cannula_core::models::loaded::Loads;
 use cannula_core::reach::{Limits, Reach, Reached, Target};
+use cannula_core::Configuration;
 use nalgebra::Vector3;
 
 /// Flags of `cannula reach`.
@@ -16,8 +17,16 @@ pub struct ReachArgs {
     /// Scene file or embedded scene name.
     pub scene: String,
     /// A target tip position x,y,z [mm] in the plate frame (repeatable).
-    #[arg(long = "target-mm", value_name = "X,Y,Z", required = true, allow_hyphen_values = true)]
+    #[arg(long = "target-mm", value_name = "X,Y,Z", allow_hyphen_values = true, required_unless_present = "targets")]
     pub target_mm: Vec<String>,
+    /// A CSV of targets: header x_mm,y_mm,z_mm[,dir_x,dir_y,dir_z], one target per row [mm]
+    /// (after any --target-mm).
+    #[arg(long, value_name = "FILE")]
+    pub targets: Option<std::path::PathBuf>,
+    /// Follow the targets as a path on one stable branch (from the answer for the first): stop
+    /// at the first target that cannot be followed without leaving the branch or the margin.
+    #[arg(long)]
+    pub path: bool,
     /// The tip direction x,y,z wanted at every target (normalised; default: position only).
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub direction: Option<String>,
@@ -86,7 +95,7 @@ fn limits(l: &Loaded, strokes: &[String]) -> Result<Limits> {
 }
 
 /// Runs `cannula reach`.
-pub fn exec(l: &Loaded, a: &ReachArgs) -> Result<()> {
+pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
     if !(a.margin.is_finite() && (0.0..1.0).contains(&a.margin)) {
         bail!("--margin = {}: must lie in [0, 1)", a.margin);
     }
@@ -97,17 +106,19 @@ pub fn exec(l: &Loaded, a: &ReachArgs) -> Result<()> {
     if direction.is_some_and(|d| d.norm() < 1e-12) {
         bail!("--direction = {:?}: must not be zero", a.direction.as_deref().unwrap_or_default());
     }
-    let targets: Vec<Target> = a
+    let weight = a.weight_mm_per_deg * 1e-3 / 1f64.to_radians();
+    let mut targets: Vec<Target> = a
         .target_mm
         .iter()
-        .map(|t| {
-            Ok(Target {
-                position: vector(t, "--target-mm", "mm")? * 1e-3,
-                direction,
-                weight: a.weight_mm_per_deg * 1e-3 / 1f64.to_radians(),
-            })
-        })
+        .map(|t| Ok(Target { position: vector(t, "--target-mm", "mm")? * 1e-3, direction, weight }))
         .collect::<Result<_>>()?;
+    let mut names: Vec<String> = a.target_mm.clone();
+    if let Some(file) = &a.targets {
+        for (k, (p, d)) in super::targets::read(file, max_file_mib)?.into_iter().enumerate() {
+            targets.push(Target { position: p, direction: d.or(direction), weight });
+            names.push(format!("{} target {}", file.display(), k + 1));
+        }
+    }
     let lim = limits(l, &a.stroke_mm)?;
     let robot = &l.scene.robot;
     let loads = l.scene.loads.clone().unwrap_or_else(|| Loads::none(robot.len()));
@@ -125,9 +136,12 @@ pub fn exec(l: &Loaded, a: &ReachArgs) -> Result<()> {
         );
     }
     let reach = Reach { margin: a.margin, ..Reach::default() }.with_solver(choice.solver);
+    if a.path {
+        return path(l, &reach, (&lim, &loads), &targets, a.format);
+    }
     let mut answers = Vec::with_capacity(targets.len());
     for (k, t) in targets.iter().enumerate() {
-        let r = reach.solve(robot, &lim, &loads, t).with_context(|| format!("target {k} ({})", a.target_mm[k]))?;
+        let r = reach.solve(robot, &lim, &loads, t).with_context(|| format!("target {k} ({})", names[k]))?;
         answers.push(r);
     }
     let unreached = answers.iter().filter(|r| r.unreached.is_some()).count();
@@ -138,6 +152,66 @@ pub fn exec(l: &Loaded, a: &ReachArgs) -> Result<()> {
     super::stdout::emit(&text)?;
     if unreached > 0 {
         eprintln!("{unreached} of {} targets not reached (the closest stable tips are reported)", answers.len());
+    }
+    Ok(())
+}
+
+/// `--path`: the targets followed in order from the answer for the first.
+fn path(l: &Loaded, reach: &Reach, (lim, loads): (&Limits, &Loads), targets: &[Target], format: Format) -> Result<()> {
+    let robot = &l.scene.robot;
+    let first = reach.solve(robot, lim, loads, &targets[0]).context("the path's first target")?;
+    if first.unreached.is_some() {
+        bail!("the path's first target is not reached ({}: {:.3e} mm away)", status(&first), first.error * 1e3);
+    }
+    let rest: Vec<Vector3<f64>> = targets[1..].iter().map(|t| t.position).collect();
+    let p = reach.follow(robot, lim, loads, &first, &rest)?;
+    let mut rows: Vec<(Vector3<f64>, &Configuration, f64, f64)> =
+        vec![(targets[0].position, &first.configuration, first.error, first.margin)];
+    rows.extend(p.steps.iter().map(|s| (s.target, &s.configuration, s.error, s.margin)));
+    let failure = p.failure.as_ref().map(|f| (f.step + 1, f.reason.name(), f.closest.error, f.closest.margin));
+    let text = if format == Format::Json {
+        let steps: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|(t, c, e, m)| {
+                serde_json::json!({
+                    "target_mm": mm(t), "error_mm": e * 1e3, "margin": m,
+                    "alpha_deg": c.alpha.iter().map(|a| a.to_degrees()).collect::<Vec<_>>(),
+                    "beta_mm": c.beta.iter().map(|b| b * 1e3).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        let fail = failure.map(|(k, why, e, m)| {
+            serde_json::json!({ "target": k, "reason": why, "closest_error_mm": e * 1e3, "closest_margin": m })
+        });
+        let doc =
+            serde_json::json!({ "scene": l.scene.name, "command": "reach --path", "followed": steps, "stopped": fail });
+        serde_json::to_string_pretty(&doc)? + "\n"
+    } else {
+        let mut s =
+            format!("{:>5} {:>26} {:>11} {:>7}  α [deg] / β [mm]\n", "#", "target [mm]", "error [mm]", "margin");
+        for (k, (t, c, e, m)) in rows.iter().enumerate() {
+            let p = mm(t);
+            let alpha: Vec<String> = c.alpha.iter().map(|a| format!("{:.4}", a.to_degrees())).collect();
+            let beta: Vec<String> = c.beta.iter().map(|b| format!("{:.4}", b * 1e3)).collect();
+            s.push_str(&format!(
+                "{k:>5} {:>26} {:>11.3e} {m:>7.3}  [{}] / [{}]\n",
+                format!("{:.3}, {:.3}, {:.3}", p[0], p[1], p[2]),
+                e * 1e3,
+                alpha.join(", "),
+                beta.join(", ")
+            ));
+        }
+        if let Some((k, why, e, m)) = failure {
+            s.push_str(&format!("stopped at target {k}: {why} (closest {:.3e} mm, margin {m:.3})\n", e * 1e3));
+        }
+        s
+    };
+    super::stdout::emit(&text)?;
+    if let Some((k, why, ..)) = failure {
+        eprintln!(
+            "the path stops at target {k} of {} ({why}): the rest would leave the stable branch or the margin",
+            targets.len()
+        );
     }
     Ok(())
 }
