@@ -173,10 +173,9 @@ fn path(l: &Loaded, reach: &Reach, (lim, loads): (&Limits, &Loads), targets: &[T
         let steps: Vec<serde_json::Value> = rows
             .iter()
             .map(|(t, c, e, m)| {
+                let (alpha, beta) = actuators(c);
                 serde_json::json!({
-                    "target_mm": mm(t), "error_mm": e * 1e3, "margin": m,
-                    "alpha_deg": c.alpha.iter().map(|a| a.to_degrees()).collect::<Vec<_>>(),
-                    "beta_mm": c.beta.iter().map(|b| b * 1e3).collect::<Vec<_>>(),
+                    "target_mm": mm(t), "error_mm": e * 1e3, "margin": m, "alpha_deg": alpha, "beta_mm": beta,
                 })
             })
             .collect();
@@ -190,16 +189,7 @@ fn path(l: &Loaded, reach: &Reach, (lim, loads): (&Limits, &Loads), targets: &[T
         let mut s =
             format!("{:>5} {:>26} {:>11} {:>7}  α [deg] / β [mm]\n", "#", "target [mm]", "error [mm]", "margin");
         for (k, (t, c, e, m)) in rows.iter().enumerate() {
-            let p = mm(t);
-            let alpha: Vec<String> = c.alpha.iter().map(|a| format!("{:.4}", a.to_degrees())).collect();
-            let beta: Vec<String> = c.beta.iter().map(|b| format!("{:.4}", b * 1e3)).collect();
-            s.push_str(&format!(
-                "{k:>5} {:>26} {:>11.3e} {m:>7.3}  [{}] / [{}]\n",
-                format!("{:.3}, {:.3}, {:.3}", p[0], p[1], p[2]),
-                e * 1e3,
-                alpha.join(", "),
-                beta.join(", ")
-            ));
+            s.push_str(&format!("{k:>5} {:>26} {:>11.3e} {m:>7.3}  {}\n", point_cell(t), e * 1e3, actuator_cell(c)));
         }
         if let Some((k, why, e, m)) = failure {
             s.push_str(&format!("stopped at target {k}: {why} (closest {:.3e} mm, margin {m:.3})\n", e * 1e3));
@@ -220,6 +210,24 @@ fn mm(v: &Vector3<f64>) -> [f64; 3] {
     [v.x * 1e3, v.y * 1e3, v.z * 1e3]
 }
 
+/// A point as a table cell "x, y, z" [mm].
+fn point_cell(p: &Vector3<f64>) -> String {
+    let [x, y, z] = mm(p);
+    format!("{x:.3}, {y:.3}, {z:.3}")
+}
+
+/// A configuration as a table cell "[α… deg] / [β… mm]".
+fn actuator_cell(c: &Configuration) -> String {
+    let (alpha, beta) = actuators(c);
+    let list = |v: Vec<f64>| v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");
+    format!("[{}] / [{}]", list(alpha), list(beta))
+}
+
+/// α [deg] and β [mm] of a configuration.
+fn actuators(c: &Configuration) -> (Vec<f64>, Vec<f64>) {
+    (c.alpha.iter().map(|a| a.to_degrees()).collect(), c.beta.iter().map(|b| b * 1e3).collect())
+}
+
 fn status(r: &Reached) -> &'static str {
     r.unreached.map_or("reached", |u| u.name())
 }
@@ -237,19 +245,14 @@ fn table(l: &Loaded, targets: &[Target], answers: &[Reached]) -> String {
         names.join(", ")
     );
     for (k, (t, r)) in targets.iter().zip(answers).enumerate() {
-        let p = mm(&t.position);
-        let c = &r.configuration;
-        let alpha: Vec<String> = c.alpha.iter().map(|a| format!("{:.4}", a.to_degrees())).collect();
-        let beta: Vec<String> = c.beta.iter().map(|b| format!("{:.4}", b * 1e3)).collect();
         s.push_str(&format!(
-            "{k:>4} {:>26} {:>10} {:>11.3e} {:>9.2e} {:>7.3}  [{}] / [{}]\n",
-            format!("{:.3}, {:.3}, {:.3}", p[0], p[1], p[2]),
+            "{k:>4} {:>26} {:>10} {:>11.3e} {:>9.2e} {:>7.3}  {}\n",
+            point_cell(&t.position),
             status(r),
             r.error * 1e3,
             r.direction_error.to_degrees(),
             r.margin,
-            alpha.join(", "),
-            beta.join(", ")
+            actuator_cell(&r.configuration)
         ));
     }
     s
@@ -261,14 +264,15 @@ fn json(l: &Loaded, targets: &[Target], answers: &[Reached]) -> Result<String> {
         .zip(answers)
         .map(|(t, r)| {
             let e = &r.equilibrium.equilibrium;
+            let (alpha, beta) = actuators(&r.configuration);
             serde_json::json!({
                 "target_mm": mm(&t.position),
                 "direction": t.direction.map(|d| [d.x, d.y, d.z]),
                 "status": status(r),
                 "error_mm": r.error * 1e3,
                 "direction_error_deg": r.direction_error.to_degrees(),
-                "alpha_deg": r.configuration.alpha.iter().map(|a| a.to_degrees()).collect::<Vec<_>>(),
-                "beta_mm": r.configuration.beta.iter().map(|b| b * 1e3).collect::<Vec<_>>(),
+                "alpha_deg": alpha,
+                "beta_mm": beta,
                 "tip_mm": mm(&e.shape.tip_position()),
                 "stable": e.stability.stable,
                 "margin": r.margin,

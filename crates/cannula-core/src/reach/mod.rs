@@ -146,7 +146,7 @@ pub struct Reached {
     pub margin: f64,
     /// `None` where the target is reached, else why not (the answer is then the closest).
     pub unreached: Option<Unreached>,
-    /// Levenberg–Marquardt iterations of the winning start, and solves over all starts.
+    /// Levenberg–Marquardt iterations of the winning start.
     pub iterations: usize,
     /// Forward solves over all starts.
     pub solves: usize,
@@ -178,7 +178,7 @@ impl Reach {
         limits.validate(robot)?;
         loads.validate(robot)?;
         let target = Target { direction: target.direction.map(|d| d.normalize()), ..target.clone() };
-        let screened = starts::screen(self, robot, limits, loads, &target)?;
+        let screened = starts::screen(self, robot, limits, &target);
         if screened.is_empty() {
             return Err(Error::NoStableStart {
                 reason: format!(
@@ -190,7 +190,7 @@ impl Reach {
         let mut solves = screened.len();
         let mut best: Option<Reached> = None;
         for start in screened.into_iter().take(self.refined.max(1)) {
-            let Some(mut r) = lm::refine(self, robot, limits, loads, &target, start)? else {
+            let Some(r) = lm::refine(self, robot, limits, loads, &target, start)? else {
                 solves += 1;
                 continue;
             };
@@ -198,7 +198,6 @@ impl Reach {
             let better = best.as_ref().is_none_or(|b| lm::cost(&r, &target) < lm::cost(b, &target));
             let done = r.unreached.is_none();
             if better {
-                r.solves = solves;
                 best = Some(r);
             }
             if done {

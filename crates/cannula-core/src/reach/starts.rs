@@ -4,9 +4,8 @@
 //! the distance of its tip from the target.
 
 use super::{Limits, Reach, Target};
-use crate::error::Result;
 use crate::models::bending_torsion::rigid_guess;
-use crate::models::loaded::{LoadedStart, Loads};
+use crate::models::loaded::LoadedStart;
 use crate::problem::Problem;
 use crate::robot::{Configuration, Robot};
 use rayon::prelude::*;
@@ -54,7 +53,8 @@ fn point(robot: &Robot, limits: &Limits, k: u64) -> Configuration {
 }
 
 /// The screened starts, closest first (deterministic: the order does not depend on threads).
-pub fn screen(reach: &Reach, robot: &Robot, limits: &Limits, _loads: &Loads, target: &Target) -> Result<Vec<Start>> {
+/// Screened without loads: the refinement continues each start in the loads.
+pub fn screen(reach: &Reach, robot: &Robot, limits: &Limits, target: &Target) -> Vec<Start> {
     let shooting = reach.solver.shooting;
     let mut found: Vec<Start> = (1..=reach.starts as u64)
         .into_par_iter()
@@ -81,5 +81,5 @@ pub fn screen(reach: &Reach, robot: &Robot, limits: &Limits, _loads: &Loads, tar
         })
         .collect();
     found.sort_by(|a, b| a.distance.total_cmp(&b.distance));
-    Ok(found)
+    found
 }
