@@ -16,6 +16,23 @@ shot tip-load assets/tip-load.png --step 10 --port 19889
 shot helical assets/helical.png --step 12 --port 19892
 shot scenes/shape-set.toml assets/shape-set.png --port 19893
 if [ -d ../shared/data/dupont-ctr-em ]; then shot scenes/dupont-em.toml assets/dupont-em.png --port 19888; fi
+# Inverse kinematics: TIMClab's demo line followed, and a path refused at the snap-sweep fold
+# (its targets: the sweep's own bending + torsion tips, 0° … 300°).
+reach=$(mktemp -d)
+cargo run --release -q -- reach scenes/timclab-line.toml -o "$reach/line.rrd" >/dev/null
+shot "$reach/line.rrd" assets/reach-line.png --port 19895
+cargo run --release -q -- solve snap-sweep --format json > "$reach/sweep.json"
+"$py" - "$reach/sweep.json" "$reach/fold.csv" <<'PY'
+import json, sys
+steps = json.load(open(sys.argv[1]))["steps"][:151]
+with open(sys.argv[2], "w") as f:
+    f.write("x_mm,y_mm,z_mm\n")
+    for st in steps:
+        m = next(m for m in st["models"] if m["model"] == "bending_torsion")
+        f.write(",".join(repr(1e3 * v) for v in m["equilibria"][m["selected"]]["tip_m"]) + "\n")
+PY
+cargo run --release -q -- reach snap-sweep --targets "$reach/fold.csv" --path -o "$reach/fold.rrd" >/dev/null 2>&1
+shot "$reach/fold.rrd" assets/reach-fold.png --port 19896
 # A design study: tips of the snap-sweep robot over α and both tubes' curvatures, and the
 # snap-free region of the design plane (the closed form's design test, per row).
 study=$(mktemp -d)

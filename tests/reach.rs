@@ -77,15 +77,21 @@ fn solved_tips(scene: &str, count: usize) -> Vec<[f64; 3]> {
         .collect()
 }
 
+/// A target CSV in `dir`: the snap-sweep's bending + torsion tips at 0°, 2°, …, 300°.
+fn fold_csv(dir: &std::path::Path) -> std::path::PathBuf {
+    let csv = dir.join("fold.csv");
+    let rows: String =
+        solved_tips("snap-sweep", 151).iter().map(|t| format!("{:?},{:?},{:?}\n", t[0], t[1], t[2])).collect();
+    std::fs::write(&csv, format!("x_mm,y_mm,z_mm\n{rows}")).unwrap();
+    csv
+}
+
 #[test]
 fn a_path_through_the_fold_stops_at_the_fold() {
     // snap-sweep turns the inner tube by 2° steps; it snaps at 279.55°: targets 0°…278° are
     // followed, 280° is refused (margin).
     let d = common::scratch("reach-path");
-    let csv = d.join("fold.csv");
-    let rows: String =
-        solved_tips("snap-sweep", 151).iter().map(|t| format!("{:?},{:?},{:?}\n", t[0], t[1], t[2])).collect();
-    std::fs::write(&csv, format!("x_mm,y_mm,z_mm\n{rows}")).unwrap();
+    let csv = fold_csv(&d);
     let args = [
         "reach",
         "snap-sweep",
@@ -131,4 +137,122 @@ fn a_bad_target_file_names_the_file_row_and_column() {
     let o = cannula(&["reach", "three-tube", "--targets", d.join("missing.csv").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing.csv: cannot read the target file"));
+}
+
+/// The recording's rows of `path` on `timeline` (one per logged step).
+fn rows(chunks: &[rerun::log::Chunk], path: &str, timeline: &str) -> usize {
+    let tl = rerun::TimelineName::try_new(timeline).unwrap();
+    common::rrd::entity(chunks, path).filter_map(|c| c.timelines().get(&tl).map(|t| t.num_rows())).sum()
+}
+
+#[test]
+fn a_scene_polyline_is_walked_at_its_speed_and_recorded() {
+    // timclab-line: 28.28 mm walked at 20 mm/s, 40 Hz: targets 0.5 mm apart, 58 with the end.
+    let d = common::scratch("reach-line");
+    let out = d.join("line.rrd");
+    let scene = common::repo("scenes/timclab-line.toml");
+    let r = json(&cannula(&["reach", scene.to_str().unwrap(), "--format", "json", "-o", out.to_str().unwrap()]));
+    assert!(r["stopped"].is_null(), "{}", r["stopped"]);
+    let followed = r["followed"].as_array().unwrap();
+    assert_eq!(followed.len(), 58);
+    let at = |k: usize| -> Vec<f64> {
+        followed[k]["target_mm"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()
+    };
+    for k in 1..57 {
+        let step: f64 = (0..3).map(|i| (at(k)[i] - at(k - 1)[i]).powi(2)).sum::<f64>().sqrt();
+        assert!((step - 0.5).abs() < 1e-9, "target {k}: {step} mm from the last");
+    }
+    assert!((at(57)[0] - 20.0).abs() < 1e-12 && (at(57)[1] + 13.582258).abs() < 1e-12);
+    for s in followed {
+        // Every target reached to 1e-10 m on a stable branch (the first is the tip where the robot is).
+        assert!(s["error_mm"].as_f64().unwrap() <= 1e-7 && s["margin"].as_f64().unwrap() >= 0.05, "{s}");
+    }
+    let (chunks, _) = common::rrd::read_chunks(&out);
+    use cannula::recording::reach::{ERROR_PLOT, MARGIN_PLOT, TARGET, TARGETS};
+    let all = common::rrd::entity(&chunks, TARGETS)
+        .flat_map(|c| {
+            c.iter_component::<rerun::components::Position3D>(rerun::Points3D::descriptor_positions().component)
+        })
+        .map(|b| b.len())
+        .sum::<usize>();
+    assert_eq!(all, 58, "every target drawn");
+    for p in
+        [ERROR_PLOT, MARGIN_PLOT, TARGET, &cannula::recording::paths::backbone(cannula_core::ModelKind::BendingTorsion)]
+    {
+        assert_eq!(rows(&chunks, p, "target"), 58, "{p}");
+    }
+    // The walk's clock: the last target 28.28 mm / 20 mm/s = 1.414 s after the first.
+    let tl = rerun::TimelineName::try_new("time").unwrap();
+    let last = common::rrd::entity(&chunks, TARGET)
+        .filter_map(|c| c.timelines().get(&tl).map(|t| t.times_raw().iter().copied().max().unwrap()))
+        .max()
+        .unwrap();
+    assert!((last as f64 * 1e-9 - 20f64.hypot(20.0) / 20.0).abs() < 1e-6, "{last} ns");
+}
+
+#[test]
+fn a_path_that_stops_at_a_fold_is_an_event_in_the_recording() {
+    let d = common::scratch("reach-fold-rrd");
+    let csv = fold_csv(&d);
+    let out = d.join("fold.rrd");
+    let o =
+        cannula(&["reach", "snap-sweep", "--targets", csv.to_str().unwrap(), "--path", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (chunks, _) = common::rrd::read_chunks(&out);
+    let texts: Vec<String> = common::rrd::entity(&chunks, cannula::recording::paths::EVENTS)
+        .flat_map(|c| c.iter_component::<rerun::components::Text>(rerun::TextLog::descriptor_text().component))
+        .flat_map(|b| b.iter().map(|t| t.to_string()).collect::<Vec<_>>())
+        .collect();
+    assert!(texts.iter().any(|t| t.starts_with("path stops at target 140 (margin)")), "{texts:?}");
+    // 140 followed targets and the closest state toward the 141st.
+    assert_eq!(rows(&chunks, cannula::recording::reach::TARGET, "target"), 141);
+    assert_eq!(rows(&chunks, cannula::recording::reach::ERROR_PLOT, "target"), 140);
+    // The output may not replace the target file.
+    let o =
+        cannula(&["reach", "snap-sweep", "--targets", csv.to_str().unwrap(), "--path", "-o", csv.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--targets"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read_to_string(&csv).unwrap().starts_with("x_mm,y_mm,z_mm\n"));
+}
+
+#[test]
+fn a_bad_targets_section_names_the_key_and_value() {
+    let d = common::scratch("reach-scene");
+    let base = common::scene_text("three-tube");
+    std::fs::write(d.join("bad.csv"), "x_mm,y_mm,z_mm\n0,oops,90\n").unwrap();
+    for (section, want) in [
+        ("positions_mm = [[0.0, nan, 90.0]]", "targets.positions_mm[0][1] = NaN: must be finite"),
+        ("positions_mm = [[0.0, 90.0]]", "targets.positions_mm[0]: has 2 numbers, expected three"),
+        ("positions_mm = []", "targets.positions_mm: lists no point"),
+        ("positions_mm = [[0.0, 0.0, 90.0]]\npolyline_mm = [[0.0, 0.0, 90.0]]", "give exactly one of"),
+        ("polyline_mm = [[0.0, 0.0, 90.0], [10.0, 0.0, 90.0]]", "targets.speed_mm_per_s: missing"),
+        (
+            "polyline_mm = [[0.0, 0.0, 90.0], [10.0, 0.0, 90.0]]\nspeed_mm_per_s = 0.001\nrate_hz = 1000.0",
+            "more than limits.max_configurations = 10000",
+        ),
+        (
+            "polyline_mm = [[0.0, 0.0, 90.0], [1.0, 0.0, 90.0]]\nspeed_mm_per_s = 1.0\nrate_hz = 0.0",
+            "targets.rate_hz = 0: must be positive",
+        ),
+        ("polyline_mm = [[0.0, 0.0, 90.0]]\nspeed_mm_per_s = 1.0", "targets.polyline_mm: needs at least two points"),
+        ("positions_mm = [[0.0, 0.0, 90.0]]\nmargin = -0.1", "targets.margin = -0.1: must lie in [0, 1)"),
+        ("positions_mm = [[0.0, 0.0, 90.0]]\ndirection = [0.0, 0.0, 0.0]", "targets.direction: must not be zero"),
+        (
+            "positions_mm = [[0.0, 0.0, 90.0]]\nspeed_mm_per_s = 1.0",
+            "speed_mm_per_s and rate_hz belong to a polyline_mm",
+        ),
+        ("file = \"missing.csv\"", "targets.file = missing.csv"),
+        ("file = \"bad.csv\"", "targets.file = bad.csv: row 2: y_mm = \"oops\" is not a number [mm]"),
+    ] {
+        let path = d.join("scene.toml");
+        std::fs::write(&path, format!("{base}\n[targets]\n{section}\n")).unwrap();
+        let o = cannula(&["reach", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{section}: {err}");
+        assert!(err.contains(want), "{section}: {err}");
+        assert!(o.stdout.is_empty());
+    }
+    let o = cannula(&["reach", "three-tube"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no targets"));
 }

@@ -19,7 +19,7 @@ pub struct Loaded {
     pub text: Option<String>,
     /// Largest file read [MiB].
     pub max_file_mib: u64,
-    /// Files the scene names that were read with it (curvature tables).
+    /// Files the scene names that were read with it (curvature tables, `targets.file`).
     pub table_files: Vec<PathBuf>,
 }
 
@@ -54,7 +54,7 @@ pub fn from_text(text: String, origin: String, dir: Option<PathBuf>, max_file_mi
     let reader = |name: &str| -> Result<String, String> {
         let path = dir.as_deref().map_or_else(|| PathBuf::from(name), |d| d.join(name));
         read_files.borrow_mut().push(path.clone());
-        read_text(&path, "curvature table", max_file_mib).map_err(|e| format!("{e:#}"))
+        read_text(&path, "file named in the scene", max_file_mib).map_err(|e| format!("{e:#}"))
     };
     let scene = scene::parse_with(&text, &reader).with_context(|| format!("{origin}: invalid scene"))?;
     Ok(Loaded { scene, origin, dir, text: Some(text), max_file_mib, table_files: read_files.into_inner() })
@@ -83,7 +83,7 @@ impl Loaded {
             inputs.push(Named { what: "the marker file (markers.file)", path: p });
         }
         for p in &self.table_files {
-            inputs.push(Named { what: "a curvature table (curvature_table.file)", path: p });
+            inputs.push(Named { what: "a file the scene names (a curvature table or targets.file)", path: p });
         }
         let outputs: Vec<Named> = outputs.iter().filter_map(|(what, p)| p.map(|path| Named { what, path })).collect();
         distinct(&inputs, &outputs)

@@ -5,9 +5,11 @@
 
 use super::loaded::Loaded;
 use super::Format;
+use crate::recording;
+use crate::recording::reach::{Answer, ReachRun};
 use anyhow::{bail, Context, Result};
 use cannula_core::models::loaded::Loads;
-use cannula_core::reach::{Limits, Reach, Reached, Target};
+use cannula_core::reach::{Limits, PathStep, Reach, Reached, Target};
 use cannula_core::Configuration;
 use nalgebra::Vector3;
 
@@ -16,15 +18,18 @@ use nalgebra::Vector3;
 pub struct ReachArgs {
     /// Scene file or embedded scene name.
     pub scene: String,
-    /// A target tip position x,y,z [mm] in the plate frame (repeatable).
-    #[arg(long = "target-mm", value_name = "X,Y,Z", allow_hyphen_values = true, required_unless_present = "targets")]
+    /// A target tip position x,y,z [mm] in the plate frame (repeatable; default: the scene's
+    /// `[targets]`).
+    #[arg(long = "target-mm", value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub target_mm: Vec<String>,
     /// A CSV of targets: header x_mm,y_mm,z_mm[,dir_x,dir_y,dir_z], one target per row [mm]
     /// (after any --target-mm).
     #[arg(long, value_name = "FILE")]
     pub targets: Option<std::path::PathBuf>,
-    /// Follow the targets as a path on one stable branch (from the answer for the first): stop
-    /// at the first target that cannot be followed without leaving the branch or the margin.
+    /// Follow the targets as a path on one stable branch from the scene's configuration (the
+    /// robot's present state): stop at the first target that cannot be followed without
+    /// leaving the branch or the margin
+    /// (default for the scene's `[targets]`: its `path`, true for a polyline).
     #[arg(long)]
     pub path: bool,
     /// The tip direction x,y,z wanted at every target (normalised; default: position only).
@@ -34,9 +39,10 @@ pub struct ReachArgs {
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub weight_mm_per_deg: f64,
     /// Smallest accepted stability margin (the smallest det of the Jacobi field matrix along the
-    /// backbone: 1 at the tip, 0 at a fold), in [0, 1).
-    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
-    pub margin: f64,
+    /// backbone: 1 at the tip, 0 at a fold), in [0, 1) (default: the scene's `targets.margin`,
+    /// else 0.05).
+    #[arg(long, allow_hyphen_values = true)]
+    pub margin: Option<f64>,
     /// A tube's β stroke [mm] as TUBE=LO..HI (repeatable; default: from 1 mm short of pulling
     /// the tip behind the plate to the plate).
     #[arg(long = "stroke-mm", value_name = "TUBE=LO..HI")]
@@ -48,7 +54,14 @@ pub struct ReachArgs {
     /// Output format (table or json).
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Also write a recording of the answers (.rrd): the robot at each, the targets, the tip →
+    /// target segments, the tracking error and the margin on the `target` timeline.
+    #[arg(short, long, value_name = "FILE.rrd")]
+    pub output: Option<std::path::PathBuf>,
 }
+
+/// Default smallest margin.
+const MARGIN: f64 = 0.05;
 
 /// Three finite numbers "x,y,z" of flag `flag` in `unit`.
 fn vector(text: &str, flag: &str, unit: &str) -> Result<Vector3<f64>> {
@@ -96,8 +109,14 @@ fn limits(l: &Loaded, strokes: &[String]) -> Result<Limits> {
 
 /// Runs `cannula reach`.
 pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
-    if !(a.margin.is_finite() && (0.0..1.0).contains(&a.margin)) {
-        bail!("--margin = {}: must lie in [0, 1)", a.margin);
+    let from_scene = a.target_mm.is_empty() && a.targets.is_none();
+    let scene_targets = l.scene.targets.as_ref().filter(|_| from_scene);
+    if from_scene && scene_targets.is_none() {
+        bail!("{}: no targets: give --target-mm X,Y,Z, --targets FILE.csv or a [targets] section", l.origin);
+    }
+    let margin = a.margin.or(scene_targets.and_then(|t| t.margin)).unwrap_or(MARGIN);
+    if !(margin.is_finite() && (0.0..1.0).contains(&margin)) {
+        bail!("--margin = {margin}: must lie in [0, 1)");
     }
     if !(a.weight_mm_per_deg.is_finite() && a.weight_mm_per_deg >= 0.0) {
         bail!("--weight-mm-per-deg = {}: must be finite and ≥ 0", a.weight_mm_per_deg);
@@ -119,6 +138,19 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
             names.push(format!("{} target {}", file.display(), k + 1));
         }
     }
+    if let Some(t) = scene_targets {
+        for (k, target) in t.targets.iter().enumerate() {
+            let direction = target.direction.or(direction);
+            targets.push(Target {
+                direction,
+                weight: if direction == target.direction { target.weight } else { weight },
+                ..target.clone()
+            });
+            names.push(format!("[targets] target {k}"));
+        }
+    }
+    let times = scene_targets.and_then(|t| t.times.clone());
+    let followed = a.path || scene_targets.is_some_and(|t| t.path);
     let lim = limits(l, &a.stroke_mm)?;
     let robot = &l.scene.robot;
     let loads = l.scene.loads.clone().unwrap_or_else(|| Loads::none(robot.len()));
@@ -126,6 +158,18 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
     if !(a.accuracy_m.is_finite() && a.accuracy_m >= finest) {
         bail!("--accuracy-m = {}: must be a finite number ≥ {finest:.1e} m for this robot", a.accuracy_m);
     }
+    let output = match &a.output {
+        Some(p) => {
+            l.check_outputs(&[("--output", Some(p))])?;
+            let mut inputs = Vec::new();
+            if let Some(f) = &a.targets {
+                inputs.push(super::files::Named { what: "the target file (--targets)", path: f });
+            }
+            super::files::distinct(&inputs, &[super::files::Named { what: "--output", path: p }])?;
+            Some(super::files::Output::new(p)?)
+        }
+        None => None,
+    };
     let choice =
         l.scene.options.shooting().for_accuracy_on(robot, &l.scene.actuation.configurations(), a.accuracy_m)?;
     if !choice.reached {
@@ -135,33 +179,74 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
             choice.estimated_error
         );
     }
-    let reach = Reach { margin: a.margin, ..Reach::default() }.with_solver(choice.solver);
-    if a.path {
-        return path(l, &reach, (&lim, &loads), &targets, a.format);
-    }
-    let mut answers = Vec::with_capacity(targets.len());
-    for (k, t) in targets.iter().enumerate() {
-        let r = reach.solve(robot, &lim, &loads, t).with_context(|| format!("target {k} ({})", names[k]))?;
-        answers.push(r);
-    }
-    let unreached = answers.iter().filter(|r| r.unreached.is_some()).count();
-    let text = match a.format {
-        Format::Json => json(l, &targets, &answers)?,
-        _ => table(l, &targets, &answers),
+    let reach = Reach { margin, ..Reach::default() }.with_solver(choice.solver);
+    let time = |k: usize| times.as_ref().and_then(|t| t.get(k).copied());
+    let run = if followed {
+        path(l, &reach, (&lim, &loads), &targets, a.format)?
+    } else {
+        let mut answers = Vec::with_capacity(targets.len());
+        for (k, t) in targets.iter().enumerate() {
+            let r = reach.solve(robot, &lim, &loads, t).with_context(|| format!("target {k} ({})", names[k]))?;
+            answers.push(r);
+        }
+        let unreached = answers.iter().filter(|r| r.unreached.is_some()).count();
+        let text = match a.format {
+            Format::Json => json(l, &targets, &answers)?,
+            _ => table(l, &targets, &answers),
+        };
+        super::stdout::emit(&text)?;
+        if unreached > 0 {
+            eprintln!("{unreached} of {} targets not reached (the closest stable tips are reported)", answers.len());
+        }
+        let answers = targets
+            .iter()
+            .zip(answers)
+            .enumerate()
+            .map(|(k, (t, reached))| Answer { target: t.position, reached, time: time(k) })
+            .collect();
+        ReachRun { answers, targets: Vec::new(), path: false, failure: None, loads: None }
     };
-    super::stdout::emit(&text)?;
-    if unreached > 0 {
-        eprintln!("{unreached} of {} targets not reached (the closest stable tips are reported)", answers.len());
-    }
+    let Some(out) = output else { return Ok(()) };
+    let run = ReachRun {
+        targets: targets.iter().map(|t| t.position).collect(),
+        loads: l.scene.loads.clone(),
+        answers: run.answers.into_iter().enumerate().map(|(k, a)| Answer { time: time(k), ..a }).collect(),
+        failure: run.failure.map(|(k, why, a)| (k, why, Answer { time: time(k), ..a })),
+        ..run
+    };
+    let id = format!("cannula-{}-reach", l.scene.name);
+    super::render::write_recording(out, id, |rec| recording::reach::build(rec, &l.scene, &run))?;
     Ok(())
 }
 
-/// `--path`: the targets followed in order from the answer for the first.
-fn path(l: &Loaded, reach: &Reach, (lim, loads): (&Limits, &Loads), targets: &[Target], format: Format) -> Result<()> {
+/// `--path`: the targets followed in order from the answer for the first; returns what was
+/// followed for the recording.
+fn path(
+    l: &Loaded,
+    reach: &Reach,
+    (lim, loads): (&Limits, &Loads),
+    targets: &[Target],
+    format: Format,
+) -> Result<ReachRun> {
     let robot = &l.scene.robot;
-    let first = reach.solve(robot, lim, loads, &targets[0]).context("the path's first target")?;
-    if first.unreached.is_some() {
-        bail!("the path's first target is not reached ({}: {:.3e} mm away)", status(&first), first.error * 1e3);
+    // The path begins where the robot is: the scene's (first) configuration.
+    let here = l.scene.actuation.configurations().swap_remove(0);
+    let first = reach.from_state(robot, lim, loads, &here, &targets[0]).context("the path's first target")?;
+    let Some(first) = first else {
+        bail!(
+            "{}: the path starts at the scene's configuration (α = {:?} deg, β = {:?} mm), whose equilibrium is not stable with margin ≥ {} within the strokes",
+            l.origin,
+            actuators(&here).0,
+            actuators(&here).1,
+            reach.margin
+        );
+    };
+    if first.unreached.is_some() && first.error > reach.path_tolerance {
+        bail!(
+            "the path's first target is not reached from the scene's configuration ({}: {:.3e} mm away)",
+            status(&first),
+            first.error * 1e3
+        );
     }
     let rest: Vec<Vector3<f64>> = targets[1..].iter().map(|t| t.position).collect();
     let p = reach.follow(robot, lim, loads, &first, &rest)?;
@@ -203,7 +288,27 @@ fn path(l: &Loaded, reach: &Reach, (lim, loads): (&Limits, &Loads), targets: &[T
             targets.len()
         );
     }
-    Ok(())
+    let answer = |target: Vector3<f64>, s: &PathStep| Answer {
+        target,
+        reached: Reached {
+            configuration: s.configuration.clone(),
+            equilibrium: s.equilibrium.clone(),
+            error: s.error,
+            direction_error: 0.0,
+            margin: s.margin,
+            unreached: None,
+            iterations: 0,
+            solves: 0,
+        },
+        time: None,
+    };
+    let mut answers = vec![Answer { target: targets[0].position, reached: first.clone(), time: None }];
+    answers.extend(p.steps.iter().map(|s| answer(s.target, s)));
+    let failure = p.failure.map(|f| {
+        let k = f.step + 1;
+        (k, f.reason, Answer { target: targets[k].position, reached: f.closest, time: None })
+    });
+    Ok(ReachRun { answers, targets: Vec::new(), path: true, failure, loads: None })
 }
 
 fn mm(v: &Vector3<f64>) -> [f64; 3] {

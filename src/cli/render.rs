@@ -93,6 +93,38 @@ fn drain(rec: &rerun::RecordingStream, file: &Output) -> Result<()> {
     }
 }
 
+/// Writes a recording built at once by `build` into `out` (atomically: the file appears whole or
+/// not at all), with recording id `id`.
+pub fn write_recording(
+    out: Output,
+    id: String,
+    build: impl FnOnce(&rerun::RecordingStream) -> recording::RecResult<()>,
+) -> Result<()> {
+    let rec = rerun::RecordingStreamBuilder::new(recording::APP_ID)
+        .recording_id(id)
+        .batcher_config(recording::batcher_config())
+        .save(out.tmp())
+        .map_err(|_| out.diagnose())?;
+    rec.set_log_time_enabled(false);
+    build(&rec).context("logging failed")?;
+    let shown = close(rec, out)?;
+    eprintln!("wrote {shown}");
+    Ok(())
+}
+
+/// Waits for the file writer of `rec`, writes the footer and moves `out` into place; returns
+/// the file's name as shown.
+fn close(rec: rerun::RecordingStream, out: Output) -> Result<String> {
+    if let Err(e) = drain(&rec, &out) {
+        std::mem::forget(rec); // its writer is gone; the process ends now
+        return Err(e);
+    }
+    drop(rec); // writes the footer
+    let shown = out.target().display().to_string();
+    out.commit()?;
+    Ok(shown)
+}
+
 /// Where a recording goes.
 enum Sink {
     File(PathBuf),
@@ -162,13 +194,7 @@ fn render(l: &Loaded, sink: Sink, until: Option<usize>, id: Option<String>) -> R
     logger.recorder.finish(&summary).context("logging failed")?;
     match file {
         Some(file) => {
-            if let Err(e) = drain(&rec, &file) {
-                std::mem::forget(rec); // its writer is gone; the process ends now
-                return Err(e);
-            }
-            drop(rec); // writes the footer
-            let shown = file.target().display().to_string();
-            file.commit()?;
+            let shown = close(rec, file)?;
             eprintln!("wrote {shown} ({} steps, {} models)", summary.plan.steps, l.scene.models.len());
         }
         None => {

@@ -32,6 +32,8 @@ pub struct Layout<'a> {
     pub hysteresis: Option<[f64; 4]>,
     /// The input plots, as (entity parent, title).
     pub inputs: Vec<(String, String)>,
+    /// More plots below the inputs: (entity parent, title, the y range if fixed).
+    pub extra: Vec<(String, String, Option<[f64; 2]>)>,
     /// The snap-energy plot (sweeps with a potential), with the largest energy released \[J\] once
     /// a snap released any.
     pub snap_energy: Option<Option<f64>>,
@@ -93,6 +95,10 @@ pub const VIEW_3D: u128 = 1;
 /// The fixed id of the root container.
 pub const ROOT: u128 = 2;
 
+/// The first fixed id of the extra plots ([`Layout::extra`]; below the ids the writer counts
+/// from).
+pub const EXTRA: u128 = 10;
+
 /// A camera that frames the box [lo, hi] \[m\] from a raised oblique direction (from +x, a little
 /// from +y), so that bending in the y–z plane and out of it both show.
 pub fn camera(lo: [f64; 3], hi: [f64; 3]) -> ([f32; 3], [f32; 3]) {
@@ -100,8 +106,9 @@ pub fn camera(lo: [f64; 3], hi: [f64; 3]) -> ([f32; 3], [f32; 3]) {
     let r = (0..3).map(|i| (hi[i] - lo[i]).powi(2)).sum::<f64>().sqrt().max(0.02) * 0.5;
     let d: [f64; 3] = [1.0, 0.55, 0.45];
     let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-    // The view's vertical field is about 50°: r / sin(25°) plus a margin.
-    let dist = 1.9 * r;
+    // The view's vertical field is about 50°, its width larger: 1.9 r frames a compact box; a
+    // tall one (a long straight cannula) needs its half height over tan(25°), with a margin.
+    let dist = (1.9 * r).max(2.4 * 0.5 * (hi[2] - lo[2]));
     let eye = [c[0] + dist * d[0] / n, c[1] + dist * d[1] / n, c[2] + dist * d[2] / n];
     (eye.map(|v| v as f32), c.map(|v| v as f32))
 }
@@ -167,7 +174,13 @@ impl Writer<'_> {
     /// A time-series view without a legend over its data (the colour key names the colours),
     /// its x axis fixed to `x` [timeline units].
     fn plot(&mut self, name: &str, origin: &str, x: (i64, i64)) -> RecResult<String> {
-        let v = self.view("TimeSeries", name, origin)?;
+        self.next += 1;
+        self.plot_with_id(self.next, name, origin, x)
+    }
+
+    /// [`Writer::plot`] with a fixed id.
+    fn plot_with_id(&mut self, n: u128, name: &str, origin: &str, x: (i64, i64)) -> RecResult<String> {
+        let v = self.view_with_id(format!("view/{}", id(n)), "TimeSeries", name, origin)?;
         self.bp.log(format!("{v}/PlotLegend"), &bpa::PlotLegend::new().with_visible(false))?;
         let range = rerun::datatypes::TimeRange {
             start: rerun::datatypes::TimeRangeBoundary::Absolute(rerun::datatypes::TimeInt(x.0)),
@@ -252,6 +265,15 @@ pub fn send(rec: &RecordingStream, l: &Layout) -> RecResult<()> {
         }
         for (origin, title) in &l.inputs {
             right.push(w.plot(&format!("{title} vs {x_title}"), origin, x_range)?);
+        }
+        // Fixed ids: the first layout (sent before any step) has no input plots, and a view's
+        // properties stay in the blueprint store under its id when the layout is sent again.
+        for (k, (origin, title, y)) in l.extra.iter().enumerate() {
+            let v = w.plot_with_id(EXTRA + k as u128, &format!("{title} vs {x_title}"), origin, x_range)?;
+            if let Some(y) = y {
+                bp.log(format!("{v}/ScalarAxis"), &bpa::ScalarAxis::new().with_range(*y))?;
+            }
+            right.push(v);
         }
         if let Some(top) = l.snap_energy {
             let v = w.plot(&format!("snap energy released [J] vs {x_title}"), paths::SNAP_ENERGY, x_range)?;

@@ -17,6 +17,7 @@ pub mod loads;
 pub mod paths;
 pub mod plots;
 pub mod profiles;
+pub mod reach;
 pub mod robot;
 pub mod study;
 pub mod style;
@@ -85,6 +86,8 @@ pub struct Recorder<'a> {
     load_scales: Option<loads::Scales>,
     /// The compliance ellipsoid's probe force \[N\], fixed at the first loaded step.
     probe: Option<f64>,
+    /// More plots on the step timeline, below the inputs: (entity parent, title, y range).
+    extra_plots: Vec<(String, String, Option<[f64; 2]>)>,
 }
 
 impl<'a> Recorder<'a> {
@@ -92,6 +95,17 @@ impl<'a> Recorder<'a> {
     /// layout with the camera on the robot's reach. `scene` is the whole scene, also when the
     /// run covers only its first steps (`plan` is the run's): the layout stays the scene's.
     pub fn begin(rec: &'a RecordingStream, scene: &'a Scene, plan: &Plan) -> RecResult<Recorder<'a>> {
+        Self::begin_with(rec, scene, plan, Vec::new())
+    }
+
+    /// [`Recorder::begin`] with more plots on the step timeline (whose series the caller logs):
+    /// (entity parent, title with its unit, the y range if fixed).
+    pub fn begin_with(
+        rec: &'a RecordingStream,
+        scene: &'a Scene,
+        plan: &Plan,
+        extra_plots: Vec<(String, String, Option<[f64; 2]>)>,
+    ) -> RecResult<Recorder<'a>> {
         robot::begin(rec)?;
         plots::begin(rec, scene, plan)?;
         let timeline = rerun::TimelineName::try_new(step_timeline(plan))
@@ -127,6 +141,7 @@ impl<'a> Recorder<'a> {
             snap_shown: false,
             snapped: false,
             summary_rows: String::new(),
+            extra_plots,
         };
         r.send_layout(None)?;
         Ok(r)
@@ -228,6 +243,7 @@ impl<'a> Recorder<'a> {
                 key_entries: text::key_len(self.scene),
                 hysteresis: self.hysteresis.as_ref().map(|h| h.view_bounds()),
                 inputs: self.inputs.views(&self.plan),
+                extra: self.extra_plots.clone(),
                 snap_energy: plots::has_snap_energy(self.scene).then_some(snap_energy),
                 x_axis,
                 camera: blueprint::camera(self.bounds.0, self.bounds.1),

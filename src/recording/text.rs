@@ -54,6 +54,13 @@ pub fn key_entries(scene: &Scene, snapped: bool) -> Vec<(rerun::Color, String)> 
     if scene.markers.is_some() {
         entries.push((MEASURED.into(), "measured tip (cross)".into()));
     }
+    if let Some(t) = &scene.targets {
+        use super::reach::{FAILED_COLOR, TARGET_COLOR};
+        entries.push((TARGET_COLOR.into(), "target; tip → target segment".into()));
+        if t.path {
+            entries.push((FAILED_COLOR.into(), "target the path cannot follow".into()));
+        }
+    }
     if let Some(l) = &scene.loads {
         use super::style::{LOAD_FORCE, LOAD_MOMENT, LOAD_WEIGHT};
         if l.tip_force.norm() > 0.0 {

@@ -21,6 +21,7 @@ pub(crate) struct SceneFile {
     pub(crate) actuation: ActuationFile,
     pub(crate) markers: Option<MarkersFile>,
     pub(crate) loads: Option<LoadsFile>,
+    pub(crate) targets: Option<TargetsFile>,
     #[serde(default)]
     pub(crate) recording: RecordingFile,
     #[serde(default)]
@@ -201,6 +202,28 @@ pub(crate) struct MarkersFile {
     pub(crate) alpha_drag_deg: Option<Vec<f64>>,
     pub(crate) beta_drag_mm: Option<Vec<f64>>,
     pub(crate) latency_s: Option<f64>,
+}
+
+/// `[targets]`: tip targets for `cannula reach` (see [`super::targets`]).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TargetsFile {
+    /// Tip positions [mm], `[[x, y, z], …]`.
+    pub(crate) positions_mm: Option<Vec<Vec<f64>>>,
+    /// A target CSV (relative to the scene), as `reach --targets`.
+    pub(crate) file: Option<String>,
+    /// Vertices of a polyline [mm] walked at `speed_mm_per_s`, sampled at `rate_hz`.
+    pub(crate) polyline_mm: Option<Vec<Vec<f64>>>,
+    pub(crate) speed_mm_per_s: Option<f64>,
+    pub(crate) rate_hz: Option<f64>,
+    /// Follow the targets as one path (default: true for a polyline).
+    pub(crate) path: Option<bool>,
+    /// Tip direction at every target (normalised).
+    pub(crate) direction: Option<Vec<f64>>,
+    /// A 1° direction error costs as much as this many mm.
+    pub(crate) weight_mm_per_deg: Option<f64>,
+    /// Smallest accepted stability margin, in [0, 1).
+    pub(crate) margin: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -11,6 +11,7 @@ pub mod loaded;
 pub mod parameters;
 pub mod parse;
 pub mod run;
+pub mod targets;
 pub mod write;
 
 pub use curvature_table::FileReader;
@@ -108,6 +109,8 @@ pub struct Scene {
     pub frame_spacing: f64,
     /// Fixed recording id, if given.
     pub recording_id: Option<String>,
+    /// Tip targets for `cannula reach` (`[targets]`), if any.
+    pub targets: Option<targets::Targets>,
     /// How much work the scene may ask for.
     pub limits: Limits,
     /// The file's keys and values as written (for comparisons of runs: [`parameters`]).

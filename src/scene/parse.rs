@@ -66,6 +66,8 @@ pub fn parse_with(text: &str, read: &FileReader) -> Result<Scene> {
     let options = SolveOptions { max_step: step, closed_form: f.models.closed_form, ..SolveOptions::default() };
     let markers = f.markers.as_ref().map(|m| markers(m, robot.len())).transpose()?;
     let frame_spacing = from_mm(positive("recording.frame_spacing_mm", f.recording.frame_spacing_mm, Unit::Mm)?);
+    let targets =
+        f.targets.as_ref().map(|t| super::targets::targets(t, limits.max_configurations, read)).transpose()?;
     Ok(Scene {
         name: f.name,
         description: f.description,
@@ -78,6 +80,7 @@ pub fn parse_with(text: &str, read: &FileReader) -> Result<Scene> {
         loads,
         frame_spacing,
         recording_id: f.recording.recording_id,
+        targets,
         limits,
         parameters,
     })

@@ -6,7 +6,7 @@
 use super::starts::Start;
 use super::{lm, Limits, Reach, Reached, Target, Unreached};
 use crate::error::Result;
-use crate::models::loaded::Loads;
+use crate::models::loaded::{LoadedEquilibrium, Loads};
 use crate::robot::{Configuration, Robot};
 use nalgebra::Vector3;
 
@@ -23,6 +23,8 @@ pub struct PathStep {
     pub error: f64,
     /// Stability margin there.
     pub margin: f64,
+    /// The equilibrium there.
+    pub equilibrium: LoadedEquilibrium,
 }
 
 /// Where and why a path stopped.
@@ -46,6 +48,29 @@ pub struct Path {
 }
 
 impl Reach {
+    /// The answer for `target` reached from the robot's present actuator values `from` by the
+    /// steps of a path (on the branch of the equilibrium there from the torsionally rigid
+    /// guess): the start of a path that begins where the robot is. `None` where that
+    /// equilibrium is not stable above the margin (or `from` is outside the limits).
+    pub fn from_state(
+        &self,
+        robot: &Robot,
+        limits: &Limits,
+        loads: &Loads,
+        from: &Configuration,
+        target: &Target,
+    ) -> Result<Option<Reached>> {
+        self.validate()?;
+        target.validate()?;
+        limits.validate(robot)?;
+        loads.validate(robot)?;
+        if !limits.satisfied(robot, &from.beta) {
+            return Ok(None);
+        }
+        let Some(start) = super::starts::at(self, robot, from.clone(), target) else { return Ok(None) };
+        lm::refine(self, robot, limits, loads, target, start)
+    }
+
     /// Follows `targets` from `start` (e.g. [`Reach::solve`] of the first one): at each target
     /// at most `max_iterations` steps, the target reached when within `tolerance`, followed when
     /// within `path_tolerance` (where the tip is not smooth in β, at a section end crossing
@@ -84,6 +109,7 @@ impl Reach {
                 tip: r.equilibrium.equilibrium.shape.tip_position(),
                 error: r.error,
                 margin: r.margin,
+                equilibrium: r.equilibrium.clone(),
             });
             current = r;
         }

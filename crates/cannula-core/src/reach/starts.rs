@@ -52,10 +52,29 @@ fn point(robot: &Robot, limits: &Limits, k: u64) -> Configuration {
     Configuration { alpha, beta }
 }
 
+/// The start at `cfg`: its equilibrium from the torsionally rigid guess (tip only), if that is
+/// converged, stable and above the margin.
+pub fn at(reach: &Reach, robot: &Robot, cfg: Configuration, target: &Target) -> Option<Start> {
+    let prob = Problem::new(robot, &cfg).ok()?;
+    let tip = reach.solver.shooting.solve_tip(&prob, &rigid_guess(robot, &cfg));
+    let ok = tip.convergence.converged && tip.stability.stable && tip.stability.min_measure >= reach.margin;
+    ok.then(|| {
+        let mut distance = (tip.tip.position - target.position).norm();
+        if let Some(d) = target.direction {
+            distance += target.weight * tip.tip.frame.column(2).angle(&d);
+        }
+        Start {
+            configuration: cfg,
+            unknowns: LoadedStart { tip_frame: tip.tip.frame, tip_angles: tip.tip_angles },
+            distance,
+            under_loads: false,
+        }
+    })
+}
+
 /// The screened starts, closest first (deterministic: the order does not depend on threads).
 /// Screened without loads: the refinement continues each start in the loads.
 pub fn screen(reach: &Reach, robot: &Robot, limits: &Limits, target: &Target) -> Vec<Start> {
-    let shooting = reach.solver.shooting;
     let mut found: Vec<Start> = (1..=reach.starts as u64)
         .into_par_iter()
         .filter_map(|k| {
@@ -63,21 +82,7 @@ pub fn screen(reach: &Reach, robot: &Robot, limits: &Limits, target: &Target) ->
             if !limits.project(robot, &mut cfg.beta) {
                 return None;
             }
-            let prob = Problem::new(robot, &cfg).ok()?;
-            let tip = shooting.solve_tip(&prob, &rigid_guess(robot, &cfg));
-            let ok = tip.convergence.converged && tip.stability.stable && tip.stability.min_measure >= reach.margin;
-            ok.then(|| {
-                let mut distance = (tip.tip.position - target.position).norm();
-                if let Some(d) = target.direction {
-                    distance += target.weight * tip.tip.frame.column(2).angle(&d);
-                }
-                Start {
-                    configuration: cfg,
-                    unknowns: LoadedStart { tip_frame: tip.tip.frame, tip_angles: tip.tip_angles },
-                    distance,
-                    under_loads: false,
-                }
-            })
+            at(reach, robot, cfg, target)
         })
         .collect();
     found.sort_by(|a, b| a.distance.total_cmp(&b.distance));
