@@ -25,12 +25,10 @@ def run(cmd):
 
 
 def main(scratch, cannula, scene):
-    rows, median_us = [], None
+    rows = []
     with open(os.path.join(scratch, "timclab.csv")) as f:
         for line in f:
-            if line.startswith("# median_us_per_step"):
-                median_us = float(line.split(",")[1])
-            elif not line.startswith("k,"):
+            if not line.startswith(("k,", "#")):
                 rows.append([float(v) for v in line.split(",")])
     steps = len(rows) - 1
     x = [r[7:10] for r in rows]
@@ -70,21 +68,32 @@ def main(scratch, cannula, scene):
     # For the timing: the line out and back five times (550 steps of the same size).
     laps = line + (line[-2::-1] + line[1:]) * 4 + line[-2::-1]
     base = [cannula, "reach", scene, "--path", "--format", "json", "--targets"]
+    flags = {accuracy: ["--accuracy-m", accuracy] for accuracy in ("1e-10", "1e-5")}
+    docs = {a: json.loads(run(base + [write("line.csv", line)] + f)[0]) for a, f in flags.items()}
+    files = (write("laps.csv", laps), write("first.csv", line[:1]))
+    # Interleaved rounds (this machine's speed drifts within minutes): each round times TIMClab's
+    # loop (its median of 20) and cannula's laps and first target at both accuracies.
+    theirs, ours = [], {a: [] for a in flags}
+    timclab = [os.path.join(scratch, "timclab_line"), os.path.join(scratch, "parameters.csv")]
+    for _ in range(5):
+        out = run(timclab)[0]
+        theirs.append(float(out.rsplit("# median_us_per_step,", 1)[1]))
+        for a, f in flags.items():
+            t_laps = run(base + [files[0]] + f)[1]
+            t_first = run(base + [files[1]] + f)[1]
+            ours[a].append((t_laps - t_first) / (len(laps) - 1))
+    median_us = sorted(theirs)[2]
     cases = []
-    for accuracy in ("1e-10", "1e-5"):
-        flags = ["--accuracy-m", accuracy]
-        doc = json.loads(run(base + [write("line.csv", line)] + flags)[0])
-        t_laps = sorted(run(base + [write("laps.csv", laps)] + flags)[1] for _ in range(5))[2]
-        t_first = sorted(run(base + [write("first.csv", line[:1])] + flags)[1] for _ in range(5))[2]
+    for a, doc in docs.items():
         followed = doc["followed"]
         cases.append({
-            "accuracy": accuracy,
+            "accuracy": a,
             "steps": len(followed) - 1,
             "dev": max(segment_distance([v * 1e-3 for v in s["target_mm"]], start, line_end) + s["error_mm"] * 1e-3
                        for s in followed),
             "end": followed[-1]["error_mm"] * 1e-3 if doc["stopped"] is None else float("nan"),
             "margin": min(s["margin"] for s in followed),
-            "per_step": (t_laps - t_first) / (len(laps) - 1),
+            "per_step": sorted(ours[a])[2],
         })
 
     print(f"TIMClab line-tracking demo beside cannula, one run ({os.uname().nodename}, {time.strftime('%Y-%m-%d')})")
@@ -101,9 +110,11 @@ def main(scratch, cannula, scene):
     row("passes a fold", "no" if t_stable and t_margin > 0 else "yes", ["no (checked at each step)"] * len(cases))
     print(f"TIMClab: {t_it:.2f} Gauss-Newton iterations per step (one RK4 step per segment); its tip is up to "
           f"{t_model * 1e3:.3f} mm from cannula's converged solve at the same actuator values. Its margin is "
-          "cannula's measure at its actuator values (loaded model, zero load). Times: TIMClab the median over 20 runs "
-          "of its loop; cannula the median CLI wall time for the line out and back 5 times (550 steps) minus a run "
-          "with the first target only (process start, scene, step choice).")
+          "cannula's measure at its actuator values (loaded model, zero load). Times: medians of 5 interleaved rounds; "
+          "TIMClab's round is the median of 20 runs of its loop per step, cannula's the CLI wall time for the line out "
+          "and back 5 times (550 steps) minus a run with the first target only (process start, scene, step choice).")
+    print(f"rounds: TIMClab {', '.join(f'{t:.0f}' for t in theirs)} µs; cannula "
+          + "; ".join(f"{a} m: " + ", ".join(f"{t * 1e6:.0f}" for t in ours[a]) + " µs" for a in flags))
 
 
 if __name__ == "__main__":

@@ -249,11 +249,12 @@ impl PyRobot {
     /// ``direction`` (3,), weighed by ``weight`` [m/rad]) on a stable equilibrium whose stability
     /// margin (1 at the tip, 0 at a fold) is at least ``margin``, with each tube's β within
     /// ``strokes`` (a list of (lo, hi) [m], outermost first; default: the whole tube), under a tip
-    /// ``force`` [N] / ``moment`` [N·m]. Returns a dict: ``alpha`` (n,) [rad], ``beta`` (n,) [m],
+    /// ``force`` [N] / ``moment`` [N·m], each solve's step chosen for a tip ``accuracy`` [m] (as
+    /// ``cannula reach --accuracy-m``). Returns a dict: ``alpha`` (n,) [rad], ``beta`` (n,) [m],
     /// ``status`` ("reached", or why not: "limit", "margin", "workspace"), ``error`` [m],
     /// ``direction_error`` [rad], ``margin``, ``iterations``, ``solves`` and ``equilibrium`` (an
     /// ``Equilibrium`` with the tip Jacobian and compliance).
-    #[pyo3(signature = (target, *, direction = None, weight = 0.0, margin = 0.05, strokes = None, force = None, moment = None))]
+    #[pyo3(signature = (target, *, direction = None, weight = 0.0, margin = 0.05, strokes = None, force = None, moment = None, accuracy = 1e-10))]
     #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call
     fn reach<'py>(
         &self,
@@ -265,33 +266,53 @@ impl PyRobot {
         strokes: Option<Vec<(f64, f64)>>,
         force: Option<&Bound<'py, PyAny>>,
         moment: Option<&Bound<'py, PyAny>>,
+        accuracy: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        use cannula_core::reach::{Limits, Reach, Target};
-        let n = self.robot.len();
-        let target = Target {
+        let target = cannula_core::reach::Target {
             position: vector3(target, "target", "m")?,
             direction: direction.map(|d| vector3(d, "direction", "1")).transpose()?,
             weight,
         };
-        let mut limits = Limits::of(&self.robot);
-        if let Some(s) = strokes {
-            limits.beta = s;
+        let loads = self.loads(force, moment)?;
+        let setup = crate::reach::Setup::new(&self.robot, &self.options, (margin, accuracy), strokes, loads, None)?;
+        crate::reach::solve(py, &self.robot, &setup, &target)
+    }
+
+    /// Follows the tip ``targets`` (N, 3) [m] in order from the actuator values ``alpha``, ``beta``
+    /// (n,) (where the robot is) on one stable branch above ``margin``: each target reached by
+    /// damped steps from the last state, each accepted only on the same branch; stops at the
+    /// first target that cannot be followed without a snap. Returns a dict of the followed
+    /// targets: ``alpha``, ``beta`` (K, n), ``tip`` (K, 3) [m], ``error`` (K,) [m], ``margin``
+    /// (K,), and ``stopped`` (None, or ``target`` index, ``reason``, ``closest_error`` [m],
+    /// ``closest_margin``).
+    #[pyo3(signature = (targets, alpha, beta, *, margin = 0.05, strokes = None, force = None, moment = None, accuracy = 1e-10))]
+    #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call
+    fn follow<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        alpha: &Bound<'py, PyAny>,
+        beta: &Bound<'py, PyAny>,
+        margin: f64,
+        strokes: Option<Vec<(f64, f64)>>,
+        force: Option<&Bound<'py, PyAny>>,
+        moment: Option<&Bound<'py, PyAny>>,
+        accuracy: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (t, shape) = floats(targets, "targets", "m")?;
+        if shape.len() != 2 || shape[1] != 3 {
+            return Err(value("targets.shape", format!("{shape:?}"), "must be (N, 3) [m]"));
         }
-        let loads = self.loads(force, moment)?.unwrap_or_else(|| Loads::none(n));
-        let reach = Reach { margin, ..Reach::default() }.with_solver(self.options.shooting());
-        let robot = &self.robot;
-        let r = py.detach(|| reach.solve(robot, &limits, &loads, &target)).map_err(from_core)?;
-        let d = PyDict::new(py);
-        d.set_item("alpha", array(py, r.configuration.alpha.clone(), &[n])?)?;
-        d.set_item("beta", array(py, r.configuration.beta.clone(), &[n])?)?;
-        d.set_item("status", r.unreached.map_or("reached", |u| u.name()))?;
-        d.set_item("error", r.error)?;
-        d.set_item("direction_error", r.direction_error)?;
-        d.set_item("margin", r.margin)?;
-        d.set_item("iterations", r.iterations)?;
-        d.set_item("solves", r.solves)?;
-        d.set_item("equilibrium", equilibrium(py, &r.equilibrium.equilibrium, Some(&r.equilibrium), true, true)?)?;
-        Ok(d)
+        let points: Vec<nalgebra::Vector3<f64>> =
+            t.chunks(3).map(|p| nalgebra::Vector3::new(p[0], p[1], p[2])).collect();
+        let (cfgs, single) = configurations(alpha, beta, self.robot.len())?;
+        if !single {
+            return Err(value("alpha, beta", "rows", "give one configuration (n,), the start"));
+        }
+        let loads = self.loads(force, moment)?;
+        let setup =
+            crate::reach::Setup::new(&self.robot, &self.options, (margin, accuracy), strokes, loads, Some(&cfgs[0]))?;
+        crate::reach::follow(py, &self.robot, &setup, &cfgs[0], &points)
     }
 
     /// A branch follower for warm solves one configuration at a time (a control loop): each

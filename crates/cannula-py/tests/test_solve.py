@@ -178,3 +178,26 @@ def test_reach_finds_a_forward_tip_and_refuses_bad_input():
         robot.reach([0.0, float("nan"), 0.1])
     with pytest.raises(ValueError, match="margin = -0.1"):
         robot.reach([0.0, 0.0, 0.1], margin=-0.1)
+
+
+def test_follow_tracks_a_line_from_where_the_robot_is():
+    scene = cannula.Scene.load("three-tube")
+    robot = scene.robot
+    a, b = scene.configurations()
+    eq = next(e for e in robot.solve(a[1], b[1], shape=False) if e.selected)
+    # A line between two reachable tips: here and with the inner tube turned by 5° more.
+    turned = a[1] + np.radians([0.0, 0.0, 5.0])
+    end = next(e for e in robot.solve(turned, b[1], shape=False) if e.selected)
+    line = eq.tip_position + np.outer(np.linspace(0.0, 1.0, 11), end.tip_position - eq.tip_position)
+    strokes = [(x - 0.01, min(x + 0.01, 0.0)) for x in b[1]]
+    p = robot.follow(line, a[1], b[1], strokes=strokes, margin=0.05)
+    assert p["stopped"] is None, p["stopped"]
+    assert p["tip"].shape == (11, 3) and p["alpha"].shape == (11, 3)
+    assert np.all(p["error"] <= 1e-9) and np.all(p["margin"] >= 0.05)
+    # The first answer is where the robot is; every answer solved forward again lands on its target.
+    assert np.allclose(p["alpha"][0], a[1], atol=1e-9) and np.allclose(p["beta"][0], b[1], atol=1e-12)
+    for k in [3, 10]:
+        again = [e for e in robot.solve(p["alpha"][k], p["beta"][k], shape=False) if e.stable]
+        assert min(np.linalg.norm(e.tip_position - line[k]) for e in again) < 1e-9
+    with pytest.raises(ValueError, match="targets.shape"):
+        robot.follow(line[:, :2], a[1], b[1])

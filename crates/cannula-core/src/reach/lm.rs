@@ -63,12 +63,22 @@ fn reached(reach: &Reach, e: &LoadedEquilibrium, target: &Target) -> (f64, f64, 
     (err, dir, err <= reach.tolerance && dir <= reach.direction_tolerance)
 }
 
+/// Which actuators a step holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Hold {
+    /// The β that sit on a kink of the tip ([`at_kink`]).
+    Kinks,
+    /// None: a β on a kink may step off it.
+    Nothing,
+    /// Every β (α steps only: the tip is smooth in α).
+    Beta,
+}
+
 /// The damped Gauss–Newton step from `cfg` for normal matrix `a`, gradient `g` and damping
 /// `lambda`, shortened to the largest step and projected into the limits. An actuator whose
 /// step the limits cut is held where the projection puts it and the step solved again without it
-/// (an active set), so that a robot at a limit still slides along it; `hold_beta` holds every β
-/// (α steps only: the tip is smooth in α, while in β it has kinks where section ends of two
-/// tubes cross). `None` if no step exists.
+/// (an active set), so that a robot at a limit still slides along it; `hold` holds more (the tip
+/// has kinks in β where section ends of two tubes cross). `None` if no step exists.
 #[allow(clippy::too_many_arguments)]
 fn step(
     reach: &Reach,
@@ -79,11 +89,17 @@ fn step(
     g: &DVector<f64>,
     lambda: f64,
     scale: f64,
-    hold_beta: bool,
+    hold: Hold,
 ) -> Option<Configuration> {
     let n = cfg.alpha.len();
     let kinks = at_kink(robot, &cfg.beta);
-    let mut held: Vec<bool> = (0..n).map(|i| hold_beta || kinks[i]).collect();
+    let mut held: Vec<bool> = (0..n)
+        .map(|i| match hold {
+            Hold::Kinks => kinks[i],
+            Hold::Nothing => false,
+            Hold::Beta => true,
+        })
+        .collect();
     for _ in 0..=n {
         let mut m = a.clone();
         let mut rhs = -g;
@@ -173,14 +189,18 @@ pub fn refine(
         let scale = a.diagonal().max().max(1e-300);
         let mut accepted = false;
         refused_by_margin = false;
-        // First with every actuator; where no step is accepted, α alone (from the same damping).
+        // First every actuator but a β on a kink; where no step is accepted, also the β on
+        // kinks (one-sided steps off them); then α alone (each from the same damping).
+        let kinked = at_kink(robot, &cfg.beta).contains(&true);
+        let phases: &[Hold] =
+            if kinked { &[Hold::Kinks, Hold::Nothing, Hold::Beta] } else { &[Hold::Kinks, Hold::Beta] };
         let lambda0 = lambda;
-        for t in 0..2 * TRIES {
-            let hold_beta = t >= TRIES;
-            if t == TRIES {
+        for t in 0..phases.len() * TRIES {
+            let hold = phases[t / TRIES];
+            if t % TRIES == 0 {
                 lambda = lambda0;
             }
-            let Some(next) = step(reach, robot, limits, &cfg, &a, &g, lambda, scale, hold_beta) else {
+            let Some(next) = step(reach, robot, limits, &cfg, &a, &g, lambda, scale, hold) else {
                 lambda *= 4.0;
                 continue;
             };

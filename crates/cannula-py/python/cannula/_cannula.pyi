@@ -182,8 +182,22 @@ class Robot:
         strokes: Optional[Sequence[tuple[float, float]]] = None,
         force: Optional[_Floats] = None,
         moment: Optional[_Floats] = None,
+        accuracy: float = 1e-10,
     ) -> dict[str, Any]:
         """Inverse kinematics: target (3,) [m], direction (3,), weight [m/rad], strokes [(lo, hi)] [m]."""
+    def follow(
+        self,
+        targets: _Floats,
+        alpha: _Floats,
+        beta: _Floats,
+        *,
+        margin: float = 0.05,
+        strokes: Optional[Sequence[tuple[float, float]]] = None,
+        force: Optional[_Floats] = None,
+        moment: Optional[_Floats] = None,
+        accuracy: float = 1e-10,
+    ) -> dict[str, Any]:
+        """A path of tip targets (N, 3) [m] followed from alpha, beta (n,) on one stable branch."""
 
 class Scene:
     """A validated scene (file, TOML text or embedded)."""
