@@ -55,28 +55,29 @@ pub(crate) struct Offsets {
 }
 
 impl Shape {
-    /// The shape of a shooting pass (the unloaded and the loaded one alike) from its states
-    /// recorded tip → base as (s, state, segment), in the plate frame: `to_plate` = R(0)ᵀ and `p0`
-    /// = p(0) in the integration's frame; `curvature(k, state, segment)` is ū at the k-th
-    /// recorded node.
+    /// The shape of a shooting pass (the unloaded and the loaded one alike) from its `count`
+    /// states recorded tip → base, `node(k)` = (s, state, segment), in the plate frame:
+    /// `to_plate` = R(0)ᵀ and `p0` = p(0) in the integration's frame; `curvature(s, state,
+    /// segment)` is ū at a recorded node.
     pub(crate) fn from_recorded<'y>(
         layout: &crate::robot::Layout,
         n: usize,
-        recorded: &'y [(f64, Vec<f64>, usize)],
+        (count, node): (usize, impl Fn(usize) -> (f64, &'y [f64], usize)),
         (at, to_plate, p0): (Offsets, Matrix3<f64>, Vector3<f64>),
-        curvature: impl Fn(usize, &'y [f64], usize) -> Vector2<f64>,
+        curvature: impl Fn(f64, &'y [f64], usize) -> Vector2<f64>,
     ) -> Shape {
-        let mut shape = Shape::with_capacity(n, recorded.len(), layout.tips.clone());
-        for (k, (s, y, seg)) in recorded.iter().enumerate().rev() {
+        let mut shape = Shape::with_capacity(n, count, layout.tips.clone());
+        for k in (0..count).rev() {
+            let (s, y, seg) = node(k);
             let p = Vector3::from_column_slice(&y[at.p..at.p + 3]);
             shape.push(Node {
-                s: *s,
+                s,
                 position: to_plate * (p - p0),
                 frame: to_plate * Matrix3::from_column_slice(&y[at.r..at.r + 9]),
                 psi: &y[at.psi..at.psi + n],
                 dpsi: &y[at.dpsi..at.dpsi + n],
-                curvature: curvature(k, y, *seg),
-                outermost: layout.outermost(*seg),
+                curvature: curvature(s, y, seg),
+                outermost: layout.outermost(seg),
             });
         }
         shape

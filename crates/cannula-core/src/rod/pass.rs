@@ -67,17 +67,46 @@ const fn column_plan(n: usize, loaded: bool, sensitivity: bool) -> (usize, usize
     (rot, first_beta, if sensitivity { first_beta + n } else { rot + n })
 }
 
-/// A node recorded tip → base: arc length, the state without its columns (laid out as
-/// `Slots::new(n, loaded, 0)`), the segment owning the node (the stretch that ends at it in
-/// ascending s; segment 0 for s = 0).
-pub(crate) type Recorded = (f64, Vec<f64>, usize);
+/// The nodes recorded tip → base, in one flat buffer: per node its arc length, the segment
+/// owning it (the stretch that ends at it in ascending s; segment 0 for s = 0) and the state
+/// without its columns (laid out as `Slots::new(n, loaded, 0)`, `stride` values).
+#[derive(Debug, Default)]
+pub(crate) struct Recorded {
+    stride: usize,
+    s: Vec<f64>,
+    owner: Vec<usize>,
+    values: Vec<f64>,
+}
 
-/// The state `y` without its columns.
-fn recorded(y: &[f64], at: Slots) -> Vec<f64> {
-    let mut v = Vec::with_capacity(2 * at.n + 1 + 18);
-    v.extend_from_slice(&y[..2 * at.n + 1]);
-    v.extend_from_slice(&y[at.r..at.dim(true)]);
-    v
+impl Recorded {
+    /// Room for `nodes` nodes of the state layout `at`.
+    fn with_capacity(nodes: usize, at: Slots) -> Recorded {
+        let stride = 2 * at.n + 1 + (at.dim(true) - at.r);
+        Recorded {
+            stride,
+            s: Vec::with_capacity(nodes),
+            owner: Vec::with_capacity(nodes),
+            values: Vec::with_capacity(nodes * stride),
+        }
+    }
+
+    /// Records the state `y` (laid out as `at`) at arc length `s`, owned by segment `owner`.
+    fn push(&mut self, s: f64, y: &[f64], at: Slots, owner: usize) {
+        self.s.push(s);
+        self.owner.push(owner);
+        self.values.extend_from_slice(&y[..2 * at.n + 1]);
+        self.values.extend_from_slice(&y[at.r..at.dim(true)]);
+    }
+
+    /// Nodes recorded.
+    pub(crate) fn len(&self) -> usize {
+        self.s.len()
+    }
+
+    /// Node `k`: arc length, state, owning segment.
+    pub(crate) fn get(&self, k: usize) -> (f64, &[f64], usize) {
+        (self.s[k], &self.values[k * self.stride..(k + 1) * self.stride], self.owner[k])
+    }
 }
 
 /// One section's stretch of the pass.
@@ -87,7 +116,7 @@ struct Stretch<'a, const N: usize, C> {
     varying: bool,
     segment: usize,
     steps: usize,
-    nodes: &'a mut Vec<Recorded>,
+    nodes: &'a mut Recorded,
     min_det: &'a mut f64,
     computes: PhantomData<C>,
 }
@@ -117,7 +146,7 @@ impl<const N: usize, const D: usize, C: Computes> System<D> for Stretch<'_, N, C
         }
         if C::RECORD {
             let owner = if j + 1 == self.steps { self.segment.saturating_sub(1) } else { self.segment };
-            self.nodes.push((s, recorded(y, at), owner));
+            self.nodes.push(s, y, at, owner);
         }
     }
 }
@@ -224,7 +253,7 @@ pub(crate) struct End<const D: usize> {
     /// Smallest det D(s) from the tip to the last actuator (NaN without the test).
     pub(crate) min_det: f64,
     /// The recorded nodes, tip → base.
-    pub(crate) nodes: Vec<Recorded>,
+    pub(crate) nodes: Recorded,
 }
 
 /// Integrates from the distal tip to the plate with steps of at most `max_step` \[m\].
@@ -254,11 +283,11 @@ pub(crate) fn integrate<const N: usize, const D: usize, const S: usize, T: Table
         |k: usize| Piece { section: &prob.sections[k], load: section_loads.get(k).copied().unwrap_or_default() };
     let layout = &prob.layout;
     let last = layout.segments.len() - 1;
-    let mut nodes: Vec<Recorded> = Vec::new();
+    let mut nodes = Recorded::default();
     let mut min_det = if C::STABILITY { conjugate_det::<N>(&y[..], at, None) } else { f64::NAN };
     if C::RECORD {
-        nodes.reserve(2 + (layout.length() / max_step) as usize + layout.segments.len());
-        nodes.push((layout.length(), recorded(&y[..], at), last));
+        nodes = Recorded::with_capacity(2 + (layout.length() / max_step) as usize + layout.segments.len(), at);
+        nodes.push(layout.length(), &y[..], at, last);
     }
     let mut rk = Explicit::<D, S, T>::default();
     let dim = at.dim(C::FRAME);
@@ -378,10 +407,17 @@ impl<const D: usize> End<D> {
         let (r0, p0) = self.plate();
         let offsets = Offsets { r: rec.r, p: rec.p(), psi: Slots::PSI, dpsi: rec.q() };
         let loaded = self.at.loaded;
-        Shape::from_recorded(&prob.layout, n, &self.nodes, (offsets, r0.transpose(), p0), |k, y, seg| {
-            let piece =
-                Piece { section: &prob.sections[seg], load: section_loads.get(seg).copied().unwrap_or_default() };
-            crate::with_tube_count!(n, N => piece.local::<N>(self.nodes[k].0, y, rec, (false, loaded)).0.u)
-        })
+        let nodes = &self.nodes;
+        Shape::from_recorded(
+            &prob.layout,
+            n,
+            (nodes.len(), |k| nodes.get(k)),
+            (offsets, r0.transpose(), p0),
+            |s, y, seg| {
+                let piece =
+                    Piece { section: &prob.sections[seg], load: section_loads.get(seg).copied().unwrap_or_default() };
+                crate::with_tube_count!(n, N => piece.local::<N>(s, y, rec, (false, loaded)).0.u)
+            },
+        )
     }
 }
