@@ -191,6 +191,24 @@ fn a_scene_polyline_is_walked_at_its_speed_and_recorded() {
 }
 
 #[test]
+fn one_resolved_rate_step_per_target_tracks_the_line_to_second_order() {
+    // 0.5 mm between targets: one step leaves tens of µm, two steps square that.
+    let scene = common::repo("scenes/timclab-line.toml");
+    let worst = |k: &str| -> f64 {
+        let r = json(&cannula(&["reach", scene.to_str().unwrap(), "--format", "json", "--steps-per-target", k]));
+        assert!(r["stopped"].is_null(), "{k}: {}", r["stopped"]);
+        let f = r["followed"].as_array().unwrap();
+        assert_eq!(f.len(), 58);
+        f.iter().map(|s| s["error_mm"].as_f64().unwrap()).fold(0.0, f64::max)
+    };
+    let (one, two) = (worst("1"), worst("2"));
+    assert!(one < 0.1 && one > 1e-4 && two < 1e-2 * one, "{one:.2e}, {two:.2e} mm");
+    let o = cannula(&["reach", scene.to_str().unwrap(), "--steps-per-target", "0"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--steps-per-target = 0: must be at least 1"));
+}
+
+#[test]
 fn a_path_that_stops_at_a_fold_is_an_event_in_the_recording() {
     let d = common::scratch("reach-fold-rrd");
     let csv = fold_csv(&d);

@@ -4,7 +4,8 @@ timclab-line.sh with the scratch folder holding timclab.csv, the cannula binary 
 Both start from beta = (-100, -200, -300) mm, alpha = 0 and move the tip 20 mm towards +x and
 +y. TIMClab's controller (generalised damped least squares at 40 Hz, gain 0.1) converges to
 0.1 mm of the end point; cannula follows the straight line through as many equally spaced
-targets as TIMClab took control steps, each to 1e-10 m, on one stable branch. Reported: the
+targets as TIMClab took control steps on one stable branch, converging at each target or taking
+one resolved-rate step per target (--steps-per-target 1), its solves at 1e-10 m or 1e-5 m. Reported: the
 largest distance of the tip from the line, the error at the end, the time per control step,
 and the stability margin along both trajectories (cannula's measure evaluated at TIMClab's
 actuator values: min det of the Jacobi field matrix, 0 at a fold)."""
@@ -68,7 +69,12 @@ def main(scratch, cannula, scene):
     # For the timing: the line out and back five times (550 steps of the same size).
     laps = line + (line[-2::-1] + line[1:]) * 4 + line[-2::-1]
     base = [cannula, "reach", scene, "--path", "--format", "json", "--targets"]
-    flags = {accuracy: ["--accuracy-m", accuracy] for accuracy in ("1e-10", "1e-5")}
+    flags = {
+        "converged, 1e-10 m": ["--accuracy-m", "1e-10"],
+        "converged, 1e-5 m": ["--accuracy-m", "1e-5"],
+        "1 step, 1e-10 m": ["--accuracy-m", "1e-10", "--steps-per-target", "1"],
+        "1 step, 1e-5 m": ["--accuracy-m", "1e-5", "--steps-per-target", "1"],
+    }
     docs = {a: json.loads(run(base + [write("line.csv", line)] + f)[0]) for a, f in flags.items()}
     files = (write("laps.csv", laps), write("first.csv", line[:1]))
     # Interleaved rounds (this machine's speed drifts within minutes): each round times TIMClab's
@@ -97,24 +103,24 @@ def main(scratch, cannula, scene):
         })
 
     print(f"TIMClab line-tracking demo beside cannula, one run ({os.uname().nodename}, {time.strftime('%Y-%m-%d')})")
-    head = "".join(f"{'cannula, solves to ' + c['accuracy'] + ' m':>30}" for c in cases)
+    head = "".join(f"{'cannula ' + c['accuracy']:>27}" for c in cases)
     print(f"{'':32} {'TIMClab 002_control_line':>26}{head}")
     def row(name, theirs, ours):
-        print(f"{name:32} {theirs:>26}" + "".join(f"{o:>30}" for o in ours))
+        print(f"{name:32} {theirs:>26}" + "".join(f"{o:>27}" for o in ours))
     row("control steps", str(steps), [str(c["steps"]) for c in cases])
     row("largest distance from the line", f"{t_dev * 1e3:.3f} mm", [f"{c['dev'] * 1e3:.2e} mm" for c in cases])
     row("error at the end of the line", f"{t_end * 1e3:.3f} mm", [f"{c['end'] * 1e3:.2e} mm" for c in cases])
     row("time per control step", f"{median_us:.1f} µs", [f"{c['per_step'] * 1e6:.1f} µs" for c in cases])
     row("control steps per second", f"{1e6 / median_us:.0f}", [f"{1 / c['per_step']:.0f}" for c in cases])
     row("smallest stability margin", f"{t_margin:.3f}", [f"{c['margin']:.3f}" for c in cases])
-    row("passes a fold", "no" if t_stable and t_margin > 0 else "yes", ["no (checked at each step)"] * len(cases))
+    row("passes a fold", "no" if t_stable and t_margin > 0 else "yes", ["no (checked each step)"] * len(cases))
     print(f"TIMClab: {t_it:.2f} Gauss-Newton iterations per step (one RK4 step per segment); its tip is up to "
           f"{t_model * 1e3:.3f} mm from cannula's converged solve at the same actuator values. Its margin is "
           "cannula's measure at its actuator values (loaded model, zero load). Times: medians of 5 interleaved rounds; "
           "TIMClab's round is the median of 20 runs of its loop per step, cannula's the CLI wall time for the line out "
           "and back 5 times (550 steps) minus a run with the first target only (process start, scene, step choice).")
     print(f"rounds: TIMClab {', '.join(f'{t:.0f}' for t in theirs)} µs; cannula "
-          + "; ".join(f"{a} m: " + ", ".join(f"{t * 1e6:.0f}" for t in ours[a]) + " µs" for a in flags))
+          + "; ".join(f"{a}: " + ", ".join(f"{t * 1e6:.0f}" for t in ours[a]) + " µs" for a in flags))
 
 
 if __name__ == "__main__":

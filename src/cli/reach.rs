@@ -47,6 +47,11 @@ pub struct ReachArgs {
     /// the tip behind the plate to the plate).
     #[arg(long = "stroke-mm", value_name = "TUBE=LO..HI")]
     pub stroke_mm: Vec<String>,
+    /// With --path: at most K Levenberg–Marquardt steps per target (resolved-rate control: 1 is
+    /// one Jacobian step per control tick; the tracking error is reported); default: converge at
+    /// every target to 1e-10 m.
+    #[arg(long, value_name = "K")]
+    pub steps_per_target: Option<usize>,
     /// Tip accuracy of each solve [m]: the integration step is chosen for it at the scene's
     /// configurations (as `sample` does).
     #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
@@ -179,7 +184,10 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
             choice.estimated_error
         );
     }
-    let reach = Reach { margin, ..Reach::default() }.with_solver(choice.solver);
+    if a.steps_per_target == Some(0) {
+        bail!("--steps-per-target = 0: must be at least 1");
+    }
+    let reach = Reach { margin, path_steps: a.steps_per_target, ..Reach::default() }.with_solver(choice.solver);
     let time = |k: usize| times.as_ref().and_then(|t| t.get(k).copied());
     let run = if followed {
         path(l, &reach, (&lim, &loads), &targets, a.format)?
@@ -299,6 +307,7 @@ fn path(
             unreached: None,
             iterations: 0,
             solves: 0,
+            stalled: false,
         },
         time: None,
     };

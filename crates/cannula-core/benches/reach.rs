@@ -24,9 +24,15 @@ fn main() {
     let none = Loads::none(3);
     // The step chosen for a tip accuracy of 1e-10 m (as batches do), else the default 0.25 mm.
     let fine = std::env::args().any(|a| a == "--default-step");
-    let choice = ShootingSolver::default().for_accuracy_on(&robot, std::slice::from_ref(&base), 1e-10).unwrap();
+    let args: Vec<String> = std::env::args().collect();
+    let accuracy: f64 = args
+        .iter()
+        .position(|a| a == "--accuracy-m")
+        .and_then(|i| args.get(i + 1))
+        .map_or(1e-10, |v| v.parse().expect("--accuracy-m X"));
+    let choice = ShootingSolver::default().for_accuracy_on(&robot, std::slice::from_ref(&base), accuracy).unwrap();
     let reach = if fine { Reach::default() } else { Reach::default().with_solver(choice.solver) };
-    println!("step {:.3} mm", reach.solver.shooting.max_step * 1e3);
+    println!("step {:.3} mm (chosen for {accuracy:.0e} m)", reach.solver.shooting.max_step * 1e3);
     let mut k = 0u64;
     let mut u = || {
         k += 1;

@@ -199,6 +199,24 @@ fn a_line_between_two_reachable_tips_is_followed() {
     }
     let reached = path.steps.iter().filter(|s| s.error <= reach.tolerance).count();
     assert_eq!(reached, 20, "only {reached} of 20 targets within {} m", reach.tolerance);
+    // Resolved-rate control: one or two steps per target, every target followed on the branch
+    // above the margin, the second step never worse. (This robot's β sit on kinks of the tip —
+    // a curve starts on the plate — where the steps hold them: the error lags the line by about
+    // two spacings; the second-order tracking of a smooth robot is checked on the command line.)
+    let worst = |k: usize| {
+        let p = Reach { path_steps: Some(k), ..reach.clone() }.follow(&robot, &lim, &none, &start, &line).unwrap();
+        assert!(p.failure.is_none() && p.steps.len() == 20, "{k} steps per target: {:?}", p.failure.map(|f| f.step));
+        assert!(p.steps.iter().all(|s| s.margin >= reach.margin));
+        p.steps.iter().map(|s| s.error).fold(0.0, f64::max)
+    };
+    let (one, two) = (worst(1), worst(2));
+    let spacing = (b - a).norm() / 20.0;
+    assert!(
+        one < 5.0 * spacing && two <= one && two > reach.tolerance,
+        "spacing {spacing:.2e}: {one:.2e}, {two:.2e} m"
+    );
+    let bad = Reach { path_steps: Some(0), ..reach.clone() }.follow(&robot, &lim, &none, &start, &line);
+    assert!(bad.unwrap_err().to_string().contains("path_steps"));
 }
 
 #[test]

@@ -57,6 +57,17 @@ impl Setup {
     }
 }
 
+impl Setup {
+    /// At most `k` steps per target of a followed path (resolved-rate control), if given.
+    pub fn with_path_steps(mut self, k: Option<usize>) -> PyResult<Setup> {
+        if k == Some(0) {
+            return Err(value("steps_per_target", 0, "must be at least 1"));
+        }
+        self.reach.path_steps = k;
+        Ok(self)
+    }
+}
+
 fn status(r: &Reached) -> &'static str {
     r.unreached.map_or("reached", |u| u.name())
 }

@@ -284,8 +284,9 @@ impl PyRobot {
     /// first target that cannot be followed without a snap. Returns a dict of the followed
     /// targets: ``alpha``, ``beta`` (K, n), ``tip`` (K, 3) [m], ``error`` (K,) [m], ``margin``
     /// (K,), and ``stopped`` (None, or ``target`` index, ``reason``, ``closest_error`` [m],
-    /// ``closest_margin``).
-    #[pyo3(signature = (targets, alpha, beta, *, margin = 0.05, strokes = None, force = None, moment = None, accuracy = 1e-10))]
+    /// ``closest_margin``). ``steps_per_target=k`` takes at most k steps per target
+    /// (resolved-rate control: 1 is one Jacobian step per control tick) instead of converging.
+    #[pyo3(signature = (targets, alpha, beta, *, margin = 0.05, strokes = None, force = None, moment = None, accuracy = 1e-10, steps_per_target = None))]
     #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call
     fn follow<'py>(
         &self,
@@ -298,6 +299,7 @@ impl PyRobot {
         force: Option<&Bound<'py, PyAny>>,
         moment: Option<&Bound<'py, PyAny>>,
         accuracy: f64,
+        steps_per_target: Option<usize>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let (t, shape) = floats(targets, "targets", "m")?;
         if shape.len() != 2 || shape[1] != 3 {
@@ -311,7 +313,8 @@ impl PyRobot {
         }
         let loads = self.loads(force, moment)?;
         let setup =
-            crate::reach::Setup::new(&self.robot, &self.options, (margin, accuracy), strokes, loads, Some(&cfgs[0]))?;
+            crate::reach::Setup::new(&self.robot, &self.options, (margin, accuracy), strokes, loads, Some(&cfgs[0]))?
+                .with_path_steps(steps_per_target)?;
         crate::reach::follow(py, &self.robot, &setup, &cfgs[0], &points)
     }
 

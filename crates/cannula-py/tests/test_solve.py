@@ -199,5 +199,10 @@ def test_follow_tracks_a_line_from_where_the_robot_is():
     for k in [3, 10]:
         again = [e for e in robot.solve(p["alpha"][k], p["beta"][k], shape=False) if e.stable]
         assert min(np.linalg.norm(e.tip_position - line[k]) for e in again) < 1e-9
+    # One resolved-rate step per target: a tracking error, each answer still on the branch.
+    q = robot.follow(line, a[1], b[1], strokes=strokes, margin=0.05, steps_per_target=1)
+    assert q["stopped"] is None and q["error"].max() > p["error"].max() and np.all(q["margin"] >= 0.05)
     with pytest.raises(ValueError, match="targets.shape"):
         robot.follow(line[:, :2], a[1], b[1])
+    with pytest.raises(ValueError, match="steps_per_target = 0"):
+        robot.follow(line, a[1], b[1], steps_per_target=0)

@@ -169,12 +169,11 @@ pub fn refine(
     let mut cfg = start.configuration;
     let prob = Problem::new(robot, &cfg)?;
     let none = Loads::none(n);
-    let mut eq = if loads.is_zero() || start.under_loads {
-        reach.solver.solve(&prob, loads, &start.unknowns)?
-    } else {
-        reach.solver.solve_ramped(&prob, loads, (&none, &start.unknowns))?
+    let (mut eq, mut solves) = match start.solved {
+        Some(e) => (e, 0),
+        None if loads.is_zero() || start.under_loads => (reach.solver.solve(&prob, loads, &start.unknowns)?, 1),
+        None => (reach.solver.solve_ramped(&prob, loads, (&none, &start.unknowns))?, 1),
     };
-    let mut solves = 1;
     if !acceptable(reach, &eq) {
         return Ok(None);
     }
@@ -182,6 +181,7 @@ pub fn refine(
     let mut lambda = LAMBDA_START;
     let mut refused_by_margin = false;
     let mut iterations = 0;
+    let mut stalled = false;
     while iterations < reach.max_iterations && !reached(reach, &eq, target).2 {
         iterations += 1;
         let a = jac.transpose() * &jac;
@@ -232,6 +232,7 @@ pub fn refine(
             lambda = (lambda * 4.0).min(LAMBDA_MAX);
         }
         if !accepted {
+            stalled = true;
             break;
         }
     }
@@ -255,5 +256,6 @@ pub fn refine(
         unreached,
         iterations,
         solves,
+        stalled,
     }))
 }

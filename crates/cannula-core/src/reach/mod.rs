@@ -89,6 +89,11 @@ pub struct Reach {
     pub refined: usize,
     /// Largest step of one iteration: α \[rad\], β \[m\] (keeps the robot on its branch).
     pub max_step: (f64, f64),
+    /// Steps per target of a followed path: `None` converges at each target (to `tolerance`);
+    /// `Some(k)` takes at most k (resolved-rate control: `Some(1)` is one Jacobian step per
+    /// control tick), the tracking error reported; a target then fails only where no step is
+    /// accepted.
+    pub path_steps: Option<usize>,
 }
 
 impl Default for Reach {
@@ -103,6 +108,7 @@ impl Default for Reach {
             starts: 64,
             refined: 6,
             max_step: (0.25, 0.005),
+            path_steps: None,
         }
     }
 }
@@ -150,6 +156,8 @@ pub struct Reached {
     pub iterations: usize,
     /// Forward solves over all starts.
     pub solves: usize,
+    /// The last iteration found no acceptable step (the refinement stopped there).
+    pub stalled: bool,
 }
 
 impl Reach {
@@ -165,6 +173,9 @@ impl Reach {
         }
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
             return Err(Error::invalid(Field::Setting("tolerance"), self.tolerance, "must be positive"));
+        }
+        if self.path_steps == Some(0) {
+            return Err(Error::invalid(Field::Setting("path_steps"), 0.0, "must be at least 1"));
         }
         Ok(())
     }

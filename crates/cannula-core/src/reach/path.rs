@@ -71,10 +71,11 @@ impl Reach {
         lm::refine(self, robot, limits, loads, target, start)
     }
 
-    /// Follows `targets` from `start` (e.g. [`Reach::solve`] of the first one): at each target
-    /// at most `max_iterations` steps, the target reached when within `tolerance`, followed when
-    /// within `path_tolerance` (where the tip is not smooth in β, at a section end crossing
-    /// another, the steps converge slowly).
+    /// Follows `targets` from `start` (e.g. [`Reach::from_state`] of the first one): at each
+    /// target at most `max_iterations` steps (`path_steps` where set), the target reached when
+    /// within `tolerance`, followed when within `path_tolerance` (where the tip is not smooth in
+    /// β, at a section end crossing another, the steps converge slowly) or, with `path_steps`,
+    /// when a step toward it was accepted.
     pub fn follow(
         &self,
         robot: &Robot,
@@ -85,6 +86,7 @@ impl Reach {
     ) -> Result<Path> {
         self.validate()?;
         limits.validate(robot)?;
+        let per_target = Reach { max_iterations: self.path_steps.unwrap_or(self.max_iterations), ..self.clone() };
         let mut current = start.clone();
         let mut steps = Vec::with_capacity(targets.len());
         for (k, &p) in targets.iter().enumerate() {
@@ -95,12 +97,18 @@ impl Reach {
                 unknowns: current.equilibrium.start.clone(),
                 distance: 0.0,
                 under_loads: true,
+                solved: Some(current.equilibrium.clone()),
             };
-            let Some(r) = lm::refine(self, robot, limits, loads, &target, from)? else {
+            let Some(r) = lm::refine(&per_target, robot, limits, loads, &target, from)? else {
                 let closest = current.clone();
                 return Ok(Path { steps, failure: Some(PathFailure { step: k, reason: Unreached::Margin, closest }) });
             };
-            if let Some(reason) = r.unreached.filter(|_| r.error > self.path_tolerance) {
+            // Converging: every target within the path tolerance; resolved-rate: a step taken.
+            let failed = match self.path_steps {
+                None => r.unreached.is_some(),
+                Some(_) => r.stalled,
+            };
+            if let Some(reason) = r.unreached.filter(|_| failed && r.error > self.path_tolerance) {
                 return Ok(Path { steps, failure: Some(PathFailure { step: k, reason, closest: r }) });
             }
             steps.push(PathStep {

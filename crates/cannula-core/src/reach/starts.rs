@@ -5,7 +5,7 @@
 
 use super::{Limits, Reach, Target};
 use crate::models::bending_torsion::rigid_guess;
-use crate::models::loaded::LoadedStart;
+use crate::models::loaded::{LoadedEquilibrium, LoadedStart};
 use crate::problem::Problem;
 use crate::robot::{Configuration, Robot};
 use rayon::prelude::*;
@@ -26,6 +26,8 @@ pub struct Start {
     /// Whether `unknowns` already hold under the loads (else they are unloaded and the loads
     /// are ramped in).
     pub under_loads: bool,
+    /// The equilibrium there under the loads, if already solved (a path's current state).
+    pub solved: Option<LoadedEquilibrium>,
 }
 
 /// Element `k` of the radical inverse in base `b`, in [0, 1).
@@ -68,6 +70,7 @@ pub fn at(reach: &Reach, robot: &Robot, cfg: Configuration, target: &Target) -> 
             unknowns: LoadedStart { tip_frame: tip.tip.frame, tip_angles: tip.tip_angles },
             distance,
             under_loads: false,
+            solved: None,
         }
     })
 }

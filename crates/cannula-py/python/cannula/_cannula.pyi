@@ -196,6 +196,7 @@ class Robot:
         force: Optional[_Floats] = None,
         moment: Optional[_Floats] = None,
         accuracy: float = 1e-10,
+        steps_per_target: Optional[int] = None,
     ) -> dict[str, Any]:
         """A path of tip targets (N, 3) [m] followed from alpha, beta (n,) on one stable branch."""
 

@@ -10,6 +10,7 @@ use crate::math::newton::{Damped, Evaluated};
 use crate::models::bending_torsion::{Problem, ShootingSolver};
 use crate::models::{Method, ModelKind};
 use crate::rod::SectionLoad;
+use crate::tolerance::QUADRATIC_REGION;
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
 
 /// Smallest load increment of [`LoadedSolver::solve_ramped`] (fraction of the load).
@@ -106,8 +107,8 @@ impl LoadedSolver {
     pub fn solve(&self, prob: &Problem, loads: &Loads, start: &LoadedStart) -> Result<LoadedEquilibrium> {
         loads.validate(prob.robot)?;
         let secs = SectionLoad::all(&prob.sections, prob.robot.len(), loads);
-        let (x, convergence) = self.newton(prob, &secs, loads, start, self.shooting.max_iterations);
-        Ok(self.equilibrium(prob, &secs, loads, x, convergence))
+        let (x, shot, convergence) = self.newton(prob, &secs, loads, start, self.shooting.max_iterations, true);
+        Ok(self.equilibrium(prob, &secs, loads, x, convergence, shot))
     }
 
     /// Newton only, at most `max_iterations` steps (no shape, stability or sensitivities): the
@@ -121,11 +122,14 @@ impl LoadedSolver {
     ) -> Result<Option<LoadedStart>> {
         loads.validate(prob.robot)?;
         let secs = SectionLoad::all(&prob.sections, prob.robot.len(), loads);
-        let (x, c) = self.newton(prob, &secs, loads, start, max_iterations);
+        let (x, _, c) = self.newton(prob, &secs, loads, start, max_iterations, false);
         Ok(c.converged.then_some(x))
     }
 
     /// Damped Newton with a backtracking line search on the max-norm of the plate residuals.
+    /// With `full`, a full step inside the quadratic region runs the equilibrium's pass (the
+    /// sensitivities and the shape): the converging pass doubles as the final one, as in the
+    /// unloaded solver. Returns the iterate, the pass there and the report.
     fn newton(
         &self,
         prob: &Problem,
@@ -133,24 +137,30 @@ impl LoadedSolver {
         loads: &Loads,
         start: &LoadedStart,
         max_iterations: usize,
-    ) -> (LoadedStart, Convergence) {
-        let at = |x: &LoadedStart| self.shot(prob, secs, loads, x, Tangents::Newton, false);
+        full: bool,
+    ) -> (LoadedStart, LoadedShot, Convergence) {
+        let newton = |x: &LoadedStart| self.shot(prob, secs, loads, x, Tangents::Newton, false);
         let damped = Damped { tolerance: self.shooting.tolerance, max_iterations };
         let (x, shot, c) = damped.solve(
-            (start.clone(), at(start)),
-            |x, step, lambda, _| {
+            (start.clone(), newton(start)),
+            |x, step, lambda, res| {
                 let xn = x.moved((-step * lambda).as_slice());
-                let sn = at(&xn);
+                let sn = if full && res < QUADRATIC_REGION && lambda == 1.0 {
+                    self.shot(prob, secs, loads, &xn, Tangents::Sensitivity, true)
+                } else {
+                    newton(&xn)
+                };
                 (xn, sn)
             },
             |_| false,
         );
         // A rotation residual also vanishes at R(0) = a half turn: not a solution.
         let upright = shot.residual.len() >= 3 && trace_positive(&x, &shot);
-        (x, Convergence { converged: c.converged && upright, ..c })
+        (x, shot, Convergence { converged: c.converged && upright, ..c })
     }
 
-    /// The equilibrium at converged unknowns `x`: shape, stability and sensitivities.
+    /// The equilibrium at converged unknowns `x`: shape, stability and sensitivities (from
+    /// `shot`, the pass at `x`, where it carries them).
     fn equilibrium(
         &self,
         prob: &Problem,
@@ -158,8 +168,13 @@ impl LoadedSolver {
         loads: &Loads,
         x: LoadedStart,
         convergence: Convergence,
+        shot: LoadedShot,
     ) -> LoadedEquilibrium {
-        let full = self.shot(prob, secs, loads, &x, Tangents::Sensitivity, true);
+        let full = if shot.shape.is_some() && shot.pose_tangents.is_some() {
+            shot
+        } else {
+            self.shot(prob, secs, loads, &x, Tangents::Sensitivity, true)
+        };
         let det = full.jacobian.determinant();
         let stable = det > 0.0 && full.min_det > 0.0;
         let sensitivity = TipSensitivity::new(&full, prob.robot.len());
