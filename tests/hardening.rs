@@ -410,7 +410,7 @@ proptest::proptest! {
     /// Output paths drawn among the run's own inputs, spelled in many ways, for every command
     /// that writes: always refused (exit 1, both files named), inputs byte-identical.
     #[test]
-    fn outputs_drawn_among_the_inputs_are_refused(cmd in 0usize..5, which in 0usize..8) {
+    fn outputs_drawn_among_the_inputs_are_refused(cmd in 0usize..6, which in 0usize..8) {
         let dir = scratch(&format!("prop-{cmd}-{which}"));
         let scene = scene_with_markers(&dir);
         std::os::unix::fs::symlink(dir.join("scene.toml"), dir.join("link.toml")).unwrap();
@@ -434,6 +434,7 @@ proptest::proptest! {
             1 => vec!["solve".into(), scene.clone(), "--summary".into(), target],
             2 => vec!["fit".into(), scene.clone(), "--params".into(), "kappa:inner".into(), "-o".into(), target],
             3 => vec!["sample".into(), scene.clone(), "--count".into(), "10".into(), "-o".into(), target],
+            4 => vec!["reach".into(), scene.clone(), "--target-mm".into(), "0,0,90".into(), "-o".into(), target],
             _ => vec!["sample".into(), scene.clone(), "--count".into(), "10".into(), "-o".into(), format!("{base}/s.parquet"), "--recording".into(), target],
         };
         let before = snapshot(&dir);
