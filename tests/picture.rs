@@ -372,3 +372,20 @@ fn until_step_keeps_the_layout() {
         check(&format!("snap-sweep --until-step {k}"), &r);
     }
 }
+
+/// An input plot of a list starts where the run starts: the three-tube list turns the middle
+/// tube from its second entry and the inner tube from its third, and both lines hold every
+/// entry's α as the scene file writes it, from the first.
+#[test]
+fn list_input_plots_start_at_the_first_entry() {
+    let dir = scratch("inputs");
+    let r = render(&repo("scenes/three-tube.toml"), &dir.join("three-tube.rrd"), None);
+    let got = |tube: &str| {
+        let mut v = scalars(&r, &paths::input_plot("alpha_deg", tube), "config");
+        v.sort_by_key(|(t, _)| *t);
+        v
+    };
+    assert_eq!(got("middle"), vec![(Some(0), 0.0), (Some(1), 90.0), (Some(2), 90.0), (Some(3), 180.0)]);
+    assert_eq!(got("inner"), vec![(Some(0), 0.0), (Some(1), 0.0), (Some(2), 180.0), (Some(3), 90.0)]);
+    assert!(got("outer").is_empty(), "the outer tube is never turned: no plot");
+}

@@ -210,16 +210,25 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
             .iter()
             .zip(answers)
             .enumerate()
-            .map(|(k, (t, reached))| Answer { target: t.position, reached, time: time(k) })
+            .map(|(k, (t, reached))| Answer { target: t.position, reached, time: time(k), unloaded: None })
             .collect();
         ReachRun { answers, targets: Vec::new(), path: false, failure: None, loads: None }
     };
     let Some(out) = output else { return Ok(()) };
+    // Under loads, the unloaded shape at the same actuator values (Newton from the loaded tip
+    // angles), drawn faded beside the loaded one as in a scene's recording.
+    let unloaded = |a: &Answer| -> Option<cannula_core::Equilibrium> {
+        l.scene.loads.as_ref()?;
+        let prob = cannula_core::Problem::new(robot, &a.reached.configuration).ok()?;
+        let e = reach.solver.shooting.solve_from(&prob, &a.reached.equilibrium.equilibrium.tip_angles);
+        e.convergence.converged.then_some(e)
+    };
+    let finish = |k: usize, a: Answer| Answer { time: time(k), unloaded: unloaded(&a), ..a };
     let run = ReachRun {
         targets: targets.iter().map(|t| t.position).collect(),
         loads: l.scene.loads.clone(),
-        answers: run.answers.into_iter().enumerate().map(|(k, a)| Answer { time: time(k), ..a }).collect(),
-        failure: run.failure.map(|(k, why, a)| (k, why, Answer { time: time(k), ..a })),
+        answers: run.answers.into_iter().enumerate().map(|(k, a)| finish(k, a)).collect(),
+        failure: run.failure.map(|(k, why, a)| (k, why, finish(k, a))),
         ..run
     };
     let id = format!("cannula-{}-reach", l.scene.name);
@@ -310,12 +319,13 @@ fn path(
             stalled: false,
         },
         time: None,
+        unloaded: None,
     };
-    let mut answers = vec![Answer { target: targets[0].position, reached: first.clone(), time: None }];
+    let mut answers = vec![Answer { target: targets[0].position, reached: first.clone(), time: None, unloaded: None }];
     answers.extend(p.steps.iter().map(|s| answer(s.target, s)));
     let failure = p.failure.map(|f| {
         let k = f.step + 1;
-        (k, f.reason, Answer { target: targets[k].position, reached: f.closest, time: None })
+        (k, f.reason, Answer { target: targets[k].position, reached: f.closest, time: None, unloaded: None })
     });
     Ok(ReachRun { answers, targets: Vec::new(), path: true, failure, loads: None })
 }

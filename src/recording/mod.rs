@@ -52,6 +52,11 @@ pub fn step_timeline(plan: &Plan) -> &str {
     }
 }
 
+/// [`step_timeline`] as a timeline name (`config` if the name were not one).
+pub fn step_timeline_name(plan: &Plan) -> rerun::TimelineName {
+    rerun::TimelineName::try_new(step_timeline(plan)).unwrap_or_else(|_| rerun::TimelineName::from_static_str("config"))
+}
+
 /// The profile charts of a scene, shaped to the panels its layout gives them.
 pub fn profile_charts(scene: &Scene) -> profiles::Charts {
     let hysteresis = hysteresis::Loop::shown(scene);
@@ -108,8 +113,7 @@ impl<'a> Recorder<'a> {
     ) -> RecResult<Recorder<'a>> {
         robot::begin(rec)?;
         plots::begin(rec, scene, plan)?;
-        let timeline = rerun::TimelineName::try_new(step_timeline(plan))
-            .unwrap_or_else(|_| rerun::TimelineName::from_static_str("config"));
+        let timeline = step_timeline_name(plan);
         let n = profiles::count(scene);
         let hysteresis = hysteresis::Loop::for_sweep(scene, step_timeline(plan))
             .map(|h| h.with_aspect(blueprint::hysteresis_aspect(n)));

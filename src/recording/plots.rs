@@ -86,6 +86,8 @@ pub struct Inputs {
     styled: Vec<[bool; 2]>,
     /// The x axis is the input itself (no input plot for lists).
     on_axis: bool,
+    /// The step index of `first`.
+    first_index: i64,
 }
 
 impl Inputs {
@@ -137,13 +139,30 @@ pub fn step(
     let n = a.len();
     if inputs.first.is_none() {
         inputs.first = Some((a.clone(), b.clone()));
+        inputs.first_index = st.index as i64;
         inputs.alpha = vec![false; n];
         inputs.beta = vec![false; n];
         inputs.styled = vec![[false; 2]; n];
         inputs.last_alpha = vec![None; n];
     }
     let Some((a0, b0)) = inputs.first.clone() else { return Ok(()) };
+    let timeline = super::step_timeline_name(plan);
     for i in 0..n {
+        // An input plotted from the step it first changes at also gets the steps before, where
+        // it still had its first value (logged at their times), so its line starts with the run.
+        let (alpha_starts, beta_starts) = (!inputs.alpha[i] && a[i] != a0[i], !inputs.beta[i] && b[i] != b0[i]);
+        if alpha_starts || beta_starts {
+            for k in inputs.first_index..st.index as i64 {
+                rec.set_time_sequence(timeline, k);
+                if alpha_starts {
+                    log_input(rec, "alpha_deg", &inputs.tubes[i], i, to_deg(a0[i]), &mut inputs.styled[i][0])?;
+                }
+                if beta_starts {
+                    log_input(rec, "beta_mm", &inputs.tubes[i], i, to_mm(b0[i]), &mut inputs.styled[i][1])?;
+                }
+            }
+            rec.set_time_sequence(timeline, st.index as i64);
+        }
         inputs.alpha[i] |= a[i] != a0[i];
         inputs.beta[i] |= b[i] != b0[i];
         // α unwrapped: the representative nearest the last one plotted (no vertical wrap lines).

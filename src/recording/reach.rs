@@ -45,6 +45,8 @@ pub struct Answer {
     pub reached: Reached,
     /// Time along a walked polyline \[s\].
     pub time: Option<f64>,
+    /// Under loads: the unloaded equilibrium at the same actuator values, drawn faded beside.
+    pub unloaded: Option<cannula_core::Equilibrium>,
 }
 
 /// What `reach` found: the answers in order, and where a followed path stopped.
@@ -95,7 +97,11 @@ fn step(index: usize, a: &Answer, loads: &Option<Loads>) -> StepResult {
         }],
         marker: None,
         snap: None,
-        loaded: loads.as_ref().map(|l| LoadedStep { loads: l.clone(), equilibrium: e.clone(), unloaded: None }),
+        loaded: loads.as_ref().map(|l| LoadedStep {
+            loads: l.clone(),
+            equilibrium: e.clone(),
+            unloaded: a.unloaded.clone(),
+        }),
     }
 }
 
