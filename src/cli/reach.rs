@@ -9,7 +9,7 @@ use crate::recording;
 use crate::recording::reach::{Answer, ReachRun};
 use anyhow::{bail, Context, Result};
 use cannula_core::models::loaded::Loads;
-use cannula_core::reach::{Limits, PathStep, Reach, Reached, Target};
+use cannula_core::reach::{Limits, PathStep, Reach, Reached, Target, Unreached};
 use cannula_core::Configuration;
 use nalgebra::Vector3;
 
@@ -145,12 +145,9 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
     }
     if let Some(t) = scene_targets {
         for (k, target) in t.targets.iter().enumerate() {
-            let direction = target.direction.or(direction);
-            targets.push(Target {
-                direction,
-                weight: if direction == target.direction { target.weight } else { weight },
-                ..target.clone()
-            });
+            // The scene's direction and weight where it gives one, else --direction's.
+            let own = target.direction.is_some();
+            targets.push(if own { target.clone() } else { Target { direction, weight, ..target.clone() } });
             names.push(format!("[targets] target {k}"));
         }
     }
@@ -189,7 +186,7 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
     }
     let reach = Reach { margin, path_steps: a.steps_per_target, ..Reach::default() }.with_solver(choice.solver);
     let time = |k: usize| times.as_ref().and_then(|t| t.get(k).copied());
-    let run = if followed {
+    let (answers, failure) = if followed {
         path(l, &reach, (&lim, &loads), &targets, a.format)?
     } else {
         let mut answers = Vec::with_capacity(targets.len());
@@ -206,13 +203,13 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
         if unreached > 0 {
             eprintln!("{unreached} of {} targets not reached (the closest stable tips are reported)", answers.len());
         }
-        let answers = targets
-            .iter()
-            .zip(answers)
-            .enumerate()
-            .map(|(k, (t, reached))| Answer { target: t.position, reached, time: time(k), unloaded: None })
-            .collect();
-        ReachRun { answers, targets: Vec::new(), path: false, failure: None, loads: None }
+        let answers = targets.iter().zip(answers).map(|(t, reached)| Answer {
+            target: t.position,
+            reached,
+            time: None,
+            unloaded: None,
+        });
+        (answers.collect(), None)
     };
     let Some(out) = output else { return Ok(()) };
     // Under loads, the unloaded shape at the same actuator values (Newton from the loaded tip
@@ -227,24 +224,26 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
     let run = ReachRun {
         targets: targets.iter().map(|t| t.position).collect(),
         loads: l.scene.loads.clone(),
-        answers: run.answers.into_iter().enumerate().map(|(k, a)| finish(k, a)).collect(),
-        failure: run.failure.map(|(k, why, a)| (k, why, finish(k, a))),
-        ..run
+        answers: answers.into_iter().enumerate().map(|(k, a)| finish(k, a)).collect(),
+        failure: failure.map(|(k, why, a)| (k, why, finish(k, a))),
+        path: followed,
     };
     let id = format!("cannula-{}-reach", l.scene.name);
     super::render::write_recording(out, id, |rec| recording::reach::build(rec, &l.scene, &run))?;
     Ok(())
 }
 
-/// `--path`: the targets followed in order from the answer for the first; returns what was
-/// followed for the recording.
+/// What was followed, for the recording: the answers and where the path stopped.
+type Followed = (Vec<Answer>, Option<(usize, Unreached, Answer)>);
+
+/// `--path`: the targets followed in order from the scene's configuration.
 fn path(
     l: &Loaded,
     reach: &Reach,
     (lim, loads): (&Limits, &Loads),
     targets: &[Target],
     format: Format,
-) -> Result<ReachRun> {
+) -> Result<Followed> {
     let robot = &l.scene.robot;
     // The path begins where the robot is: the scene's (first) configuration.
     let here = l.scene.actuation.configurations().swap_remove(0);
@@ -327,7 +326,7 @@ fn path(
         let k = f.step + 1;
         (k, f.reason, Answer { target: targets[k].position, reached: f.closest, time: None, unloaded: None })
     });
-    Ok(ReachRun { answers, targets: Vec::new(), path: true, failure, loads: None })
+    Ok((answers, failure))
 }
 
 fn mm(v: &Vector3<f64>) -> [f64; 3] {

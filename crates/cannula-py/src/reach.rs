@@ -38,9 +38,13 @@ impl Setup {
             limits.beta = s;
         }
         limits.validate(robot).map_err(from_core)?;
-        let finest = 1e-13;
+        let finest = cannula::study::min_accuracy(robot);
         if !(accuracy.is_finite() && accuracy >= finest) {
-            return Err(value("accuracy", accuracy, "must be a finite number ≥ 1e-13 [m]"));
+            return Err(value(
+                "accuracy",
+                accuracy,
+                &format!("must be a finite number ≥ {finest:.1e} [m] for this robot"),
+            ));
         }
         let mid = Configuration {
             alpha: vec![0.0; robot.len()],
