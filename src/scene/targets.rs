@@ -69,15 +69,18 @@ fn points(key: &str, list: &[Vec<f64>], max: usize) -> Result<Vec<Vector3<f64>>>
     list.iter().enumerate().map(|(k, p)| point(&format!("{key}[{k}]"), p, MM)).collect()
 }
 
+/// A walked polyline: the sample points \[m\] and their times \[s\].
+pub type Walk = (Vec<Vector3<f64>>, Vec<f64>);
+
 /// The samples of a polyline walked at `speed` and sampled every `1/rate` s: the points at
-/// arc length k·speed/rate along it and its last vertex, with their times \[s\]; `None` if more
-/// than `max` (the count is known before anything is allocated).
-pub fn walk(vertices: &[Vector3<f64>], speed: f64, rate: f64, max: usize) -> Option<(Vec<Vector3<f64>>, Vec<f64>)> {
+/// arc length k·speed/rate along it and its last vertex, with their times \[s\]. More than `max`
+/// (the count is known before anything is allocated): `Err((length [m], count))`.
+pub fn walk(vertices: &[Vector3<f64>], speed: f64, rate: f64, max: usize) -> std::result::Result<Walk, (f64, f64)> {
     let length: f64 = vertices.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
     let spacing = speed / rate;
     let count = (length / spacing).floor() + 2.0;
-    if !count.is_finite() || count > max as f64 {
-        return None;
+    if !count.is_finite() || count > max as f64 || vertices.is_empty() {
+        return Err((length, count));
     }
     let (mut out, mut times) = (Vec::with_capacity(count as usize), Vec::with_capacity(count as usize));
     let (mut k, mut start) = (0usize, 0.0);
@@ -91,12 +94,12 @@ pub fn walk(vertices: &[Vector3<f64>], speed: f64, rate: f64, max: usize) -> Opt
         }
         start += l;
     }
-    let last = *vertices.last()?;
+    let last = vertices[vertices.len() - 1];
     if out.last().is_none_or(|p| (p - last).norm() > 1e-12) {
         out.push(last);
         times.push(length / speed);
     }
-    Some((out, times))
+    Ok((out, times))
 }
 
 /// The `[targets]` section; `read` reads the CSV file it names.
@@ -148,8 +151,7 @@ pub(crate) fn targets(t: &TargetsFile, max: usize, read: &FileReader) -> Result<
             if !(rate.is_finite() && rate > 0.0) {
                 return Err(SceneError::field("targets.rate_hz", Some(number(rate)), "must be positive"));
             }
-            let (samples, times) = walk(&vertices, speed * MM, rate, max).ok_or_else(|| {
-                let length: f64 = vertices.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+            let (samples, times) = walk(&vertices, speed * MM, rate, max).map_err(|(length, count)| {
                 SceneError::field(
                     "targets.polyline_mm",
                     None,
@@ -158,7 +160,7 @@ pub(crate) fn targets(t: &TargetsFile, max: usize, read: &FileReader) -> Result<
                         number(length / MM),
                         number(speed),
                         number(rate),
-                        (length / (speed * MM / rate)).floor() + 2.0
+                        count
                     ),
                 )
             })?;
@@ -244,6 +246,6 @@ mod tests {
         let (p, t) = walk(&v[..2], 0.003, 1.0, 100).unwrap();
         assert_eq!(p.len(), 5);
         assert!((t[4] - 10.0 / 3.0).abs() < 1e-12 && (p[4] - v[1]).norm() == 0.0);
-        assert!(walk(&v, 0.01, 1e9, 1000).is_none());
+        assert!(walk(&v, 0.01, 1e9, 1000).is_err());
     }
 }

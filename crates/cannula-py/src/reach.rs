@@ -103,13 +103,17 @@ pub fn follow<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = robot.len();
     let Some(&first) = targets.first() else { return Err(value("targets", 0, "lists no target")) };
+    // The rest of the path is followed only from a first target that was reached.
     let (first, path) = py
         .detach(|| -> cannula_core::Result<_> {
             let Some(first) = s.reach.from_state(robot, &s.limits, &s.loads, from, &Target::at(first))? else {
                 return Ok(None);
             };
+            if first.unreached.is_some() && first.error > s.reach.path_tolerance {
+                return Ok(Some((first, None)));
+            }
             let path = s.reach.follow(robot, &s.limits, &s.loads, &first, &targets[1..])?;
-            Ok(Some((first, path)))
+            Ok(Some((first, Some(path))))
         })
         .map_err(from_core)?
         .ok_or_else(|| value("alpha, beta", "the start", "its equilibrium is not stable above the margin"))?;
@@ -119,9 +123,9 @@ pub fn follow<'py>(
         first.error,
         first.margin,
     )];
-    rows.extend(path.steps.iter().map(|p| (p.configuration.clone(), p.tip, p.error, p.margin)));
-    if first.unreached.is_some() && first.error > s.reach.path_tolerance {
-        rows.clear();
+    match &path {
+        Some(p) => rows.extend(p.steps.iter().map(|p| (p.configuration.clone(), p.tip, p.error, p.margin))),
+        None => rows.clear(),
     }
     let k = rows.len();
     let d = PyDict::new(py);
@@ -130,10 +134,10 @@ pub fn follow<'py>(
     d.set_item("tip", array(py, rows.iter().flat_map(|r| [r.1.x, r.1.y, r.1.z]).collect(), &[k, 3])?)?;
     d.set_item("error", array(py, rows.iter().map(|r| r.2).collect(), &[k])?)?;
     d.set_item("margin", array(py, rows.iter().map(|r| r.3).collect(), &[k])?)?;
-    let stopped = match (&path.failure, k) {
-        (_, 0) => Some((0, status(&first), first.error, first.margin)),
-        (Some(f), _) => Some((f.step + 1, f.reason.name(), f.closest.error, f.closest.margin)),
-        (None, _) => None,
+    let stopped = match path.as_ref().map(|p| &p.failure) {
+        None => Some((0, status(&first), first.error, first.margin)),
+        Some(Some(f)) => Some((f.step + 1, f.reason.name(), f.closest.error, f.closest.margin)),
+        Some(None) => None,
     };
     match stopped {
         Some((at, why, error, margin)) => {
