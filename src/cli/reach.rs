@@ -8,7 +8,7 @@ use super::Format;
 use crate::recording;
 use crate::recording::reach::{Answer, ReachRun};
 use anyhow::{bail, Context, Result};
-use cannula_core::models::loaded::Loads;
+use cannula_core::models::loaded::{Loads, Sensitivities};
 use cannula_core::reach::{Limits, PathStep, Reach, Reached, Target, Unreached};
 use cannula_core::Configuration;
 use nalgebra::Vector3;
@@ -184,7 +184,11 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
     if a.steps_per_target == Some(0) {
         bail!("--steps-per-target = 0: must be at least 1");
     }
-    let reach = Reach { margin, path_steps: a.steps_per_target, ..Reach::default() }.with_solver(choice.solver);
+    let mut reach = Reach { margin, path_steps: a.steps_per_target, ..Reach::default() }.with_solver(choice.solver);
+    if !loads.is_zero() {
+        // The recording draws the reached tip's compliance under the scene's loads.
+        reach.solver = reach.solver.returning(Sensitivities::Full);
+    }
     let time = |k: usize| times.as_ref().and_then(|t| t.get(k).copied());
     let (answers, failure) = if followed {
         path(l, &reach, (&lim, &loads), &targets, a.format)?

@@ -117,15 +117,14 @@ pub fn step(
     weights(rec, scene, scales, l)?;
     // Compliance: the tip displacements C_p f for |f| ≤ probe, an ellipsoid with the singular
     // values of C_p (times the probe force) along its left singular vectors.
-    let cp = l.equilibrium.sensitivity.position_compliance();
-    let svd = cp.svd(true, false);
-    let probe = *probe.get_or_insert_with(|| scales.probe(svd.singular_values.max()));
-    if let Some(mut u) = svd.u {
+    let svd = l.equilibrium.sensitivity.position_compliance().map(|c| c.svd(true, false));
+    if let Some((mut u, sv)) = svd.and_then(|d| d.u.map(|u| (u, d.singular_values))) {
+        let probe = *probe.get_or_insert_with(|| scales.probe(sv.max()));
         if u.determinant() < 0.0 {
             u.column_mut(2).neg_mut();
         }
         let q = UnitQuaternion::from_matrix(&u);
-        let half = svd.singular_values * probe;
+        let half = sv * probe;
         let c = q.coords;
         rec.log(
             paths::COMPLIANCE,
@@ -142,6 +141,8 @@ pub fn step(
                 )])
                 .with_show_labels(true),
         )?;
+    } else {
+        rec.log(paths::COMPLIANCE, &rerun::Clear::recursive())?;
     }
     match &l.unloaded {
         Some(u) => {

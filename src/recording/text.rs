@@ -114,13 +114,19 @@ pub fn step(rec: &RecordingStream, plan: &Plan, step: &StepResult, summary: &Run
     if let Some(l) = &step.loaded {
         let f = l.loads.tip_force;
         let e = &l.equilibrium;
-        let cp = e.sensitivity.position_compliance().symmetric_eigenvalues().map(|v| v * 1e3);
+        let cp = e.sensitivity.position_compliance().map_or_else(
+            || "not computed".to_string(),
+            |c| {
+                let v = c.symmetric_eigenvalues().map(|v| v * 1e3);
+                format!("{:.2} / {:.2} / {:.2} mm/N", v[0], v[1], v[2])
+            },
+        );
         info.push_str(&format!(
-            "- **loads** (bending + torsion only): tip force ({:.3}, {:.3}, {:.3}) N, tip moment ({:.4}, {:.4}, {:.4}) N·m; plate reaction ({:.3}, {:.3}, {:.3}) N; tip compliance eigenvalues {:.2} / {:.2} / {:.2} mm/N; unloaded tip moved {}\n",
+            "- **loads** (bending + torsion only): tip force ({:.3}, {:.3}, {:.3}) N, tip moment ({:.4}, {:.4}, {:.4}) N·m; plate reaction ({:.3}, {:.3}, {:.3}) N; tip compliance eigenvalues {}; unloaded tip moved {}\n",
             f.x, f.y, f.z,
             l.loads.tip_moment.x, l.loads.tip_moment.y, l.loads.tip_moment.z,
             e.base_force.x, e.base_force.y, e.base_force.z,
-            cp[0], cp[1], cp[2],
+            cp,
             l.unloaded.as_ref().map(|u| format!("{:.2} mm", to_mm((e.equilibrium.shape.tip_position() - u.shape.tip_position()).norm()))).unwrap_or_else(|| "(no unloaded solution)".into())
         ));
     }

@@ -239,6 +239,6 @@ fn loaded_json(l: &crate::scene::loaded::LoadedStep) -> LoadedJson {
         unloaded_tip_m: l.unloaded.as_ref().map(|u| v(&u.shape.tip_position())),
         tip_jacobian_alpha: rows(&|r, c| s.alpha[(r, c)], s.alpha.ncols()),
         tip_jacobian_beta: rows(&|r, c| s.beta[(r, c)], s.beta.ncols()),
-        compliance: rows(&|r, c| s.compliance[(r, c)], 6),
+        compliance: s.compliance.map(|c| rows(&|r, k| c[(r, k)], 6)),
     }
 }

@@ -106,8 +106,10 @@ pub struct LoadedJson {
     pub tip_jacobian_alpha: Vec<Vec<f64>>,
     /// ∂pose/∂β: 6 rows, one column per tube [m/m, rad/m].
     pub tip_jacobian_beta: Vec<Vec<f64>>,
-    /// ∂pose/∂(F, M): 6 rows; columns F_x, F_y, F_z [per N], M_x, M_y, M_z [per N·m].
-    pub compliance: Vec<Vec<f64>>,
+    /// ∂pose/∂(F, M): 6 rows; columns F_x, F_y, F_z [per N], M_x, M_y, M_z [per N·m] (where
+    /// the solve computed it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub compliance: Option<Vec<Vec<f64>>>,
 }
 
 /// One model at one configuration.

@@ -14,7 +14,7 @@ use nalgebra::Vector3;
 use std::hint::black_box;
 
 fn solver(integrator: Integrator, h: f64) -> LoadedSolver {
-    LoadedSolver { shooting: ShootingSolver { max_step: h, integrator, ..Default::default() } }
+    LoadedSolver::of(ShootingSolver { max_step: h, integrator, ..Default::default() })
 }
 
 fn loads(robot: &Robot) -> Loads {

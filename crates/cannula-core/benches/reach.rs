@@ -7,7 +7,7 @@
 
 use cannula_core::catalogue::three_tube;
 use cannula_core::models::bending_torsion::{rigid_guess, ShootingSolver};
-use cannula_core::models::loaded::{LoadedSolver, LoadedStart, Loads};
+use cannula_core::models::loaded::{LoadedStart, Loads};
 use cannula_core::reach::{Limits, Reach, Target};
 use cannula_core::{Configuration, Problem};
 use std::time::Instant;
@@ -63,7 +63,7 @@ fn main() {
         let e = &r.equilibrium;
         let guess = e.sensitivity.predict(&e.start, (&r.configuration, &none), (&next, &none));
         let prob = Problem::new(&robot, &next).unwrap();
-        let solver = LoadedSolver { shooting: reach.solver.shooting };
+        let solver = reach.solver;
         let reps = 50;
         let t = Instant::now();
         for _ in 0..reps {

@@ -422,7 +422,7 @@ pub fn solvers() -> Vec<Solver> {
             applies: any,
             solve: |r, c, h| {
                 let sweeper = LoadedSweeper {
-                    solver: LoadedSolver { shooting: ShootingSolver { max_step: h, ..Default::default() } },
+                    solver: LoadedSolver::of(ShootingSolver { max_step: h, ..Default::default() }),
                     search: SearchRange { per_turn: 24, ..Default::default() },
                     ..LoadedSweeper::default()
                 };

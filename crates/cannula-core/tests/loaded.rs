@@ -7,7 +7,9 @@
 
 use cannula_core::catalogue::{cross_check, nitinol, paper, real_tubes, three_tube};
 use cannula_core::models::bending_torsion::{SearchRange, ShootingSolver};
-use cannula_core::models::loaded::{LoadedEquilibrium, LoadedInput, LoadedSolver, LoadedStart, LoadedSweeper, Loads};
+use cannula_core::models::loaded::{
+    LoadedEquilibrium, LoadedInput, LoadedSolver, LoadedStart, LoadedSweeper, Loads, Sensitivities,
+};
 use cannula_core::section::Section;
 use cannula_core::sweep::{Continuation, Input};
 use cannula_core::Problem;
@@ -18,7 +20,7 @@ use std::f64::consts::PI;
 const STEP: f64 = 2.5e-4;
 
 fn solver() -> LoadedSolver {
-    LoadedSolver { shooting: ShootingSolver { max_step: STEP, ..Default::default() } }
+    LoadedSolver::of(ShootingSolver { max_step: STEP, ..Default::default() })
 }
 
 /// The stable unloaded equilibrium nearest the rigid guess, then continued in the load.
@@ -256,18 +258,29 @@ fn sensitivities_match_central_differences(robot: &Robot, cfg: &Configuration) {
             }
             (cfg.clone(), l)
         });
-        assert_column(&format!("compliance column {j}"), s.compliance.column(j).as_slice(), &fd, 1e-5);
+        let c = s.compliance.expect("the default solver computes the compliance");
+        assert_column(&format!("compliance column {j}"), c.column(j).as_slice(), &fd, 1e-5);
     }
+    // The Jacobian alone (6 fewer tangent columns): the same equilibrium and the same Jacobian,
+    // no compliance, and a predictor that still moves the unknowns along α and β.
+    let prob = Problem::new(&robot, &cfg).unwrap();
+    let kinematic = solver().returning(Sensitivities::Kinematic).solve(&prob, &loads, &eq.start).unwrap();
+    let full = solver().solve(&prob, &loads, &eq.start).unwrap();
+    let (k, f) = (&kinematic.sensitivity, &full.sensitivity);
+    assert!(k.compliance.is_none() && k.unknowns.ncols() == 6 && f.unknowns.ncols() == 12);
+    assert_eq!((&k.alpha, &k.beta), (&f.alpha, &f.beta), "the Jacobian without the compliance columns");
+    assert_eq!(k.unknowns, f.unknowns.columns(0, 6), "the predictor along α and β");
+    assert_eq!(kinematic.equilibrium, full.equilibrium, "the equilibrium (shape, stability, convergence)");
 }
 
 #[test]
 fn compliance_is_symmetric_without_load_and_predicts_small_loads() {
     let (robot, cfg) = three_tube();
     let eq = loaded(&robot, &cfg, &Loads::none(3));
-    let c = eq.sensitivity.compliance;
+    let c = eq.sensitivity.compliance.expect("the default solver computes the compliance");
     let asym = (c - c.transpose()).abs().max();
     assert!(asym < 1e-8 * c.abs().max(), "reciprocity: |C − Cᵀ| = {asym}, |C| = {}", c.abs().max());
-    let cp = eq.sensitivity.position_compliance();
+    let cp = eq.sensitivity.position_compliance().unwrap();
     assert!(cp.symmetric_eigenvalues().min() > 0.0, "position compliance must be positive definite");
     // Linear response: the tip moves by C δF, with an error quadratic in δF.
     let dir = Vector3::new(0.3, -0.5, 0.2);
@@ -488,7 +501,7 @@ fn loaded_model_uses_the_solvers_integrator() {
     let (robot, cfg) = three_tube();
     let loads = mixed_loads(&robot, 1.0);
     let tip = |integrator: Integrator, max_step: f64| {
-        let s = LoadedSolver { shooting: ShootingSolver { max_step, integrator, ..ShootingSolver::default() } };
+        let s = LoadedSolver::of(ShootingSolver { max_step, integrator, ..ShootingSolver::default() });
         let prob = Problem::new(&robot, &cfg).unwrap();
         let free = s.shooting.solve_from(&prob, &cfg.alpha);
         let e = s.solve_ramped(&prob, &loads, (&Loads::none(3), &LoadedStart::from_equilibrium(&free))).unwrap();

@@ -244,7 +244,7 @@ fn a_stepped_straight_tube_has_the_compliance_of_beam_theory() {
     let cfg = Configuration { alpha: vec![0.3], beta: vec![-0.02] };
     let opts = SolveOptions::default();
     let sol = solve(&robot, &cfg, ModelKind::BendingTorsion, Some(&Loads::none(1)), &opts, None).unwrap();
-    let c = &sol.loaded[sol.selected].sensitivity.compliance;
+    let c = sol.loaded[sol.selected].sensitivity.compliance.expect("the default solver computes the compliance");
     let l = 0.13;
     // Piecewise-constant integrals, exact.
     let pieces = |f: &dyn Fn(f64, f64) -> f64, from_s: f64| -> f64 {

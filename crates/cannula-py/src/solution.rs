@@ -133,7 +133,8 @@ pub fn equilibrium(
         jacobian_alpha: sens.map(|s| matrix(py, &s.alpha).map(Bound::unbind)).transpose()?,
         jacobian_beta: sens.map(|s| matrix(py, &s.beta).map(Bound::unbind)).transpose()?,
         compliance: sens
-            .map(|s| matrix(py, &nalgebra::DMatrix::from_fn(6, 6, |i, j| s.compliance[(i, j)])).map(Bound::unbind))
+            .and_then(|s| s.compliance)
+            .map(|c| matrix(py, &nalgebra::DMatrix::from_fn(6, 6, |i, j| c[(i, j)])).map(Bound::unbind))
             .transpose()?,
         base_force: loaded.map(|l| v3(l.base_force)).transpose()?,
         base_moment: loaded.map(|l| v3(l.base_moment)).transpose()?,

@@ -116,7 +116,7 @@ impl ModelSolution {
 /// let (a, b) = (free.selected().shape.tip_position(), loaded.selected().shape.tip_position());
 /// assert!(b.y > a.y && loaded.selected().stability.stable);
 /// // The loaded equilibrium's 6 × 6 compliance ∂(tip pose)/∂(F, M).
-/// assert_eq!(loaded.loaded[loaded.selected].sensitivity.compliance.nrows(), 6);
+/// assert!(loaded.loaded[loaded.selected].sensitivity.compliance.is_some());
 /// # Ok::<(), cannula_core::Error>(())
 /// ```
 pub fn solve(

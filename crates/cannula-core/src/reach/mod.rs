@@ -20,7 +20,7 @@ pub use path::{Path, PathFailure, PathStep};
 
 use crate::error::{Error, Field, Result};
 use crate::models::bending_torsion::ShootingSolver;
-use crate::models::loaded::{LoadedEquilibrium, LoadedSolver, Loads};
+use crate::models::loaded::{LoadedEquilibrium, LoadedSolver, Loads, Sensitivities};
 use crate::robot::{Configuration, Robot};
 use nalgebra::Vector3;
 
@@ -70,7 +70,9 @@ const TARGET_AXES: [&str; 3] = ["target.x", "target.y", "target.z"];
 /// The inverse-kinematics solver.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Reach {
-    /// The loaded model's solver (step, integrator, tolerance).
+    /// The loaded model's solver (step, integrator, tolerance; by default its equilibria carry
+    /// the tip Jacobian alone, [`Sensitivities::Kinematic`]: reaching never reads the
+    /// compliance).
     pub solver: LoadedSolver,
     /// Smallest accepted stability margin (≥ 0; 0: any stable equilibrium).
     pub margin: f64,
@@ -99,7 +101,7 @@ pub struct Reach {
 impl Default for Reach {
     fn default() -> Self {
         Reach {
-            solver: LoadedSolver::default(),
+            solver: LoadedSolver::default().returning(Sensitivities::Kinematic),
             margin: 0.05,
             tolerance: 1e-10,
             path_tolerance: 1e-6,
@@ -163,7 +165,7 @@ pub struct Reached {
 impl Reach {
     /// This solver with the step, integrator and tolerance of `shooting`.
     pub fn with_solver(self, shooting: ShootingSolver) -> Reach {
-        Reach { solver: LoadedSolver { shooting }, ..self }
+        Reach { solver: LoadedSolver { shooting, ..self.solver }, ..self }
     }
 
     /// Checks the settings.

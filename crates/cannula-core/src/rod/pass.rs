@@ -25,8 +25,11 @@ pub(crate) trait Computes {
     const STABILITY: bool;
     /// Every node of the shape.
     const RECORD: bool;
-    /// The β columns (with loads after the tip force and tip moment columns).
+    /// The β columns (after Newton's).
     const SENSITIVITY: bool;
+    /// With loads and sensitivities: the tip force and tip moment columns after the β ones
+    /// (the compliance).
+    const COMPLIANCE: bool;
 }
 
 /// The [`Computes`] of given flags.
@@ -36,16 +39,18 @@ pub(crate) struct Options<
     const STABILITY: bool,
     const RECORD: bool,
     const SENSITIVITY: bool,
+    const COMPLIANCE: bool,
 >;
 
-impl<const L: bool, const F: bool, const ST: bool, const R: bool, const SE: bool> Computes
-    for Options<L, F, ST, R, SE>
+impl<const L: bool, const F: bool, const ST: bool, const R: bool, const SE: bool, const CO: bool> Computes
+    for Options<L, F, ST, R, SE, CO>
 {
     const LOADED: bool = L;
     const FRAME: bool = F || L;
     const STABILITY: bool = ST;
     const RECORD: bool = R;
     const SENSITIVITY: bool = SE;
+    const COMPLIANCE: bool = L && SE && CO;
 }
 
 /// The conditions at the distal tip.
@@ -59,12 +64,23 @@ pub(crate) struct TipConditions<'a> {
 }
 
 /// The columns: with loads 3 rotations of the tip frame, then the n tip angles (Newton's
-/// directions); with sensitivities then the tip force and tip moment (3 + 3, with loads) and
-/// the n β. Returns (first tip-angle column, first β column, columns carried).
-const fn column_plan(n: usize, loaded: bool, sensitivity: bool) -> (usize, usize, usize) {
+/// directions); with sensitivities then the n β, and with the compliance the tip force and tip
+/// moment (3 + 3, with loads). Each plan's columns are a prefix of the next one's. Returns (first
+/// tip-angle column, first β column, columns carried).
+const fn column_plan(n: usize, loaded: bool, sensitivity: bool, compliance: bool) -> (usize, usize, usize) {
     let rot = if loaded { 3 } else { 0 };
-    let first_beta = rot + n + if loaded { 6 } else { 0 };
-    (rot, first_beta, if sensitivity { first_beta + n } else { rot + n })
+    let first_beta = rot + n;
+    let cols = match (sensitivity, compliance && loaded) {
+        (false, _) => first_beta,
+        (true, false) => first_beta + n,
+        (true, true) => first_beta + n + 6,
+    };
+    (rot, first_beta, cols)
+}
+
+/// The column plan of `C`.
+const fn plan_of<C: Computes>(n: usize) -> (usize, usize, usize) {
+    column_plan(n, C::LOADED, C::SENSITIVITY, C::COMPLIANCE)
 }
 
 /// The nodes recorded tip → base, in one flat buffer: per node its arc length, the segment
@@ -124,7 +140,7 @@ struct Stretch<'a, const N: usize, C> {
 impl<const N: usize, const D: usize, C: Computes> System<D> for Stretch<'_, N, C> {
     #[inline(always)]
     fn rhs(&mut self, s: f64, y: &[f64; D], dy: &mut [f64; D]) {
-        let (_, first_beta, cols) = column_plan(N, C::LOADED, C::SENSITIVITY);
+        let (_, first_beta, cols) = plan_of::<C>(N);
         let at = Slots::new(N, C::LOADED, cols);
         let slide = C::SENSITIVITY && self.varying;
         let piece = &self.piece;
@@ -133,13 +149,13 @@ impl<const N: usize, const D: usize, C: Computes> System<D> for Stretch<'_, N, C
         let shared = piece.shared(&l);
         for k in 0..cols {
             let j = k.wrapping_sub(first_beta);
-            let slides = slide && k >= first_beta && piece.section.varying[j].is_some();
+            let slides = slide && j < N && piece.section.varying[j].is_some();
             piece.tangent_rates::<N>((&l, &shared), y, dy, (at, at.col(k), C::LOADED), slides.then_some((&shift, j)));
         }
     }
 
     fn node(&mut self, j: usize, s: f64, y: &[f64; D]) {
-        let (_, _, cols) = column_plan(N, C::LOADED, C::SENSITIVITY);
+        let (_, _, cols) = plan_of::<C>(N);
         let at = Slots::new(N, C::LOADED, cols);
         if C::STABILITY {
             *self.min_det = self.min_det.min(conjugate_det::<N>(y, at, None));
@@ -206,9 +222,9 @@ fn tip_torsional_stiffness(prob: &Problem) -> Vec<f64> {
 
 /// The loads' part of the tip conditions: n(ℓ) = F, m(ℓ) = M, GJ_i q_i = the share of M's
 /// axial part for the tubes ending at the distal tip; the columns of the tip frame's rotations
-/// and, with sensitivities, of F and M.
+/// and, with the compliance, of F and M.
 fn load_the_tip<const N: usize>(prob: &Problem, y: &mut [f64], at: Slots, frame: &Matrix3<f64>, loads: &Loads) {
-    let (_, first_beta, _) = column_plan(N, true, true);
+    let (_, first_beta, full) = column_plan(N, true, true, true);
     y[at.nf()..at.nf() + 3].copy_from_slice(loads.tip_force.as_slice());
     y[at.m()..at.m() + 3].copy_from_slice(loads.tip_moment.as_slice());
     // q_i per unit axial tip moment: share_i / GJ_i (0 for the tubes not at the distal tip).
@@ -229,8 +245,8 @@ fn load_the_tip<const N: usize>(prob: &Problem, y: &mut [f64], at: Slots, frame:
             y[o + N + i] = daxial * per_moment[i];
         }
     }
-    if at.cols > first_beta {
-        let (f, m) = (first_beta - 6, first_beta - 3);
+    if at.cols == full {
+        let (f, m) = (first_beta + N, first_beta + N + 3);
         for j in 0..3 {
             y[at.col(f + j) + within::nf(N) + j] = 1.0;
             y[at.col(m + j) + within::m(N) + j] = 1.0;
@@ -262,7 +278,7 @@ pub(crate) fn integrate<const N: usize, const D: usize, const S: usize, T: Table
     max_step: f64,
     tip: &TipConditions,
 ) -> End<D> {
-    let (first_tip, first_beta, cols) = column_plan(N, C::LOADED, C::SENSITIVITY);
+    let (first_tip, first_beta, cols) = plan_of::<C>(N);
     let at = Slots::new(N, C::LOADED, cols);
     let mut y = [0.0; D];
     y[..N].copy_from_slice(&tip.angles[..N]);

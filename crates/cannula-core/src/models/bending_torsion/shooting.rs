@@ -139,10 +139,10 @@ impl ShootingSolver {
 
     fn shoot_with<const S: usize, T: Tableau<S>>(&self, prob: &Problem, tips: &[f64], pass: Pass) -> Shot {
         crate::with_tube_count!(prob.robot.len(), N => match pass {
-            Pass::Newton => self.shot::<N, { state_len(N, false) }, S, T, Options<false, false, false, false, false>>(prob, tips),
-            Pass::Tip => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, false, false>>(prob, tips),
-            Pass::TipLinearised => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, false, true>>(prob, tips),
-            Pass::Shape => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, true, true>>(prob, tips),
+            Pass::Newton => self.shot::<N, { state_len(N, false) }, S, T, Options<false, false, false, false, false, false>>(prob, tips),
+            Pass::Tip => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, false, false, false>>(prob, tips),
+            Pass::TipLinearised => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, false, true, false>>(prob, tips),
+            Pass::Shape => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, true, true, false>>(prob, tips),
         })
     }
 

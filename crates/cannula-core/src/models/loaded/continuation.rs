@@ -105,7 +105,7 @@ impl LoadedSweeper {
 
     /// This sweeper with the step, integrator, tolerance and iteration limit of `shooting`.
     pub fn with_solver(self, shooting: crate::models::bending_torsion::ShootingSolver) -> LoadedSweeper {
-        LoadedSweeper { solver: LoadedSolver { shooting }, ..self }
+        LoadedSweeper { solver: LoadedSolver { shooting, ..self.solver }, ..self }
     }
 
     /// Every equilibrium found under `loads` at `cfg`, sorted by potential energy: each
@@ -167,6 +167,7 @@ impl LoadedSweeper {
                 max_step: self.solver.shooting.max_step.max(NEAR_SEARCH_STEP),
                 ..self.solver.shooting
             },
+            ..self.solver
         };
         let start = |code: usize| {
             let mut x = near.clone();

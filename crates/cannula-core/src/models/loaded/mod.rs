@@ -8,7 +8,8 @@
 //! - [`LoadedSolver`]: one integration tip → plate with the variational equations, Newton on the
 //!   tip frame and tip angles, stability (no conjugate point: det D(s) > 0 from the tip to the
 //!   actuators), a continuation in the load;
-//! - [`TipSensitivity`]: the tip Jacobian ∂pose/∂(α, β) and the compliance ∂pose/∂(F, M);
+//! - [`TipSensitivity`]: the tip Jacobian ∂pose/∂(α, β) and the compliance ∂pose/∂(F, M)
+//!   ([`Sensitivities`]: both, or the Jacobian alone);
 //! - [`LoadedSweeper`]: sweeps of an actuator input or of the load scale with folds and snaps.
 //!
 //! The two-tube closed form (`bending_torsion::closed_form`) is the unloaded model's only.
@@ -21,5 +22,5 @@ mod solver;
 
 pub use continuation::{LoadedInput, LoadedSweeper};
 pub use loads::{Loads, NITINOL_DENSITY, STANDARD_GRAVITY};
-pub use sensitivity::TipSensitivity;
+pub use sensitivity::{Sensitivities, TipSensitivity};
 pub use solver::{LoadedEquilibrium, LoadedSolver, LoadedStart};

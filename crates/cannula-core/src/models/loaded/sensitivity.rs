@@ -12,6 +12,18 @@ use super::solver::LoadedStart;
 use crate::robot::Configuration;
 use nalgebra::{DMatrix, DVector, Matrix6};
 
+/// What the sensitivities of a loaded solve carry: each is a set of tangent columns every pass of
+/// the equilibrium integrates beside the state, so a solve pays for what it returns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Sensitivities {
+    /// The tip Jacobian ∂pose/∂(α, β) and the compliance ∂pose/∂(F, M) (9 + 2n columns).
+    #[default]
+    Full,
+    /// The tip Jacobian ∂pose/∂(α, β) only (3 + 2n columns): what a resolved-rate step or a list
+    /// at fixed loads reads. No compliance; the predictor ignores a change of the tip load.
+    Kinematic,
+}
+
 /// Derivatives of the tip pose at one loaded equilibrium. Rows of the pose: tip position x, y, z
 /// \[m\], then the small rotation about x, y, z \[rad\] (world frame) of the distal tube's material
 /// frame (the Bishop frame turned by the tube's tip angle; with several tubes ending at the
@@ -25,45 +37,47 @@ pub struct TipSensitivity {
     pub beta: DMatrix<f64>,
     /// Compliance ∂pose/∂(F, M): columns F_x, F_y, F_z [per N], M_x, M_y, M_z [per N·m], world
     /// frame, at the distal tip. Symmetric at zero load; dead loads make it unsymmetric under
-    /// load (the load stiffness of a follower-free moment is not symmetric).
-    pub compliance: Matrix6<f64>,
-    /// ∂(w, ψ_tip)/∂(α, β, F, M), (3 + n) × (2n + 6): the predictor of warm starts.
+    /// load (the load stiffness of a follower-free moment is not symmetric). `None` where the
+    /// solve was asked for [`Sensitivities::Kinematic`].
+    pub compliance: Option<Matrix6<f64>>,
+    /// ∂(w, ψ_tip)/∂(α, β, F, M), (3 + n) × (2n + 6), or ∂(w, ψ_tip)/∂(α, β), (3 + n) × 2n
+    /// without the compliance: the predictor of warm starts.
     pub unknowns: DMatrix<f64>,
 }
 
 impl TipSensitivity {
     /// From a pass with sensitivity tangents at a converged solution.
     pub(super) fn new(shot: &LoadedShot, n: usize) -> TipSensitivity {
-        let (Some(dres), Some(pose)) = (&shot.residual_loads, &shot.pose_tangents) else {
+        let (Some(dres), Some(pose)) = (&shot.residual_inputs, &shot.pose_tangents) else {
             unreachable!("the equilibrium pass carries the sensitivity tangents")
         };
         let k = 3 + n;
-        // ∂r/∂q in the column order α, β, F, M.
-        let mut dr = DMatrix::zeros(k, 2 * n + 6);
+        // The inputs after α: β (n), then F and M (6) where the pass carries them.
+        let rest = dres.ncols();
+        // ∂r/∂q in the column order α, β, F, M (∂r/∂α = −I on the α rows).
+        let mut dr = DMatrix::zeros(k, n + rest);
         for i in 0..n {
             dr[(3 + i, i)] = -1.0;
         }
-        dr.view_mut((0, n), (k, n)).copy_from(&dres.view((0, 6), (k, n)));
-        dr.view_mut((0, 2 * n), (k, 6)).copy_from(&dres.view((0, 0), (k, 6)));
-        let mut dpose = DMatrix::zeros(6, 2 * n + 6);
-        dpose.view_mut((0, n), (6, n)).copy_from(&pose.view((0, k + 6), (6, n)));
-        dpose.view_mut((0, 2 * n), (6, 6)).copy_from(&pose.view((0, k), (6, 6)));
+        dr.view_mut((0, n), (k, rest)).copy_from(dres);
+        let mut dpose = DMatrix::zeros(6, n + rest);
+        dpose.view_mut((0, n), (6, rest)).copy_from(&pose.view((0, k), (6, rest)));
         let unknowns = match shot.jacobian.clone().try_inverse() {
             Some(inv) => -inv * dr,
-            None => DMatrix::from_element(k, 2 * n + 6, f64::NAN),
+            None => DMatrix::from_element(k, n + rest, f64::NAN),
         };
         let total = dpose + pose.view((0, 0), (6, k)) * &unknowns;
         TipSensitivity {
             alpha: total.columns(0, n).into_owned(),
             beta: total.columns(n, n).into_owned(),
-            compliance: Matrix6::from_fn(|i, j| total[(i, 2 * n + j)]),
+            compliance: (rest == n + 6).then(|| Matrix6::from_fn(|i, j| total[(i, 2 * n + j)])),
             unknowns,
         }
     }
 
     /// First-order prediction of the unknowns at another configuration and tip load (the
-    /// distributed loads enter at zero order); the start itself where the sensitivity is not
-    /// finite (at a fold).
+    /// distributed loads enter at zero order, and the tip load too without the compliance); the
+    /// start itself where the sensitivity is not finite (at a fold).
     pub fn predict(
         &self,
         start: &LoadedStart,
@@ -71,14 +85,16 @@ impl TipSensitivity {
         (to_cfg, to_loads): (&Configuration, &Loads),
     ) -> LoadedStart {
         let n = from_cfg.alpha.len();
-        let mut dq = DVector::zeros(2 * n + 6);
+        let mut dq = DVector::zeros(self.unknowns.ncols());
         for i in 0..n {
             dq[i] = to_cfg.alpha[i] - from_cfg.alpha[i];
             dq[n + i] = to_cfg.beta[i] - from_cfg.beta[i];
         }
-        for j in 0..3 {
-            dq[2 * n + j] = to_loads.tip_force[j] - from_loads.tip_force[j];
-            dq[2 * n + 3 + j] = to_loads.tip_moment[j] - from_loads.tip_moment[j];
+        if dq.len() == 2 * n + 6 {
+            for j in 0..3 {
+                dq[2 * n + j] = to_loads.tip_force[j] - from_loads.tip_force[j];
+                dq[2 * n + 3 + j] = to_loads.tip_moment[j] - from_loads.tip_moment[j];
+            }
         }
         let dx = &self.unknowns * dq;
         if dx.iter().all(|v| v.is_finite()) {
@@ -95,8 +111,8 @@ impl TipSensitivity {
         self.predict(start, (&cfg, from), (&cfg, to))
     }
 
-    /// The 3 × 3 position block of the compliance [m/N].
-    pub fn position_compliance(&self) -> nalgebra::Matrix3<f64> {
-        self.compliance.fixed_view::<3, 3>(0, 0).into_owned()
+    /// The 3 × 3 position block of the compliance [m/N] (where the solve computed it).
+    pub fn position_compliance(&self) -> Option<nalgebra::Matrix3<f64>> {
+        self.compliance.map(|c| c.fixed_view::<3, 3>(0, 0).into_owned())
     }
 }

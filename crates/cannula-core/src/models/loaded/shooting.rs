@@ -9,11 +9,12 @@
 //! m(ℓ) = M, q_i(tip_i) = 0 at free tips (GJ_i q_i = share of M's axial part at the distal tip).
 //! Unknowns: the tip frame R(ℓ) (perturbed as R(ℓ) exp(ŵ), w ∈ ℝ³) and the tip angles
 //! ψ_i(tip_i). Residuals at the plate: R(0) = I (as vee(skew R(0))) and α_i = ψ_i(0) + λ_i q_i(0).
-//! The tangent columns: the Newton directions (w, ψ_tip), and for sensitivities the tip force F,
-//! the tip moment M and each β_j. With the shape, the pass also records the nodes and the
+//! The tangent columns: the Newton directions (w, ψ_tip), and for sensitivities each β_j, then
+//! (for the compliance) the tip force F and the tip moment M. With the shape, the pass also records the nodes and the
 //! conjugate-point test det D(s), D = ∂(rotation of B(s), ψ(s))/∂(w, ψ_tip), D(ℓ) = I.
 
 use super::loads::Loads;
+use super::sensitivity::Sensitivities;
 use crate::math::runge_kutta::{Butcher6, Classical4, Tableau};
 use crate::models::bending_torsion::Problem;
 use crate::models::bending_torsion::{Integrator, ShootingSolver};
@@ -21,13 +22,14 @@ use crate::rod::{self, distal_shares, state_len, Computes, End, Options, Section
 use crate::shape::Shape;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
-/// Which tangent columns a pass carries.
+/// What a pass computes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Tangents {
-    /// The Newton directions (w, ψ_tip): 3 + n.
+pub enum Pass {
+    /// The Newton directions (w, ψ_tip): 3 + n columns, no shape.
     Newton,
-    /// Newton directions, then F (3), M (3), β (n): 9 + 2n.
-    Sensitivity,
+    /// The equilibrium's pass: shape, conjugate-point test and the Newton columns, then the β
+    /// columns (3 + 2n) and with [`Sensitivities::Full`] those of F and M (9 + 2n).
+    Equilibrium(Sensitivities),
 }
 
 /// What one pass returns.
@@ -37,10 +39,12 @@ pub struct LoadedShot {
     pub residual: Vec<f64>,
     /// ∂residual/∂(w, ψ_tip), (3 + n)².
     pub jacobian: DMatrix<f64>,
-    /// With [`Tangents::Sensitivity`]: ∂residual/∂(F, M, β), (3 + n) × (6 + n).
-    pub residual_loads: Option<DMatrix<f64>>,
-    /// With [`Tangents::Sensitivity`]: ∂(tip position \[m\], tip rotation \[rad\])/∂(w, ψ_tip, F,
-    /// M, β) in the plate frame, 6 × (9 + 2n) (rotation as a world-frame small angle).
+    /// With [`Pass::Equilibrium`]: ∂residual/∂(β, F, M), (3 + n) × n, or (3 + n) × (n + 6) with
+    /// the compliance.
+    pub residual_inputs: Option<DMatrix<f64>>,
+    /// With [`Pass::Equilibrium`]: ∂(tip position \[m\], tip rotation \[rad\])/∂(w, ψ_tip, β, F,
+    /// M) in the plate frame, 6 × (3 + 2n) or 6 × (9 + 2n) with the compliance (rotation as a
+    /// world-frame small angle).
     pub pose_tangents: Option<DMatrix<f64>>,
     /// Tip frame relative to the plate frame.
     pub tip_frame: Matrix3<f64>,
@@ -65,13 +69,12 @@ pub(super) fn shoot(
     loads: &Loads,
     solver: &ShootingSolver,
     (tip_frame, tips): (&Matrix3<f64>, &[f64]),
-    tangents: Tangents,
-    with_shape: bool,
+    pass: Pass,
 ) -> LoadedShot {
     let conditions = TipConditions { frame: *tip_frame, angles: tips, loads: Some((loads, secs)) };
     match solver.integrator {
-        Integrator::Rk4 => shoot_with::<4, Classical4>(prob, solver.max_step, &conditions, tangents, with_shape),
-        Integrator::Rk6 => shoot_with::<7, Butcher6>(prob, solver.max_step, &conditions, tangents, with_shape),
+        Integrator::Rk4 => shoot_with::<4, Classical4>(prob, solver.max_step, &conditions, pass),
+        Integrator::Rk6 => shoot_with::<7, Butcher6>(prob, solver.max_step, &conditions, pass),
     }
 }
 
@@ -79,15 +82,13 @@ fn shoot_with<const S: usize, T: Tableau<S>>(
     prob: &Problem,
     max_step: f64,
     conditions: &TipConditions,
-    tangents: Tangents,
-    with_shape: bool,
+    pass: Pass,
 ) -> LoadedShot {
-    use Tangents::{Newton, Sensitivity};
-    crate::with_tube_count!(prob.robot.len(), N => match (tangents, with_shape) {
-        (Newton, false) => shot::<N, { state_len(N, true) }, S, T, Options<true, true, false, false, false>>(prob, max_step, conditions),
-        (Newton, true) => shot::<N, { state_len(N, true) }, S, T, Options<true, true, true, true, false>>(prob, max_step, conditions),
-        (Sensitivity, false) => shot::<N, { state_len(N, true) }, S, T, Options<true, true, false, false, true>>(prob, max_step, conditions),
-        (Sensitivity, true) => shot::<N, { state_len(N, true) }, S, T, Options<true, true, true, true, true>>(prob, max_step, conditions),
+    use Sensitivities::{Full, Kinematic};
+    crate::with_tube_count!(prob.robot.len(), N => match pass {
+        Pass::Newton => shot::<N, { state_len(N, true) }, S, T, Options<true, true, false, false, false, false>>(prob, max_step, conditions),
+        Pass::Equilibrium(Kinematic) => shot::<N, { state_len(N, true) }, S, T, Options<true, true, true, true, true, false>>(prob, max_step, conditions),
+        Pass::Equilibrium(Full) => shot::<N, { state_len(N, true) }, S, T, Options<true, true, true, true, true, true>>(prob, max_step, conditions),
     })
 }
 
@@ -123,11 +124,11 @@ fn finish<const D: usize>(
     let jacobian = DMatrix::from_fn(newton, newton, |i, k| cols_res[k][i]);
     let tip_rel = r0.transpose() * tip_frame;
     let dpsi0 = end.dpsi0();
-    let (residual_loads, pose_tangents) = if cols > newton {
-        let mut dres = DMatrix::from_fn(newton, 6 + n, |i, k| cols_res[newton + k][i]);
+    let (residual_inputs, pose_tangents) = if cols > newton {
+        let mut dres = DMatrix::from_fn(newton, cols - newton, |i, k| cols_res[newton + k][i]);
         for j in 0..n {
             // α̂_j = ψ_j(0) + λ_j q_j(0): the explicit part of ∂/∂β_j (dλ_j/dβ_j = 1).
-            dres[(3 + j, 6 + j)] += dpsi0[j];
+            dres[(3 + j, j)] += dpsi0[j];
         }
         let distal_share = distal_shares(prob);
         let pose = DMatrix::from_fn(6, cols, |row, k| {
@@ -152,7 +153,7 @@ fn finish<const D: usize>(
     LoadedShot {
         residual,
         jacobian,
-        residual_loads,
+        residual_inputs,
         pose_tangents,
         tip_frame: tip_rel,
         energy: end.energy(prob),

@@ -2,8 +2,8 @@
 //! stability, and a continuation in the load when a direct start does not converge.
 
 use super::loads::Loads;
-use super::sensitivity::TipSensitivity;
-use super::shooting::{shoot, LoadedShot, Tangents};
+use super::sensitivity::{Sensitivities, TipSensitivity};
+use super::shooting::{shoot, LoadedShot, Pass};
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::error::Result;
 use crate::math::newton::{Damped, Evaluated};
@@ -62,7 +62,8 @@ pub struct LoadedEquilibrium {
 }
 
 /// The loaded model's solver: the step, integrator (RK6 or RK4), tolerance and iteration limit
-/// of a [`ShootingSolver`] (residuals in rad: rotation at the plate and actuator angles).
+/// of a [`ShootingSolver`] (residuals in rad: rotation at the plate and actuator angles), and
+/// what its equilibria's sensitivities carry.
 ///
 /// ```
 /// use cannula_core::models::loaded::LoadedStart;
@@ -78,7 +79,7 @@ pub struct LoadedEquilibrium {
 /// assert!(e.equilibrium.convergence.converged && e.equilibrium.stability.stable);
 /// assert!(e.equilibrium.shape.tip_position().x > free.shape.tip_position().x);
 /// // ∂(tip position)/∂F [m/N] is symmetric positive definite at a stable equilibrium.
-/// let c = e.sensitivity.position_compliance();
+/// let c = e.sensitivity.position_compliance().expect("asked for by default");
 /// assert!((c - c.transpose()).amax() < 1e-6 * c.amax() && c[(0, 0)] > 0.0);
 /// # Ok::<(), cannula_core::Error>(())
 /// ```
@@ -86,20 +87,24 @@ pub struct LoadedEquilibrium {
 pub struct LoadedSolver {
     /// Step, tolerance and iteration limit.
     pub shooting: ShootingSolver,
+    /// The tip Jacobian and the compliance (default), or the Jacobian alone.
+    pub sensitivities: Sensitivities,
 }
 
 impl LoadedSolver {
     /// One pass at `start`.
-    fn shot(
-        &self,
-        prob: &Problem,
-        secs: &[SectionLoad],
-        loads: &Loads,
-        x: &LoadedStart,
-        tangents: Tangents,
-        shape: bool,
-    ) -> LoadedShot {
-        shoot(prob, secs, loads, &self.shooting, (&x.tip_frame, &x.tip_angles), tangents, shape)
+    fn shot(&self, prob: &Problem, secs: &[SectionLoad], loads: &Loads, x: &LoadedStart, pass: Pass) -> LoadedShot {
+        shoot(prob, secs, loads, &self.shooting, (&x.tip_frame, &x.tip_angles), pass)
+    }
+
+    /// The solver of `shooting` with the default (full) sensitivities.
+    pub fn of(shooting: ShootingSolver) -> LoadedSolver {
+        LoadedSolver { shooting, sensitivities: Sensitivities::default() }
+    }
+
+    /// This solver with `sensitivities`.
+    pub fn returning(self, sensitivities: Sensitivities) -> LoadedSolver {
+        LoadedSolver { sensitivities, ..self }
     }
 
     /// Damped Newton from `start` for `loads` (validated here). Always returns an equilibrium
@@ -139,14 +144,15 @@ impl LoadedSolver {
         max_iterations: usize,
         full: bool,
     ) -> (LoadedStart, LoadedShot, Convergence) {
-        let newton = |x: &LoadedStart| self.shot(prob, secs, loads, x, Tangents::Newton, false);
+        let newton = |x: &LoadedStart| self.shot(prob, secs, loads, x, Pass::Newton);
+        let last = Pass::Equilibrium(self.sensitivities);
         let damped = Damped { tolerance: self.shooting.tolerance, max_iterations };
         let (x, shot, c) = damped.solve(
             (start.clone(), newton(start)),
             |x, step, lambda, res| {
                 let xn = x.moved((-step * lambda).as_slice());
                 let sn = if full && res < QUADRATIC_REGION && lambda == 1.0 {
-                    self.shot(prob, secs, loads, &xn, Tangents::Sensitivity, true)
+                    self.shot(prob, secs, loads, &xn, last)
                 } else {
                     newton(&xn)
                 };
@@ -170,10 +176,10 @@ impl LoadedSolver {
         convergence: Convergence,
         shot: LoadedShot,
     ) -> LoadedEquilibrium {
-        let full = if shot.shape.is_some() && shot.pose_tangents.is_some() {
+        let full = if shot.shape.is_some() {
             shot
         } else {
-            self.shot(prob, secs, loads, &x, Tangents::Sensitivity, true)
+            self.shot(prob, secs, loads, &x, Pass::Equilibrium(self.sensitivities))
         };
         let det = full.jacobian.determinant();
         let stable = det > 0.0 && full.min_det > 0.0;
@@ -205,7 +211,8 @@ impl LoadedSolver {
     /// parameter t ∈ [0, 1] (loads = from + t (loads − from)) with the tangent predictor and
     /// adaptive steps (at most 48 solves). Returns the last
     /// equilibrium reached (unconverged if the continuation stalled: check
-    /// `convergence.converged`).
+    /// `convergence.converged`). The continuation's predictor is the compliance, so its
+    /// equilibria carry it whatever the solver's [`Sensitivities`].
     pub fn solve_ramped(
         &self,
         prob: &Problem,
@@ -224,7 +231,8 @@ impl LoadedSolver {
                 distributed: from.0.distributed.iter().zip(&loads.distributed).map(|(a, b)| d(a, b)).collect(),
             }
         };
-        let mut current = self.solve(prob, from.0, from.1)?;
+        let full = self.returning(Sensitivities::Full);
+        let mut current = full.solve(prob, from.0, from.1)?;
         if !current.equilibrium.convergence.converged {
             return Ok(direct);
         }
@@ -235,7 +243,7 @@ impl LoadedSolver {
             let tn = (t + dt).min(1.0);
             let target = blend(tn);
             let guess = current.sensitivity.predict_loads(&current.start, &current.loads, &target);
-            let next = self.solve(prob, &target, &guess)?;
+            let next = full.solve(prob, &target, &guess)?;
             if next.equilibrium.convergence.converged {
                 (t, current) = (tn, next);
                 dt *= 1.5;
