@@ -513,3 +513,33 @@ fn loaded_model_uses_the_solvers_integrator() {
     eprintln!("2 mm steps under load: RK6 {e6:.1e} m, RK4 {e4:.1e} m from the reference");
     assert!(e6 < 1e-10 && e6 < e4 / 10.0, "RK6 {e6:e} m, RK4 {e4:e} m");
 }
+
+/// A warm start predicted from a neighbouring equilibrium carries that equilibrium's Newton
+/// matrix, and the solve takes chord steps with it on passes without tangents: it lands on the
+/// same equilibrium as Newton's steps from the same start (to the residual's tolerance), and a
+/// start whose matrix is wrong still converges (the chord steps give way to Newton's).
+#[test]
+fn chord_steps_from_a_prediction_reach_the_newton_solution() {
+    let (robot, cfg) = three_tube();
+    let loads = mixed_loads(&robot, 1.0);
+    let from = loaded(&robot, &cfg, &loads);
+    let mut next = cfg.clone();
+    next.alpha[2] += 0.02;
+    next.beta[1] += 0.5e-3;
+    let prob = Problem::new(&robot, &next).unwrap();
+    let guess = from.sensitivity.predict(&from.start, (&cfg, &loads), (&next, &loads));
+    let matrix = guess.chord.clone().expect("a prediction carries the Newton matrix");
+    assert_eq!(matrix, from.sensitivity.newton);
+    let newton = solver().solve(&prob, &loads, &LoadedStart { chord: None, ..guess.clone() }).unwrap();
+    let bad = LoadedStart { chord: Some(&matrix * 50.0), ..guess.clone() };
+    for (what, start) in [("chord", guess), ("a wrong matrix", bad)] {
+        let e = solver().solve(&prob, &loads, &start).unwrap();
+        let c = &e.equilibrium.convergence;
+        assert!(c.converged && c.residual < 1e-12, "{what}: {c:?}");
+        assert!(e.equilibrium.stability.stable, "{what}");
+        let d = (e.equilibrium.shape.tip_position() - newton.equilibrium.shape.tip_position()).norm();
+        assert!(d < 1e-11, "{what}: tip {d} m from Newton's");
+        let dj = (&e.sensitivity.beta - &newton.sensitivity.beta).amax();
+        assert!(dj < 1e-7 * newton.sensitivity.beta.amax(), "{what}: tip Jacobian differs by {dj}");
+    }
+}

@@ -26,7 +26,7 @@ pub(crate) trait Evaluated {
 }
 
 /// max_i |v_i|, NaN if any entry is NaN (a residual with a NaN is never accepted).
-fn max_abs(v: &DVector<f64>) -> f64 {
+pub(crate) fn max_abs(v: &DVector<f64>) -> f64 {
     v.iter().fold(0.0, |m: f64, x| if m.is_nan() || x.is_nan() { f64::NAN } else { m.max(x.abs()) })
 }
 

@@ -67,7 +67,7 @@ pub fn at(reach: &Reach, robot: &Robot, cfg: Configuration, target: &Target) -> 
         }
         Start {
             configuration: cfg,
-            unknowns: LoadedStart { tip_frame: tip.tip.frame, tip_angles: tip.tip_angles },
+            unknowns: LoadedStart { tip_frame: tip.tip.frame, tip_angles: tip.tip_angles, chord: None },
             distance,
             under_loads: false,
             solved: None,

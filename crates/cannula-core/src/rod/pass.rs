@@ -30,6 +30,22 @@ pub(crate) trait Computes {
     /// With loads and sensitivities: the tip force and tip moment columns after the β ones
     /// (the compliance).
     const COMPLIANCE: bool;
+    /// Newton's columns; without them the pass carries the state alone (a chord step's
+    /// residual).
+    const NEWTON: bool = true;
+}
+
+/// The [`Computes`] of a residual alone: the state, no tangent columns, no shape.
+pub(crate) struct Residual<const LOADED: bool>;
+
+impl<const L: bool> Computes for Residual<L> {
+    const LOADED: bool = L;
+    const FRAME: bool = L;
+    const STABILITY: bool = false;
+    const RECORD: bool = false;
+    const SENSITIVITY: bool = false;
+    const COMPLIANCE: bool = false;
+    const NEWTON: bool = false;
 }
 
 /// The [`Computes`] of given flags.
@@ -78,9 +94,13 @@ const fn column_plan(n: usize, loaded: bool, sensitivity: bool, compliance: bool
     (rot, first_beta, cols)
 }
 
-/// The column plan of `C`.
+/// The column plan of `C` (no columns without Newton's).
 const fn plan_of<C: Computes>(n: usize) -> (usize, usize, usize) {
-    column_plan(n, C::LOADED, C::SENSITIVITY, C::COMPLIANCE)
+    if C::NEWTON {
+        column_plan(n, C::LOADED, C::SENSITIVITY, C::COMPLIANCE)
+    } else {
+        (0, 0, 0)
+    }
 }
 
 /// The nodes recorded tip → base, in one flat buffer: per node its arc length, the segment
@@ -235,7 +255,7 @@ fn load_the_tip<const N: usize>(prob: &Problem, y: &mut [f64], at: Slots, frame:
     for &i in &distal {
         y[N + i] = axial * per_moment[i];
     }
-    for k in 0..3 {
+    for k in 0..at.cols.min(3) {
         let d = frame * Vector3::ith(k, 1.0).cross_matrix();
         let o = at.col(k);
         y[o + within::r(N)..o + within::r(N) + 9].copy_from_slice(d.as_slice());
@@ -282,7 +302,7 @@ pub(crate) fn integrate<const N: usize, const D: usize, const S: usize, T: Table
     let at = Slots::new(N, C::LOADED, cols);
     let mut y = [0.0; D];
     y[..N].copy_from_slice(&tip.angles[..N]);
-    for i in 0..N {
+    for i in 0..N.min(cols) {
         y[at.col(first_tip + i) + i] = 1.0;
     }
     if C::FRAME {

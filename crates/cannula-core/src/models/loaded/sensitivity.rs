@@ -43,6 +43,9 @@ pub struct TipSensitivity {
     /// ∂(w, ψ_tip)/∂(α, β, F, M), (3 + n) × (2n + 6), or ∂(w, ψ_tip)/∂(α, β), (3 + n) × 2n
     /// without the compliance: the predictor of warm starts.
     pub unknowns: DMatrix<f64>,
+    /// ∂residual/∂(w, ψ_tip) at this equilibrium, (3 + n)²: the matrix of the chord steps a
+    /// predicted warm start begins with.
+    pub newton: DMatrix<f64>,
 }
 
 impl TipSensitivity {
@@ -72,12 +75,14 @@ impl TipSensitivity {
             beta: total.columns(n, n).into_owned(),
             compliance: (rest == n + 6).then(|| Matrix6::from_fn(|i, j| total[(i, 2 * n + j)])),
             unknowns,
+            newton: shot.jacobian.clone(),
         }
     }
 
     /// First-order prediction of the unknowns at another configuration and tip load (the
-    /// distributed loads enter at zero order, and the tip load too without the compliance); the
-    /// start itself where the sensitivity is not finite (at a fold).
+    /// distributed loads enter at zero order, and the tip load too without the compliance), with
+    /// this equilibrium's Newton matrix for the solve's chord steps; the start itself where the
+    /// sensitivity is not finite (at a fold).
     pub fn predict(
         &self,
         start: &LoadedStart,
@@ -98,7 +103,7 @@ impl TipSensitivity {
         }
         let dx = &self.unknowns * dq;
         if dx.iter().all(|v| v.is_finite()) {
-            start.moved(dx.as_slice())
+            LoadedStart { chord: Some(self.newton.clone()), ..start.moved(dx.as_slice()) }
         } else {
             start.clone()
         }

@@ -78,6 +78,32 @@ pub(super) fn shoot(
     }
 }
 
+/// The residual alone at tip frame `tip_frame` and tip angles `tips` (the state without tangent
+/// columns: a chord step's pass), as [`LoadedShot::residual`].
+pub(super) fn residual(
+    prob: &Problem,
+    secs: &[SectionLoad],
+    loads: &Loads,
+    solver: &ShootingSolver,
+    (tip_frame, tips): (&Matrix3<f64>, &[f64]),
+) -> Vec<f64> {
+    let conditions = TipConditions { frame: *tip_frame, angles: tips, loads: Some((loads, secs)) };
+    fn with<const S: usize, T: Tableau<S>>(prob: &Problem, max_step: f64, c: &TipConditions) -> Vec<f64> {
+        crate::with_tube_count!(prob.robot.len(), N => residual_of(prob, &rod::integrate::<N, { state_len(N, true) }, S, T, rod::Residual<true>>(prob, max_step, c)))
+    }
+    match solver.integrator {
+        Integrator::Rk4 => with::<4, Classical4>(prob, solver.max_step, &conditions),
+        Integrator::Rk6 => with::<7, Butcher6>(prob, solver.max_step, &conditions),
+    }
+}
+
+/// The residuals at the plate: vee(skew R(0)) and α̂_i − α_i \[rad\].
+fn residual_of<const D: usize>(prob: &Problem, end: &End<D>) -> Vec<f64> {
+    let mut residual = end.plate_rotation(None).as_slice().to_vec();
+    residual.extend(end.alpha(prob).iter().zip(&prob.cfg.alpha).map(|(a, want)| a - want));
+    residual
+}
+
 fn shoot_with<const S: usize, T: Tableau<S>>(
     prob: &Problem,
     max_step: f64,
@@ -112,8 +138,7 @@ fn finish<const D: usize>(
     let n = prob.robot.len();
     let newton = 3 + n;
     let (r0, p0) = end.plate();
-    let mut residual = end.plate_rotation(None).as_slice().to_vec();
-    residual.extend(end.alpha(prob).iter().zip(&prob.cfg.alpha).map(|(a, want)| a - want));
+    let residual = residual_of(prob, end);
     let column = |k: usize| -> Vec<f64> {
         let mut r = end.plate_rotation(Some(k)).as_slice().to_vec();
         r.extend(end.dalpha(prob, k));

@@ -3,14 +3,17 @@
 
 use super::loads::Loads;
 use super::sensitivity::{Sensitivities, TipSensitivity};
-use super::shooting::{shoot, LoadedShot, Pass};
+use super::shooting::{self, shoot, LoadedShot, Pass};
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::error::Result;
-use crate::math::newton::{Damped, Evaluated};
+use crate::math::newton::{max_abs, Damped, Evaluated};
 use crate::models::bending_torsion::{Problem, ShootingSolver};
 use crate::models::{Method, ModelKind};
 use crate::rod::SectionLoad;
 use crate::tolerance::QUADRATIC_REGION;
+
+/// Chord steps at most before Newton's (each a pass without tangents).
+const CHORD_STEPS: usize = 4;
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
 
 /// Smallest load increment of [`LoadedSolver::solve_ramped`] (fraction of the load).
@@ -27,19 +30,24 @@ pub struct LoadedStart {
     pub tip_frame: Matrix3<f64>,
     /// ψ_i(tip_i) \[rad\].
     pub tip_angles: Vec<f64>,
+    /// ∂residual/∂(w, ψ_tip) of the equilibrium this start was predicted from
+    /// ([`TipSensitivity::predict`]): the solve first takes chord steps with it on passes
+    /// without tangents, and Newton's steps where they do not settle. `None`: Newton's steps.
+    pub chord: Option<DMatrix<f64>>,
 }
 
 impl LoadedStart {
     /// The unknowns of an unloaded equilibrium (any model with a shape).
     pub fn from_equilibrium(eq: &Equilibrium) -> LoadedStart {
-        LoadedStart { tip_frame: eq.shape.tip_frame(), tip_angles: eq.tip_angles.clone() }
+        LoadedStart { tip_frame: eq.shape.tip_frame(), tip_angles: eq.tip_angles.clone(), chord: None }
     }
 
     /// This start moved by a Newton-space step δ = (w, δψ_tip): R(ℓ) exp(ŵ), ψ_tip + δψ_tip.
     pub fn moved(&self, delta: &[f64]) -> LoadedStart {
         let w = Vector3::new(delta[0], delta[1], delta[2]);
         let tip_frame = self.tip_frame * Rotation3::new(w).into_inner();
-        LoadedStart { tip_frame, tip_angles: self.tip_angles.iter().zip(&delta[3..]).map(|(a, d)| a + d).collect() }
+        let tip_angles = self.tip_angles.iter().zip(&delta[3..]).map(|(a, d)| a + d).collect();
+        LoadedStart { tip_frame, tip_angles, chord: None }
     }
 }
 
@@ -146,9 +154,26 @@ impl LoadedSolver {
     ) -> (LoadedStart, LoadedShot, Convergence) {
         let newton = |x: &LoadedStart| self.shot(prob, secs, loads, x, Pass::Newton);
         let last = Pass::Equilibrium(self.sensitivities);
-        let damped = Damped { tolerance: self.shooting.tolerance, max_iterations };
+        let tolerance = self.shooting.tolerance;
+        // A predicted start: chord steps first; settled, the equilibrium pass there is the last.
+        let (begin, chords) = match full.then(|| self.chord(prob, secs, loads, start)).flatten() {
+            Some((x, k, true)) => {
+                let shot = self.shot(prob, secs, loads, &x, last);
+                let residual = max_abs(&shot.residual());
+                if residual < tolerance && trace_positive(&x, &shot) {
+                    return (x, shot, Convergence { converged: true, residual, iterations: k });
+                }
+                ((x, shot), k)
+            }
+            Some((x, k, false)) => {
+                let shot = newton(&x);
+                ((x, shot), k)
+            }
+            None => ((start.clone(), newton(start)), 0),
+        };
+        let damped = Damped { tolerance, max_iterations: max_iterations.saturating_sub(chords) };
         let (x, shot, c) = damped.solve(
-            (start.clone(), newton(start)),
+            begin,
             |x, step, lambda, res| {
                 let xn = x.moved((-step * lambda).as_slice());
                 let sn = if full && res < QUADRATIC_REGION && lambda == 1.0 {
@@ -162,7 +187,42 @@ impl LoadedSolver {
         );
         // A rotation residual also vanishes at R(0) = a half turn: not a solution.
         let upright = shot.residual.len() >= 3 && trace_positive(&x, &shot);
-        (x, shot, Convergence { converged: c.converged && upright, ..c })
+        (x, shot, Convergence { converged: c.converged && upright, iterations: c.iterations + chords, ..c })
+    }
+
+    /// Chord steps from a start that carries the Newton matrix of the equilibrium it was
+    /// predicted from: each step solves with that matrix, each pass carries the state alone, as
+    /// long as the residual at least halves (at most [`CHORD_STEPS`]). Returns the last iterate,
+    /// the steps taken and whether its residual is below the tolerance; `None` without a matrix.
+    fn chord(
+        &self,
+        prob: &Problem,
+        secs: &[SectionLoad],
+        loads: &Loads,
+        start: &LoadedStart,
+    ) -> Option<(LoadedStart, usize, bool)> {
+        let lu = start.chord.as_ref().filter(|j| j.nrows() == 3 + start.tip_angles.len())?.clone().lu();
+        let residual = |x: &LoadedStart| {
+            DVector::from_vec(shooting::residual(prob, secs, loads, &self.shooting, (&x.tip_frame, &x.tip_angles)))
+        };
+        let mut x = start.clone();
+        let mut r = residual(&x);
+        let mut res = max_abs(&r);
+        for k in 0..CHORD_STEPS {
+            if res < self.shooting.tolerance {
+                return Some((x, k, true));
+            }
+            let Some(step) = lu.solve(&r) else { return Some((x, k, false)) };
+            let xn = x.moved((-step).as_slice());
+            let rn = residual(&xn);
+            let resn = max_abs(&rn);
+            // (A NaN residual is no progress either.)
+            if resn.is_nan() || resn > 0.5 * res {
+                return Some((x, k, false));
+            }
+            (x, r, res) = (xn, rn, resn);
+        }
+        Some((x, CHORD_STEPS, res < self.shooting.tolerance))
     }
 
     /// The equilibrium at converged unknowns `x`: shape, stability and sensitivities (from
