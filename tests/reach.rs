@@ -113,6 +113,13 @@ fn a_path_through_the_fold_stops_at_the_fold() {
     for s in followed {
         assert!(s["error_mm"].as_f64().unwrap() < 1e-6 && s["margin"].as_f64().unwrap() >= 0.05, "{s}");
     }
+    // The fold it meets, located: the inner tube 279.55° ahead of the outer one (the sweep's
+    // snap), stable with a margin near 0.
+    let fold = &r["stopped"]["fold"];
+    let a: Vec<f64> = fold["alpha_deg"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    assert!((a[1] - a[0] - 279.55).abs() < 0.02, "{fold}");
+    let m = fold["margin"].as_f64().unwrap();
+    assert!((0.0..0.02).contains(&m), "{fold}");
 }
 
 #[test]

@@ -274,6 +274,8 @@ fn path(
         vec![(targets[0].position, &first.configuration, first.error, first.margin)];
     rows.extend(p.steps.iter().map(|s| (s.target, &s.configuration, s.error, s.margin)));
     let failure = p.failure.as_ref().map(|f| (f.step + 1, f.reason.name(), f.closest.error, f.closest.margin));
+    // The fold the path meets (with `margin`): its actuators, tip and margin.
+    let fold = p.failure.as_ref().and_then(|f| f.fold.as_ref());
     let text = if format == Format::Json {
         let steps: Vec<serde_json::Value> = rows
             .iter()
@@ -284,8 +286,15 @@ fn path(
                 })
             })
             .collect();
+        let fold_json = fold.map(|f| {
+            let (alpha, beta) = actuators(&f.configuration);
+            let tip = f.equilibrium.equilibrium.shape.tip_position();
+            serde_json::json!({ "alpha_deg": alpha, "beta_mm": beta, "tip_mm": mm(&tip), "margin": f.margin })
+        });
         let fail = failure.map(|(k, why, e, m)| {
-            serde_json::json!({ "target": k, "reason": why, "closest_error_mm": e * 1e3, "closest_margin": m })
+            serde_json::json!({
+                "target": k, "reason": why, "closest_error_mm": e * 1e3, "closest_margin": m, "fold": fold_json,
+            })
         });
         let doc =
             serde_json::json!({ "scene": l.scene.name, "command": "reach --path", "followed": steps, "stopped": fail });
@@ -298,6 +307,15 @@ fn path(
         }
         if let Some((k, why, e, m)) = failure {
             s.push_str(&format!("stopped at target {k}: {why} (closest {:.3e} mm, margin {m:.3})\n", e * 1e3));
+        }
+        if let Some(f) = fold {
+            let tip = f.equilibrium.equilibrium.shape.tip_position();
+            s.push_str(&format!(
+                "the fold ahead: {} at tip {} mm (margin {:.1e})\n",
+                actuator_cell(&f.configuration),
+                point_cell(&tip),
+                f.margin
+            ));
         }
         s
     };

@@ -261,4 +261,17 @@ fn a_path_through_a_fold_is_refused_before_the_fold() {
     }
     // The last state reached is near the fold: its margin is small.
     eprintln!("closest margin {}, error {}", failure.closest.margin, failure.closest.error);
+    // The fold it meets, located with the margin lifted: where the sweep snaps (its fold found
+    // by continuation, an independent method), stable with a margin near 0.
+    let at = failure.fold.as_ref().expect("the fold is located");
+    // (The robot turned as a whole is the same robot turned: the fold is in α₂ − α₁.)
+    let alpha = at.configuration.alpha[1] - at.configuration.alpha[0];
+    eprintln!("fold at {:.4}°, margin {:.2e}; the sweep's {:.4}°", alpha.to_degrees(), at.margin, fold.to_degrees());
+    assert!(
+        (alpha - fold).abs().to_degrees() < 0.005,
+        "fold at {}° against {}°",
+        alpha.to_degrees(),
+        fold.to_degrees()
+    );
+    assert!(at.equilibrium.equilibrium.stability.stable && at.margin < 0.02 && at.margin >= 0.0, "{}", at.margin);
 }

@@ -146,6 +146,20 @@ pub fn follow<'py>(
             e.set_item("reason", why)?;
             e.set_item("closest_error", error)?;
             e.set_item("closest_margin", margin)?;
+            // The fold the path meets (reason "margin"): α [rad], β [m], tip [m], margin.
+            let fold = path.as_ref().and_then(|p| p.failure.as_ref()).and_then(|f| f.fold.as_ref());
+            match fold {
+                Some(f) => {
+                    let tip = f.equilibrium.equilibrium.shape.tip_position();
+                    let fd = PyDict::new(py);
+                    fd.set_item("alpha", array(py, f.configuration.alpha.clone(), &[n])?)?;
+                    fd.set_item("beta", array(py, f.configuration.beta.clone(), &[n])?)?;
+                    fd.set_item("tip", array(py, vec![tip.x, tip.y, tip.z], &[3])?)?;
+                    fd.set_item("margin", f.margin)?;
+                    e.set_item("fold", fd)?;
+                }
+                None => e.set_item("fold", py.None())?,
+            }
             d.set_item("stopped", e)?;
         }
         None => d.set_item("stopped", py.None())?,

@@ -284,7 +284,9 @@ impl PyRobot {
     /// first target that cannot be followed without a snap. Returns a dict of the followed
     /// targets: ``alpha``, ``beta`` (K, n), ``tip`` (K, 3) [m], ``error`` (K,) [m], ``margin``
     /// (K,), and ``stopped`` (None, or ``target`` index, ``reason``, ``closest_error`` [m],
-    /// ``closest_margin``). ``steps_per_target=k`` takes at most k steps per target
+    /// ``closest_margin`` and ``fold``: where reason is ``margin``, the fold the path meets —
+    /// ``alpha`` [rad], ``beta`` [m], ``tip`` [m], ``margin`` near 0 — else None).
+    /// ``steps_per_target=k`` takes at most k steps per target
     /// (resolved-rate control: 1 is one Jacobian step per control tick) instead of converging.
     #[pyo3(signature = (targets, alpha, beta, *, margin = 0.05, strokes = None, force = None, moment = None, accuracy = 1e-10, steps_per_target = None))]
     #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call

@@ -144,6 +144,27 @@ def test_sweep_snaps_where_the_cli_does():
     assert sw["stable"].all()
 
 
+def test_follow_through_a_fold_stops_and_locates_it():
+    # snap-sweep turns the inner tube in 2° steps and snaps where the sweep finds its fold.
+    scene = cannula.Scene.load("snap-sweep")
+    a, b = scene.configurations()
+    sw = scene.robot.sweep(a[0], b[0], input="alpha", tube=1, values=a[:, 1])
+    fold = sw["snaps"][0]["at"]
+    # The scene's own tips along its sweep (the branch it follows, snapping at the fold).
+    steps = scene.report()["steps"][:151]
+    bt = [next(m for m in st["models"] if m["model"] == "bending_torsion") for st in steps]
+    tips = np.array([m["equilibria"][m["selected"]]["tip_m"] for m in bt])
+    strokes = [(x, x) for x in b[0]]
+    p = scene.robot.follow(tips, a[0], b[0], strokes=strokes, margin=0.05)
+    s = p["stopped"]
+    assert s is not None and s["reason"] == "margin", s
+    assert np.all(np.degrees(a[: len(p["alpha"]), 1]) < np.degrees(fold))
+    f = s["fold"]
+    assert f is not None and 0.0 <= f["margin"] < 0.02, f
+    assert abs((f["alpha"][1] - f["alpha"][0]) - fold) < np.radians(0.02), (np.degrees(f["alpha"]), np.degrees(fold))
+    assert np.allclose(f["beta"], b[0], atol=1e-12)
+
+
 def test_arrays_are_rust_buffers_not_copies():
     """Arrays come back in the Vec Rust filled (numpy's view of a PySliceContainer), not copied."""
     scene = cannula.Scene.load("three-tube")

@@ -36,6 +36,10 @@ pub struct PathFailure {
     pub reason: Unreached,
     /// The closest state reached toward that target (stable, above the margin).
     pub closest: Reached,
+    /// With `Margin`: where the fold is — the state the same steps reach from `closest` toward
+    /// the target with the margin lifted to 0 (any stable state), whose margin is then near 0;
+    /// `None` where those steps also stop above the set margin (no fold in the way).
+    pub fold: Option<Reached>,
 }
 
 /// A followed path: the targets reached, in order, and the failure if it stopped.
@@ -99,9 +103,11 @@ impl Reach {
                 under_loads: true,
                 solved: Some(current.equilibrium.clone()),
             };
-            let Some(r) = lm::refine(&per_target, robot, limits, loads, &target, from)? else {
+            let Some(r) = lm::refine(&per_target, robot, limits, loads, &target, from.clone())? else {
                 let closest = current.clone();
-                return Ok(Path { steps, failure: Some(PathFailure { step: k, reason: Unreached::Margin, closest }) });
+                let fold = self.fold_toward(robot, (limits, loads), &target, from)?;
+                let failure = PathFailure { step: k, reason: Unreached::Margin, closest, fold };
+                return Ok(Path { steps, failure: Some(failure) });
             };
             // Converging: every target within the path tolerance; resolved-rate: a step taken.
             let failed = match self.path_steps {
@@ -109,7 +115,11 @@ impl Reach {
                 Some(_) => r.stalled,
             };
             if let Some(reason) = r.unreached.filter(|_| failed && r.error > self.path_tolerance) {
-                return Ok(Path { steps, failure: Some(PathFailure { step: k, reason, closest: r }) });
+                let fold = match reason {
+                    Unreached::Margin => self.fold_toward(robot, (limits, loads), &target, from)?,
+                    _ => None,
+                };
+                return Ok(Path { steps, failure: Some(PathFailure { step: k, reason, closest: r, fold }) });
             }
             steps.push(PathStep {
                 target: p,
@@ -122,5 +132,19 @@ impl Reach {
             current = r;
         }
         Ok(Path { steps, failure: None })
+    }
+
+    /// The state the path's steps reach from `from` toward `target` with the margin lifted to 0:
+    /// at a fold its margin is near 0 (the steps stop where the next would be unstable). `None`
+    /// where it keeps a margin of at least the set one (what stopped the path was not a fold).
+    fn fold_toward(
+        &self,
+        robot: &Robot,
+        (limits, loads): (&Limits, &Loads),
+        target: &Target,
+        from: Start,
+    ) -> Result<Option<Reached>> {
+        let lifted = Reach { margin: 0.0, ..self.clone() };
+        Ok(lm::refine(&lifted, robot, limits, loads, target, from)?.filter(|r| r.margin < self.margin))
     }
 }
