@@ -229,6 +229,9 @@ fn a_path_that_stops_at_a_fold_is_an_event_in_the_recording() {
         .flat_map(|b| b.iter().map(|t| t.to_string()).collect::<Vec<_>>())
         .collect();
     assert!(texts.iter().any(|t| t.starts_with("path stops at target 140 (margin)")), "{texts:?}");
+    // The fold it meets: in the event, and its tip drawn at the step where the path stops.
+    assert!(texts.iter().any(|t| t.contains("; the fold at α = [")), "{texts:?}");
+    assert_eq!(rows(&chunks, cannula::recording::reach::FOLD, "target"), 1);
     // 140 followed targets and the closest state toward the 141st.
     assert_eq!(rows(&chunks, cannula::recording::reach::TARGET, "target"), 141);
     assert_eq!(rows(&chunks, cannula::recording::reach::ERROR_PLOT, "target"), 140);

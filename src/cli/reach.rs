@@ -190,7 +190,7 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
         reach.solver = reach.solver.returning(Sensitivities::Full);
     }
     let time = |k: usize| times.as_ref().and_then(|t| t.get(k).copied());
-    let (answers, failure) = if followed {
+    let (answers, failure, fold) = if followed {
         path(l, &reach, (&lim, &loads), &targets, a.format)?
     } else {
         let mut answers = Vec::with_capacity(targets.len());
@@ -213,7 +213,7 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
             time: None,
             unloaded: None,
         });
-        (answers.collect(), None)
+        (answers.collect(), None, None)
     };
     let Some(out) = output else { return Ok(()) };
     // Under loads, the unloaded shape at the same actuator values (Newton from the loaded tip
@@ -230,6 +230,7 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
         loads: l.scene.loads.clone(),
         answers: answers.into_iter().enumerate().map(|(k, a)| finish(k, a)).collect(),
         failure: failure.map(|(k, why, a)| (k, why, finish(k, a))),
+        fold,
         path: followed,
     };
     let id = format!("cannula-{}-reach", l.scene.name);
@@ -237,8 +238,8 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
     Ok(())
 }
 
-/// What was followed, for the recording: the answers and where the path stopped.
-type Followed = (Vec<Answer>, Option<(usize, Unreached, Answer)>);
+/// A followed path for the recording: the answers, where it stopped, and the fold it met.
+type Followed = (Vec<Answer>, Option<(usize, Unreached, Answer)>, Option<Reached>);
 
 /// `--path`: the targets followed in order from the scene's configuration.
 fn path(
@@ -344,11 +345,12 @@ fn path(
     };
     let mut answers = vec![Answer { target: targets[0].position, reached: first.clone(), time: None, unloaded: None }];
     answers.extend(p.steps.iter().map(|s| answer(s.target, s)));
+    let fold = p.failure.as_ref().and_then(|f| f.fold.clone());
     let failure = p.failure.map(|f| {
         let k = f.step + 1;
         (k, f.reason, Answer { target: targets[k].position, reached: f.closest, time: None, unloaded: None })
     });
-    Ok((answers, failure))
+    Ok((answers, failure, fold))
 }
 
 fn mm(v: &Vector3<f64>) -> [f64; 3] {

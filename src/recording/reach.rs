@@ -3,7 +3,7 @@
 //! scene's step by the [`super::Recorder`] (the robot, its profiles, tip and actuator plots,
 //! text), with the targets, the current target, the segment from the tip to it, the tracking
 //! error (log₁₀ of metres) and the stability margin as plots, and an event and a red target where a path
-//! stops (the closest stable state is the last step).
+//! stops (the closest stable state is the last step), with the tip at the fold it meets.
 
 use super::paths::EVENTS;
 use super::{f32v, RecResult, Recorder};
@@ -24,6 +24,8 @@ pub const PATH: &str = "world/reach/path";
 pub const TARGET: &str = "world/reach/target";
 /// The segment from the tip to the current target.
 pub const ERROR: &str = "world/reach/error";
+/// The tip at the fold a path meets (at the step where it stops).
+pub const FOLD: &str = "world/reach/fold";
 /// Tracking error log₁₀(|tip − target| / 1 m) on the step timeline (errors span 1e-12 m … mm).
 pub const ERROR_PLOT: &str = "plots/reach_log10_error_m";
 /// The stability margin on the step timeline.
@@ -35,6 +37,8 @@ pub const TIMELINE: &str = "target";
 pub const TARGET_COLOR: [u8; 3] = [110, 230, 140];
 /// The target a path cannot follow.
 pub const FAILED_COLOR: [u8; 3] = [255, 70, 70];
+/// The tip at the fold a path meets.
+pub const FOLD_COLOR: [u8; 3] = [255, 190, 40];
 
 /// One answer as drawn.
 #[derive(Debug, Clone)]
@@ -60,6 +64,8 @@ pub struct ReachRun {
     pub path: bool,
     /// Where a path stopped: the target's index, why, and the closest state.
     pub failure: Option<(usize, Unreached, Answer)>,
+    /// The fold the stopped path meets (reason `margin`): the state there, margin near 0.
+    pub fold: Option<Reached>,
     /// The loads every answer is under.
     pub loads: Option<Loads>,
 }
@@ -168,12 +174,35 @@ pub fn build(rec: &RecordingStream, scene: &Scene, r: &ReachRun) -> RecResult<()
                     Unreached::Limit => "an actuator at its limit",
                     Unreached::Workspace => "outside the workspace",
                 };
-                let msg = format!(
+                let mut msg = format!(
                     "path stops at target {k} ({}): {what}; closest {:.3} mm away, margin {:.3}",
                     why.name(),
                     to_mm(a.reached.error),
                     a.reached.margin
                 );
+                if let Some(f) = &r.fold {
+                    let c = &f.configuration;
+                    let deg: Vec<String> = c.alpha.iter().map(|v| format!("{:.3}", v.to_degrees())).collect();
+                    let mm: Vec<String> = c.beta.iter().map(|v| format!("{:.3}", to_mm(*v))).collect();
+                    let tip = f.equilibrium.equilibrium.shape.tip_position();
+                    msg.push_str(&format!(
+                        "; the fold at α = [{}]°, β = [{}] mm (margin {:.1e}), tip ({:.3}, {:.3}, {:.3}) mm",
+                        deg.join(", "),
+                        mm.join(", "),
+                        f.margin,
+                        to_mm(tip.x),
+                        to_mm(tip.y),
+                        to_mm(tip.z)
+                    ));
+                    rec.log(
+                        FOLD,
+                        &rerun::Points3D::new([f32v(&tip)])
+                            .with_colors([FOLD_COLOR])
+                            .with_radii([rerun::Radius::new_ui_points(5.0)])
+                            .with_labels(["fold"])
+                            .with_show_labels(true),
+                    )?;
+                }
                 rec.log(EVENTS, &rerun::TextLog::new(msg).with_level(rerun::TextLogLevel::WARN))?;
             }
         }

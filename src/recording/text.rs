@@ -55,10 +55,11 @@ pub fn key_entries(scene: &Scene, snapped: bool) -> Vec<(rerun::Color, String)> 
         entries.push((MEASURED.into(), "measured tip (cross)".into()));
     }
     if let Some(t) = &scene.targets {
-        use super::reach::{FAILED_COLOR, TARGET_COLOR};
+        use super::reach::{FAILED_COLOR, FOLD_COLOR, TARGET_COLOR};
         entries.push((TARGET_COLOR.into(), "target; tip → target segment".into()));
         if t.path {
             entries.push((FAILED_COLOR.into(), "target the path cannot follow".into()));
+            entries.push((FOLD_COLOR.into(), "tip at the fold it meets".into()));
         }
     }
     if let Some(l) = &scene.loads {
