@@ -205,7 +205,8 @@ impl LoadedSolver {
         let residual = |x: &LoadedStart| {
             DVector::from_vec(shooting::residual(prob, secs, loads, &self.shooting, (&x.tip_frame, &x.tip_angles)))
         };
-        let mut x = start.clone();
+        // (The iterates, and the equilibrium's start, carry no matrix: the next prediction sets it.)
+        let mut x = LoadedStart { chord: None, ..start.clone() };
         let mut r = residual(&x);
         let mut res = max_abs(&r);
         for k in 0..CHORD_STEPS {
