@@ -114,3 +114,21 @@ fn the_root_scan_window_is_bounded_and_absurd_twists_are_refused() {
     let err = ClosedForm::new(&robot, &cfg).unwrap_err().to_string();
     assert!(err.contains("turns") && err.contains(&format!("{MAX_TWIST_TURNS}")), "{err}");
 }
+
+/// θ̃(0), θ̃'(0) from one AGM sequence (the scan's evaluation) equal the Jacobi solution on
+/// the link at t = 0 (K from the `ellip` crate, the functions from `jacobi`), over four turns of
+/// θ_L on the paper's robot and a long link.
+#[test]
+fn the_scans_evaluation_equals_the_jacobi_solution_at_the_link_start() {
+    for (robot, cfg) in [paper(10.0), pair(20.0, 0.15, 0.1)] {
+        let cf = ClosedForm::new(&robot, &cfg).unwrap();
+        for q in 0..=400 {
+            let x = -4.0 * PI + 8.0 * PI * q as f64 / 400.0 + 1e-3;
+            let (a, b) = (cf.theta_base(x), cf.theta_at(x, 0.0));
+            assert!(
+                (a.0 - b.0).abs() < 1e-11 && (a.1 - b.1).abs() < 1e-9 * b.1.abs().max(1.0),
+                "θ_L {x}: {a:?} against {b:?}"
+            );
+        }
+    }
+}

@@ -3,7 +3,7 @@
 // Reference values are quoted with all the digits mpmath printed.
 #![allow(clippy::excessive_precision)]
 
-use cannula_core::math::elliptic::{complete_k, incomplete_f, jacobi};
+use cannula_core::math::elliptic::{complete_k, incomplete_f, jacobi, sncndn, Agm};
 
 /// (m, u, sn, cn, dn) from mpmath.ellipfun at 30 digits.
 const MPMATH: &[(f64, f64, f64, f64, f64)] = &[
@@ -147,6 +147,32 @@ fn bulirsch_matches_landen() {
                 "m {m} u {u}: ({s}, {c}, {d}) vs {j:?}"
             );
             assert!((s * s + c * c - 1.0).abs() < 1e-14 && (d * d + m * s * s - 1.0).abs() < 1e-14);
+        }
+    }
+}
+
+/// One AGM sequence gives K(m) (against the `ellip` crate's Carlson integrals) and sn, cn, dn
+/// at K(m) (1, 0, √(1 − m)) and anywhere else (against the direct evaluation), from m = 1e-12 to
+/// 1 − 1e-12.
+#[test]
+fn agm_gives_k_and_the_functions_from_one_sequence() {
+    for e in 1..=24 {
+        for m in [10f64.powf(-(e as f64) / 2.0), 1.0 - 10f64.powf(-(e as f64) / 2.0)] {
+            let agm = Agm::new(1.0 - m);
+            let (k, kr) = (agm.complete_k(), complete_k(m));
+            assert!((k - kr).abs() < 4e-15 * kr, "m {m:e}: K {k} against {kr}");
+            let (sn, cn, dn) = agm.sncndn(k);
+            assert!(
+                (sn - 1.0).abs() < 1e-13
+                    && cn.abs() < 1e-7
+                    && (dn - (1.0 - m).sqrt()).abs() < 1e-13 * (1.0 - m).sqrt().max(1e-3),
+                "m {m:e}: ({sn}, {cn}, {dn}) at K"
+            );
+            for u in [-3.1, -0.4, 0.05, 1.7, 9.0] {
+                let (a, b) = (agm.sncndn(u), sncndn(u, m));
+                let d = (a.0 - b.0).abs().max((a.1 - b.1).abs()).max((a.2 - b.2).abs());
+                assert!(d < 1e-15, "m {m:e}, u {u}: {a:?} against {b:?}");
+            }
         }
     }
 }

@@ -362,3 +362,52 @@ fn closed_form_finds_root_pairs_closer_than_its_sample_spacing() {
     assert!((nb, na) == (2, 0) || (nb, na) == (0, 2), "roots near the fold: before {before:?}, after {after:?}");
     assert_eq!(before.len().abs_diff(after.len()), 2);
 }
+
+/// The closed form's root scan (256 samples per turn, one period evaluated and mirrored) finds
+/// every equilibrium a plain scan 64 times denser finds, on designs from snap-free to four folds
+/// per turn and random input differences: the same number of roots, each within 1e-9 rad.
+#[test]
+fn closed_form_root_scan_matches_a_dense_scan() {
+    use cannula_core::math::random::unit;
+    let (mut multistable, mut most) = (0, 0);
+    for case in 0..160u64 {
+        let len = 0.04 + 0.16 * unit(11, 3 * case);
+        let transmission = 0.02 + 0.2 * unit(11, 3 * case + 1);
+        let (robot, cfg) = pair(8.0 + 17.0 * unit(12, case), len, transmission);
+        let cfg = Configuration { alpha: vec![0.3, 0.3 + 4.0 * PI * (unit(11, 3 * case + 2) - 0.5)], ..cfg };
+        let cf = ClosedForm::new(&robot, &cfg).unwrap();
+        let target = cfg.alpha[1] - cfg.alpha[0];
+        let g = |x: f64| cf.input_for(x) - target;
+        // Every root lies within √(2A)(L + L_eff) + |δ| of the target (|θ̃'| ≤ √(2A)).
+        let reach = (2.0 * cf.a).sqrt() * (cf.link_length + cf.l_eff.abs()) + cf.delta.abs() + 0.1;
+        let samples = ((2.0 * reach / (2.0 * PI)) * 16384.0).ceil() as usize;
+        let xs: Vec<f64> = (0..=samples).map(|k| target - reach + 2.0 * reach * k as f64 / samples as f64).collect();
+        let gs: Vec<f64> = xs.iter().map(|&x| g(x)).collect();
+        let mut dense = Vec::new();
+        for k in 0..samples {
+            if gs[k] == 0.0 {
+                dense.push(xs[k]);
+            } else if gs[k] * gs[k + 1] < 0.0 {
+                let (mut a, mut b, ga) = (xs[k], xs[k + 1], gs[k]);
+                for _ in 0..60 {
+                    let m = 0.5 * (a + b);
+                    if g(m) * ga > 0.0 {
+                        a = m;
+                    } else {
+                        b = m;
+                    }
+                }
+                dense.push(0.5 * (a + b));
+            }
+        }
+        let scan = cf.tip_roots(256);
+        assert_eq!(scan.len(), dense.len(), "case {case} (λ {:.2}): scan {scan:?}, dense {dense:?}", cf.lambda());
+        for (a, b) in scan.iter().zip(&dense) {
+            assert!((a - b).abs() < 1e-9, "case {case}: root {a} against {b}");
+        }
+        multistable += usize::from(scan.len() >= 5);
+        most = most.max(scan.len());
+    }
+    eprintln!("{multistable} of 160 cases with ≥ 5 equilibria, at most {most}");
+    assert!(multistable > 5, "the designs must include multistable ones ({multistable} cases with ≥ 5 roots)");
+}

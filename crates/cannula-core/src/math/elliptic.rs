@@ -53,41 +53,71 @@ pub fn sncndn(u: f64, m: f64) -> (f64, f64, f64) {
         let (s, c) = libm::sincos(u);
         return (s, c, 1.0);
     }
-    const N: usize = 16;
-    let mut em = [0.0f64; N];
-    let mut en = [0.0f64; N];
-    let (mut a, mut emc) = (1.0f64, mc);
-    let mut c = 1.0;
-    let mut levels = 0;
-    for i in 0..N {
-        levels = i + 1;
-        em[i] = a;
-        emc = emc.sqrt();
-        en[i] = emc;
-        c = 0.5 * (a + emc);
-        if (a - emc).abs() <= 1e-9 * a {
-            break;
+    Agm::new(mc).sncndn(u)
+}
+
+/// Levels of the AGM sequence at most.
+const AGM_LEVELS: usize = 16;
+
+/// The arithmetic–geometric mean sequence of (1, √m_c), m_c = 1 − m: what Bulirsch's sn, cn, dn
+/// and the complete integral K(m) = π / (2 AGM(1, √m_c)) share, so one sequence serves both.
+#[derive(Debug, Clone, Copy)]
+pub struct Agm {
+    em: [f64; AGM_LEVELS],
+    en: [f64; AGM_LEVELS],
+    levels: usize,
+    mean: f64,
+}
+
+impl Agm {
+    /// The sequence for the complementary parameter m_c ∈ (0, 1] (stopped where the two means
+    /// agree to 1e-9: the next mean is then exact to rounding).
+    pub fn new(mc: f64) -> Agm {
+        let mut em = [0.0f64; AGM_LEVELS];
+        let mut en = [0.0f64; AGM_LEVELS];
+        let (mut a, mut emc) = (1.0f64, mc);
+        let mut mean = 1.0;
+        let mut levels = 0;
+        for i in 0..AGM_LEVELS {
+            levels = i + 1;
+            em[i] = a;
+            emc = emc.sqrt();
+            en[i] = emc;
+            mean = 0.5 * (a + emc);
+            if (a - emc).abs() <= 1e-9 * a {
+                break;
+            }
+            emc *= a;
+            a = mean;
         }
-        emc *= a;
-        a = c;
+        Agm { em, en, levels, mean }
     }
-    let (sn0, cn0) = libm::sincos(u * c);
-    if sn0 == 0.0 {
-        return (sn0, cn0, 1.0);
+
+    /// K(m) = π / (2 AGM).
+    pub fn complete_k(&self) -> f64 {
+        std::f64::consts::FRAC_PI_2 / self.mean
     }
-    let mut a = cn0 / sn0;
-    let mut c = c * a;
-    let mut dn = 1.0;
-    for i in (0..levels).rev() {
-        let b = em[i];
-        a *= c;
-        c *= dn;
-        dn = (en[i] + a) / (b + a);
-        a = c / b;
+
+    /// sn, cn, dn at `u` (Bulirsch's backward recurrence).
+    pub fn sncndn(&self, u: f64) -> (f64, f64, f64) {
+        let (sn0, cn0) = libm::sincos(u * self.mean);
+        if sn0 == 0.0 {
+            return (sn0, cn0, 1.0);
+        }
+        let mut a = cn0 / sn0;
+        let mut c = self.mean * a;
+        let mut dn = 1.0;
+        for i in (0..self.levels).rev() {
+            let b = self.em[i];
+            a *= c;
+            c *= dn;
+            dn = (self.en[i] + a) / (b + a);
+            a = c / b;
+        }
+        let a = 1.0 / (c * c + 1.0).sqrt();
+        let sn = if sn0 >= 0.0 { a } else { -a };
+        (sn, c * sn, dn)
     }
-    let a = 1.0 / (c * c + 1.0).sqrt();
-    let sn = if sn0 >= 0.0 { a } else { -a };
-    (sn, c * sn, dn)
 }
 
 /// 0 ≤ m ≤ 1 by the AGM (descending Landen) scheme, with m = 1 handled in closed form.

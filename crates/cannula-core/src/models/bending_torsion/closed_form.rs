@@ -16,7 +16,7 @@
 use crate::backbone::integrate_shape;
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::error::{Error, Result};
-use crate::math::elliptic::{complete_k, jacobi, jacobi_sequence};
+use crate::math::elliptic::{complete_k, jacobi, jacobi_sequence, Agm};
 use crate::math::roots::{all_roots, brent};
 use crate::math::runge_kutta::steps_for;
 use crate::models::{Method, ModelKind};
@@ -217,9 +217,31 @@ impl<'a> ClosedForm<'a> {
         }
     }
 
+    /// θ̃(0) and θ̃'(0) for tip value θ_L [rad, rad/m], from one AGM sequence: in the
+    /// reciprocal-modulus functions of parameter k² (DLMF 22.17), the link start lies at
+    /// σK(k²) − ωL (σ = sign of θ_L − π − 2πj), and K comes from the same sequence.
+    pub fn theta_base(&self, theta_l: f64) -> (f64, f64) {
+        if self.link_length == 0.0 {
+            return (theta_l, 0.0);
+        }
+        let j = ((theta_l - PI) / (2.0 * PI)).round();
+        let phi_l = theta_l - PI - 2.0 * PI * j;
+        let (s, c) = libm::sincos(0.5 * phi_l);
+        let k = s.abs();
+        if k < 1e-300 || 1.0 - k < 1e-16 {
+            return (theta_l, 0.0);
+        }
+        // m_c = 1 − k² = cos²(φ_L/2), without the cancellation near the top.
+        let agm = Agm::new(c * c);
+        let omega = (0.5 * self.a).sqrt();
+        let (sn, cn, dn) = agm.sncndn(phi_l.signum() * agm.complete_k() - omega * self.link_length);
+        // am = atan(k sn / dn) ∈ (−π/2, π/2): dn > 0 for a parameter below 1.
+        (PI + 2.0 * PI * j + 2.0 * (k * sn / dn).atan(), 2.0 * omega * k * cn)
+    }
+
     /// h(θ_L) − δ: the input difference α_2 − α_1 that holds tip value θ_L in equilibrium.
     pub fn input_for(&self, theta_l: f64) -> f64 {
-        let (th0, dth0) = self.theta_at(theta_l, 0.0);
+        let (th0, dth0) = self.theta_base(theta_l);
         th0 - self.l_eff * dth0 - self.delta
     }
 
@@ -235,46 +257,67 @@ impl<'a> ClosedForm<'a> {
         (self.input_for(theta_l + FD) - self.input_for(theta_l - FD)) / (2.0 * FD)
     }
 
-    /// Every tip value θ_L with h(θ_L) = Δα̃ (sorted), found by scanning the window where roots
-    /// can lie (h(x) − x is 2π-periodic: its range over one period bounds the window) with
-    /// `per_turn` samples per 2π, then Brent to 1e-14 rad. Root pairs closer than the sample
-    /// spacing are caught too: at every local extremum of the samples the extremum of h is
-    /// located (Brent on dh/dθ_L) and, if h crosses the target there, both roots are polished.
+    /// Every tip value θ_L with h(θ_L) = Δα̃ (sorted). P(x) = h(x) − x is 2π-periodic and odd
+    /// about π (P(2π − x) = −P(x): the pendulum from rest at π − φ mirrors the one from π + φ),
+    /// so `per_turn` samples of one period cost `per_turn`/2 + 1 evaluations and serve the whole
+    /// window where roots can lie (x = Δα − P(x): P's range, widened by its largest change
+    /// between samples and a fixed margin, bounds it). Each sign change is polished by Brent to
+    /// 1e-14 rad. Root pairs closer than the sample spacing are caught too: at a local extremum
+    /// of the samples that the parabola through its three samples lets come within a factor 4
+    /// of the target, the extremum of h is located (Brent on dh/dθ_L) and, if h crosses the
+    /// target there, both roots are polished.
     pub fn tip_roots(&self, per_turn: usize) -> Vec<f64> {
         if self.link_length == 0.0 {
             return vec![self.delta_alpha];
         }
         let target = self.cfg.alpha[1] - self.cfg.alpha[0];
         let g = |x: f64| self.input_for(x) - target;
-        // Range of the periodic part p = h − x from a coarse pass, widened by the largest change
-        // between neighbouring samples (what p can do between them) and a fixed margin.
-        let coarse = (per_turn / 4).max(16);
-        let p: Vec<f64> =
-            (0..=coarse).map(|q| 2.0 * PI * q as f64 / coarse as f64).map(|x| self.input_for(x) - x).collect();
+        let n = 2 * (per_turn / 2).max(8);
+        let dx = 2.0 * PI / n as f64;
+        // P = h − x at x = q dx, q = 0..n, then p = P − δ.
+        let mut p = vec![0.0; n + 1];
+        for q in 0..=n / 2 {
+            let x = q as f64 * dx;
+            p[q] = self.input_for(x) + self.delta - x;
+        }
+        for q in n / 2 + 1..=n {
+            p[q] = -p[n - q];
+        }
+        for v in &mut p {
+            *v -= self.delta;
+        }
         let jump = p.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
         let lo = p.iter().cloned().fold(f64::INFINITY, f64::min) - jump;
         let hi = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + jump;
-        let (a, b) = (target - hi - 0.1, target - lo + 0.1);
-        let n = (((b - a) / (2.0 * PI) * per_turn as f64).ceil() as usize).max(8);
-        let xs: Vec<f64> = (0..=n).map(|k| a + (b - a) * k as f64 / n as f64).collect();
-        let gs: Vec<f64> = xs.iter().map(|&x| g(x)).collect();
+        let (first, last) = (((target - hi - 0.1) / dx).floor() as i64, ((target - lo + 0.1) / dx).ceil() as i64);
+        let xs: Vec<f64> = (first..=last).map(|i| i as f64 * dx).collect();
+        let gs: Vec<f64> =
+            (first..=last).zip(&xs).map(|(i, &x)| p[i.rem_euclid(n as i64) as usize] + x - target).collect();
+        let m = xs.len() - 1;
         let mut roots: Vec<f64> = Vec::new();
         let polish = |l: f64, r: f64, roots: &mut Vec<f64>| {
             if let Some(z) = brent(g, l, r, TIP_ROOT_XTOL, 200) {
                 roots.push(z.x);
             }
         };
-        for k in 0..n {
+        for k in 0..m {
             if gs[k] == 0.0 {
                 roots.push(xs[k]);
             } else if gs[k] * gs[k + 1] < 0.0 {
                 polish(xs[k], xs[k + 1], &mut roots);
             }
         }
-        for k in 1..n {
+        for k in 1..m {
             let extremum = (gs[k] - gs[k - 1]) * (gs[k + 1] - gs[k]) < 0.0;
             let no_crossing = gs[k - 1] * gs[k] > 0.0 && gs[k] * gs[k + 1] > 0.0;
             if !(extremum && no_crossing) {
+                continue;
+            }
+            // The parabola's vertex lies |g_k − v| beyond the middle sample; an extremum that
+            // cannot come near the target needs no search.
+            let curvature = gs[k + 1] - 2.0 * gs[k] + gs[k - 1];
+            let beyond = (gs[k + 1] - gs[k - 1]).powi(2) / (8.0 * curvature).abs();
+            if 4.0 * beyond < gs[k].abs() {
                 continue;
             }
             // A local extremum near xs[k] with no sign change around it: two hidden roots?
