@@ -132,3 +132,23 @@ fn the_scans_evaluation_equals_the_jacobi_solution_at_the_link_start() {
         }
     }
 }
+
+/// At Δα = π the paper's robot has two stable mirror-image equilibria of equal energy: both
+/// paths list the one with the smaller tip value θ_L first (not whichever rounding favours),
+/// mirrored in x, and the shape path's order is the tip path's.
+#[test]
+fn mirror_image_equilibria_of_equal_energy_keep_the_smaller_tip_value_first() {
+    let (robot, cfg) = paper(10.0);
+    let cfg = Configuration { alpha: vec![0.0, PI], ..cfg };
+    let cf = ClosedForm::new(&robot, &cfg).unwrap();
+    let tips = cf.tips(1e-3);
+    let eqs = cf.equilibria(1e-3);
+    assert_eq!(tips.len(), 3);
+    let (a, b) = (&tips[0], &tips[1]);
+    assert!((a.energy - b.energy).abs() < 1e-12 * a.energy, "{} against {} J", a.energy, b.energy);
+    assert!(a.theta_l < b.theta_l && a.stability.stable && b.stability.stable);
+    assert!((a.tip.position.x + b.tip.position.x).abs() < 1e-12 && a.tip.position.x > 0.0);
+    for (t, e) in tips.iter().zip(&eqs) {
+        assert!((t.tip.position - e.shape.tip_position()).norm() < 1e-6, "orders differ");
+    }
+}

@@ -84,6 +84,26 @@ impl Swing {
     }
 }
 
+/// Sorts (θ_L, equilibrium) pairs by energy; energies equal to 1e-12 (relative) keep the smaller
+/// tip value θ_L first: a symmetric configuration (Δα = π on the paper's robot) has mirror-image
+/// equilibria of equal energy, which rounding alone would otherwise order.
+pub(super) fn by_energy<T>(items: &mut [(f64, T)], energy: impl Fn(&T) -> f64) {
+    items.sort_by(|a, b| energy(&a.1).total_cmp(&energy(&b.1)));
+    let tie = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+    for _ in 0..items.len() {
+        let mut swapped = false;
+        for k in 1..items.len() {
+            if tie(energy(&items[k - 1].1), energy(&items[k].1)) && items[k].0 < items[k - 1].0 {
+                items.swap(k - 1, k);
+                swapped = true;
+            }
+        }
+        if !swapped {
+            break;
+        }
+    }
+}
+
 /// Samples per 2π of θ_L in the root scan.
 pub const ROOT_SAMPLES: usize = 256;
 
@@ -346,12 +366,13 @@ impl<'a> ClosedForm<'a> {
             .collect()
     }
 
-    /// Every equilibrium, with shapes integrated at `max_step` \[m\], sorted by energy.
+    /// Every equilibrium, with shapes integrated at `max_step` \[m\], sorted by energy
+    /// ([`by_energy`]).
     pub fn equilibria(&self, max_step: f64) -> Vec<Equilibrium> {
-        let mut out: Vec<Equilibrium> =
-            self.tip_roots(ROOT_SAMPLES).into_iter().map(|x| self.equilibrium(x, max_step)).collect();
-        out.sort_by(|a, b| a.energy.total_cmp(&b.energy));
-        out
+        let mut out: Vec<(f64, Equilibrium)> =
+            self.tip_roots(ROOT_SAMPLES).into_iter().map(|x| (x, self.equilibrium(x, max_step))).collect();
+        by_energy(&mut out, |e| e.energy);
+        out.into_iter().map(|(_, e)| e).collect()
     }
 
     /// Polishes a root with Brent near `theta_l` (used by continuation) and builds the shape.

@@ -119,7 +119,8 @@ fn rz(a: f64) -> Matrix3<f64> {
 }
 
 impl ClosedForm<'_> {
-    /// Every equilibrium's tip, energy and stability (no shape), sorted by energy; the link is
+    /// Every equilibrium's tip, energy and stability (no shape), sorted by energy (ties by θ_L, as
+    /// [`ClosedForm::equilibria`]); the link is
     /// integrated with RK6 steps of at most `max_step` \[m\].
     pub fn tips(&self, max_step: f64) -> Vec<ClosedTip> {
         let roots = if self.is_snap_free() {
@@ -127,9 +128,9 @@ impl ClosedForm<'_> {
         } else {
             self.tip_roots(super::closed_form::ROOT_SAMPLES)
         };
-        let mut out: Vec<ClosedTip> = roots.into_iter().map(|x| self.tip_at(x, max_step)).collect();
-        out.sort_by(|a, b| a.energy.total_cmp(&b.energy));
-        out
+        let mut out: Vec<(f64, ClosedTip)> = roots.into_iter().map(|x| (x, self.tip_at(x, max_step))).collect();
+        super::closed_form::by_energy(&mut out, |t| t.energy);
+        out.into_iter().map(|(_, t)| t).collect()
     }
 
     /// The one root of a monotone h: bracketed from h(x) − x being 2π-periodic, then Brent.
