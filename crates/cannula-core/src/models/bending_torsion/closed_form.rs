@@ -366,8 +366,8 @@ impl<'a> ClosedForm<'a> {
             .collect()
     }
 
-    /// Every equilibrium, with shapes integrated at `max_step` \[m\], sorted by energy
-    /// ([`by_energy`]).
+    /// Every equilibrium, with shapes integrated at `max_step` \[m\], sorted by energy; of
+    /// energies equal to 1e-12 (relative), the smaller tip value θ_L first (mirror images).
     pub fn equilibria(&self, max_step: f64) -> Vec<Equilibrium> {
         let mut out: Vec<(f64, Equilibrium)> =
             self.tip_roots(ROOT_SAMPLES).into_iter().map(|x| (x, self.equilibrium(x, max_step))).collect();
