@@ -12,7 +12,8 @@
 //! (the tip force [N]), the converged reference tips (`DIR/reference.csv`: unloaded and loaded, RK6
 //! at a 20 µm step) and then, per solver setting, the tips along the walk
 //! (`DIR/cannula-<model>-<setting>.csv`) and one line per setting on stdout:
-//! `cannula,<model>,<setting>,<step_mm>,<median µs per solve over R repetitions>`.
+//! `cannula,<model>,<setting>,<step_mm>,<median µs per solve over R repetitions>` (setting: the
+//! accuracy the step was chosen for, `-rk8` with the eighth-order integrator).
 
 use cannula_core::batch::{BatchSolver, LoadedListSolver, Row};
 use cannula_core::catalogue::random_walk;
@@ -108,10 +109,16 @@ fn main() {
     write(&dir.join("reference-unloaded.csv"), &csv_tips(&unloaded(&robot, &walk, reference)));
     write(&dir.join("reference-loaded.csv"), &csv_tips(&loaded(&robot, &walk, &loads, reference)));
 
-    // The settings: the step chosen for an accuracy in metres (as lists and studies choose it).
-    for accuracy in [1e-9, 1e-10, 1e-11, 1e-12, 2e-13] {
-        let choice = ShootingSolver::default().for_accuracy_on(&robot, &walk[..8], accuracy).expect("a step");
+    // The settings: the step chosen for an accuracy in metres (as lists and studies choose it),
+    // with RK6 (the default) and RK8 (labelled `-rk8`).
+    let settings = [Integrator::Rk6, Integrator::Rk8]
+        .into_iter()
+        .flat_map(|rk| [1e-9, 1e-10, 1e-11, 1e-12, 2e-13].map(move |a| (rk, a)));
+    for (integrator, accuracy) in settings {
+        let base = ShootingSolver { integrator, ..ShootingSolver::default() };
+        let choice = base.for_accuracy_on(&robot, &walk[..8], accuracy).expect("a step");
         let solver = choice.solver;
+        let label = format!("{accuracy:.0e}{}", if integrator == Integrator::Rk8 { "-rk8" } else { "" });
         for model in ["unloaded", "loaded"] {
             let run = || match model {
                 "unloaded" => unloaded(&robot, &walk, solver),
@@ -124,8 +131,8 @@ fn main() {
                 tips = std::hint::black_box(run());
                 times.push(t.elapsed().as_secs_f64() / walk.len() as f64);
             }
-            write(&dir.join(format!("cannula-{model}-{accuracy:.0e}.csv")), &csv_tips(&tips));
-            println!("cannula,{model},{accuracy:.0e},{:.3},{:.3}", solver.max_step * 1e3, median(times) * 1e6);
+            write(&dir.join(format!("cannula-{model}-{label}.csv")), &csv_tips(&tips));
+            println!("cannula,{model},{label},{:.3},{:.3}", solver.max_step * 1e3, median(times) * 1e6);
         }
     }
 }

@@ -494,7 +494,8 @@ fn a_load_sweep_snaps_at_a_fold_and_keeps_the_other_branch() {
 
 /// The loaded model integrates with the solver's integrator: under mixed loads (tip force, tip
 /// moment, weights), RK6 at a 2 mm step lands within 1e-10 m of a 0.125 mm RK4 reference, more
-/// than ten times closer than RK4 at the same step (sixth against fourth order).
+/// than ten times closer than RK4 at the same step (sixth against fourth order), and RK8 at a
+/// 6 mm step within 1e-11 m of RK6 at 0.25 mm, ten times closer than RK6 at 6 mm.
 #[test]
 fn loaded_model_uses_the_solvers_integrator() {
     use cannula_core::models::bending_torsion::Integrator;
@@ -512,6 +513,11 @@ fn loaded_model_uses_the_solvers_integrator() {
     let (e6, e4) = ((tip(Integrator::Rk6, 2e-3) - reference).norm(), (tip(Integrator::Rk4, 2e-3) - reference).norm());
     eprintln!("2 mm steps under load: RK6 {e6:.1e} m, RK4 {e4:.1e} m from the reference");
     assert!(e6 < 1e-10 && e6 < e4 / 10.0, "RK6 {e6:e} m, RK4 {e4:e} m");
+    // Eighth against sixth order at a 6 mm step, against RK6 at 0.25 mm.
+    let fine = tip(Integrator::Rk6, 2.5e-4);
+    let (e8, e6) = ((tip(Integrator::Rk8, 6e-3) - fine).norm(), (tip(Integrator::Rk6, 6e-3) - fine).norm());
+    eprintln!("6 mm steps under load: RK8 {e8:.1e} m, RK6 {e6:.1e} m from RK6 at 0.25 mm");
+    assert!(e8 < 1e-11 && e8 < e6 / 10.0, "RK8 {e8:e} m, RK6 {e6:e} m");
 }
 
 /// A warm start predicted from a neighbouring equilibrium carries that equilibrium's Newton

@@ -113,14 +113,14 @@ fn tip_pass_equals_shape_pass() {
 }
 
 /// The step chosen for a tip accuracy reaches it against a converged reference (RK6 at 50 µm),
-/// for both integrators, on robots of two to four tubes, and not by being needlessly fine
+/// for the three integrators, on robots of two to four tubes, and not by being needlessly fine
 /// (the next coarser rung of the ladder would not do by more than the safety factor).
 #[test]
 fn step_for_accuracy_reaches_the_target() {
     for (robot, cfg) in [cross_check(), three_tube(), n_tubes(3), n_tubes(4)] {
         let prob = Problem::new(&robot, &cfg).unwrap();
         let reference = ShootingSolver { max_step: 5e-5, ..Default::default() }.solve_tip_linearised(&prob, &cfg.alpha);
-        for integrator in [Integrator::Rk6, Integrator::Rk4] {
+        for integrator in [Integrator::Rk6, Integrator::Rk4, Integrator::Rk8] {
             for accuracy in [1e-6, 1e-9, 2e-11] {
                 let choice = ShootingSolver { integrator, ..Default::default() }.for_accuracy(&prob, accuracy);
                 assert!(choice.reached, "{integrator:?} {accuracy:e} m not reached");

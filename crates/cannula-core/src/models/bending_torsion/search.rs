@@ -12,12 +12,12 @@ use crate::tolerance::{NEAR_CANDIDATE, SAME_EQUILIBRIUM, SEARCH_TOLERANCE};
 pub const SEARCH_ITERATIONS: usize = 20;
 
 /// Integration step of the equilibrium search before polishing \[m\], per integrator: RK4 2 mm,
-/// RK6 10 mm (both put the coarse roots within about 1e-6 rad of the fine ones, far inside the
+/// RK6 and RK8 10 mm (each puts the coarse roots within about 1e-6 rad of the fine ones, far inside the
 /// basins).
 pub fn search_step(integrator: Integrator) -> f64 {
     match integrator {
         Integrator::Rk4 => 2e-3,
-        Integrator::Rk6 => 1e-2,
+        Integrator::Rk6 | Integrator::Rk8 => 1e-2,
     }
 }
 

@@ -1,8 +1,8 @@
 //! The unloaded shooting solver's passes (`model.md`, "integrate from the tips"): given every
 //! tube's angle at its own tip (torsional strain q_i = ψ_i' − u*_iz = 0 there: no torque at a
 //! free end), the rod pass without loads (`rod`) integrates the torsion equations towards the
-//! plate on a grid with a node at every section boundary (Butcher's RK6 by default, RK4 on
-//! request), and the actuator angles α_i = ψ_i(0) + λ_i q_i(0) are read off the straight
+//! plate on a grid with a node at every section boundary (Butcher's RK6 by default, RK4 or
+//! Dormand–Prince RK8 on request), and the actuator angles α_i = ψ_i(0) + λ_i q_i(0) are read off the straight
 //! transmissions.
 //!
 //! The variational equations ∂(ψ, q)/∂ψ_tip ride along, so the Jacobian ∂α/∂ψ_tip is exact for
@@ -12,7 +12,7 @@
 //! the way to the actuators) and, unless it is [`Pass::Tip`], ∂α/∂β at fixed tip angles (the
 //! β columns of the rod pass); and the shape pass, which also records every node.
 
-use crate::math::runge_kutta::{Butcher6, Classical4, Tableau};
+use crate::math::runge_kutta::{Butcher6, Classical4, DormandPrince8, Tableau};
 use crate::problem::Problem;
 use crate::rod::{self, state_len, Computes, Options, TipConditions};
 use crate::shape::Shape;
@@ -26,6 +26,9 @@ pub enum Integrator {
     /// Butcher's sixth-order, seven-stage Runge–Kutta (the default).
     #[default]
     Rk6,
+    /// Dormand and Prince's eighth-order, twelve-stage Runge–Kutta: fewer right-hand sides
+    /// than RK6 for tip accuracies of about 1e-11 m and finer.
+    Rk8,
 }
 
 impl Integrator {
@@ -34,6 +37,7 @@ impl Integrator {
         match self {
             Integrator::Rk4 => Classical4::ORDER,
             Integrator::Rk6 => Butcher6::ORDER,
+            Integrator::Rk8 => DormandPrince8::ORDER,
         }
     }
 }
@@ -134,6 +138,7 @@ impl ShootingSolver {
         match self.integrator {
             Integrator::Rk4 => self.shoot_with::<4, Classical4>(prob, tips, pass),
             Integrator::Rk6 => self.shoot_with::<7, Butcher6>(prob, tips, pass),
+            Integrator::Rk8 => self.shoot_with::<12, DormandPrince8>(prob, tips, pass),
         }
     }
 

@@ -15,7 +15,7 @@
 
 use super::loads::Loads;
 use super::sensitivity::Sensitivities;
-use crate::math::runge_kutta::{Butcher6, Classical4, Tableau};
+use crate::math::runge_kutta::{Butcher6, Classical4, DormandPrince8, Tableau};
 use crate::models::bending_torsion::Problem;
 use crate::models::bending_torsion::{Integrator, ShootingSolver};
 use crate::rod::{self, distal_shares, state_len, Computes, End, Options, SectionLoad, TipConditions};
@@ -61,7 +61,7 @@ pub struct LoadedShot {
 }
 
 /// Integrates from the tip for tip frame `tip_frame` (world) and tip angles `tips` \[rad\], with
-/// `solver`'s step and integrator (RK6 or RK4, as the unloaded model); `secs`: each section's
+/// `solver`'s step and integrator (RK6, RK4 or RK8, as the unloaded model); `secs`: each section's
 /// [`SectionLoad`] under `loads`.
 pub(super) fn shoot(
     prob: &Problem,
@@ -75,6 +75,7 @@ pub(super) fn shoot(
     match solver.integrator {
         Integrator::Rk4 => shoot_with::<4, Classical4>(prob, solver.max_step, &conditions, pass),
         Integrator::Rk6 => shoot_with::<7, Butcher6>(prob, solver.max_step, &conditions, pass),
+        Integrator::Rk8 => shoot_with::<12, DormandPrince8>(prob, solver.max_step, &conditions, pass),
     }
 }
 
@@ -94,6 +95,7 @@ pub(super) fn residual(
     match solver.integrator {
         Integrator::Rk4 => with::<4, Classical4>(prob, solver.max_step, &conditions),
         Integrator::Rk6 => with::<7, Butcher6>(prob, solver.max_step, &conditions),
+        Integrator::Rk8 => with::<12, DormandPrince8>(prob, solver.max_step, &conditions),
     }
 }
 

@@ -69,7 +69,7 @@ pub struct LoadedEquilibrium {
     pub sensitivity: TipSensitivity,
 }
 
-/// The loaded model's solver: the step, integrator (RK6 or RK4), tolerance and iteration limit
+/// The loaded model's solver: the step, integrator (RK6, RK4 or RK8), tolerance and iteration limit
 /// of a [`ShootingSolver`] (residuals in rad: rotation at the plate and actuator angles), and
 /// what its equilibria's sensitivities carry.
 ///
