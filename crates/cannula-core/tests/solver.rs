@@ -411,3 +411,20 @@ fn closed_form_root_scan_matches_a_dense_scan() {
     eprintln!("{multistable} of 160 cases with ≥ 5 equilibria, at most {most}");
     assert!(multistable > 5, "the designs must include multistable ones ({multistable} cases with ≥ 5 roots)");
 }
+
+/// A root that falls on a sample of the mirrored half period (the sample's value comes from the
+/// mirror, Brent's from a direct evaluation) is found once, on every such sample of a turn.
+#[test]
+fn closed_form_roots_on_mirrored_samples_are_found_once() {
+    let (robot, cfg) = paper(10.0);
+    let dx = 2.0 * PI / 256.0;
+    for q in (129..256).step_by(7) {
+        let x = q as f64 * dx;
+        let cf = ClosedForm::new(&robot, &cfg).unwrap();
+        let da = cf.input_for(x);
+        let c = Configuration { alpha: vec![0.0, da], ..cfg.clone() };
+        let roots = ClosedForm::new(&robot, &c).unwrap().tip_roots(256);
+        let near = roots.iter().filter(|r| (**r - x).abs() < 1e-9).count();
+        assert_eq!(near, 1, "sample {q}: roots {roots:?}");
+    }
+}

@@ -324,7 +324,13 @@ impl<'a> ClosedForm<'a> {
             if gs[k] == 0.0 {
                 roots.push(xs[k]);
             } else if gs[k] * gs[k + 1] < 0.0 {
+                let found = roots.len();
                 polish(xs[k], xs[k + 1], &mut roots);
+                if roots.len() == found {
+                    // The samples' signs come from the mirrored period, Brent's from direct
+                    // evaluations: they disagree only for a root within rounding of a sample.
+                    roots.push(if gs[k].abs() < gs[k + 1].abs() { xs[k] } else { xs[k + 1] });
+                }
             }
         }
         for k in 1..m {
