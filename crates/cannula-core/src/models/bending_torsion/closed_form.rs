@@ -64,6 +64,26 @@ pub struct ClosedForm<'a> {
     layout: Layout,
 }
 
+/// A tip value wound about the pendulum's top: θ_L = π + winding + φ_L with |φ_L| ≤ π, the
+/// modulus k = |sin(φ_L/2)| and cos(φ_L/2).
+struct Wound {
+    winding: f64,
+    phi_l: f64,
+    k: f64,
+    cos_half: f64,
+}
+
+impl Wound {
+    /// `None` at rest at the bottom or the top (k = 0 or 1: θ̃ ≡ θ_L on the link).
+    fn new(theta_l: f64) -> Option<Wound> {
+        let j = ((theta_l - PI) / (2.0 * PI)).round();
+        let phi_l = theta_l - PI - 2.0 * PI * j;
+        let (s, cos_half) = libm::sincos(0.5 * phi_l);
+        let k = s.abs();
+        (k >= 1e-300 && 1.0 - k >= 1e-16).then_some(Wound { winding: 2.0 * PI * j, phi_l, k, cos_half })
+    }
+}
+
 /// θ̃(t) = π + 2πj + 2 am(u(t) | m), θ̃'(t) = 2ωk dn(u(t) | m), u(t) = u_start + ωk t on the link.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Swing {
@@ -202,20 +222,10 @@ impl<'a> ClosedForm<'a> {
     /// The link's pendulum for tip value θ_L: `None` at rest at the bottom (θ̃ = π) or the top
     /// (θ̃ = 0), where θ̃ ≡ θ_L.
     pub(super) fn swing(&self, theta_l: f64) -> Option<Swing> {
-        let j = ((theta_l - PI) / (2.0 * PI)).round();
-        let phi_l = theta_l - PI - 2.0 * PI * j;
-        let k = (0.5 * phi_l).sin().abs();
-        if k < 1e-300 || 1.0 - k < 1e-16 {
-            return None;
-        }
+        let Wound { winding, phi_l, k, .. } = Wound::new(theta_l)?;
         let omega = (0.5 * self.a).sqrt();
         let u_l = phi_l.signum() * k * complete_k(k * k);
-        Some(Swing {
-            winding: 2.0 * PI * j,
-            m: 1.0 / (k * k),
-            rate: omega * k,
-            u_start: u_l - omega * k * self.link_length,
-        })
+        Some(Swing { winding, m: 1.0 / (k * k), rate: omega * k, u_start: u_l - omega * k * self.link_length })
     }
 
     /// θ̃(t) and θ̃'(t) on the link for tip value θ_L (t from the link start) [rad, rad/m].
@@ -244,19 +254,15 @@ impl<'a> ClosedForm<'a> {
         if self.link_length == 0.0 {
             return (theta_l, 0.0);
         }
-        let j = ((theta_l - PI) / (2.0 * PI)).round();
-        let phi_l = theta_l - PI - 2.0 * PI * j;
-        let (s, c) = libm::sincos(0.5 * phi_l);
-        let k = s.abs();
-        if k < 1e-300 || 1.0 - k < 1e-16 {
+        let Some(Wound { winding, phi_l, k, cos_half }) = Wound::new(theta_l) else {
             return (theta_l, 0.0);
-        }
+        };
         // m_c = 1 − k² = cos²(φ_L/2), without the cancellation near the top.
-        let agm = Agm::new(c * c);
+        let agm = Agm::new(cos_half * cos_half);
         let omega = (0.5 * self.a).sqrt();
         let (sn, cn, dn) = agm.sncndn(phi_l.signum() * agm.complete_k() - omega * self.link_length);
         // am = atan(k sn / dn) ∈ (−π/2, π/2): dn > 0 for a parameter below 1.
-        (PI + 2.0 * PI * j + 2.0 * (k * sn / dn).atan(), 2.0 * omega * k * cn)
+        (PI + winding + 2.0 * (k * sn / dn).atan(), 2.0 * omega * k * cn)
     }
 
     /// h(θ_L) − δ: the input difference α_2 − α_1 that holds tip value θ_L in equilibrium.
