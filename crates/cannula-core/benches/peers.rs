@@ -109,14 +109,14 @@ fn main() {
     write(&dir.join("reference-unloaded.csv"), &csv_tips(&unloaded(&robot, &walk, reference)));
     write(&dir.join("reference-loaded.csv"), &csv_tips(&loaded(&robot, &walk, &loads, reference)));
 
-    // The settings: the step chosen for an accuracy in metres (as lists and studies choose it),
-    // with RK6 (the default) and RK8 (labelled `-rk8`).
+    // The settings: the step chosen for an accuracy in metres as lists choose it (probes spread
+    // over the whole walk), with RK6 (the default) and RK8 (labelled `-rk8`).
     let settings = [Integrator::Rk6, Integrator::Rk8]
         .into_iter()
         .flat_map(|rk| [1e-9, 1e-10, 1e-11, 1e-12, 2e-13].map(move |a| (rk, a)));
     for (integrator, accuracy) in settings {
         let base = ShootingSolver { integrator, ..ShootingSolver::default() };
-        let choice = base.for_accuracy_on(&robot, &walk[..8], accuracy).expect("a step");
+        let choice = base.for_accuracy_on(&robot, &walk, accuracy).expect("a step");
         let solver = choice.solver;
         let label = format!("{accuracy:.0e}{}", if integrator == Integrator::Rk8 { "-rk8" } else { "" });
         for model in ["unloaded", "loaded"] {

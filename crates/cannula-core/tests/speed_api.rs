@@ -135,3 +135,32 @@ fn step_for_accuracy_reaches_the_target() {
         }
     }
 }
+
+/// The integrator chosen with the step for a list (`BatchSolver::for_accuracy`): on a walk of
+/// three tubes every row (probed or not) lies within the accuracy of a converged reference (RK6
+/// at 20 µm), and the choice follows the work per pass — RK6 at 1e-9 m, RK8 at 1e-12 m, where
+/// RK6 needs a step four times shorter and RK8 takes about one step per section.
+#[test]
+fn list_accuracy_chooses_the_integrator_with_less_work() {
+    use cannula_core::batch::BatchSolver;
+    let (robot, walk) = random_walk(3, 120, 7);
+    let tips = |b: &BatchSolver| -> Vec<nalgebra::Vector3<f64>> {
+        b.solve(&robot, &walk).unwrap().iter().map(|r| r.solution.tip.position).collect()
+    };
+    let reference =
+        tips(&BatchSolver { solver: ShootingSolver { max_step: 2e-5, ..Default::default() }, ..Default::default() });
+    for (accuracy, expected) in [(1e-9, Integrator::Rk6), (1e-12, Integrator::Rk8)] {
+        let batch = BatchSolver::for_accuracy(&robot, &walk, accuracy).unwrap();
+        let chosen = batch.solver;
+        assert_eq!(chosen.integrator, expected, "{accuracy:e} m");
+        let other = if expected == Integrator::Rk6 { Integrator::Rk8 } else { Integrator::Rk6 };
+        let alt = ShootingSolver { integrator: other, ..Default::default() }
+            .for_accuracy_on(&robot, &walk, accuracy)
+            .unwrap();
+        let work =
+            |s: &ShootingSolver| -> usize { walk.iter().map(|c| s.pass_work(&Problem::new(&robot, c).unwrap())).sum() };
+        assert!(work(&chosen) < work(&alt.solver), "{accuracy:e} m: {} ≥ {}", work(&chosen), work(&alt.solver));
+        let err = tips(&batch).iter().zip(&reference).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+        assert!(err <= accuracy, "{accuracy:e} m: {chosen:?} gives {err:.2e} m over the walk");
+    }
+}

@@ -116,10 +116,11 @@ impl Default for BatchSolver {
 }
 
 impl BatchSolver {
-    /// The default batch solver with the step that reaches `accuracy` \[m\] on the tip at the
-    /// list's probe configurations ([`ShootingSolver::for_accuracy_on`]); an error if it cannot.
+    /// The default batch solver with the integrator and step that reach `accuracy` \[m\] on the
+    /// tip at the list's probe configurations with the least work
+    /// ([`ShootingSolver::for_accuracy_any_on`]); an error if it cannot.
     pub fn for_accuracy(robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<BatchSolver> {
-        let choice: StepChoice = ShootingSolver::default().for_accuracy_on(robot, cfgs, accuracy)?;
+        let choice: StepChoice = ShootingSolver::default().for_accuracy_any_on(robot, cfgs, accuracy)?;
         if !choice.reached {
             return Err(Error::invalid(
                 crate::error::Field::Setting("accuracy"),

@@ -24,6 +24,29 @@ pub trait Tableau<const S: usize> {
     const C: [f64; S];
     /// Order of accuracy.
     const ORDER: i32;
+    /// Work of one step: its right-hand sides plus the nonzero a_ij and b_i (each an update of
+    /// the whole state); the measure integrators are compared by.
+    const WORK: usize = step_work(&Self::A, &Self::B);
+}
+
+/// [`Tableau::WORK`] of a tableau: stages plus nonzero coefficients.
+const fn step_work<const S: usize>(a: &[[f64; S]; S], b: &[f64; S]) -> usize {
+    let mut work = S;
+    let mut i = 0;
+    while i < S {
+        if b[i] != 0.0 {
+            work += 1;
+        }
+        let mut j = 0;
+        while j < S {
+            if a[i][j] != 0.0 {
+                work += 1;
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    work
 }
 
 /// The classical fourth-order Runge–Kutta tableau.

@@ -1,8 +1,8 @@
 //! Choosing the integration step from a tip accuracy in metres.
 //!
 //! The step is taken from the ladder h_k = ℓ · 2^(−k/4) (ℓ the backbone length), coarsest
-//! first, starting at half the longest section (so that refining the step refines every long
-//! section: a section shorter than the step gets one step whatever the step). Sections are
+//! first, starting at the longest section: its first rung takes one step per section (a coarser
+//! step would give the same pass), which a high-order integrator often affords. Sections are
 //! counted between tube tips and curve starts: the extra cuts of tables, smoothed ends and
 //! stiffness steps would otherwise start the ladder needlessly fine. The tip error of
 //! step h is estimated against h/4 (eight rungs down; its own error is 4^p times smaller for an
@@ -11,14 +11,20 @@
 //! configurations; two rungs guard against an accidental cancellation at one step).
 
 use super::search::SearchRange;
-use super::shooting::ShootingSolver;
+use super::shooting::{Integrator, ShootingSolver};
 use crate::error::Result;
+use crate::math::runge_kutta::steps_for;
 use crate::problem::Problem;
 use crate::robot::{Configuration, Robot};
 use nalgebra::Vector3;
 
 /// Configurations of a list that [`ShootingSolver::for_accuracy_on`] probes.
 pub const PROBES: usize = 8;
+
+/// [`ShootingSolver::for_accuracy_any_on`] takes RK8 when its work per pass is below this share
+/// of RK6's: [`Integrator::step_work`] rates an RK8 step 2.26 RK6 steps, the unloaded pass
+/// measures 2.5 (callgrind, three tubes), so near a tie RK6 is kept.
+const RK8_WORK_SHARE: f64 = 0.9;
 
 /// Smallest step the search will try \[m\].
 pub const MIN_STEP: f64 = 1e-5;
@@ -73,7 +79,7 @@ impl ShootingSolver {
         let len = prob.layout.length();
         let step = |k: i32| len * 2f64.powf(-(k as f64) / RUNGS_PER_HALVING as f64);
         let longest = longest_section(prob);
-        let first = (0..).find(|&k| step(k) <= 0.5 * longest).unwrap_or(0) as usize;
+        let first = (0..).find(|&k| step(k) <= longest).unwrap_or(0) as usize;
         let mut guess = self.start(prob);
         let mut tips: Vec<Option<Vector3<f64>>> = Vec::new();
         let mut tip = |k: usize, guess: &mut Vec<f64>| -> Option<Vector3<f64>> {
@@ -128,16 +134,43 @@ impl ShootingSolver {
     /// up to `PROBES` (8) configurations spread evenly over the list (the tip error of a step
     /// varies with the configuration by a factor of a few).
     pub fn for_accuracy_on(&self, robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<StepChoice> {
-        let count = cfgs.len().min(PROBES);
-        let choices = (0..count)
-            .map(|q| Ok(self.for_accuracy(&Problem::new(robot, &cfgs[q * cfgs.len() / count])?, accuracy)))
-            .collect::<Result<Vec<_>>>()?;
+        let choices = probes(robot, cfgs)?.iter().map(|p| self.for_accuracy(p, accuracy)).collect::<Vec<_>>();
         Ok(StepChoice::finest(choices).unwrap_or(StepChoice {
             solver: *self,
             estimated_error: f64::NAN,
             reached: false,
         }))
     }
+
+    /// [`Self::for_accuracy_on`] choosing the integrator too, for the unloaded passes of lists:
+    /// RK6 and RK8 each get their step for `accuracy`, and of those that reach it RK8 is taken
+    /// when its work per pass over the probes ([`Self::pass_work`]) is below 0.9 of RK6's
+    /// (`RK8_WORK_SHARE`) — RK6 for coarse accuracies, RK8 where its longer steps pay for its stages
+    /// (about 1e-11 m and finer on the catalogue's robots). Neither reaching it: RK6's choice,
+    /// unreached.
+    pub fn for_accuracy_any_on(&self, robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<StepChoice> {
+        let probes = probes(robot, cfgs)?;
+        let work = |c: &StepChoice| probes.iter().map(|p| c.solver.pass_work(p)).sum::<usize>() as f64;
+        let [rk6, rk8] = [Integrator::Rk6, Integrator::Rk8]
+            .map(|integrator| ShootingSolver { integrator, ..*self }.for_accuracy_on(robot, cfgs, accuracy));
+        let (rk6, rk8) = (rk6?, rk8?);
+        let rk8_cheaper = work(&rk8) < RK8_WORK_SHARE * work(&rk6);
+        Ok(if rk8.reached && (!rk6.reached || rk8_cheaper) { rk8 } else { rk6 })
+    }
+
+    /// The work of one pass on `prob` at this step: the steps of every segment times
+    /// [`Integrator::step_work`] (the shape of what a pass costs; tangent columns scale it alike
+    /// for every integrator).
+    pub fn pass_work(&self, prob: &Problem) -> usize {
+        let steps: usize = prob.layout.segments.iter().map(|g| steps_for(g.s0, g.s1, self.max_step)).sum();
+        steps * self.integrator.step_work()
+    }
+}
+
+/// Up to [`PROBES`] configurations spread evenly over `cfgs`, as problems.
+fn probes<'a>(robot: &'a Robot, cfgs: &'a [Configuration]) -> Result<Vec<Problem<'a>>> {
+    let count = cfgs.len().min(PROBES);
+    (0..count).map(|q| Problem::new(robot, &cfgs[q * cfgs.len() / count])).collect()
 }
 
 #[cfg(test)]

@@ -40,6 +40,17 @@ impl Integrator {
             Integrator::Rk8 => DormandPrince8::ORDER,
         }
     }
+
+    /// Work of one step: its right-hand sides plus the nonzero coefficients of its tableau (each
+    /// an update of the whole state) — RK4 11, RK6 31, RK8 70. On the rod pass it tracks the
+    /// instructions per step within about 10 % (RK8 / RK6: 2.26 here, 2.5 measured).
+    pub fn step_work(self) -> usize {
+        match self {
+            Integrator::Rk4 => Classical4::WORK,
+            Integrator::Rk6 => Butcher6::WORK,
+            Integrator::Rk8 => DormandPrince8::WORK,
+        }
+    }
 }
 
 /// Tuning of the numerical boundary-value solver of the bending-and-torsion model.
