@@ -2,7 +2,7 @@
 # cannula beside the Vanderbilt reference kinematics and TIMClab's model on one robot and walk,
 # with and without a tip force, in one run on this machine (issue 25, item 1).
 #
-#   benches/peers/side-by-side.sh MEX_CHECKOUT TIMCLAB_CHECKOUT [SCRATCH] [ROWS] [REPS]
+#   benches/peers/side-by-side.sh MEX_CHECKOUT TIMCLAB_CHECKOUT [SCRATCH] [ROWS] [REPS] [ROUNDS]
 #
 # (either checkout may be given as - to leave that peer out)
 #
@@ -20,14 +20,17 @@
 # Eigen's stack limit; the finest is its converged solution), run on one
 # thread (OMP_NUM_THREADS=1, as cannula's walk).
 # Needs g++ (with OpenMP for TIMClab), Eigen 3 and Boost headers (`apt-get install libeigen3-dev libboost-dev`), python3
-# and cargo. ROWS (default 400) configurations of the walk, REPS (default 5) repetitions.
+# and cargo. ROWS (default 400) configurations of the walk, REPS (default 5) repetitions; ROUNDS
+# (default 1) alternates cannula's bench and the Vanderbilt harness that many times (this box's
+# speed drifts by 2x within minutes) and the report takes each setting's median over the rounds.
 set -euo pipefail
-usage="usage: side-by-side.sh MEX_CHECKOUT TIMCLAB_CHECKOUT [SCRATCH] [ROWS] [REPS]"
+usage="usage: side-by-side.sh MEX_CHECKOUT TIMCLAB_CHECKOUT [SCRATCH] [ROWS] [REPS] [ROUNDS]"
 mex=${1:?$usage}
 timclab=${2:?$usage}
 scratch=${3:-$(mktemp -d)}
 rows=${4:-400}
 reps=${5:-5}
+rounds=${6:-1}
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 mkdir -p "$scratch/run"
 [ -d /usr/include/eigen3/Eigen ] || { echo "no Eigen 3: apt-get install libeigen3-dev" >&2; exit 1; }
@@ -62,9 +65,12 @@ if [ "$timclab" != - ]; then
 fi
 (cd "$repo" && cargo bench -q -p cannula-core --bench peers --no-run)
 echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores; $(date -u +%F)"
-(cd "$repo" && cargo bench -q -p cannula-core --bench peers -- --write "$scratch/run" --rows "$rows" --reps "$reps") \
-  | tee "$scratch/timings.txt"
-if [ "$mex" != - ]; then "$scratch/vanderbilt_walk" "$scratch/run" "$reps" | tee -a "$scratch/timings.txt"; fi
+: > "$scratch/timings.txt"
+for _ in $(seq "$rounds"); do
+  (cd "$repo" && cargo bench -q -p cannula-core --bench peers -- --write "$scratch/run" --rows "$rows" --reps "$reps") \
+    | tee -a "$scratch/timings.txt"
+  if [ "$mex" != - ]; then "$scratch/vanderbilt_walk" "$scratch/run" "$reps" | tee -a "$scratch/timings.txt"; fi
+done
 if [ "$timclab" != - ]; then
   for k in $nodes; do
     OMP_NUM_THREADS=1 "$scratch/timclab_walk-$k" "$scratch/run" "$([ "$k" -ge 40 ] && echo 1 || echo "$reps")" \

@@ -4,7 +4,8 @@ the walk against that code's own converged solution (cannula: RK6 at a 20 um ste
 finest setting), its time per solve, and the ratios at equal accuracy; and how far the codes'
 converged solutions lie apart (the models' difference). Standard library only.
 
-    side_by_side.py DIR TIMINGS   (TIMINGS: the lines `who,model,setting,...,us[,passes]`)
+    side_by_side.py DIR TIMINGS   (TIMINGS: the lines `who,model,setting,...,us[,passes]`;
+                                   a setting timed in several rounds: its median, the range shown)
 
 For each cannula setting and each peer, "equal accuracy" is the fastest peer setting whose
 largest tip error is no larger than cannula's (the peer gets the benefit of the doubt), and
@@ -27,12 +28,19 @@ def errors(a, b):
 
 def main():
     folder, timing = sys.argv[1], sys.argv[2]
-    lines = []
+    # One line per setting and round; a setting timed in several rounds keeps its median time.
+    rounds = {}
     with open(timing) as f:
         for line in f:
             cells = line.strip().split(",")
             if len(cells) >= 4 and cells[0] in ("cannula", "vanderbilt", "timclab"):
-                lines.append(cells)
+                rounds.setdefault(tuple(cells[:3]), []).append(cells)
+    lines = []
+    for timed in rounds.values():
+        col = 4 if timed[0][0] == "cannula" else 3
+        timed.sort(key=lambda c: float(c[col]))
+        lines.append(timed[len(timed) // 2])
+    spread = {k: [float(c[4 if k[0] == "cannula" else 3]) for c in v] for k, v in rounds.items() if len(v) > 1}
     # Each code against its own converged solution: cannula's 20 um RK6 reference, a peer's
     # finest setting (its largest point count), which is then not listed among the timed ones.
     finest = {}
@@ -71,7 +79,9 @@ def main():
         print("| code | setting | | largest / median tip error against its own converged solution [m] | largest against cannula's [m] | µs per solve |")
         print("|---|---|---|---|---|---|")
         for r in rows:
-            print(f"| {r['who']} | {r['setting']} | {r['extra']} | {r['worst']:.1e} / {r['median']:.1e} | {r['cross']:.1e} | {r['us']:.1f} |")
+            times = spread.get((r["who"], model, r["setting"]))
+            us = f"{r['us']:.1f}" + (f" ({min(times):.1f}–{max(times):.1f})" if times else "")
+            print(f"| {r['who']} | {r['setting']} | {r['extra']} | {r['worst']:.1e} / {r['median']:.1e} | {r['cross']:.1e} | {us} |")
         ours = [r for r in rows if r["who"] == "cannula"]
         for peer in sorted({r["who"] for r in rows} - {"cannula"}):
             theirs = [r for r in rows if r["who"] == peer]
