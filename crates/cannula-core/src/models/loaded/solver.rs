@@ -12,8 +12,9 @@ use crate::models::{Method, ModelKind};
 use crate::rod::SectionLoad;
 use crate::tolerance::QUADRATIC_REGION;
 
-/// Chord steps at most before Newton's (each a pass without tangents).
-const CHORD_STEPS: usize = 4;
+/// Quasi-Newton (chord and Broyden) steps at most before Newton's, each a pass without tangents:
+/// from a first-order prediction along a list, four to six reach the tolerance.
+const CHORD_STEPS: usize = 6;
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
 
 /// Smallest load increment of [`LoadedSolver::solve_ramped`] (fraction of the load).
@@ -31,7 +32,7 @@ pub struct LoadedStart {
     /// ψ_i(tip_i) \[rad\].
     pub tip_angles: Vec<f64>,
     /// ∂residual/∂(w, ψ_tip) of the equilibrium this start was predicted from
-    /// ([`TipSensitivity::predict`]): the solve first takes chord steps with it on passes
+    /// ([`TipSensitivity::predict`]): the solve first takes quasi-Newton steps from it on passes
     /// without tangents, and Newton's steps where they do not settle. `None`: Newton's steps.
     pub chord: Option<DMatrix<f64>>,
 }
@@ -190,10 +191,13 @@ impl LoadedSolver {
         (x, shot, Convergence { converged: c.converged && upright, iterations: c.iterations + chords, ..c })
     }
 
-    /// Chord steps from a start that carries the Newton matrix of the equilibrium it was
-    /// predicted from: each step solves with that matrix, each pass carries the state alone, as
-    /// long as the residual at least halves (at most [`CHORD_STEPS`]). Returns the last iterate,
-    /// the steps taken and whether its residual is below the tolerance; `None` without a matrix.
+    /// Quasi-Newton steps from a start that carries the Newton matrix of the equilibrium it was
+    /// predicted from: each step solves with the matrix, each pass carries the state alone, and
+    /// Broyden's update corrects the matrix by the residual change the step met (the rate of
+    /// convergence becomes superlinear where a fixed chord matrix would contract by a constant
+    /// factor), as long as the residual at least halves (at most [`CHORD_STEPS`]). Returns the
+    /// last iterate, the steps taken and whether its residual is below the tolerance; `None`
+    /// without a matrix.
     fn chord(
         &self,
         prob: &Problem,
@@ -201,7 +205,7 @@ impl LoadedSolver {
         loads: &Loads,
         start: &LoadedStart,
     ) -> Option<(LoadedStart, usize, bool)> {
-        let lu = start.chord.as_ref().filter(|j| j.nrows() == 3 + start.tip_angles.len())?.clone().lu();
+        let mut j = start.chord.as_ref().filter(|j| j.nrows() == 3 + start.tip_angles.len())?.clone();
         let residual = |x: &LoadedStart| {
             DVector::from_vec(shooting::residual(prob, secs, loads, &self.shooting, (&x.tip_frame, &x.tip_angles)))
         };
@@ -213,13 +217,18 @@ impl LoadedSolver {
             if res < self.shooting.tolerance {
                 return Some((x, k, true));
             }
-            let Some(step) = lu.solve(&r) else { return Some((x, k, false)) };
-            let xn = x.moved((-step).as_slice());
+            let Some(step) = j.clone().lu().solve(&r) else { return Some((x, k, false)) };
+            let xn = x.moved((-&step).as_slice());
             let rn = residual(&xn);
             let resn = max_abs(&rn);
             // (A NaN residual is no progress either.)
             if resn.is_nan() || resn > 0.5 * res {
                 return Some((x, k, false));
+            }
+            // Broyden: J += (Δr − J Δx) Δxᵀ / |Δx|², Δx = −step (J Δx = −r, so Δr − J Δx = rn).
+            let dx2 = step.norm_squared();
+            if dx2 > 0.0 {
+                j -= &rn * step.transpose() / dx2;
             }
             (x, r, res) = (xn, rn, resn);
         }
