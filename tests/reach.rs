@@ -36,6 +36,21 @@ fn a_solved_tip_is_reached_and_solves_forward_to_the_target() {
     for (b, (lo, hi)) in beta.iter().zip([(-110.0, -90.0), (-140.0, -120.0), (-160.0, -140.0)]) {
         assert!((lo - 1e-9..=hi + 1e-9).contains(b), "β {b} outside {lo}..{hi}");
     }
+    // The solves ran with the integrator and step chosen for the default 1e-10 m, reported; the
+    // answer solved forward at the scene's own step (0.25 mm, about 1e-12 m) lands on the target
+    // within that accuracy plus reach's 1e-10 m tolerance.
+    let solver = &r["solver"];
+    assert!(["RK6", "RK8"].contains(&solver["integrator"].as_str().unwrap()), "{solver}");
+    assert!(solver["step_mm"].as_f64().unwrap() > 0.25 && solver["estimated_tip_error_m"].as_f64().unwrap() <= 5e-11);
+    let alpha: Vec<f64> = t["alpha_deg"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let text = common::scene_text("three-tube");
+    let at = format!("[actuation]\nalpha_deg = {alpha:?}\nbeta_mm = {beta:?}\n");
+    let d = common::scratch("reach-forward");
+    let scene = d.join("answer.toml");
+    std::fs::write(&scene, format!("{}{at}", &text[..text.find("[actuation]").unwrap()])).unwrap();
+    let forward = solved_tips(scene.to_str().unwrap(), 1)[0];
+    let miss = (0..3).map(|i| (forward[i] - tip[i]).powi(2)).sum::<f64>().sqrt() * 1e-3;
+    assert!(miss < 2e-10, "the answer solved forward misses the target by {miss:e} m");
 }
 
 #[test]

@@ -8,6 +8,7 @@ use super::Format;
 use crate::recording;
 use crate::recording::reach::{Answer, ReachRun};
 use anyhow::{bail, Context, Result};
+use cannula_core::models::bending_torsion::StepChoice;
 use cannula_core::models::loaded::{Loads, Sensitivities};
 use cannula_core::reach::{Limits, PathStep, Reach, Reached, Target, Unreached};
 use cannula_core::Configuration;
@@ -52,8 +53,8 @@ pub struct ReachArgs {
     /// every target to 1e-10 m.
     #[arg(long, value_name = "K")]
     pub steps_per_target: Option<usize>,
-    /// Tip accuracy of each solve [m]: the integration step is chosen for it at the scene's
-    /// configurations (as `sample` does).
+    /// Tip accuracy of each solve [m]: the integrator (RK6 or RK8, the one with less work per
+    /// pass) and its step are chosen for it at the scene's configurations.
     #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
     pub accuracy_m: f64,
     /// Output format (table or json).
@@ -173,7 +174,7 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
         None => None,
     };
     let choice =
-        l.scene.options.shooting().for_accuracy_on(robot, &l.scene.actuation.configurations(), a.accuracy_m)?;
+        l.scene.options.shooting().for_accuracy_any_on(robot, &l.scene.actuation.configurations(), a.accuracy_m)?;
     if !choice.reached {
         bail!(
             "--accuracy-m = {}: not reached with steps ≥ 10 µm (estimated {:.1e} m)",
@@ -191,7 +192,7 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
     }
     let time = |k: usize| times.as_ref().and_then(|t| t.get(k).copied());
     let (answers, failure, fold) = if followed {
-        path(l, &reach, (&lim, &loads), &targets, a.format)?
+        path(l, (&reach, &choice), (&lim, &loads), &targets, a.format)?
     } else {
         let mut answers = Vec::with_capacity(targets.len());
         for (k, t) in targets.iter().enumerate() {
@@ -200,7 +201,7 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
         }
         let unreached = answers.iter().filter(|r| r.unreached.is_some()).count();
         let text = match a.format {
-            Format::Json => json(l, &targets, &answers)?,
+            Format::Json => json(l, &choice, &targets, &answers)?,
             _ => table(l, &targets, &answers),
         };
         super::stdout::emit(&text)?;
@@ -244,7 +245,7 @@ type Followed = (Vec<Answer>, Option<(usize, Unreached, Answer)>, Option<Reached
 /// `--path`: the targets followed in order from the scene's configuration.
 fn path(
     l: &Loaded,
-    reach: &Reach,
+    (reach, choice): (&Reach, &StepChoice),
     (lim, loads): (&Limits, &Loads),
     targets: &[Target],
     format: Format,
@@ -297,8 +298,10 @@ fn path(
                 "target": k, "reason": why, "closest_error_mm": e * 1e3, "closest_margin": m, "fold": fold_json,
             })
         });
-        let doc =
-            serde_json::json!({ "scene": l.scene.name, "command": "reach --path", "followed": steps, "stopped": fail });
+        let doc = serde_json::json!({
+            "scene": l.scene.name, "command": "reach --path", "solver": solver_json(choice), "followed": steps,
+            "stopped": fail,
+        });
         serde_json::to_string_pretty(&doc)? + "\n"
     } else {
         let mut s =
@@ -405,7 +408,15 @@ fn table(l: &Loaded, targets: &[Target], answers: &[Reached]) -> String {
     s
 }
 
-fn json(l: &Loaded, targets: &[Target], answers: &[Reached]) -> Result<String> {
+/// The integrator and step every solve used, and the tip error estimated for that step.
+fn solver_json(choice: &StepChoice) -> serde_json::Value {
+    let s = &choice.solver;
+    serde_json::json!({
+        "integrator": s.integrator.name(), "step_mm": s.max_step * 1e3, "estimated_tip_error_m": choice.estimated_error,
+    })
+}
+
+fn json(l: &Loaded, choice: &StepChoice, targets: &[Target], answers: &[Reached]) -> Result<String> {
     let rows: Vec<serde_json::Value> = targets
         .iter()
         .zip(answers)
@@ -430,6 +441,6 @@ fn json(l: &Loaded, targets: &[Target], answers: &[Reached]) -> Result<String> {
             })
         })
         .collect();
-    let doc = serde_json::json!({ "scene": l.scene.name, "command": "reach", "targets": rows });
+    let doc = serde_json::json!({ "scene": l.scene.name, "command": "reach", "solver": solver_json(choice), "targets": rows });
     Ok(serde_json::to_string_pretty(&doc)? + "\n")
 }

@@ -7,6 +7,7 @@ mod arrays;
 mod configs;
 mod errors;
 mod follower;
+mod loaded_batch;
 mod reach;
 mod robot;
 mod scene;

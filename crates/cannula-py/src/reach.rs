@@ -20,8 +20,9 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// The solver with `margin`, its step chosen for `accuracy` [m] at `at` (the robot's
-    /// configurations of interest; default: α = 0 and mid-stroke β), `strokes` [(lo, hi)] [m].
+    /// The solver with `margin`, its integrator (RK6 or RK8) and step chosen for `accuracy` [m]
+    /// at `at` (the robot's configurations of interest; default: α = 0 and mid-stroke β),
+    /// `strokes` [(lo, hi)] [m].
     pub fn new(
         robot: &Robot,
         options: &SolveOptions,
@@ -51,7 +52,7 @@ impl Setup {
             beta: limits.beta.iter().map(|(lo, hi)| 0.5 * (lo + hi)).collect(),
         };
         let probe = at.cloned().unwrap_or(mid);
-        let choice = options.shooting().for_accuracy_on(robot, &[probe], accuracy).map_err(from_core)?;
+        let choice = options.shooting().for_accuracy_any_on(robot, &[probe], accuracy).map_err(from_core)?;
         if !choice.reached {
             return Err(value("accuracy", accuracy, "not reached with steps ≥ 10 µm [m]"));
         }

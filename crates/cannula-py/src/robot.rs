@@ -120,8 +120,13 @@ impl PyRobot {
     /// ``energy`` (N,) [J], ``stable``, ``converged`` (N,) bool, ``stability_measure``,
     /// ``min_stability_measure``, ``residual`` [rad] (N,), ``iterations`` (N,), ``follow`` (N,)
     /// int8 codes into ``cannula.FOLLOW`` (started, continued, restarted, lost), ``step`` [m];
-    /// with ``shape=True`` also ``shapes``, a list of N shape dicts.
-    #[pyo3(signature = (alpha, beta, *, accuracy = 1e-9, shape = false, parallel = true))]
+    /// with ``shape=True`` also ``shapes``, a list of N shape dicts. With ``force`` (3,) [N]
+    /// and/or ``moment`` (3,) [N·m] at the tip: the loaded model along the list (each row
+    /// continued from the one before by its tip Jacobian, at the integrator and step chosen for
+    /// ``accuracy`` without the load), the same arrays and ``base_force``, ``base_moment``
+    /// (N, 3) [N, N·m], the plate's wrench on the robot.
+    #[pyo3(signature = (alpha, beta, *, accuracy = 1e-9, shape = false, parallel = true, force = None, moment = None))]
+    #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call
     fn batch<'py>(
         &self,
         py: Python<'py>,
@@ -130,6 +135,8 @@ impl PyRobot {
         accuracy: f64,
         shape: bool,
         parallel: bool,
+        force: Option<&Bound<'py, PyAny>>,
+        moment: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let finest = cannula::study::min_accuracy(&self.robot);
         if !(accuracy.is_finite() && accuracy >= finest) {
@@ -142,7 +149,14 @@ impl PyRobot {
         let (cfgs, _) = configurations(alpha, beta, self.robot.len())?;
         cannula_core::batch::validate(&self.robot, &cfgs).map_err(from_core)?;
         let robot = &self.robot;
+        let loads = self.loads(force, moment)?;
         let mut solver = py.detach(|| BatchSolver::for_accuracy(robot, &cfgs, accuracy)).map_err(from_core)?;
+        if let Some(loads) = loads {
+            let run = (parallel, ROWS_PER_CHECK);
+            let (d, solved) =
+                crate::loaded_batch::solve(py, robot, (&cfgs, &loads), (solver.solver, self.options.search), run)?;
+            return finish(py, d, solver.solver.max_step, shape.then(|| solved.iter().map(|e| &e.equilibrium.shape)));
+        }
         solver.output = if shape { Output::Shape } else { Output::Tip };
         let mut rows: Vec<Row> = Vec::with_capacity(cfgs.len());
         let chunk = solver.chunk.max(1);
@@ -158,16 +172,8 @@ impl PyRobot {
             py.check_signals()?;
         }
         let d = rows_dict(py, &rows, self.robot.len())?;
-        d.set_item("step", solver.solver.max_step)?;
-        if shape {
-            let shapes = PyList::empty(py);
-            for r in &rows {
-                let e = r.equilibrium.as_ref().expect("rows of Output::Shape carry their equilibrium");
-                shapes.append(crate::solution::shape_dict(py, &e.shape)?)?;
-            }
-            d.set_item("shapes", shapes)?;
-        }
-        Ok(d)
+        let shapes = rows.iter().map(|r| &r.equilibrium.as_ref().expect("rows of Output::Shape carry it").shape);
+        finish(py, d, solver.solver.max_step, shape.then_some(shapes))
     }
 
     /// Sweeps one actuator through ``values`` from the configuration ``alpha``, ``beta``
@@ -355,6 +361,24 @@ pub fn rows_dict<'py>(py: Python<'py>, rows: &[Row], n: usize) -> PyResult<Bound
     d.set_item("residual", array(py, sol().map(|s| s.convergence.residual).collect(), &[k])?)?;
     d.set_item("iterations", array(py, sol().map(|s| s.convergence.iterations as u32).collect(), &[k])?)?;
     d.set_item("follow", array(py, rows.iter().map(|r| follow_code(r.continuity)).collect(), &[k])?)?;
+    Ok(d)
+}
+
+/// A batch's dict with its `step` [m] and, if given, the rows' `shapes`.
+fn finish<'py, 'a>(
+    py: Python<'py>,
+    d: Bound<'py, PyDict>,
+    step: f64,
+    shapes: Option<impl Iterator<Item = &'a cannula_core::Shape>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    d.set_item("step", step)?;
+    if let Some(shapes) = shapes {
+        let list = PyList::empty(py);
+        for s in shapes {
+            list.append(crate::solution::shape_dict(py, s)?)?;
+        }
+        d.set_item("shapes", list)?;
+    }
     Ok(d)
 }
 

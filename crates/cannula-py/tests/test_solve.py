@@ -130,6 +130,31 @@ def test_batch_rows_equal_single_solves_and_do_not_depend_on_threads():
     assert np.max(np.abs(tips - par["tip_position"][:64])) < 1e-12
 
 
+def test_a_loaded_batch_equals_loaded_single_solves_and_balances_the_force():
+    robot, alpha, beta = walk(150, seed=3)
+    force = np.array([0.1, -0.05, 0.02])  # [N] at the tip
+    par = robot.batch(alpha, beta, accuracy=1e-9, force=force)
+    ser = robot.batch(alpha, beta, accuracy=1e-9, force=force, parallel=False)
+    for k in par:
+        assert np.array_equal(par[k], ser[k]), k
+    assert par["stable"].all() and par["converged"].all()
+    assert (cannula.follow_names(par["follow"])[::64] == "started").all()
+    # No distributed load: the plate takes the tip force back, -F on every row (carried along
+    # the integrated frames: within their rotation error, about the accuracy / length, 1e-8).
+    assert np.max(np.abs(par["base_force"] + force)) < 1e-8 * np.linalg.norm(force)
+    # Each row is the loaded equilibrium a full loaded solve selects, within the accuracy.
+    for k in [0, 40, 63, 64, 149]:
+        e = selected(robot.solve(alpha[k], beta[k], force=force, shape=False))
+        assert np.max(np.abs(par["tip_position"][k] - e.tip_position)) < 2e-9, k
+        assert np.max(np.abs(par["base_moment"][k] - e.base_moment)) < 1e-9, k
+    # The load moves the tip: not the unloaded rows.
+    free = robot.batch(alpha, beta, accuracy=1e-9)
+    assert np.min(np.linalg.norm(par["tip_position"] - free["tip_position"], axis=1)) > 1e-4
+    assert "base_force" not in free
+    with pytest.raises(TypeError, match=r"force: expected 3 values \[N\]"):
+        robot.batch(alpha, beta, force=[0.1, 0.0])
+
+
 def test_sweep_snaps_where_the_cli_does():
     scene = cannula.Scene.load("snap-sweep")
     rep = scene.report()

@@ -167,8 +167,11 @@ class Robot:
         accuracy: float = 1e-9,
         shape: bool = False,
         parallel: bool = True,
+        force: Optional[_Floats] = None,
+        moment: Optional[_Floats] = None,
     ) -> dict[str, Any]:
-        """Rows along the stable branch: alpha, beta (N, n) or (n,); tip accuracy [m]."""
+        """Rows along the stable branch: alpha, beta (N, n) or (n,); tip accuracy [m]; force (3,)
+        [N], moment (3,) [N·m] at the tip select the loaded model (and add base_force, base_moment)."""
     def sweep(self, alpha: _Floats, beta: _Floats, *, input: str, tube: int, values: _Floats) -> dict[str, Any]:
         """One actuator (``input`` "alpha" [rad] or "beta" [m] of ``tube``) through ``values``."""
     def follower(self, alpha: _Floats, beta: _Floats, *, accuracy: float = 1e-9) -> Follower: ...

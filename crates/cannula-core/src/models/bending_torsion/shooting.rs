@@ -32,6 +32,15 @@ pub enum Integrator {
 }
 
 impl Integrator {
+    /// Its name in reports: "RK4", "RK6" or "RK8".
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Rk4 => "RK4",
+            Integrator::Rk6 => "RK6",
+            Integrator::Rk8 => "RK8",
+        }
+    }
+
     /// Order of accuracy.
     pub fn order(self) -> i32 {
         match self {
