@@ -21,6 +21,7 @@ fn main() {
         equilibria: false,
         snap_check: false,
         batch: BatchSolver::default(),
+        loads: None,
     };
     let solver = study.solver_for(&robot, &base, 1e-9).unwrap().expect("1e-9 m is reachable");
     study.batch = BatchSolver { solver, search: cannula::study::ROW_SEARCH, ..BatchSolver::default() };

@@ -1,6 +1,8 @@
 //! `cannula sample`: shards together are exactly the whole study (same rows, same numbers),
 //! the Parquet files read back with the documented columns, bad flags are named and leave no
-//! file, and a design study with a recording runs end to end.
+//! file, and a design study with a recording runs end to end. Under loads: the rows are the
+//! loaded model's equilibria (each solved again by `cannula solve`), the plate's wrench per row,
+//! shards and pieces of a grid line the same rows.
 
 use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
@@ -104,6 +106,132 @@ fn grid_design_study_with_equilibria_and_recording() {
     }
     assert!(std::fs::metadata(&rrd).unwrap().len() > 1000);
     let _ = std::fs::remove_dir_all(&d);
+}
+
+fn floats(b: &RecordBatch, c: &str) -> Vec<f64> {
+    b.column_by_name(c)
+        .unwrap_or_else(|| panic!("no column {c}"))
+        .as_any()
+        .downcast_ref::<Float64Array>()
+        .unwrap()
+        .values()
+        .to_vec()
+}
+
+#[test]
+fn a_study_under_loads_solves_the_loaded_model_row_by_row() {
+    // tip-load: three tubes under a 0.3 N tip force and their weight; a 3-point grid over every α
+    // in −90°..90° (27 rows, 9 grid lines warm-started along the innermost α in 60° steps).
+    let d = dir("loaded");
+    let whole = d.join("whole.parquet");
+    let grid = ["tip-load", "--grid", "3", "--alpha-deg=-90..90"];
+    let o = sample(&[&grid[..], &["-o", whole.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut parts = Vec::new();
+    for k in 0..2 {
+        let p = d.join(format!("part-{k}.parquet"));
+        let o = sample(&[&grid[..], &["--shard", &format!("{k}/2"), "-o", p.to_str().unwrap()]].concat());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        parts.push(read(&p));
+    }
+    let a = concat(&[read(&whole)]);
+    assert_eq!(a, concat(&parts), "the shards differ from the whole study");
+    assert_eq!(a.num_rows(), 27);
+    let follow = a.column_by_name("follow").unwrap().as_any().downcast_ref::<StringArray>().unwrap();
+    assert!((0..27).all(|i| follow.value(i) == if i % 3 == 0 { "started" } else { "continued" }));
+    // Each row solved again by `cannula solve` at its configuration (the loaded model at the
+    // scene's 0.25 mm step, about 1e-12 m): the same tip within the study's 1e-9 m and the same
+    // wrench at the plate.
+    let alpha: Vec<Vec<f64>> =
+        ["outer", "middle", "inner"].iter().map(|t| floats(&a, &format!("alpha_rad_{t}"))).collect();
+    let tip = ["tip_x_m", "tip_y_m", "tip_z_m"].map(|c| floats(&a, c));
+    let wrench = WRENCH.map(|c| floats(&a, c));
+    let text = common::scene_text("tip-load");
+    let scene = d.join("row.toml");
+    let solve_at = |alpha: &[Vec<f64>], i: usize| {
+        let deg: Vec<f64> = (0..3).map(|t| alpha[t][i].to_degrees()).collect();
+        let actuation = format!("[actuation]\nalpha_deg = {deg:?}\nbeta_mm = [-100.0, -130.0, -150.0]\n");
+        std::fs::write(&scene, format!("{}{actuation}", &text[..text.find("[actuation]").unwrap()])).unwrap();
+        Command::new(env!("CARGO_BIN_EXE_cannula"))
+            .args(["solve", scene.to_str().unwrap(), "--format", "json"])
+            .output()
+            .unwrap()
+    };
+    for i in 0..27 {
+        let o = solve_at(&alpha, i);
+        assert!(o.status.success(), "row {i}: {}", String::from_utf8_lossy(&o.stderr));
+        let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let m =
+            report["steps"][0]["models"].as_array().unwrap().iter().find(|m| m["model"] == "bending_torsion").unwrap();
+        let e = &m["equilibria"][m["selected"].as_u64().unwrap() as usize];
+        let num = |v: &serde_json::Value, k: usize| v[k].as_f64().unwrap();
+        let miss = (0..3).map(|k| (num(&e["tip_m"], k) - tip[k][i]).powi(2)).sum::<f64>().sqrt();
+        assert!(miss < 1e-9, "row {i}: the study's tip is {miss:e} m from the loaded solve's");
+        let l = &report["steps"][0]["loaded"];
+        for k in 0..3 {
+            assert!((num(&l["base_force_n"], k) - wrench[k][i]).abs() < 1e-9, "row {i}: base force");
+            assert!((num(&l["base_moment_nm"], k) - wrench[3 + k][i]).abs() < 1e-9, "row {i}: base moment");
+        }
+    }
+    // Over the full turn (120° steps) one configuration has no stable state under this load that
+    // the rows' search finds: `lost`, and `cannula solve` (the finer search) finds none either.
+    let full = d.join("full.parquet");
+    let o = sample(&["tip-load", "--grid", "3", "-o", full.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("1 without a stable equilibrium"));
+    let b = concat(&[read(&full)]);
+    let alpha: Vec<Vec<f64>> =
+        ["outer", "middle", "inner"].iter().map(|t| floats(&b, &format!("alpha_rad_{t}"))).collect();
+    let follow = b.column_by_name("follow").unwrap().as_any().downcast_ref::<StringArray>().unwrap();
+    let i = (0..27).find(|&i| follow.value(i) == "lost").expect("a lost row");
+    let o = solve_at(&alpha, i);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("no stable equilibrium"));
+    // The unloaded model's counts and snap checks are refused under loads.
+    let o = sample(&["tip-load", "--grid", "3", "--equilibria", "-o", d.join("x.parquet").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--equilibria: counts and snap checks are of the unloaded model")
+    );
+    assert!(!d.join("x.parquet").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The base wrench's columns of a study under loads.
+const WRENCH: [&str; 6] =
+    ["base_force_x_n", "base_force_y_n", "base_force_z_n", "base_moment_x_nm", "base_moment_y_nm", "base_moment_z_nm"];
+
+#[test]
+fn pieces_of_a_grid_line_are_the_rows_of_the_whole_line() {
+    // Blocks smaller than a grid line (3 rows) cut it in pieces, each continued from the piece
+    // before: the same rows as the whole line, loaded and not.
+    use cannula::study::{Sampling, Study};
+    let scene = common::parse_scene_file(&common::repo("scenes/tip-load.toml"));
+    let base = scene.actuation.configurations().swap_remove(0);
+    for loads in [None, scene.loads.clone()] {
+        let mut study = Study {
+            sampling: Sampling::Grid { per_axis: 3 },
+            seed: 1,
+            alpha: (-1.0, 1.0),
+            beta_span: 0.0,
+            design: vec![],
+            equilibria: false,
+            snap_check: false,
+            batch: cannula_core::batch::BatchSolver::default(),
+            loads: loads.clone(),
+        };
+        let solver = study.solver_for(&scene.robot, &base, 1e-9).unwrap().unwrap();
+        study.batch.solver = solver;
+        let whole = study.evaluate(&scene.robot, &base, 0..27, &|_| {}).unwrap();
+        let mut pieces = Vec::new();
+        study
+            .for_each_block((&scene.robot, &base), 0..27, 2, &|_| {}, |b| -> Result<(), cannula_core::Error> {
+                pieces.extend(b.iter().map(|e| (e.row.clone(), e.base_wrench)));
+                Ok(())
+            })
+            .unwrap();
+        let whole: Vec<_> = whole.iter().map(|e| (e.row.clone(), e.base_wrench)).collect();
+        assert_eq!(whole, pieces, "loads {loads:?}");
+        assert!(whole.iter().all(|(r, w)| r.solution.stability.stable && w.is_some() == loads.is_some()));
+    }
 }
 
 #[test]

@@ -54,7 +54,7 @@ pub struct ReachArgs {
     #[arg(long, value_name = "K")]
     pub steps_per_target: Option<usize>,
     /// Tip accuracy of each solve [m]: the integrator (RK6 or RK8, the one with less work per
-    /// pass) and its step are chosen for it at the scene's configurations.
+    /// pass) and its step are chosen for it at the scene's configurations (under its loads).
     #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
     pub accuracy_m: f64,
     /// Output format (table or json).
@@ -173,8 +173,8 @@ pub fn exec(l: &Loaded, a: &ReachArgs, max_file_mib: u64) -> Result<()> {
         }
         None => None,
     };
-    let choice =
-        l.scene.options.shooting().for_accuracy_any_on(robot, &l.scene.actuation.configurations(), a.accuracy_m)?;
+    let cfgs = l.scene.actuation.configurations();
+    let choice = Reach::step_for(l.scene.options.shooting(), robot, &cfgs, &loads, a.accuracy_m)?;
     if !choice.reached {
         bail!(
             "--accuracy-m = {}: not reached with steps ≥ 10 µm (estimated {:.1e} m)",

@@ -112,8 +112,9 @@ fn shard(text: &str) -> Result<(u64, u64)> {
 /// flags, the study's size, both outputs — is checked before the first solve.
 pub fn run(l: &Loaded, a: &SampleArgs) -> Result<()> {
     let (scene, origin) = (&l.scene, l.origin.as_str());
-    if scene.loads.is_some() {
-        bail!("{origin}: sample solves the unloaded bending-and-torsion model; this scene has [loads]");
+    if scene.loads.is_some() && (a.equilibria || a.snap_check) {
+        let flag = if a.equilibria { "--equilibria" } else { "--snap-check" };
+        bail!("{flag}: counts and snap checks are of the unloaded model, and {origin} has [loads]");
     }
     let (k, n) = shard(&a.shard)?;
     let target = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{}-{k}-of-{n}.parquet", scene.name)));
@@ -175,6 +176,7 @@ pub fn run(l: &Loaded, a: &SampleArgs) -> Result<()> {
         equilibria: a.equilibria,
         snap_check: a.snap_check,
         batch: BatchSolver::default(),
+        loads: scene.loads.clone(),
     };
     let robot = &scene.robot;
     let total = study.count(robot);
@@ -201,7 +203,7 @@ pub fn run(l: &Loaded, a: &SampleArgs) -> Result<()> {
         .with_context(|| format!("--accuracy-m {}: not reached with steps ≥ 10 µm [m]", a.accuracy_m))?;
     study.batch = BatchSolver { solver, search: crate::study::ROW_SEARCH, ..BatchSolver::default() };
     let file = std::fs::File::create(out.tmp()).map_err(|e| out.explain(e))?;
-    let meta = vec![
+    let mut meta = vec![
         ("cannula.scene".to_string(), scene.name.clone()),
         ("cannula.sampling".to_string(), format!("{:?}", study.sampling)),
         ("cannula.seed".to_string(), study.seed.to_string()),
@@ -210,6 +212,13 @@ pub fn run(l: &Loaded, a: &SampleArgs) -> Result<()> {
         ("cannula.step_m".to_string(), format!("{:e}", study.batch.solver.max_step)),
         ("cannula.accuracy_m".to_string(), format!("{:e}", a.accuracy_m)),
     ];
+    if let Some(l) = &study.loads {
+        let v = |x: &nalgebra::Vector3<f64>| format!("[{:e}, {:e}, {:e}]", x.x, x.y, x.z);
+        meta.push(("cannula.tip_force_n".to_string(), v(&l.tip_force)));
+        meta.push(("cannula.tip_moment_nm".to_string(), v(&l.tip_moment)));
+        let per_tube: Vec<String> = l.distributed.iter().map(v).collect();
+        meta.push(("cannula.distributed_n_per_m".to_string(), format!("[{}]", per_tube.join(", "))));
+    }
     let mut writer = StudyWriter::new(std::io::BufWriter::new(file), robot, &study, meta)?;
     let bar = super::progress::bar("sampling {bar:30} {pos}/{len} rows, {per_sec}, {eta} left", rows.end - rows.start);
     let started = Instant::now();

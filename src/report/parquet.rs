@@ -6,8 +6,10 @@
 //! ∂α/∂ψ_tip along the backbone, 1 for torsionally rigid tubes, 0 at a fold), `converged`,
 //! `residual_rad`, `iterations`, `follow` (started / continued / restarted / lost),
 //! `equilibria` and `snap_free` (null unless the study computes them), `design_snap_free` (two
-//! tubes: the closed form's design test at the row's β; null otherwise). The file's key-value
-//! metadata records the scene, the study and the shard.
+//! tubes: the closed form's design test at the row's β; null otherwise). A study under loads
+//! adds what the plate exerts on the robot: `base_force_x_n`, `_y_n`, `_z_n` and
+//! `base_moment_x_nm`, `_y_nm`, `_z_nm` (about the plate's origin, world frame). The file's
+//! key-value metadata records the scene, the study and the shard.
 
 use crate::study::{follow_label, Block, Study};
 use arrow_array::{ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
@@ -21,11 +23,16 @@ use parquet::file::properties::WriterProperties;
 use std::io::Write;
 use std::sync::Arc;
 
+/// The base wrench's columns of a study under loads: force \[N\], then moment [N·m].
+const WRENCH_COLUMNS: [&str; 6] =
+    ["base_force_x_n", "base_force_y_n", "base_force_z_n", "base_moment_x_nm", "base_moment_y_nm", "base_moment_z_nm"];
+
 /// Writes blocks of study rows to one Parquet file.
 pub struct StudyWriter<W: Write + Send> {
     writer: ArrowWriter<W>,
     schema: Arc<Schema>,
     tubes: Vec<String>,
+    loaded: bool,
 }
 
 /// Errors of the Parquet writer.
@@ -54,6 +61,11 @@ fn schema(robot: &Robot, study: &Study) -> Schema {
     f.push(Field::new("equilibria", DataType::UInt32, true));
     f.push(Field::new("snap_free", DataType::Boolean, true));
     f.push(Field::new("design_snap_free", DataType::Boolean, true));
+    if study.loads.is_some() {
+        for c in WRENCH_COLUMNS {
+            f.push(Field::new(c, DataType::Float64, false));
+        }
+    }
     Schema::new(f)
 }
 
@@ -68,7 +80,8 @@ impl<W: Write + Send> StudyWriter<W> {
             .set_created_by(format!("cannula {}", env!("CARGO_PKG_VERSION")))
             .build();
         let writer = ArrowWriter::try_new(out, schema.clone(), Some(props))?;
-        Ok(StudyWriter { writer, schema, tubes: robot.tubes().iter().map(|t| t.name.clone()).collect() })
+        let tubes = robot.tubes().iter().map(|t| t.name.clone()).collect();
+        Ok(StudyWriter { writer, schema, tubes, loaded: study.loads.is_some() })
     }
 
     /// Appends a block of rows (a row group per call if large enough).
@@ -112,6 +125,12 @@ impl<W: Write + Send> StudyWriter<W> {
         cols.push(Arc::new(UInt32Array::from_iter(block.iter().map(|e| e.equilibria))));
         cols.push(Arc::new(BooleanArray::from_iter(block.iter().map(|e| e.snap_free))));
         cols.push(Arc::new(BooleanArray::from_iter(block.iter().map(|e| e.design_snap_free))));
+        if self.loaded {
+            let wrench = |e: &crate::study::Evaluated| e.base_wrench.unwrap_or_else(|| unreachable!("a loaded row"));
+            for k in 0..6 {
+                cols.push(f64col(&|e| if k < 3 { wrench(e).0[k] } else { wrench(e).1[k - 3] }));
+            }
+        }
         let batch = RecordBatch::try_new(self.schema.clone(), cols)?;
         self.writer.write(&batch)
     }

@@ -7,6 +7,11 @@
 //! Rows are solved in chunks (random: one row per chunk, each from the rigid guess; grid: one
 //! grid line per chunk, warm-started along it) and shards are cut on chunk boundaries, so the
 //! shards of a study together are exactly the study, whatever their number.
+//!
+//! Under loads ([`Study::loads`]) each row is the loaded model's equilibrium
+//! (`cannula_core::batch::LoadedListSolver`): a chunk's first row from the unloaded equilibrium
+//! continued in the load, the rows after it from the previous row's tip Jacobian, at the step
+//! chosen for the accuracy without the load.
 
 pub mod design;
 pub mod sampling;
@@ -14,11 +19,15 @@ pub mod sampling;
 pub use design::{DesignAxis, DesignParam};
 pub use sampling::Sampling;
 
-use cannula_core::batch::{BatchSolver, Continuity, Row};
-use cannula_core::models::bending_torsion::{ClosedForm, SearchRange, ShootingSolver, StepChoice};
+use cannula_core::batch::{BatchSolver, Continuity, LoadedListSolver, Row};
+use cannula_core::models::bending_torsion::{
+    rigid_guess, ClosedForm, SearchRange, ShootingSolver, StepChoice, TipSolution,
+};
+use cannula_core::models::loaded::{LoadedEquilibrium, LoadedStart, LoadedSweeper, Loads, Sensitivities};
 use cannula_core::sweep::{rotation_check, Continuation};
 use cannula_core::Problem;
 use cannula_core::{Configuration, Robot};
+use nalgebra::Vector3;
 use rayon::prelude::*;
 use std::borrow::Cow;
 use std::ops::Range;
@@ -58,12 +67,15 @@ pub struct Study {
     pub beta_span: f64,
     /// Design parameters varied with the configuration.
     pub design: Vec<DesignAxis>,
-    /// Count every equilibrium of each row (the full search: slow).
+    /// Count every equilibrium of each row (the full search: slow; unloaded model only).
     pub equilibria: bool,
-    /// Decide per row whether a full turn of the innermost tube snaps (slow).
+    /// Decide per row whether a full turn of the innermost tube snaps (slow; unloaded model
+    /// only).
     pub snap_check: bool,
     /// The solver (its step chosen for the study's tip accuracy).
     pub batch: BatchSolver,
+    /// Loads on every row: the loaded model is solved (`None`: the unloaded model).
+    pub loads: Option<Loads>,
 }
 
 /// One row's inputs.
@@ -90,8 +102,15 @@ pub struct Evaluated {
     /// [`Study::snap_check`]).
     pub snap_free: Option<bool>,
     /// Two tubes: the design at this row's β passes the closed form's snap-free test (√λ tan √λ
-    /// < 1/b, `model.md`): no configuration of α snaps. `None` for other tube counts.
+    /// < 1/b, `model.md`): no configuration of α snaps. `None` for other tube counts and under
+    /// loads (the test is of the unloaded model).
     pub design_snap_free: Option<bool>,
+    /// Under loads: what the plate exerts on the robot, force \[N\] and moment about the plate's
+    /// origin [N·m] (world frame).
+    pub base_wrench: Option<(Vector3<f64>, Vector3<f64>)>,
+    /// Under loads, on the last row of a piece that ends inside its chunk: the loaded
+    /// equilibrium the next piece continues from.
+    carry: Option<Box<LoadedEquilibrium>>,
 }
 
 /// A block of evaluated rows, in row order.
@@ -149,7 +168,9 @@ impl Study {
 
     /// The shooting solver whose step reaches `accuracy` \[m\] on the tip at [`STEP_PROBES`] rows
     /// spread evenly over the whole study (each with its own design), the finest of their steps:
-    /// the same in every shard. `None` if some probe cannot reach it with steps ≥ 10 µm.
+    /// the same in every shard. `None` if some probe cannot reach it with steps ≥ 10 µm. Under
+    /// loads the step is chosen for the loaded tip ([`LoadedSweeper::for_accuracy`]) at the
+    /// probes with a stable loaded state; an error if none has one.
     pub fn solver_for(
         &self,
         robot: &Robot,
@@ -162,10 +183,22 @@ impl Study {
             .map(|q| {
                 let row = self.input(robot, base, q * total / probes);
                 let designed = design::apply(robot, &self.design, &row.design)?;
-                Ok(ShootingSolver::default().for_accuracy(&Problem::new(&designed, &row.cfg)?, accuracy))
+                let prob = Problem::new(&designed, &row.cfg)?;
+                match &self.loads {
+                    None => Ok(Some(ShootingSolver::default().for_accuracy(&prob, accuracy))),
+                    Some(loads) => match self.loaded_list().sweeper.for_accuracy(&prob, loads, accuracy) {
+                        Err(cannula_core::Error::NoStableStart { .. }) => Ok(None),
+                        other => other.map(Some),
+                    },
+                }
             })
-            .collect::<cannula_core::Result<Vec<_>>>()?;
-        Ok(StepChoice::finest(choices).filter(|c| c.reached).map(|c| c.solver))
+            .collect::<cannula_core::Result<Vec<Option<StepChoice>>>>()?;
+        if choices.iter().all(Option::is_none) {
+            return Err(cannula_core::Error::NoStableStart {
+                reason: format!("none of the {probes} rows probed for the step has a stable state under the loads"),
+            });
+        }
+        Ok(StepChoice::finest(choices.into_iter().flatten()).filter(|c| c.reached).map(|c| c.solver))
     }
 
     /// Evaluates rows `rows` (whole chunks; parallel over chunks), calling `progress(done)` as
@@ -235,6 +268,8 @@ impl Study {
         prev: Option<Evaluated>,
     ) -> cannula_core::Result<Block> {
         let mut out: Block = Vec::with_capacity((rows.end - rows.start) as usize);
+        let mut warm: Option<LoadedEquilibrium> = prev.as_ref().and_then(|p| p.carry.as_deref().cloned());
+        let ends_inside = !rows.end.is_multiple_of(self.chunk());
         for index in rows {
             let input = self.input(robot, base, index);
             let at_row = |e: cannula_core::Error| cannula_core::Error::Configuration {
@@ -249,10 +284,23 @@ impl Study {
             };
             let designed: &Robot = &designed;
             let last = out.last().or(prev.as_ref());
-            let prev = last.map(|e: &Evaluated| (&e.input.cfg, e.row.solution.linearisation()));
             // A new design starts a new branch.
-            let prev = prev.filter(|_| last.is_some_and(|e| e.input.design == input.design));
-            let row = self.batch.next(designed, prev, &input.cfg).map_err(at_row)?;
+            let last = last.filter(|e| e.input.design == input.design);
+            let (row, base_wrench) = match &self.loads {
+                None => {
+                    let prev = last.map(|e: &Evaluated| (&e.input.cfg, e.row.solution.linearisation()));
+                    (self.batch.next(designed, prev, &input.cfg).map_err(at_row)?, None)
+                }
+                Some(loads) => {
+                    let prev = last.zip(warm.as_ref()).map(|(e, w)| (&e.input.cfg, w));
+                    let (row, e) = self.loaded_row(designed, prev, &input.cfg, loads).map_err(at_row)?;
+                    let wrench = (e.base_force, e.base_moment);
+                    // A lost row (no stable state) is no branch to continue.
+                    warm = (row.continuity != Continuity::Lost).then_some(e);
+                    (row, Some(wrench))
+                }
+            };
+            let unloaded = self.loads.is_none();
             let equilibria = if self.equilibria {
                 let prob = Problem::new(designed, &input.cfg).map_err(at_row)?;
                 Some(self.batch.solver.equilibria(&prob, &SearchRange::default()).0.len() as u32)
@@ -267,13 +315,47 @@ impl Study {
             } else {
                 None
             };
-            let design_snap_free = (designed.len() == 2)
+            let design_snap_free = (unloaded && designed.len() == 2)
                 .then(|| ClosedForm::new(designed, &input.cfg).map(|c| c.is_snap_free()))
                 .transpose()
                 .map_err(at_row)?;
-            out.push(Evaluated { input, row, equilibria, snap_free, design_snap_free });
+            out.push(Evaluated { input, row, equilibria, snap_free, design_snap_free, base_wrench, carry: None });
+        }
+        if let (Some(last), true) = (out.last_mut(), ends_inside) {
+            last.carry = warm.map(Box::new);
         }
         Ok(out)
+    }
+
+    /// The loaded list solver of the study's solver (RK6 at the default step before its step is
+    /// chosen): the tip Jacobian only, the rows' coarse search.
+    fn loaded_list(&self) -> LoadedListSolver {
+        let mut sweeper =
+            LoadedSweeper { search: ROW_SEARCH, ..LoadedSweeper::default() }.with_solver(self.batch.solver);
+        sweeper.solver = sweeper.solver.returning(Sensitivities::Kinematic);
+        LoadedListSolver::new(sweeper)
+    }
+
+    /// One loaded row following `prev` (or starting a branch) and its equilibrium. Where no
+    /// stable loaded state is found the row is `lost` with the loaded Newton from the unloaded
+    /// equilibrium at the rigid guess (unstable or unconverged, as reported).
+    fn loaded_row(
+        &self,
+        robot: &Robot,
+        prev: Option<(&Configuration, &LoadedEquilibrium)>,
+        cfg: &Configuration,
+        loads: &Loads,
+    ) -> cannula_core::Result<(Row, LoadedEquilibrium)> {
+        let list = self.loaded_list();
+        let (e, continuity) = match list.next(robot, prev, cfg, loads) {
+            Err(cannula_core::Error::NoStableStart { .. }) => {
+                let prob = Problem::new(robot, cfg)?;
+                let free = list.sweeper.solver.shooting.solve_from(&prob, &rigid_guess(robot, cfg));
+                (list.sweeper.solver.solve(&prob, loads, &LoadedStart::from_equilibrium(&free))?, Continuity::Lost)
+            }
+            other => other?,
+        };
+        Ok((Row { solution: TipSolution::from(&e.equilibrium), equilibrium: None, continuity }, e))
     }
 }
 

@@ -6,7 +6,7 @@
 //! stability).
 
 use cannula_core::catalogue::{cross_check, nitinol, paper, real_tubes, three_tube};
-use cannula_core::models::bending_torsion::{SearchRange, ShootingSolver};
+use cannula_core::models::bending_torsion::{SearchRange, ShootingSolver, StepChoice};
 use cannula_core::models::loaded::{
     LoadedEquilibrium, LoadedInput, LoadedSolver, LoadedStart, LoadedSweeper, Loads, Sensitivities,
 };
@@ -547,5 +547,50 @@ fn chord_steps_from_a_prediction_reach_the_newton_solution() {
         assert!(d < 1e-11, "{what}: tip {d} m from Newton's");
         let dj = (&e.sensitivity.beta - &newton.sensitivity.beta).amax();
         assert!(dj < 1e-7 * newton.sensitivity.beta.amax(), "{what}: tip Jacobian differs by {dj}");
+    }
+}
+
+/// The step chosen for a tip accuracy under the loads reaches it against a 20 µm reference at
+/// every probe, with RK6 and RK8 (and, of the two, the one with less work).
+#[test]
+fn the_step_chosen_under_load_reaches_the_accuracy_under_load() {
+    use cannula_core::models::bending_torsion::Integrator;
+    let (robot, cfg) = three_tube();
+    let loads = mixed_loads(&robot, 2.0);
+    let cfgs: Vec<Configuration> = (0..3)
+        .map(|k| Configuration { alpha: vec![0.0, 0.7 * k as f64, -0.4 * k as f64], beta: cfg.beta.clone() })
+        .collect();
+    let tip = |s: ShootingSolver, c: &Configuration| {
+        let sw = LoadedSweeper::default().with_solver(s);
+        sw.start(&robot, c, &loads).unwrap().equilibrium.shape.tip_position()
+    };
+    for accuracy in [1e-8, 1e-10] {
+        for integrator in [Integrator::Rk6, Integrator::Rk8] {
+            let base = ShootingSolver { integrator, ..ShootingSolver::default() };
+            let sw = LoadedSweeper::default().with_solver(base);
+            let choices =
+                cfgs.iter().map(|c| sw.for_accuracy(&Problem::new(&robot, c).unwrap(), &loads, accuracy).unwrap());
+            let choice = StepChoice::finest(choices).unwrap();
+            assert!(choice.reached && choice.solver.integrator == integrator);
+            let reference = ShootingSolver { max_step: 2e-5, integrator: Integrator::Rk6, ..base };
+            for c in &cfgs {
+                let err = (tip(choice.solver, c) - tip(reference, c)).norm();
+                assert!(
+                    err <= accuracy,
+                    "{integrator:?} at {accuracy:e} m: step {} mm, error {err:e} m",
+                    choice.solver.max_step * 1e3
+                );
+            }
+            let unloaded = base.for_accuracy_on(&robot, &cfgs, accuracy).unwrap().solver;
+            let err = cfgs.iter().map(|c| (tip(unloaded, c) - tip(reference, c)).norm()).fold(0.0, f64::max);
+            eprintln!(
+                "{integrator:?}, {accuracy:e} m: {:.3} mm under load ({:.1e} m); {:.3} mm without it ({err:.1e} m under load)",
+                choice.solver.max_step * 1e3,
+                choice.estimated_error,
+                unloaded.max_step * 1e3
+            );
+        }
+        let any = LoadedSweeper::default().for_accuracy_any_on(&robot, &cfgs, &loads, accuracy).unwrap();
+        assert!(any.reached);
     }
 }

@@ -52,13 +52,14 @@ impl Setup {
             beta: limits.beta.iter().map(|(lo, hi)| 0.5 * (lo + hi)).collect(),
         };
         let probe = at.cloned().unwrap_or(mid);
-        let choice = options.shooting().for_accuracy_any_on(robot, &[probe], accuracy).map_err(from_core)?;
+        let loads = loads.unwrap_or_else(|| Loads::none(robot.len()));
+        let choice = Reach::step_for(options.shooting(), robot, &[probe], &loads, accuracy).map_err(from_core)?;
         if !choice.reached {
             return Err(value("accuracy", accuracy, "not reached with steps ≥ 10 µm [m]"));
         }
         let reach = Reach { margin, ..Reach::default() }.with_solver(choice.solver);
         reach.validate().map_err(from_core)?;
-        Ok(Setup { reach, limits, loads: loads.unwrap_or_else(|| Loads::none(robot.len())) })
+        Ok(Setup { reach, limits, loads })
     }
 }
 

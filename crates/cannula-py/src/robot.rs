@@ -123,7 +123,7 @@ impl PyRobot {
     /// with ``shape=True`` also ``shapes``, a list of N shape dicts. With ``force`` (3,) [N]
     /// and/or ``moment`` (3,) [N·m] at the tip: the loaded model along the list (each row
     /// continued from the one before by its tip Jacobian, at the integrator and step chosen for
-    /// ``accuracy`` without the load), the same arrays and ``base_force``, ``base_moment``
+    /// ``accuracy`` under the load), the same arrays and ``base_force``, ``base_moment``
     /// (N, 3) [N, N·m], the plate's wrench on the robot.
     #[pyo3(signature = (alpha, beta, *, accuracy = 1e-9, shape = false, parallel = true, force = None, moment = None))]
     #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python call
@@ -149,14 +149,13 @@ impl PyRobot {
         let (cfgs, _) = configurations(alpha, beta, self.robot.len())?;
         cannula_core::batch::validate(&self.robot, &cfgs).map_err(from_core)?;
         let robot = &self.robot;
-        let loads = self.loads(force, moment)?;
-        let mut solver = py.detach(|| BatchSolver::for_accuracy(robot, &cfgs, accuracy)).map_err(from_core)?;
-        if let Some(loads) = loads {
+        if let Some(loads) = self.loads(force, moment)? {
             let run = (parallel, ROWS_PER_CHECK);
-            let (d, solved) =
-                crate::loaded_batch::solve(py, robot, (&cfgs, &loads), (solver.solver, self.options.search), run)?;
-            return finish(py, d, solver.solver.max_step, shape.then(|| solved.iter().map(|e| &e.equilibrium.shape)));
+            let (d, step, solved) =
+                crate::loaded_batch::solve(py, robot, (&cfgs, &loads, accuracy), self.options.search, run)?;
+            return finish(py, d, step, shape.then(|| solved.iter().map(|e| &e.equilibrium.shape)));
         }
+        let mut solver = py.detach(|| BatchSolver::for_accuracy(robot, &cfgs, accuracy)).map_err(from_core)?;
         solver.output = if shape { Output::Shape } else { Output::Tip };
         let mut rows: Vec<Row> = Vec::with_capacity(cfgs.len());
         let chunk = solver.chunk.max(1);

@@ -36,6 +36,19 @@ def test_dask_shards_are_the_cli_shards(cli, tmp_path):
     assert pq.read_table(whole).equals(rows)
 
 
+def test_a_study_under_loads_from_python_is_the_cli_study(cli, tmp_path):
+    # tip-load's tip force and weights: the loaded model per row, with the plate's wrench.
+    got = cannula.Scene.load("tip-load").sample(tmp_path / "py.parquet", grid=3)
+    want = tmp_path / "cli.parquet"
+    subprocess.run([cli, "sample", "tip-load", "--grid", "3", "-o", str(want)], check=True, capture_output=True)
+    assert open(got, "rb").read() == want.read_bytes()
+    t = pq.read_table(got)
+    assert t.num_rows == 27 and all(t.column("stable").to_pylist())
+    assert pq.read_metadata(got).metadata[b"cannula.tip_force_n"] == b"[3e-1, 0e0, 0e0]"
+    for c in ["base_force_x_n", "base_force_y_n", "base_force_z_n", "base_moment_x_nm", "base_moment_y_nm", "base_moment_z_nm"]:
+        assert c in t.column_names
+
+
 def test_dask_refuses_a_bad_scene_before_any_task(tmp_path):
     with pytest.raises(OSError, match="no such scene file"):
         cannula.dask.sample(tmp_path / "missing.toml", tmp_path, 2, client=object())

@@ -1,13 +1,15 @@
 //! The loaded model along a list of configurations (and loads), one entry at a time: the
 //! previous loaded equilibrium is continued from the first-order predictor in α, β and the loads
-//! (its sensitivities); a warm start that does not converge to a stable state has left the
-//! branch, and the entry starts again ([`LoadedSweeper::start`]). Whole lists run chunk by
+//! (its sensitivities); a warm start that does not converge to a stable state, or lands farther
+//! than the sweeper's `branch_jump` from the predicted tip angles, has left the branch, and the
+//! entry starts again ([`LoadedSweeper::start`]). Whole lists run chunk by
 //! chunk, in parallel or not, with the same rows ([`LoadedListSolver::solve_parallel`]).
 
 use super::{validate, Continuity};
+use crate::branch::continues;
 use crate::error::Result;
 use crate::models::bending_torsion::Problem;
-use crate::models::loaded::{LoadedEquilibrium, LoadedSweeper, Loads};
+use crate::models::loaded::{LoadedEquilibrium, LoadedSweeper, Loads, Sensitivities};
 use crate::robot::{Configuration, Robot};
 use rayon::prelude::*;
 
@@ -25,6 +27,23 @@ impl LoadedListSolver {
     /// The list solver of `sweeper` with chunks of 64 rows.
     pub fn new(sweeper: LoadedSweeper) -> LoadedListSolver {
         LoadedListSolver { sweeper, chunk: 64 }
+    }
+
+    /// The list solver (chunks of 64 rows, the tip Jacobian only: no compliance) with the
+    /// integrator and step that reach `accuracy` \[m\] on the loaded tip under `loads` at the
+    /// list's probe configurations with the least work ([`LoadedSweeper::for_accuracy_any_on`]);
+    /// an error if it cannot, or where a probe has no stable loaded state.
+    pub fn for_accuracy(
+        robot: &Robot,
+        cfgs: &[Configuration],
+        loads: &Loads,
+        accuracy: f64,
+    ) -> Result<LoadedListSolver> {
+        let sweeper = LoadedSweeper::default();
+        let shooting = super::reached(sweeper.for_accuracy_any_on(robot, cfgs, loads, accuracy)?, accuracy)?;
+        let mut sweeper = sweeper.with_solver(shooting);
+        sweeper.solver = sweeper.solver.returning(Sensitivities::Kinematic);
+        Ok(LoadedListSolver::new(sweeper))
     }
 
     /// Every configuration of `cfgs` under `loads`, chunk after chunk on this thread: the loaded
@@ -95,7 +114,8 @@ impl LoadedListSolver {
         let prob = Problem::new(robot, cfg)?;
         let guess = p.sensitivity.predict(&p.start, (pcfg, &p.loads), (cfg, loads));
         let e = sw.solver.solve(&prob, loads, &guess)?;
-        Ok(if e.equilibrium.convergence.converged && e.equilibrium.stability.stable {
+        let q = &e.equilibrium;
+        Ok(if continues(&q.convergence, &q.stability, &e.start.tip_angles, &guess.tip_angles, sw.branch_jump) {
             (e, Continuity::Continued)
         } else {
             (sw.start(robot, cfg, loads)?, Continuity::Restarted)

@@ -120,15 +120,8 @@ impl BatchSolver {
     /// tip at the list's probe configurations with the least work
     /// ([`ShootingSolver::for_accuracy_any_on`]); an error if it cannot.
     pub fn for_accuracy(robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<BatchSolver> {
-        let choice: StepChoice = ShootingSolver::default().for_accuracy_any_on(robot, cfgs, accuracy)?;
-        if !choice.reached {
-            return Err(Error::invalid(
-                crate::error::Field::Setting("accuracy"),
-                accuracy,
-                format!("is not reached with steps ≥ 10 µm (estimated {:.1e} m)", choice.estimated_error),
-            ));
-        }
-        Ok(BatchSolver { solver: choice.solver, ..BatchSolver::default() })
+        let choice = ShootingSolver::default().for_accuracy_any_on(robot, cfgs, accuracy)?;
+        Ok(BatchSolver { solver: reached(choice, accuracy)?, ..BatchSolver::default() })
     }
 
     /// Solves every configuration on this thread, chunk after chunk.
@@ -218,6 +211,18 @@ impl BatchSolver {
             }
         }
     }
+}
+
+/// The chosen solver, or an error naming `accuracy` \[m\] where the choice did not reach it.
+fn reached(choice: StepChoice, accuracy: f64) -> Result<ShootingSolver> {
+    if !choice.reached {
+        return Err(Error::invalid(
+            crate::error::Field::Setting("accuracy"),
+            accuracy,
+            format!("is not reached with steps ≥ 10 µm (estimated {:.1e} m)", choice.estimated_error),
+        ));
+    }
+    Ok(choice.solver)
 }
 
 /// Checks every configuration against the robot; the error names the first bad one's index.

@@ -19,8 +19,8 @@ pub use limits::Limits;
 pub use path::{Path, PathFailure, PathStep};
 
 use crate::error::{Error, Field, Result};
-use crate::models::bending_torsion::ShootingSolver;
-use crate::models::loaded::{LoadedEquilibrium, LoadedSolver, Loads, Sensitivities};
+use crate::models::bending_torsion::{ShootingSolver, StepChoice};
+use crate::models::loaded::{LoadedEquilibrium, LoadedSolver, LoadedSweeper, Loads, Sensitivities};
 use crate::robot::{Configuration, Robot};
 use nalgebra::Vector3;
 
@@ -166,6 +166,24 @@ impl Reach {
     /// This solver with the step, integrator and tolerance of `shooting`.
     pub fn with_solver(self, shooting: ShootingSolver) -> Reach {
         Reach { solver: LoadedSolver { shooting, ..self.solver }, ..self }
+    }
+
+    /// `base`'s solver with the integrator (RK6 or RK8, the one with less work per pass) and step
+    /// whose tip reaches `accuracy` \[m\] at `cfgs`: under `loads` (not all zero) the loaded
+    /// tip's step ladder ([`LoadedSweeper::for_accuracy_any_on`]), else the unloaded one
+    /// ([`ShootingSolver::for_accuracy_any_on`]). Check `reached`.
+    pub fn step_for(
+        base: ShootingSolver,
+        robot: &Robot,
+        cfgs: &[Configuration],
+        loads: &Loads,
+        accuracy: f64,
+    ) -> Result<StepChoice> {
+        if loads.is_zero() {
+            base.for_accuracy_any_on(robot, cfgs, accuracy)
+        } else {
+            LoadedSweeper::default().with_solver(base).for_accuracy_any_on(robot, cfgs, loads, accuracy)
+        }
     }
 
     /// Checks the settings.

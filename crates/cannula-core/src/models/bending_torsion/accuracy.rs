@@ -76,27 +76,40 @@ impl ShootingSolver {
     /// answer at `prob`'s configuration (Richardson estimate with a safety factor 2; see the
     /// module doc). Costs a few tip solves.
     pub fn for_accuracy(&self, prob: &Problem, accuracy: f64) -> StepChoice {
+        let mut guess = self.start(prob);
+        self.ladder(prob, accuracy, |solver| {
+            let sol = solver.solve_tip_linearised(prob, &guess);
+            let ok = sol.convergence.converged;
+            if ok {
+                guess = sol.tip_angles.clone();
+            }
+            ok.then_some(sol.tip.position)
+        })
+    }
+
+    /// The step ladder of the module doc on `prob`'s layout: `tip(solver)` is the converged tip
+    /// \[m\] of a solve with this solver at one rung's step (`None`: it did not converge), asked
+    /// for each rung once, coarsest first.
+    pub(crate) fn ladder(
+        &self,
+        prob: &Problem,
+        accuracy: f64,
+        mut tip_at: impl FnMut(ShootingSolver) -> Option<Vector3<f64>>,
+    ) -> StepChoice {
         let len = prob.layout.length();
         let step = |k: i32| len * 2f64.powf(-(k as f64) / RUNGS_PER_HALVING as f64);
         let longest = longest_section(prob);
         let first = (0..).find(|&k| step(k) <= longest).unwrap_or(0) as usize;
-        let mut guess = self.start(prob);
         let mut tips: Vec<Option<Vector3<f64>>> = Vec::new();
-        let mut tip = |k: usize, guess: &mut Vec<f64>| -> Option<Vector3<f64>> {
+        let mut tip = |k: usize| -> Option<Vector3<f64>> {
             while tips.len() <= k {
-                let solver = ShootingSolver { max_step: step(tips.len() as i32), ..*self };
-                let sol = solver.solve_tip_linearised(prob, guess);
-                let ok = sol.convergence.converged;
-                if ok {
-                    *guess = sol.tip_angles.clone();
-                }
-                tips.push(ok.then_some(sol.tip.position));
+                tips.push(tip_at(ShootingSolver { max_step: step(tips.len() as i32), ..*self }));
             }
             tips[k]
         };
-        let mut estimate = |k: usize, guess: &mut Vec<f64>| -> f64 {
+        let mut estimate = |k: usize| -> f64 {
             let quarter = k + 2 * RUNGS_PER_HALVING as usize;
-            match (tip(quarter, guess), tip(k, guess)) {
+            match (tip(quarter), tip(k)) {
                 (Some(fine), Some(coarse)) => (coarse - fine).norm(),
                 _ => f64::INFINITY,
             }
@@ -105,9 +118,9 @@ impl ShootingSolver {
         let mut k = first;
         loop {
             let h = step(k as i32);
-            let e = estimate(k, &mut guess);
+            let e = estimate(k);
             let finest = step(k as i32 + 1) < MIN_STEP;
-            if (e <= target && estimate(k + 1, &mut guess) <= target) || finest {
+            if (e <= target && estimate(k + 1) <= target) || finest {
                 return StepChoice {
                     solver: ShootingSolver { max_step: h, ..*self },
                     estimated_error: e,
@@ -134,7 +147,17 @@ impl ShootingSolver {
     /// up to `PROBES` (8) configurations spread evenly over the list (the tip error of a step
     /// varies with the configuration by a factor of a few).
     pub fn for_accuracy_on(&self, robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<StepChoice> {
-        let choices = probes(robot, cfgs)?.iter().map(|p| self.for_accuracy(p, accuracy)).collect::<Vec<_>>();
+        self.finest_on(robot, cfgs, |p| Ok(self.for_accuracy(p, accuracy)))
+    }
+
+    /// The finest of `choose`'s steps at the probes of `cfgs` (unreached, this solver, for none).
+    pub(crate) fn finest_on(
+        &self,
+        robot: &Robot,
+        cfgs: &[Configuration],
+        choose: impl Fn(&Problem) -> Result<StepChoice>,
+    ) -> Result<StepChoice> {
+        let choices = probes(robot, cfgs)?.iter().map(choose).collect::<Result<Vec<_>>>()?;
         Ok(StepChoice::finest(choices).unwrap_or(StepChoice {
             solver: *self,
             estimated_error: f64::NAN,
@@ -149,10 +172,21 @@ impl ShootingSolver {
     /// (about 1e-11 m and finer on the catalogue's robots). Neither reaching it: RK6's choice,
     /// unreached.
     pub fn for_accuracy_any_on(&self, robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<StepChoice> {
+        self.any_integrator(robot, cfgs, |s| s.for_accuracy_on(robot, cfgs, accuracy))
+    }
+
+    /// RK6's or RK8's choice by `choose` (this solver with that integrator → its step), by the
+    /// rule of [`Self::for_accuracy_any_on`] on the probes of `cfgs`.
+    pub(crate) fn any_integrator(
+        &self,
+        robot: &Robot,
+        cfgs: &[Configuration],
+        choose: impl Fn(ShootingSolver) -> Result<StepChoice>,
+    ) -> Result<StepChoice> {
         let probes = probes(robot, cfgs)?;
         let work = |c: &StepChoice| probes.iter().map(|p| c.solver.pass_work(p)).sum::<usize>() as f64;
-        let [rk6, rk8] = [Integrator::Rk6, Integrator::Rk8]
-            .map(|integrator| ShootingSolver { integrator, ..*self }.for_accuracy_on(robot, cfgs, accuracy));
+        let [rk6, rk8] =
+            [Integrator::Rk6, Integrator::Rk8].map(|integrator| choose(ShootingSolver { integrator, ..*self }));
         let (rk6, rk8) = (rk6?, rk8?);
         let rk8_cheaper = work(&rk8) < RK8_WORK_SHARE * work(&rk6);
         Ok(if rk8.reached && (!rk6.reached || rk8_cheaper) { rk8 } else { rk6 })
@@ -168,7 +202,7 @@ impl ShootingSolver {
 }
 
 /// Up to [`PROBES`] configurations spread evenly over `cfgs`, as problems.
-fn probes<'a>(robot: &'a Robot, cfgs: &'a [Configuration]) -> Result<Vec<Problem<'a>>> {
+pub(crate) fn probes<'a>(robot: &'a Robot, cfgs: &'a [Configuration]) -> Result<Vec<Problem<'a>>> {
     let count = cfgs.len().min(PROBES);
     (0..count).map(|q| Problem::new(robot, &cfgs[q * cfgs.len() / count])).collect()
 }

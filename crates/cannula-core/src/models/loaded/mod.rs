@@ -10,10 +10,12 @@
 //!   actuators), a continuation in the load;
 //! - [`TipSensitivity`]: the tip Jacobian ∂pose/∂(α, β) and the compliance ∂pose/∂(F, M)
 //!   ([`Sensitivities`]: both, or the Jacobian alone);
-//! - [`LoadedSweeper`]: sweeps of an actuator input or of the load scale with folds and snaps.
+//! - [`LoadedSweeper`]: sweeps of an actuator input or of the load scale with folds and snaps,
+//!   and the step for a tip accuracy in metres under the loads ([`LoadedSweeper::for_accuracy`]).
 //!
 //! The two-tube closed form (`bending_torsion::closed_form`) is the unloaded model's only.
 
+mod accuracy;
 mod continuation;
 mod loads;
 mod sensitivity;
