@@ -53,7 +53,7 @@ pub struct ReachArgs {
     /// every target to 1e-10 m.
     #[arg(long, value_name = "K")]
     pub steps_per_target: Option<usize>,
-    /// Tip accuracy of each solve [m]: the integrator (RK6 or RK8, the one with less work per
+    /// Tip accuracy of each solve [m]: the integrator (RK4, RK6 or RK8, the one with less work per
     /// pass) and its step are chosen for it at the scene's configurations (under its loads).
     #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
     pub accuracy_m: f64,

@@ -4,8 +4,8 @@
 //! refinement) and of one warm Levenberg–Marquardt iteration's solve (the loaded pass with its
 //! tip Jacobian from the previous state's prediction: what a resolved-rate step costs), at the
 //! step chosen for 1e-10 m on the tip (`-- --accuracy-m X`: for X m; `-- --default-step`: the
-//! default 0.25 mm). The integrator is RK6 or RK8, whichever has less work per pass at its step,
-//! as `cannula reach` chooses (`-- --rk6`, `-- --rk8`: that one).
+//! default 0.25 mm). The integrator is RK4, RK6 or RK8, whichever has less work per pass at its
+//! step, as `cannula reach` chooses (`-- --rk4`, `-- --rk6`, `-- --rk8`: that one).
 
 use cannula_core::catalogue::three_tube;
 use cannula_core::models::bending_torsion::{rigid_guess, Integrator, ShootingSolver};
@@ -32,9 +32,10 @@ fn main() {
         .position(|a| a == "--accuracy-m")
         .and_then(|i| args.get(i + 1))
         .map_or(1e-10, |v| v.parse().expect("--accuracy-m X"));
-    // As `cannula reach`: RK6 or RK8, whichever reaches the accuracy with less work per pass.
-    let forced =
-        [("--rk6", Integrator::Rk6), ("--rk8", Integrator::Rk8)].into_iter().find(|(f, _)| args.iter().any(|a| a == f));
+    // As `cannula reach`: RK4, RK6 or RK8, whichever reaches the accuracy with less work per pass.
+    let forced = [("--rk4", Integrator::Rk4), ("--rk6", Integrator::Rk6), ("--rk8", Integrator::Rk8)]
+        .into_iter()
+        .find(|(f, _)| args.iter().any(|a| a == f));
     let probe = std::slice::from_ref(&base);
     let choice = match forced {
         Some((_, integrator)) => {

@@ -551,7 +551,8 @@ fn chord_steps_from_a_prediction_reach_the_newton_solution() {
 }
 
 /// The step chosen for a tip accuracy under the loads reaches it against a 20 µm reference at
-/// every probe, with RK6 and RK8 (and, of the two, the one with less work).
+/// every probe, with RK4 (to 1e-8 m), RK6 and RK8; the integrator chosen by the work per pass
+/// reaches it too, with no work above 1/0.9 of any other's that reaches it.
 #[test]
 fn the_step_chosen_under_load_reaches_the_accuracy_under_load() {
     use cannula_core::models::bending_torsion::Integrator;
@@ -564,25 +565,48 @@ fn the_step_chosen_under_load_reaches_the_accuracy_under_load() {
         let sw = LoadedSweeper::default().with_solver(s);
         sw.start(&robot, c, &loads).unwrap().equilibrium.shape.tip_position()
     };
-    for accuracy in [1e-8, 1e-10] {
-        for integrator in [Integrator::Rk6, Integrator::Rk8] {
+    let error = |s: ShootingSolver| {
+        let reference = ShootingSolver { max_step: 2e-5, integrator: Integrator::Rk6, ..s };
+        cfgs.iter().map(|c| (tip(s, c) - tip(reference, c)).norm()).fold(0.0, f64::max)
+    };
+    let work = |s: &ShootingSolver| -> f64 {
+        cfgs.iter().map(|c| s.pass_work(&Problem::new(&robot, c).unwrap())).sum::<usize>() as f64
+    };
+    for accuracy in [1e-6, 1e-8, 1e-10] {
+        let any = LoadedSweeper::default().for_accuracy_any_on(&robot, &cfgs, &loads, accuracy).unwrap();
+        let err = error(any.solver);
+        eprintln!(
+            "any, {accuracy:e} m: {:?} at {:.3} mm ({err:.1e} m)",
+            any.solver.integrator,
+            any.solver.max_step * 1e3
+        );
+        assert!(any.reached && err <= accuracy, "{accuracy:e} m: {:?} gives {err:.1e} m", any.solver);
+        let integrators: &[Integrator] = if accuracy < 1e-8 {
+            &[Integrator::Rk6, Integrator::Rk8]
+        } else {
+            &[Integrator::Rk4, Integrator::Rk6, Integrator::Rk8]
+        };
+        for &integrator in integrators {
             let base = ShootingSolver { integrator, ..ShootingSolver::default() };
             let sw = LoadedSweeper::default().with_solver(base);
             let choices =
                 cfgs.iter().map(|c| sw.for_accuracy(&Problem::new(&robot, c).unwrap(), &loads, accuracy).unwrap());
             let choice = StepChoice::finest(choices).unwrap();
             assert!(choice.reached && choice.solver.integrator == integrator);
-            let reference = ShootingSolver { max_step: 2e-5, integrator: Integrator::Rk6, ..base };
-            for c in &cfgs {
-                let err = (tip(choice.solver, c) - tip(reference, c)).norm();
-                assert!(
-                    err <= accuracy,
-                    "{integrator:?} at {accuracy:e} m: step {} mm, error {err:e} m",
-                    choice.solver.max_step * 1e3
-                );
-            }
+            let (w_any, w) = (work(&any.solver), work(&choice.solver));
+            assert!(
+                0.9 * w_any <= w,
+                "{accuracy:e} m: chosen {:?} {w_any} vs {integrator:?} {w}",
+                any.solver.integrator
+            );
+            let err = error(choice.solver);
+            assert!(
+                err <= accuracy,
+                "{integrator:?} at {accuracy:e} m: step {} mm, error {err:e} m",
+                choice.solver.max_step * 1e3
+            );
             let unloaded = base.for_accuracy_on(&robot, &cfgs, accuracy).unwrap().solver;
-            let err = cfgs.iter().map(|c| (tip(unloaded, c) - tip(reference, c)).norm()).fold(0.0, f64::max);
+            let err = error(unloaded);
             eprintln!(
                 "{integrator:?}, {accuracy:e} m: {:.3} mm under load ({:.1e} m); {:.3} mm without it ({err:.1e} m under load)",
                 choice.solver.max_step * 1e3,
@@ -590,7 +614,5 @@ fn the_step_chosen_under_load_reaches_the_accuracy_under_load() {
                 unloaded.max_step * 1e3
             );
         }
-        let any = LoadedSweeper::default().for_accuracy_any_on(&robot, &cfgs, &loads, accuracy).unwrap();
-        assert!(any.reached);
     }
 }

@@ -138,8 +138,9 @@ fn step_for_accuracy_reaches_the_target() {
 
 /// The integrator chosen with the step for a list (`BatchSolver::for_accuracy`): on a walk of
 /// three tubes every row (probed or not) lies within the accuracy of a converged reference (RK6
-/// at 20 µm), and the choice follows the work per pass — RK6 at 1e-9 m, RK8 at 1e-12 m, where
-/// RK6 needs a step four times shorter and RK8 takes about one step per section.
+/// at 20 µm), and the choice follows the work per pass — RK4 at 1e-6 m, RK6 at 1e-9 m, RK8 at
+/// 1e-12 m — with no work above 1/0.9 of any other integrator's that reaches the accuracy (each
+/// chosen on its own, without the floor RK4's ladder gets inside the choice).
 #[test]
 fn list_accuracy_chooses_the_integrator_with_less_work() {
     use cannula_core::batch::BatchSolver;
@@ -149,17 +150,20 @@ fn list_accuracy_chooses_the_integrator_with_less_work() {
     };
     let reference =
         tips(&BatchSolver { solver: ShootingSolver { max_step: 2e-5, ..Default::default() }, ..Default::default() });
-    for (accuracy, expected) in [(1e-9, Integrator::Rk6), (1e-12, Integrator::Rk8)] {
+    let work =
+        |s: &ShootingSolver| -> usize { walk.iter().map(|c| s.pass_work(&Problem::new(&robot, c).unwrap())).sum() };
+    let all = [Integrator::Rk4, Integrator::Rk6, Integrator::Rk8];
+    for (accuracy, expected) in [(1e-6, Integrator::Rk4), (1e-9, Integrator::Rk6), (1e-12, Integrator::Rk8)] {
         let batch = BatchSolver::for_accuracy(&robot, &walk, accuracy).unwrap();
         let chosen = batch.solver;
         assert_eq!(chosen.integrator, expected, "{accuracy:e} m");
-        let other = if expected == Integrator::Rk6 { Integrator::Rk8 } else { Integrator::Rk6 };
-        let alt = ShootingSolver { integrator: other, ..Default::default() }
-            .for_accuracy_on(&robot, &walk, accuracy)
-            .unwrap();
-        let work =
-            |s: &ShootingSolver| -> usize { walk.iter().map(|c| s.pass_work(&Problem::new(&robot, c).unwrap())).sum() };
-        assert!(work(&chosen) < work(&alt.solver), "{accuracy:e} m: {} ≥ {}", work(&chosen), work(&alt.solver));
+        for other in all.into_iter().filter(|&i| i != expected) {
+            let alt = ShootingSolver { integrator: other, ..Default::default() }
+                .for_accuracy_on(&robot, &walk, accuracy)
+                .unwrap();
+            let (w, w_alt) = (work(&chosen) as f64, work(&alt.solver) as f64);
+            assert!(!alt.reached || 0.9 * w <= w_alt, "{accuracy:e} m: {expected:?} {w} vs {other:?} {w_alt}");
+        }
         let err = tips(&batch).iter().zip(&reference).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
         assert!(err <= accuracy, "{accuracy:e} m: {chosen:?} gives {err:.2e} m over the walk");
     }

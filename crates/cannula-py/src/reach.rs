@@ -20,7 +20,7 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// The solver with `margin`, its integrator (RK6 or RK8) and step chosen for `accuracy` [m]
+    /// The solver with `margin`, its integrator (RK4, RK6 or RK8) and step chosen for `accuracy` [m]
     /// at `at` (the robot's configurations of interest; default: α = 0 and mid-stroke β),
     /// `strokes` [(lo, hi)] [m].
     pub fn new(

@@ -168,9 +168,9 @@ impl Reach {
         Reach { solver: LoadedSolver { shooting, ..self.solver }, ..self }
     }
 
-    /// `base`'s solver with the integrator (RK6 or RK8, the one with less work per pass) and step
-    /// whose tip reaches `accuracy` \[m\] at `cfgs`: under `loads` (not all zero) the loaded
-    /// tip's step ladder ([`LoadedSweeper::for_accuracy_any_on`]), else the unloaded one
+    /// `base`'s solver with the integrator (RK4, RK6 or RK8, the one with less work per pass)
+    /// and step whose tip reaches `accuracy` \[m\] at `cfgs`: under `loads` (not all zero) the
+    /// loaded tip's step ladder ([`LoadedSweeper::for_accuracy_any_on`]), else the unloaded one
     /// ([`ShootingSolver::for_accuracy_any_on`]). Check `reached`.
     pub fn step_for(
         base: ShootingSolver,

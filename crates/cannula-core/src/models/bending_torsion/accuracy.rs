@@ -21,10 +21,16 @@ use nalgebra::Vector3;
 /// Configurations of a list that [`ShootingSolver::for_accuracy_on`] probes.
 pub const PROBES: usize = 8;
 
-/// [`ShootingSolver::for_accuracy_any_on`] takes RK8 when its work per pass is below this share
-/// of RK6's: [`Integrator::step_work`] rates an RK8 step 2.26 RK6 steps, the unloaded pass
-/// measures 2.5 (callgrind, three tubes), so near a tie RK6 is kept.
-const RK8_WORK_SHARE: f64 = 0.9;
+/// [`ShootingSolver::for_accuracy_any_on`] takes a higher-order integrator over a lower-order one
+/// when its work per pass is below this share of the other's: [`Integrator::step_work`] rates an
+/// RK8 step 2.26 RK6 steps, the unloaded pass measures 2.5 (callgrind, three tubes), so near a
+/// tie the lower order (fewer stages, less state per step) is kept.
+const ORDER_WORK_SHARE: f64 = 0.9;
+
+/// RK4's ladder stops at this share of the step RK4 would need to match RK6's work per pass
+/// (RK6's step × RK4's work per step / RK6's): finer RK4 steps cannot win, and the ladder's
+/// solves at a quarter of the step are what a choice costs.
+const RK4_FLOOR_SHARE: f64 = 0.5;
 
 /// Smallest step the search will try \[m\].
 pub const MIN_STEP: f64 = 1e-5;
@@ -76,8 +82,13 @@ impl ShootingSolver {
     /// answer at `prob`'s configuration (Richardson estimate with a safety factor 2; see the
     /// module doc). Costs a few tip solves.
     pub fn for_accuracy(&self, prob: &Problem, accuracy: f64) -> StepChoice {
+        self.for_accuracy_above(prob, accuracy, MIN_STEP)
+    }
+
+    /// [`Self::for_accuracy`] with steps no finer than `floor` \[m\] (unreached below it).
+    pub(crate) fn for_accuracy_above(&self, prob: &Problem, accuracy: f64, floor: f64) -> StepChoice {
         let mut guess = self.start(prob);
-        self.ladder(prob, accuracy, |solver| {
+        self.ladder(prob, accuracy, floor, |solver| {
             let sol = solver.solve_tip_linearised(prob, &guess);
             let ok = sol.convergence.converged;
             if ok {
@@ -87,13 +98,14 @@ impl ShootingSolver {
         })
     }
 
-    /// The step ladder of the module doc on `prob`'s layout: `tip(solver)` is the converged tip
-    /// \[m\] of a solve with this solver at one rung's step (`None`: it did not converge), asked
-    /// for each rung once, coarsest first.
+    /// The step ladder of the module doc on `prob`'s layout, down to `floor` \[m\] (at least
+    /// [`MIN_STEP`]): `tip(solver)` is the converged tip \[m\] of a solve with this solver at one
+    /// rung's step (`None`: it did not converge), asked for each rung once, coarsest first.
     pub(crate) fn ladder(
         &self,
         prob: &Problem,
         accuracy: f64,
+        floor: f64,
         mut tip_at: impl FnMut(ShootingSolver) -> Option<Vector3<f64>>,
     ) -> StepChoice {
         let len = prob.layout.length();
@@ -119,7 +131,7 @@ impl ShootingSolver {
         loop {
             let h = step(k as i32);
             let e = estimate(k);
-            let finest = step(k as i32 + 1) < MIN_STEP;
+            let finest = step(k as i32 + 1) < floor.max(MIN_STEP);
             if (e <= target && estimate(k + 1) <= target) || finest {
                 return StepChoice {
                     solver: ShootingSolver { max_step: h, ..*self },
@@ -147,7 +159,18 @@ impl ShootingSolver {
     /// up to `PROBES` (8) configurations spread evenly over the list (the tip error of a step
     /// varies with the configuration by a factor of a few).
     pub fn for_accuracy_on(&self, robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<StepChoice> {
-        self.finest_on(robot, cfgs, |p| Ok(self.for_accuracy(p, accuracy)))
+        self.for_accuracy_on_above(robot, cfgs, accuracy, MIN_STEP)
+    }
+
+    /// [`Self::for_accuracy_on`] with steps no finer than `floor` \[m\].
+    fn for_accuracy_on_above(
+        &self,
+        robot: &Robot,
+        cfgs: &[Configuration],
+        accuracy: f64,
+        floor: f64,
+    ) -> Result<StepChoice> {
+        self.finest_on(robot, cfgs, |p| Ok(self.for_accuracy_above(p, accuracy, floor)))
     }
 
     /// The finest of `choose`'s steps at the probes of `cfgs` (unreached, this solver, for none).
@@ -166,30 +189,44 @@ impl ShootingSolver {
     }
 
     /// [`Self::for_accuracy_on`] choosing the integrator too, for the unloaded passes of lists:
-    /// RK6 and RK8 each get their step for `accuracy`, and of those that reach it RK8 is taken
-    /// when its work per pass over the probes ([`Self::pass_work`]) is below 0.9 of RK6's
-    /// (`RK8_WORK_SHARE`) — RK6 for coarse accuracies, RK8 where its longer steps pay for its stages
-    /// (about 1e-11 m and finer on the catalogue's robots). Neither reaching it: RK6's choice,
-    /// unreached.
+    /// RK4, RK6 and RK8 each get their step for `accuracy`, and of those that reach it a higher
+    /// order replaces a lower one when its work per pass over the probes ([`Self::pass_work`]) is
+    /// below 0.9 of it (`ORDER_WORK_SHARE`) — RK4 for coarse accuracies (about 1e-6 m and coarser
+    /// on the catalogue's robots), RK6 in between, RK8 where its longer steps pay for its stages
+    /// (about 1e-11 m and finer). RK4's ladder stops where its steps could no longer win
+    /// (`RK4_FLOOR_SHARE`). None reaching it: RK6's choice, unreached.
     pub fn for_accuracy_any_on(&self, robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<StepChoice> {
-        self.any_integrator(robot, cfgs, |s| s.for_accuracy_on(robot, cfgs, accuracy))
+        self.any_integrator(robot, cfgs, |s, floor| s.for_accuracy_on_above(robot, cfgs, accuracy, floor))
     }
 
-    /// RK6's or RK8's choice by `choose` (this solver with that integrator → its step), by the
-    /// rule of [`Self::for_accuracy_any_on`] on the probes of `cfgs`.
+    /// RK4's, RK6's or RK8's choice by `choose` (this solver with that integrator and a floor for
+    /// its step \[m\] → its step), by the rule of [`Self::for_accuracy_any_on`] on the probes of
+    /// `cfgs`.
     pub(crate) fn any_integrator(
         &self,
         robot: &Robot,
         cfgs: &[Configuration],
-        choose: impl Fn(ShootingSolver) -> Result<StepChoice>,
+        choose: impl Fn(ShootingSolver, f64) -> Result<StepChoice>,
     ) -> Result<StepChoice> {
         let probes = probes(robot, cfgs)?;
         let work = |c: &StepChoice| probes.iter().map(|p| c.solver.pass_work(p)).sum::<usize>() as f64;
-        let [rk6, rk8] =
-            [Integrator::Rk6, Integrator::Rk8].map(|integrator| choose(ShootingSolver { integrator, ..*self }));
-        let (rk6, rk8) = (rk6?, rk8?);
-        let rk8_cheaper = work(&rk8) < RK8_WORK_SHARE * work(&rk6);
-        Ok(if rk8.reached && (!rk6.reached || rk8_cheaper) { rk8 } else { rk6 })
+        let with = |integrator| ShootingSolver { integrator, ..*self };
+        let rk6 = choose(with(Integrator::Rk6), MIN_STEP)?;
+        let rk8 = choose(with(Integrator::Rk8), MIN_STEP)?;
+        let rk4 = if rk6.reached {
+            let share = Integrator::Rk4.step_work() as f64 / Integrator::Rk6.step_work() as f64;
+            Some(choose(with(Integrator::Rk4), RK4_FLOOR_SHARE * share * rk6.solver.max_step)?)
+        } else {
+            None
+        };
+        let best = [rk4, Some(rk6), Some(rk8)].into_iter().flatten().filter(|c| c.reached).reduce(|best, c| {
+            if work(&c) < ORDER_WORK_SHARE * work(&best) {
+                c
+            } else {
+                best
+            }
+        });
+        Ok(best.unwrap_or(rk6))
     }
 
     /// The work of one pass on `prob` at this step: the steps of every segment times

@@ -16,7 +16,7 @@ mod search;
 mod shooting;
 
 pub(crate) use crate::problem::Problem;
-pub use accuracy::StepChoice;
+pub use accuracy::{StepChoice, MIN_STEP};
 pub use closed_form::{ClosedForm, MAX_TWIST_TURNS};
 pub use closed_tip::ClosedTip;
 pub use newton::TipSolution;

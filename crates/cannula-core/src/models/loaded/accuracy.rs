@@ -8,7 +8,7 @@ use super::continuation::LoadedSweeper;
 use super::loads::Loads;
 use super::solver::LoadedStart;
 use crate::error::Result;
-use crate::models::bending_torsion::{ShootingSolver, StepChoice};
+use crate::models::bending_torsion::{ShootingSolver, StepChoice, MIN_STEP};
 use crate::problem::Problem;
 use crate::robot::{Configuration, Robot};
 
@@ -19,10 +19,15 @@ impl LoadedSweeper {
     /// ([`LoadedSweeper::start`]), each from the one before. An error where there is no stable
     /// start.
     pub fn for_accuracy(&self, prob: &Problem, loads: &Loads, accuracy: f64) -> Result<StepChoice> {
+        self.for_accuracy_above(prob, loads, accuracy, MIN_STEP)
+    }
+
+    /// [`Self::for_accuracy`] with steps no finer than `floor` \[m\] (unreached below it).
+    fn for_accuracy_above(&self, prob: &Problem, loads: &Loads, accuracy: f64, floor: f64) -> Result<StepChoice> {
         let shooting = self.solver.shooting;
         let fine = ShootingSolver { max_step: prob.layout.length() / 64.0, ..shooting };
         let mut start: LoadedStart = self.with_solver(fine).start(prob.robot, prob.cfg, loads)?.start;
-        Ok(shooting.ladder(prob, accuracy, |rung| {
+        Ok(shooting.ladder(prob, accuracy, floor, |rung| {
             let solver = super::LoadedSolver { shooting: rung, ..self.solver };
             let e = solver.solve(prob, loads, &start).ok()?;
             let ok = e.equilibrium.convergence.converged;
@@ -34,7 +39,7 @@ impl LoadedSweeper {
     }
 
     /// [`Self::for_accuracy`] over a list of configurations, the finest of the steps at up to
-    /// eight of them, and, of RK6 and RK8, the one with less work per pass (the rule of
+    /// eight of them, and, of RK4, RK6 and RK8, the one with less work per pass (the rule of
     /// [`ShootingSolver::for_accuracy_any_on`]).
     pub fn for_accuracy_any_on(
         &self,
@@ -43,9 +48,9 @@ impl LoadedSweeper {
         loads: &Loads,
         accuracy: f64,
     ) -> Result<StepChoice> {
-        self.solver.shooting.any_integrator(robot, cfgs, |shooting| {
+        self.solver.shooting.any_integrator(robot, cfgs, |shooting, floor| {
             let sweeper = self.with_solver(shooting);
-            shooting.finest_on(robot, cfgs, |p| sweeper.for_accuracy(p, loads, accuracy))
+            shooting.finest_on(robot, cfgs, |p| sweeper.for_accuracy_above(p, loads, accuracy, floor))
         })
     }
 }
