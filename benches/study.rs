@@ -36,10 +36,11 @@ fn main() {
     }
     println!("Newton iterations: {hist:?}");
     println!(
-        "{rows} rows in {secs:.2} s: {:.0} rows/s ({:.1} µs/row over {} threads), step {:.2} mm; {unstable} unstable",
+        "{rows} rows in {secs:.2} s: {:.0} rows/s ({:.1} µs/row over {} threads), step {:.2} mm ({}); {unstable} unstable",
         rows as f64 / secs,
         secs * 1e6 / rows as f64,
         rayon::current_num_threads(),
-        study.batch.solver.max_step * 1e3
+        study.batch.solver.max_step * 1e3,
+        study.batch.solver.integrator.name()
     );
 }

@@ -1,8 +1,9 @@
 //! `cannula sample`: shards together are exactly the whole study (same rows, same numbers),
 //! the Parquet files read back with the documented columns, bad flags are named and leave no
-//! file, and a design study with a recording runs end to end. Under loads: the rows are the
-//! loaded model's equilibria (each solved again by `cannula solve`), the plate's wrench per row,
-//! shards and pieces of a grid line the same rows.
+//! file, a design study with a recording runs end to end, and the integrator chosen for the
+//! accuracy is recorded. Under loads: the rows are the loaded model's equilibria (each solved
+//! again by `cannula solve`), the plate's wrench per row, shards and pieces of a grid line the
+//! same rows.
 
 use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
@@ -64,6 +65,35 @@ fn shards_together_are_the_study() {
         .map(|c| a.column_by_name(c).unwrap().as_any().downcast_ref::<Float64Array>().unwrap())
         .collect();
     assert!((0..60).all(|i| ((0..4).map(|k| q[k].value(i).powi(2)).sum::<f64>() - 1.0).abs() < 1e-12));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The integrator and step are chosen for `--accuracy-m` by the work per pass and recorded in
+/// the footer: RK4 at 1e-5 m, RK8 at 1e-12 m on the three-tube robot; the coarse study's tips lie
+/// within its accuracy of the fine one's.
+#[test]
+fn the_study_records_the_integrator_chosen_for_its_accuracy() {
+    let d = dir("integrator");
+    let run = |accuracy: &str| {
+        let p = d.join(format!("{accuracy}.parquet"));
+        let args = ["three-tube", "--count", "24", "--seed", "3", "--accuracy-m", accuracy, "-o", p.to_str().unwrap()];
+        let o = sample(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let f = std::fs::File::open(&p).unwrap();
+        let meta = ParquetRecordBatchReaderBuilder::try_new(f).unwrap().metadata().clone();
+        let kv = meta.file_metadata().key_value_metadata().unwrap();
+        let get = |k: &str| kv.iter().find(|e| e.key == k).and_then(|e| e.value.clone()).unwrap();
+        (get("cannula.integrator"), get("cannula.step_m").parse::<f64>().unwrap(), concat(&[read(&p)]))
+    };
+    let (coarse, h_coarse, a) = run("1e-5");
+    let (fine, h_fine, b) = run("1e-12");
+    assert_eq!((coarse.as_str(), fine.as_str()), ("RK4", "RK8"), "steps {h_coarse} m and {h_fine} m");
+    let (ta, tb) = (
+        ["tip_x_m", "tip_y_m", "tip_z_m"].map(|c| floats(&a, c)),
+        ["tip_x_m", "tip_y_m", "tip_z_m"].map(|c| floats(&b, c)),
+    );
+    let miss = (0..24).map(|i| (0..3).map(|k| (ta[k][i] - tb[k][i]).powi(2)).sum::<f64>().sqrt()).fold(0.0, f64::max);
+    assert!(miss <= 1e-5, "the 1e-5 m study is {miss:e} m from the 1e-12 m one");
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -210,6 +210,7 @@ pub fn run(l: &Loaded, a: &SampleArgs) -> Result<()> {
         ("cannula.rows".to_string(), total.to_string()),
         ("cannula.shard".to_string(), format!("{k}/{n} rows {}..{}", rows.start, rows.end)),
         ("cannula.step_m".to_string(), format!("{:e}", study.batch.solver.max_step)),
+        ("cannula.integrator".to_string(), study.batch.solver.integrator.name().to_string()),
         ("cannula.accuracy_m".to_string(), format!("{:e}", a.accuracy_m)),
     ];
     if let Some(l) = &study.loads {

@@ -166,11 +166,13 @@ impl Study {
         RowInput { index, design, cfg: Configuration { alpha, beta } }
     }
 
-    /// The shooting solver whose step reaches `accuracy` \[m\] on the tip at [`STEP_PROBES`] rows
-    /// spread evenly over the whole study (each with its own design), the finest of their steps:
-    /// the same in every shard. `None` if some probe cannot reach it with steps ≥ 10 µm. Under
-    /// loads the step is chosen for the loaded tip ([`LoadedSweeper::for_accuracy`]) at the
-    /// probes with a stable loaded state; an error if none has one.
+    /// The shooting solver whose integrator and step reach `accuracy` \[m\] on the tip at
+    /// [`STEP_PROBES`] rows spread evenly over the whole study (each with its own design): for
+    /// each of RK4, RK6 and RK8 the finest of the probes' steps, and of those the one with the
+    /// least work per pass ([`ShootingSolver::least_work`]); the same in every shard. `None` if
+    /// some probe cannot reach it with steps ≥ 10 µm. Under loads the steps are chosen for the
+    /// loaded tip ([`LoadedSweeper::for_accuracy_above`]) at the probes with a stable loaded
+    /// state; an error if none has one.
     pub fn solver_for(
         &self,
         robot: &Robot,
@@ -178,27 +180,40 @@ impl Study {
         accuracy: f64,
     ) -> cannula_core::Result<Option<ShootingSolver>> {
         let total = self.count(robot);
-        let probes = total.min(STEP_PROBES);
-        let choices = (0..probes)
+        let count = total.min(STEP_PROBES);
+        let rows = (0..count)
             .map(|q| {
-                let row = self.input(robot, base, q * total / probes);
-                let designed = design::apply(robot, &self.design, &row.design)?;
-                let prob = Problem::new(&designed, &row.cfg)?;
-                match &self.loads {
-                    None => Ok(Some(ShootingSolver::default().for_accuracy(&prob, accuracy))),
-                    Some(loads) => match self.loaded_list().sweeper.for_accuracy(&prob, loads, accuracy) {
+                let row = self.input(robot, base, q * total / count);
+                Ok((design::apply(robot, &self.design, &row.design)?, row.cfg))
+            })
+            .collect::<cannula_core::Result<Vec<(Robot, Configuration)>>>()?;
+        let probes = rows.iter().map(|(r, c)| Problem::new(r, c)).collect::<cannula_core::Result<Vec<_>>>()?;
+        let finest = |choices: Vec<Option<StepChoice>>| {
+            if choices.iter().all(Option::is_none) {
+                return Err(cannula_core::Error::NoStableStart {
+                    reason: format!("none of the {count} rows probed for the step has a stable state under the loads"),
+                });
+            }
+            Ok(StepChoice::finest(choices.into_iter().flatten()).expect("a probe with a choice"))
+        };
+        let choice = ShootingSolver::default().least_work(&probes, |solver, floor| {
+            let choices = probes.iter().map(|prob| match &self.loads {
+                None => Ok(Some(solver.for_accuracy_above(prob, accuracy, floor))),
+                Some(loads) => {
+                    match self
+                        .loaded_list()
+                        .sweeper
+                        .with_solver(solver)
+                        .for_accuracy_above(prob, loads, accuracy, floor)
+                    {
                         Err(cannula_core::Error::NoStableStart { .. }) => Ok(None),
                         other => other.map(Some),
-                    },
+                    }
                 }
-            })
-            .collect::<cannula_core::Result<Vec<Option<StepChoice>>>>()?;
-        if choices.iter().all(Option::is_none) {
-            return Err(cannula_core::Error::NoStableStart {
-                reason: format!("none of the {probes} rows probed for the step has a stable state under the loads"),
             });
-        }
-        Ok(StepChoice::finest(choices.into_iter().flatten()).filter(|c| c.reached).map(|c| c.solver))
+            finest(choices.collect::<cannula_core::Result<Vec<_>>>()?)
+        })?;
+        Ok(choice.reached.then_some(choice.solver))
     }
 
     /// Evaluates rows `rows` (whole chunks; parallel over chunks), calling `progress(done)` as

@@ -86,7 +86,7 @@ impl ShootingSolver {
     }
 
     /// [`Self::for_accuracy`] with steps no finer than `floor` \[m\] (unreached below it).
-    pub(crate) fn for_accuracy_above(&self, prob: &Problem, accuracy: f64, floor: f64) -> StepChoice {
+    pub fn for_accuracy_above(&self, prob: &Problem, accuracy: f64, floor: f64) -> StepChoice {
         let mut guess = self.start(prob);
         self.ladder(prob, accuracy, floor, |solver| {
             let sol = solver.solve_tip_linearised(prob, &guess);
@@ -199,16 +199,26 @@ impl ShootingSolver {
         self.any_integrator(robot, cfgs, |s, floor| s.for_accuracy_on_above(robot, cfgs, accuracy, floor))
     }
 
-    /// RK4's, RK6's or RK8's choice by `choose` (this solver with that integrator and a floor for
-    /// its step \[m\] → its step), by the rule of [`Self::for_accuracy_any_on`] on the probes of
-    /// `cfgs`.
+    /// [`Self::least_work`] on the probes of `cfgs`.
     pub(crate) fn any_integrator(
         &self,
         robot: &Robot,
         cfgs: &[Configuration],
         choose: impl Fn(ShootingSolver, f64) -> Result<StepChoice>,
     ) -> Result<StepChoice> {
-        let probes = probes(robot, cfgs)?;
+        self.least_work(&probes(robot, cfgs)?, choose)
+    }
+
+    /// RK4's, RK6's or RK8's choice by the rule of [`Self::for_accuracy_any_on`], the work per
+    /// pass summed over `probes` (which may hold different robots: a study's designs).
+    /// `choose(solver, floor)` is the step choice of `solver`'s integrator for all the probes
+    /// with steps no finer than `floor` \[m\] — for instance the finest of
+    /// [`Self::for_accuracy_above`] at each ([`StepChoice::finest`]).
+    pub fn least_work(
+        &self,
+        probes: &[Problem],
+        choose: impl Fn(ShootingSolver, f64) -> Result<StepChoice>,
+    ) -> Result<StepChoice> {
         let work = |c: &StepChoice| probes.iter().map(|p| c.solver.pass_work(p)).sum::<usize>() as f64;
         let with = |integrator| ShootingSolver { integrator, ..*self };
         let rk6 = choose(with(Integrator::Rk6), MIN_STEP)?;

@@ -23,7 +23,7 @@ impl LoadedSweeper {
     }
 
     /// [`Self::for_accuracy`] with steps no finer than `floor` \[m\] (unreached below it).
-    fn for_accuracy_above(&self, prob: &Problem, loads: &Loads, accuracy: f64, floor: f64) -> Result<StepChoice> {
+    pub fn for_accuracy_above(&self, prob: &Problem, loads: &Loads, accuracy: f64, floor: f64) -> Result<StepChoice> {
         let shooting = self.solver.shooting;
         let fine = ShootingSolver { max_step: prob.layout.length() / 64.0, ..shooting };
         let mut start: LoadedStart = self.with_solver(fine).start(prob.robot, prob.cfg, loads)?.start;
