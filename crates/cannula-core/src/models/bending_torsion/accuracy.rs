@@ -193,8 +193,8 @@ impl ShootingSolver {
     /// order replaces a lower one when its work per pass over the probes ([`Self::pass_work`]) is
     /// below 0.9 of it (`ORDER_WORK_SHARE`) — RK4 for coarse accuracies (on the catalogue's robots
     /// 1e-5 m and coarser, 1e-6 m on some), RK6 in between, RK8 where its longer steps pay for
-    /// its stages (1e-12 m and finer, 1e-9 m on some). RK4's ladder stops where its steps could no longer win
-    /// (`RK4_FLOOR_SHARE`). None reaching it: RK6's choice, unreached.
+    /// its stages (1e-12 m and finer, 1e-9 m on some). RK4's ladder stops where its steps could
+    /// no longer win (`RK4_FLOOR_SHARE`). None reaching it: RK6's choice, unreached.
     pub fn for_accuracy_any_on(&self, robot: &Robot, cfgs: &[Configuration], accuracy: f64) -> Result<StepChoice> {
         self.any_integrator(robot, cfgs, |s, floor| s.for_accuracy_on_above(robot, cfgs, accuracy, floor))
     }
