@@ -5,7 +5,7 @@
 //! cannula.
 
 use cannula_core::catalogue::{cross_check, pair, paper, three_tube};
-use cannula_core::models::bending_torsion::{ClosedForm, SearchRange, ShootingSolver};
+use cannula_core::models::bending_torsion::{ClosedForm, SearchRange, ShootingSolver, ROOT_SAMPLES};
 use cannula_core::models::{bending_only, transmission};
 use cannula_core::section::Section;
 use cannula_core::sweep::{ramp, rotation_check, Continuation, Input};
@@ -346,13 +346,13 @@ fn long_cannula_leaves_its_plane() {
 #[test]
 fn closed_form_finds_root_pairs_closer_than_its_sample_spacing() {
     // Just before a fold the two merging equilibria are ~1e-3 rad apart in θ_L, well inside one
-    // sample interval (2π/256); just after it they are gone.
+    // sample interval (2π/ROOT_SAMPLES); just after it they are gone.
     let (robot, cfg) = paper(10.0);
     let tt = ClosedForm::new(&robot, &cfg).unwrap();
     let (theta_fold, da_fold) = tt.folds(-PI, 2000)[0];
     let roots = |da: f64| {
         let c = Configuration { alpha: vec![0.0, da], ..cfg.clone() };
-        ClosedForm::new(&robot, &c).unwrap().tip_roots(256)
+        ClosedForm::new(&robot, &c).unwrap().tip_roots(ROOT_SAMPLES)
     };
     let eps = 1e-7;
     let (before, after) = (roots(da_fold - eps), roots(da_fold + eps));
@@ -363,53 +363,77 @@ fn closed_form_finds_root_pairs_closer_than_its_sample_spacing() {
     assert_eq!(before.len().abs_diff(after.len()), 2);
 }
 
-/// The closed form's root scan (256 samples per turn, one period evaluated and mirrored) finds
-/// every equilibrium a plain scan 64 times denser finds, on designs from snap-free to four folds
-/// per turn and random input differences: the same number of roots, each within 1e-9 rad.
+/// A plain scan for every root of h(x) = target: 16384 samples per turn, and geometric ones
+/// (ratio 1.002, from 1e-15 to 0.05 rad) on both sides of each pendulum top x = 2πj, where
+/// h's features shrink like e^(−ωL); bisection on each sign change.
+fn dense_tip_roots(cf: &ClosedForm, target: f64) -> Vec<f64> {
+    let g = |x: f64| cf.input_for(x) - target;
+    // Every root lies within √(2A)(L + L_eff) + |δ| of the target (|θ̃'| ≤ √(2A)).
+    let reach = (2.0 * cf.a).sqrt() * (cf.link_length + cf.l_eff.abs()) + cf.delta.abs() + 0.1;
+    let (a, b) = (target - reach, target + reach);
+    let samples = ((2.0 * reach / (2.0 * PI)) * 16384.0).ceil() as usize;
+    let mut xs: Vec<f64> = (0..=samples).map(|k| a + 2.0 * reach * k as f64 / samples as f64).collect();
+    for j in (a / (2.0 * PI)).floor() as i64..=(b / (2.0 * PI)).ceil() as i64 {
+        let mut d = 1e-15;
+        while d < 0.05 {
+            xs.extend([2.0 * PI * j as f64 + d, 2.0 * PI * j as f64 - d]);
+            d *= 1.002;
+        }
+    }
+    xs.retain(|x| (a..=b).contains(x));
+    xs.sort_by(f64::total_cmp);
+    let gs: Vec<f64> = xs.iter().map(|&x| g(x)).collect();
+    let mut dense: Vec<f64> = Vec::new();
+    for k in 0..xs.len() - 1 {
+        if gs[k] == 0.0 {
+            dense.push(xs[k]);
+        } else if gs[k] * gs[k + 1] < 0.0 {
+            let (mut a, mut b, ga) = (xs[k], xs[k + 1], gs[k]);
+            for _ in 0..60 {
+                let m = 0.5 * (a + b);
+                if g(m) * ga > 0.0 {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            dense.push(0.5 * (a + b));
+        }
+    }
+    dense.dedup_by(|x, y| (*x - *y).abs() < 1e-9);
+    dense
+}
+
+/// The closed form's root scan (one half period evaluated and mirrored, `ROOT_SAMPLES` per turn
+/// and geometric near the pendulum's top) finds every equilibrium a plain scan 256 times denser
+/// (and refined at the tops) finds, on designs from snap-free to dozens of equilibria and
+/// random input differences: the same number of roots, each within 1e-9 rad. The designs reach
+/// ωL ≈ 13; a uniform scan of 256 per turn (the scan before) lost roots on some designs past ωL ≈ 7.
 #[test]
 fn closed_form_root_scan_matches_a_dense_scan() {
     use cannula_core::math::random::unit;
-    let (mut multistable, mut most) = (0, 0);
-    for case in 0..160u64 {
-        let len = 0.04 + 0.16 * unit(11, 3 * case);
+    let (mut multistable, mut most, mut beyond_uniform, mut widest) = (0, 0, 0, 0.0f64);
+    for case in 0..300u64 {
+        let len = 0.04 + 0.26 * unit(11, 3 * case);
         let transmission = 0.02 + 0.2 * unit(11, 3 * case + 1);
-        let (robot, cfg) = pair(8.0 + 17.0 * unit(12, case), len, transmission);
+        let (robot, cfg) = pair(8.0 + 32.0 * unit(12, case), len, transmission);
         let cfg = Configuration { alpha: vec![0.3, 0.3 + 4.0 * PI * (unit(11, 3 * case + 2) - 0.5)], ..cfg };
         let cf = ClosedForm::new(&robot, &cfg).unwrap();
-        let target = cfg.alpha[1] - cfg.alpha[0];
-        let g = |x: f64| cf.input_for(x) - target;
-        // Every root lies within √(2A)(L + L_eff) + |δ| of the target (|θ̃'| ≤ √(2A)).
-        let reach = (2.0 * cf.a).sqrt() * (cf.link_length + cf.l_eff.abs()) + cf.delta.abs() + 0.1;
-        let samples = ((2.0 * reach / (2.0 * PI)) * 16384.0).ceil() as usize;
-        let xs: Vec<f64> = (0..=samples).map(|k| target - reach + 2.0 * reach * k as f64 / samples as f64).collect();
-        let gs: Vec<f64> = xs.iter().map(|&x| g(x)).collect();
-        let mut dense = Vec::new();
-        for k in 0..samples {
-            if gs[k] == 0.0 {
-                dense.push(xs[k]);
-            } else if gs[k] * gs[k + 1] < 0.0 {
-                let (mut a, mut b, ga) = (xs[k], xs[k + 1], gs[k]);
-                for _ in 0..60 {
-                    let m = 0.5 * (a + b);
-                    if g(m) * ga > 0.0 {
-                        a = m;
-                    } else {
-                        b = m;
-                    }
-                }
-                dense.push(0.5 * (a + b));
-            }
-        }
-        let scan = cf.tip_roots(256);
-        assert_eq!(scan.len(), dense.len(), "case {case} (λ {:.2}): scan {scan:?}, dense {dense:?}", cf.lambda());
+        let wl = (0.5 * cf.a).sqrt() * cf.link_length;
+        let dense = dense_tip_roots(&cf, cfg.alpha[1] - cfg.alpha[0]);
+        let scan = cf.tip_roots(ROOT_SAMPLES);
+        assert_eq!(scan.len(), dense.len(), "case {case} (ωL {wl:.2}): scan {scan:?}, dense {dense:?}");
         for (a, b) in scan.iter().zip(&dense) {
             assert!((a - b).abs() < 1e-9, "case {case}: root {a} against {b}");
         }
         multistable += usize::from(scan.len() >= 5);
         most = most.max(scan.len());
+        beyond_uniform += usize::from(wl > 7.0);
+        widest = widest.max(wl);
     }
-    eprintln!("{multistable} of 160 cases with ≥ 5 equilibria, at most {most}");
+    eprintln!("{multistable} of 300 cases with ≥ 5 equilibria, at most {most}; {beyond_uniform} with ωL > 7, up to {widest:.2}");
     assert!(multistable > 5, "the designs must include multistable ones ({multistable} cases with ≥ 5 roots)");
+    assert!(beyond_uniform > 20 && widest > 12.0, "the designs must reach far past ωL = 7 ({beyond_uniform} cases)");
 }
 
 /// A root that falls on a sample of the mirrored half period (the sample's value comes from the
@@ -417,13 +441,14 @@ fn closed_form_root_scan_matches_a_dense_scan() {
 #[test]
 fn closed_form_roots_on_mirrored_samples_are_found_once() {
     let (robot, cfg) = paper(10.0);
-    let dx = 2.0 * PI / 256.0;
-    for q in (129..256).step_by(7) {
-        let x = q as f64 * dx;
-        let cf = ClosedForm::new(&robot, &cfg).unwrap();
+    let cf = ClosedForm::new(&robot, &cfg).unwrap();
+    let half = cf.scan_points(ROOT_SAMPLES);
+    assert!(half.len() > 10);
+    for q in (1..half.len() - 1).step_by(3) {
+        let x = 2.0 * PI - half[q];
         let da = cf.input_for(x);
         let c = Configuration { alpha: vec![0.0, da], ..cfg.clone() };
-        let roots = ClosedForm::new(&robot, &c).unwrap().tip_roots(256);
+        let roots = ClosedForm::new(&robot, &c).unwrap().tip_roots(ROOT_SAMPLES);
         let near = roots.iter().filter(|r| (**r - x).abs() < 1e-9).count();
         assert_eq!(near, 1, "sample {q}: roots {roots:?}");
     }

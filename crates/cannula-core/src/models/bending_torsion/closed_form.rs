@@ -124,8 +124,17 @@ pub(super) fn by_energy<T>(items: &mut [(f64, T)], energy: impl Fn(&T) -> f64) {
     }
 }
 
-/// Samples per 2π of θ_L in the root scan.
-pub const ROOT_SAMPLES: usize = 256;
+/// Samples per 2π of θ_L in the root scan away from the pendulum's top (closer to it, see
+/// [`ClosedForm::scan_points`]).
+pub const ROOT_SAMPLES: usize = 64;
+
+/// Step of the root scan near the pendulum's top, as a fraction of one of h's features there
+/// (see [`ClosedForm::scan_points`]).
+pub const TOP_STEP: f64 = 0.3;
+
+/// How far past the last feature near the pendulum's top the root scan goes, in units of its
+/// quarter period K (see [`ClosedForm::scan_points`]).
+pub const TOP_MARGIN: f64 = 3.0;
 
 /// Largest window of tip values θ_L, in turns, that the root scan may have to cover; a robot whose
 /// twist can exceed it (absurd curvatures or lengths) is refused by [`ClosedForm::new`] rather than
@@ -283,83 +292,132 @@ impl<'a> ClosedForm<'a> {
         (self.input_for(theta_l + FD) - self.input_for(theta_l - FD)) / (2.0 * FD)
     }
 
+    /// Sample points of the root scan on half a period, x ∈ [0, π] ascending (x = 0: the
+    /// pendulum's top, x = π: its bottom), from 0 to π: at most 2π/`per_turn` apart, and near
+    /// the top where h's features shrink like e^(−ωL), geometric: the pendulum's quarter
+    /// period K(k) ≈ ln(8/x) there, and h changes by one feature where ωL/K passes an integer,
+    /// so the step is x ln(8/x)·[`TOP_STEP`]/ωL (a fixed fraction of a feature), down to
+    /// 8e^(−ωL − [`TOP_MARGIN`]), where the pendulum no longer leaves the top (h is linear in x
+    /// below it), or 1e-15 rad (h is evaluated through x − π, which resolves no finer).
+    pub fn scan_points(&self, per_turn: usize) -> Vec<f64> {
+        let n = 2 * (per_turn / 2).max(8);
+        let uniform = 2.0 * PI / n as f64;
+        let wl = (0.5 * self.a).sqrt() * self.link_length;
+        let mut x = (8.0 * (-(wl + TOP_MARGIN)).exp()).max(1e-15);
+        let mut xs = Vec::with_capacity(n / 2 + 2 + (wl / TOP_STEP * (wl + TOP_MARGIN).ln().max(1.0)) as usize);
+        xs.push(0.0);
+        // (Not within rounding of π, which closes the list.)
+        while x < PI - 1e-9 {
+            xs.push(x);
+            let feature = x * (8.0 / x).ln().max(1.0) * TOP_STEP / wl.max(1e-300);
+            x += feature.min(uniform);
+        }
+        xs.push(PI);
+        xs
+    }
+
     /// Every tip value θ_L with h(θ_L) = Δα̃ (sorted). P(x) = h(x) − x is 2π-periodic and odd
     /// about π (P(2π − x) = −P(x): the pendulum from rest at π − φ mirrors the one from π + φ),
-    /// so `per_turn` samples of one period cost `per_turn`/2 + 1 evaluations and serve the whole
-    /// window where roots can lie (x = Δα − P(x): P's range, widened by its largest change
-    /// between samples and a fixed margin, bounds it). Each sign change is polished by Brent to
-    /// 1e-14 rad. Root pairs closer than the sample spacing are caught too: at a local extremum
-    /// of the samples that the parabola through its three samples lets come within a factor 4
-    /// of the target, the extremum of h is located (Brent on dh/dθ_L) and, if h crosses the
-    /// target there, both roots are polished.
+    /// so P is evaluated at the [`ClosedForm::scan_points`] of half a period only, and those
+    /// samples serve the whole window where roots can lie (x = Δα − P(x): P's range, widened
+    /// by its largest change between samples and a fixed margin, bounds it). Each sign change
+    /// is polished by Brent to 1e-14 rad. Root pairs closer than the sample spacing are caught
+    /// too: at a local extremum of the samples that the parabola through its three samples
+    /// lets come within a factor 4 of the target, the extremum of h is located (Brent on
+    /// dh/dθ_L) and, if h crosses the target there, both roots are polished.
     pub fn tip_roots(&self, per_turn: usize) -> Vec<f64> {
         if self.link_length == 0.0 {
             return vec![self.delta_alpha];
         }
         let target = self.cfg.alpha[1] - self.cfg.alpha[0];
         let g = |x: f64| self.input_for(x) - target;
-        let n = 2 * (per_turn / 2).max(8);
-        let dx = 2.0 * PI / n as f64;
-        // P = h − x at x = q dx, q = 0..n, then p = P − δ.
-        let mut p = vec![0.0; n + 1];
-        for q in 0..=n / 2 {
-            let x = q as f64 * dx;
-            p[q] = self.input_for(x) + self.delta - x;
+        // One period, x ∈ [0, 2π): P at the half period's points and their mirror images,
+        // then p = P − δ.
+        let half = self.scan_points(per_turn);
+        let m = half.len() - 1;
+        let p_half: Vec<f64> = half.iter().map(|&x| self.input_for(x) + self.delta - x).collect();
+        let period: Vec<(f64, f64)> = (0..2 * m)
+            .map(|q| if q <= m { (half[q], p_half[q]) } else { (2.0 * PI - half[2 * m - q], -p_half[2 * m - q]) })
+            .map(|(x, p)| (x, p - self.delta))
+            .collect();
+        let jump = period
+            .windows(2)
+            .map(|w| (w[1].1 - w[0].1).abs())
+            .fold((period[0].1 - period[2 * m - 1].1).abs(), f64::max);
+        let lo = period.iter().map(|v| v.1).fold(f64::INFINITY, f64::min) - jump;
+        let hi = period.iter().map(|v| v.1).fold(f64::NEG_INFINITY, f64::max) + jump;
+        let (wa, wb) = (target - hi - 0.1, target - lo + 0.1);
+        if !(wa.is_finite() && wb.is_finite()) {
+            // h is not finite anywhere on the samples: nothing to bracket (and no end to a scan).
+            return Vec::new();
         }
-        for q in n / 2 + 1..=n {
-            p[q] = -p[n - q];
-        }
-        for v in &mut p {
-            *v -= self.delta;
-        }
-        let jump = p.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
-        let lo = p.iter().cloned().fold(f64::INFINITY, f64::min) - jump;
-        let hi = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + jump;
-        let (first, last) = (((target - hi - 0.1) / dx).floor() as i64, ((target - lo + 0.1) / dx).ceil() as i64);
-        let xs: Vec<f64> = (first..=last).map(|i| i as f64 * dx).collect();
-        let gs: Vec<f64> =
-            (first..=last).zip(&xs).map(|(i, &x)| p[i.rem_euclid(n as i64) as usize] + x - target).collect();
-        let m = xs.len() - 1;
         let mut roots: Vec<f64> = Vec::new();
         let polish = |l: f64, r: f64, roots: &mut Vec<f64>| {
             if let Some(z) = brent(g, l, r, TIP_ROOT_XTOL, 200) {
                 roots.push(z.x);
             }
         };
-        for k in 0..m {
-            if gs[k] == 0.0 {
-                roots.push(xs[k]);
-            } else if gs[k] * gs[k + 1] < 0.0 {
+        // A sign change between consecutive samples (x, g) a and b.
+        let crossing = |(xa, ga): (f64, f64), (xb, gb): (f64, f64), roots: &mut Vec<f64>| {
+            if ga == 0.0 {
+                roots.push(xa);
+            } else if ga * gb < 0.0 {
                 let found = roots.len();
-                polish(xs[k], xs[k + 1], &mut roots);
+                polish(xa, xb, roots);
                 if roots.len() == found {
                     // The samples' signs come from the mirrored period, Brent's from direct
                     // evaluations: they disagree only for a root within rounding of a sample.
-                    roots.push(if gs[k].abs() < gs[k + 1].abs() { xs[k] } else { xs[k + 1] });
+                    roots.push(if ga.abs() < gb.abs() { xa } else { xb });
                 }
             }
-        }
-        for k in 1..m {
-            let extremum = (gs[k] - gs[k - 1]) * (gs[k + 1] - gs[k]) < 0.0;
-            let no_crossing = gs[k - 1] * gs[k] > 0.0 && gs[k] * gs[k + 1] > 0.0;
+        };
+        // A local extremum at the middle of three samples with no sign change around it: two
+        // hidden roots?
+        let hidden_pair = |(x0, g0): (f64, f64), (x1, g1): (f64, f64), (x2, g2): (f64, f64), roots: &mut Vec<f64>| {
+            let extremum = (g1 - g0) * (g2 - g1) < 0.0;
+            let no_crossing = g0 * g1 > 0.0 && g1 * g2 > 0.0;
             if !(extremum && no_crossing) {
-                continue;
+                return;
             }
-            // The parabola's vertex lies |g_k − v| beyond the middle sample; an extremum that
-            // cannot come near the target needs no search.
-            let curvature = gs[k + 1] - 2.0 * gs[k] + gs[k - 1];
-            let beyond = (gs[k + 1] - gs[k - 1]).powi(2) / (8.0 * curvature).abs();
-            if 4.0 * beyond < gs[k].abs() {
-                continue;
+            // The parabola through the three samples, g₁ + b (x − x₁) + c (x − x₁)², has its
+            // vertex b²/(4|c|) beyond the middle sample; an extremum that cannot come near the
+            // target needs no search.
+            let (d0, d1) = (x1 - x0, x2 - x1);
+            let (f0, f1) = ((g1 - g0) / d0, (g2 - g1) / d1);
+            let c = (f1 - f0) / (d0 + d1);
+            let b = (f0 * d1 + f1 * d0) / (d0 + d1);
+            let beyond = b * b / (4.0 * c.abs());
+            if 4.0 * beyond < g1.abs() {
+                return;
             }
-            // A local extremum near xs[k] with no sign change around it: two hidden roots?
-            if let Some(ex) = brent(|x| self.slope(x), xs[k - 1], xs[k + 1], 1e-13, 200) {
-                let ge = g(ex.x);
-                if ge * gs[k] < 0.0 {
-                    polish(xs[k - 1], ex.x, &mut roots);
-                    polish(ex.x, xs[k + 1], &mut roots);
+            if let Some(ex) = brent(|x| self.slope(x), x0, x2, 1e-13, 200) {
+                if g(ex.x) * g1 < 0.0 {
+                    polish(x0, ex.x, roots);
+                    polish(ex.x, x2, roots);
                 }
             }
+        };
+        // The samples in ascending x, from a turn's start at or below wa to the first at or
+        // above wb, two behind kept.
+        let (mut before, mut last) = (None, None::<(f64, f64)>);
+        let mut turn = (wa / (2.0 * PI)).floor();
+        'scan: loop {
+            let base = 2.0 * PI * turn;
+            for &(xq, pq) in &period {
+                let x = base + xq;
+                let here = (x, pq + x - target);
+                if let Some(b) = last {
+                    crossing(b, here, &mut roots);
+                    if let Some(a) = before {
+                        hidden_pair(a, b, here, &mut roots);
+                    }
+                }
+                (before, last) = (last, Some(here));
+                if x >= wb {
+                    break 'scan;
+                }
+            }
+            turn += 1.0;
         }
         roots.sort_by(f64::total_cmp);
         roots.dedup_by(|x, y| (*x - *y).abs() < SAME_TIP_ROOT);

@@ -17,7 +17,7 @@ mod shooting;
 
 pub(crate) use crate::problem::Problem;
 pub use accuracy::{StepChoice, MIN_STEP};
-pub use closed_form::{ClosedForm, MAX_TWIST_TURNS};
+pub use closed_form::{ClosedForm, MAX_TWIST_TURNS, ROOT_SAMPLES, TOP_MARGIN, TOP_STEP};
 pub use closed_tip::ClosedTip;
 pub use newton::TipSolution;
 pub use predictor::{predict_from, rigid_guess, Linearisation};
