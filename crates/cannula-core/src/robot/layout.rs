@@ -4,11 +4,13 @@
 //! segment boundary, so the integrators never step across a kink.
 
 use super::configuration::Configuration;
-use super::robot::Robot;
+use super::robot::{Robot, MAX_TUBES};
 use crate::tolerance::LENGTH_EPS;
 use nalgebra::{Vector2, Vector3};
 
-/// One stretch of backbone on which the set of present and of curved tubes is constant.
+/// One stretch of backbone on which the set of present and of curved tubes is constant. Per-tube
+/// fields are indexed by tube (0 = outermost); entries past the robot's tubes are absent, straight
+/// and zero.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Segment {
     /// Start arc length \[m\].
@@ -16,20 +18,37 @@ pub struct Segment {
     /// End arc length \[m\].
     pub s1: f64,
     /// Tube i occupies this stretch.
-    pub present: Vec<bool>,
+    pub present: [bool; MAX_TUBES],
     /// Tube i is in its curved part here (implies present).
-    pub curved: Vec<bool>,
+    pub curved: [bool; MAX_TUBES],
     /// Tube i's bending precurvature (u*_x, u*_y) in its material frame on this stretch [1/m]
     /// (0 where straight or absent), from [`crate::Tube::precurvature_at`] at the stretch's
     /// midpoint (where it varies along the stretch, its value there).
-    pub precurvature: Vec<Vector2<f64>>,
+    pub precurvature: [Vector2<f64>; MAX_TUBES],
     /// Tube i's torsional precurvature u*_z at the midpoint [1/m].
-    pub twist: Vec<f64>,
+    pub twist: [f64; MAX_TUBES],
     /// Tube i's precurvature varies along this stretch (a table, a smoothed end): the
     /// integrators evaluate it at every stage instead of using the midpoint value.
-    pub varying: Vec<bool>,
+    pub varying: [bool; MAX_TUBES],
     /// Tube i's (EI, GJ) on this stretch [N·m²] (its stiffness steps are segment boundaries).
-    pub stiffness: Vec<(f64, f64)>,
+    pub stiffness: [(f64, f64); MAX_TUBES],
+}
+
+impl Segment {
+    /// The stretch [s0, s1] \[m\] with no tube present and unit stiffnesses (the tubes are then
+    /// filled in one by one).
+    pub fn empty(s0: f64, s1: f64) -> Segment {
+        Segment {
+            s0,
+            s1,
+            present: [false; MAX_TUBES],
+            curved: [false; MAX_TUBES],
+            precurvature: [Vector2::zeros(); MAX_TUBES],
+            twist: [0.0; MAX_TUBES],
+            varying: [false; MAX_TUBES],
+            stiffness: [(1.0, 1.0); MAX_TUBES],
+        }
+    }
 }
 
 /// The segments of a configuration, from s = 0 to the distal tip of the longest tube.
@@ -74,30 +93,24 @@ impl Layout {
         }
         cuts.sort_by(f64::total_cmp);
         cuts.dedup_by(|a, b| (*a - *b).abs() < LENGTH_EPS);
-        let mut segments = Vec::new();
+        let mut segments = Vec::with_capacity(cuts.len() - 1);
         for w in cuts.windows(2) {
             let mid = 0.5 * (w[0] + w[1]);
-            let present: Vec<bool> = (0..n).map(|i| mid < tips[i]).collect();
-            let value: Vec<Vector3<f64>> = (0..n)
-                .map(|i| if present[i] { tubes[i].precurvature_at(mid - cfg.beta[i]) } else { Vector3::zeros() })
-                .collect();
-            let varying: Vec<bool> = (0..n)
-                .map(|i| {
-                    present[i]
-                        && profiles[i].as_ref().is_some_and(|p| !p.uniform_on(w[0] - cfg.beta[i], w[1] - cfg.beta[i]))
-                })
-                .collect();
-            let curved = (0..n).map(|i| varying[i] || value[i] != Vector3::zeros()).collect();
-            segments.push(Segment {
-                s0: w[0],
-                s1: w[1],
-                present,
-                curved,
-                precurvature: value.iter().map(|v| v.xy()).collect(),
-                twist: value.iter().map(|v| v.z).collect(),
-                varying,
-                stiffness: (0..n).map(|i| tubes[i].stiffness_at(mid - cfg.beta[i])).collect(),
-            });
+            let mut seg = Segment::empty(w[0], w[1]);
+            for i in 0..n {
+                let sigma = mid - cfg.beta[i];
+                seg.present[i] = mid < tips[i];
+                seg.stiffness[i] = tubes[i].stiffness_at(sigma);
+                if !seg.present[i] {
+                    continue;
+                }
+                let value = tubes[i].precurvature_at(sigma);
+                seg.varying[i] =
+                    profiles[i].as_ref().is_some_and(|p| !p.uniform_on(w[0] - cfg.beta[i], w[1] - cfg.beta[i]));
+                seg.curved[i] = seg.varying[i] || value != Vector3::zeros();
+                (seg.precurvature[i], seg.twist[i]) = (value.xy(), value.z);
+            }
+            segments.push(seg);
         }
         Layout { segments, tips, curve_starts }
     }

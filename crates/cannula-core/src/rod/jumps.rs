@@ -72,16 +72,7 @@ pub(crate) fn add_beta_jumps<const N: usize, const D: usize>(
         }
         let mut seg = match above {
             Some(k) => layout.segments[k].clone(),
-            None => Segment {
-                s0: s_b,
-                s1: s_b,
-                present: vec![false; N],
-                curved: vec![false; N],
-                precurvature: vec![Vector2::zeros(); N],
-                twist: vec![0.0; N],
-                varying: vec![false; N],
-                stiffness: vec![(1.0, 1.0); N],
-            },
+            None => Segment::empty(s_b, s_b),
         };
         match below {
             Some(k) => {
