@@ -20,7 +20,7 @@ use crate::equilibrium::{Convergence, Stability};
 use crate::math::elliptic::JacobiSteps;
 use crate::math::roots::brent;
 use crate::math::runge_kutta::{steps_for, Rk6, System};
-use crate::section::{transmission_energy, Section};
+use crate::section::{sections, transmission_energy, Section};
 use crate::tolerance::{CLOSED_FORM_RESIDUAL, TIP_ROOT_XTOL};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use std::f64::consts::PI;
@@ -71,7 +71,8 @@ struct LinkRates<'a> {
 
 impl System<DIM> for LinkRates<'_> {
     fn rhs(&mut self, t: f64, y: &[f64; DIM], dy: &mut [f64; DIM]) {
-        let g = self.grid[((t / self.spacing).round() as usize).min(self.grid.len() - 1)];
+        // The nearest grid node (t ≥ 0 up to rounding; the cast saturates at 0).
+        let g = self.grid[((t / self.spacing + 0.5) as usize).min(self.grid.len() - 1)];
         let (c, s, dth, cos_th) = (g[0], g[1], g[2], g[3]);
         // Tube 2's precurvature and the backbone curvature in tube 1's material frame.
         let z2 = Vector2::new(c * self.u2.x - s * self.u2.y, s * self.u2.x + c * self.u2.y);
@@ -128,7 +129,9 @@ impl ClosedForm<'_> {
         } else {
             self.tip_roots(super::closed_form::ROOT_SAMPLES)
         };
-        let mut out: Vec<(f64, ClosedTip)> = roots.into_iter().map(|x| (x, self.tip_at(x, max_step))).collect();
+        let sections = sections(self.robot(), &self.cfg().beta, self.layout());
+        let mut out: Vec<(f64, ClosedTip)> =
+            roots.into_iter().map(|x| (x, self.tip_on(x, max_step, &sections))).collect();
         super::closed_form::by_energy(&mut out, |t| t.energy);
         out.into_iter().map(|(_, t)| t).collect()
     }
@@ -168,6 +171,11 @@ impl ClosedForm<'_> {
 
     /// Tip, energy and stability of the equilibrium with tip value θ_L (assumed a root).
     pub fn tip_at(&self, theta_l: f64, max_step: f64) -> ClosedTip {
+        self.tip_on(theta_l, max_step, &sections(self.robot(), &self.cfg().beta, self.layout()))
+    }
+
+    /// [`ClosedForm::tip_at`] with the layout's sections already built (they do not depend on θ_L).
+    fn tip_on(&self, theta_l: f64, max_step: f64, sections: &[Section]) -> ClosedTip {
         let robot = self.robot();
         let cfg = self.cfg();
         let layout = self.layout();
@@ -198,14 +206,13 @@ impl ClosedForm<'_> {
         let mut energy = transmission_energy(robot, cfg, &dpsi_a);
         let mut field = (1.0f64, 0.0f64, 1.0f64); // J(0), J'(0), min J
         let mut dth_tip = 0.0;
-        for seg in &layout.segments {
-            let sec = Section::new(robot, &cfg.beta, seg);
+        for (seg, sec) in layout.segments.iter().zip(sections) {
             let d = seg.s1 - seg.s0;
             let is_link =
                 l > 0.0 && seg.s0 >= sa - 1e-12 && seg.s1 <= sa + l + 1e-12 && sec.ratio[0] > 0.0 && sec.ratio[1] > 0.0;
             if is_link {
                 let Link { rotation: r, translation: p, energy: e, field: j, tip_rate } =
-                    self.link_pass((&grid, steps), &sec, (c1, c2));
+                    self.link_pass((&grid, steps), sec, (c1, c2));
                 dth_tip = tip_rate;
                 let base = rot * rz(psi_a[0]);
                 pos += base * p;
