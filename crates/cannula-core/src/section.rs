@@ -21,7 +21,7 @@
 //! as the reference C++ code does with templates); `with_tube_count!`
 //! turns a run-time count into `N`.
 
-use crate::math::rotation::rot2;
+use crate::math::rotation::{rotate, Angles, Exact};
 use crate::robot::{Configuration, Layout, Profile, Robot, Segment, MAX_TUBES};
 use nalgebra::{Vector2, Vector3};
 
@@ -150,23 +150,29 @@ impl Section {
     /// z_i, ū and u*_iz at arc length `s` \[m\] for tube angles ψ (first `N` entries of `psi`).
     #[inline(always)]
     pub(crate) fn local<const N: usize>(&self, s: f64, psi: &[f64]) -> Local<N> {
-        self.local_with(&self.precurvature_at::<N>(s).0, psi)
+        self.local_in(s, psi, false, &mut Exact).0
     }
 
-    /// [`Section::local`] and the [`Shift`] of each varying tube's precurvature, from one
-    /// evaluation of each profile.
+    /// [`Section::local`] with the sines and cosines of ψ from `angles`, and with `slide` the
+    /// [`Shift`] of each varying tube's precurvature, from one evaluation of each profile.
     #[inline(always)]
-    pub(crate) fn local_and_shift<const N: usize>(&self, s: f64, psi: &[f64]) -> (Local<N>, Shift<N>) {
+    pub(crate) fn local_in<const N: usize>(
+        &self,
+        s: f64,
+        psi: &[f64],
+        slide: bool,
+        angles: &mut impl Angles,
+    ) -> (Local<N>, Shift<N>) {
         let (k, rates) = self.precurvature_at::<N>(s);
         let mut shift = Shift::none();
         for i in 0..N {
-            if self.varying[i].is_some() {
-                shift.dz[i] = -rot2(psi[i], rates[i].xy());
+            if slide && self.varying[i].is_some() {
+                shift.dz[i] = -rotate(angles.sin_cos(i, psi[i]), rates[i].xy());
                 shift.dtwist[i] = -rates[i].z;
                 shift.any = true;
             }
         }
-        (self.local_with(&k, psi), shift)
+        (self.local_from(&k, psi, angles), shift)
     }
 
     /// Each tube's (u*_x, u*_y) and u*_z at arc length `s` \[m\]: the section's constants, or
@@ -190,16 +196,23 @@ impl Section {
 
     /// z_i, ū and u*_iz for given precurvatures ([`Section::precurvature_at`]) and tube angles ψ.
     #[inline(always)]
-    pub(crate) fn local_with<const N: usize>(
+    pub(crate) fn local_with<const N: usize>(&self, k: &([Vector2<f64>; N], [f64; N]), psi: &[f64]) -> Local<N> {
+        self.local_from(k, psi, &mut Exact)
+    }
+
+    /// [`Section::local_with`] with the sines and cosines of ψ from `angles`.
+    #[inline(always)]
+    fn local_from<const N: usize>(
         &self,
         (k, twist): &([Vector2<f64>; N], [f64; N]),
         psi: &[f64],
+        angles: &mut impl Angles,
     ) -> Local<N> {
         let mut z = [Vector2::zeros(); N];
         let mut u = Vector2::zeros();
         for i in 0..N {
             if k[i].x != 0.0 || k[i].y != 0.0 {
-                z[i] = rot2(psi[i], k[i]);
+                z[i] = rotate(angles.sin_cos(i, psi[i]), k[i]);
                 u += self.weight[i] * z[i];
             }
         }

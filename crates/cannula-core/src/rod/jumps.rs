@@ -3,6 +3,7 @@
 
 use super::rates::{Piece, SectionLoad};
 use super::slots::Slots;
+use crate::math::rotation::Exact;
 use crate::models::loaded::Loads;
 use crate::problem::Problem;
 use crate::robot::Segment;
@@ -61,7 +62,7 @@ pub(crate) fn add_beta_jumps<const N: usize, const D: usize>(
     let rates = |piece: Option<Piece>, y: &[f64; D]| -> [f64; D] {
         let mut dy = [0.0; D];
         if let Some(p) = piece {
-            let (l, _) = p.local::<N>(s_b, y, at, (false, at.loaded));
+            let (l, _) = p.local::<N>(s_b, y, at, (false, at.loaded), &mut Exact);
             p.rates::<N>(&l, y, &mut dy[..], (at, at.loaded, at.loaded));
         }
         dy

@@ -6,6 +6,7 @@ use super::rates::{columns, relative_rotation, v3, Piece, SectionLoad};
 use super::slots::{within, Slots};
 use crate::conjugate::min_behind_the_plate;
 use crate::math::det::{det_in_place, MAX_ORDER};
+use crate::math::rotation::{Exact, Nearby};
 use crate::math::runge_kutta::{steps_for, Explicit, System, Tableau};
 use crate::models::loaded::Loads;
 use crate::problem::Problem;
@@ -153,6 +154,9 @@ struct Stretch<'a, const N: usize, C> {
     segment: usize,
     steps: usize,
     nodes: &'a mut Recorded,
+    /// The sines and cosines of ψ, bridged between nearby stages (ψ is continuous along the
+    /// pass).
+    angles: &'a mut Nearby<N>,
     min_det: &'a mut f64,
     computes: PhantomData<C>,
 }
@@ -164,7 +168,7 @@ impl<const N: usize, const D: usize, C: Computes> System<D> for Stretch<'_, N, C
         let at = Slots::new(N, C::LOADED, cols);
         let slide = C::SENSITIVITY && self.varying;
         let piece = &self.piece;
-        let (l, shift) = piece.local::<N>(s, y, at, (slide, C::LOADED));
+        let (l, shift) = piece.local::<N>(s, y, at, (slide, C::LOADED), self.angles);
         piece.rates::<N>(&l, y, dy, (at, C::FRAME, C::LOADED));
         let shared = piece.shared(&l);
         for k in 0..cols {
@@ -326,6 +330,7 @@ pub(crate) fn integrate<const N: usize, const D: usize, const S: usize, T: Table
         nodes.push(layout.length(), &y[..], at, last);
     }
     let mut rk = Explicit::<D, S, T>::default();
+    let mut angles = Nearby::<N>::new();
     let dim = at.dim(C::FRAME);
     for (k, seg) in layout.segments.iter().enumerate().rev() {
         let above = (k < last).then_some(k + 1);
@@ -346,6 +351,7 @@ pub(crate) fn integrate<const N: usize, const D: usize, const S: usize, T: Table
             segment: k,
             steps,
             nodes: &mut nodes,
+            angles: &mut angles,
             min_det: &mut min_det,
             computes: PhantomData,
         };
@@ -452,7 +458,7 @@ impl<const D: usize> End<D> {
             |s, y, seg| {
                 let piece =
                     Piece { section: &prob.sections[seg], load: section_loads.get(seg).copied().unwrap_or_default() };
-                crate::with_tube_count!(n, N => piece.local::<N>(s, y, rec, (false, loaded)).0.u)
+                crate::with_tube_count!(n, N => piece.local::<N>(s, y, rec, (false, loaded), &mut Exact).0.u)
             },
         )
     }

@@ -3,6 +3,7 @@
 
 use super::slots::{within, Slots};
 use crate::backbone::frame_rates;
+use crate::math::rotation::Angles;
 use crate::models::loaded::Loads;
 use crate::section::{Local, Section, Shift};
 use nalgebra::{Vector2, Vector3};
@@ -60,7 +61,7 @@ pub(crate) struct Shared<const N: usize> {
 
 impl Piece<'_> {
     /// z_i, ū and u*_iz at `s` (ū with the moment's part under loads), and the slide of each
-    /// varying tube's precurvature if `slide`.
+    /// varying tube's precurvature if `slide`; the sines and cosines of ψ from `angles`.
     #[inline(always)]
     pub(crate) fn local<const N: usize>(
         &self,
@@ -68,13 +69,10 @@ impl Piece<'_> {
         y: &[f64],
         at: Slots,
         (slide, loaded): (bool, bool),
+        angles: &mut impl Angles,
     ) -> (Local<N>, Shift<N>) {
         let psi = &y[Slots::PSI..Slots::PSI + N];
-        let (mut l, shift) = if slide {
-            self.section.local_and_shift::<N>(s, psi)
-        } else {
-            (self.section.local::<N>(s, psi), Shift::none())
-        };
+        let (mut l, shift) = self.section.local_in::<N>(s, psi, slide, angles);
         if loaded {
             let c = columns(y, at.r);
             let m = v3(y, at.m());
