@@ -436,6 +436,31 @@ fn closed_form_root_scan_matches_a_dense_scan() {
     assert!(beyond_uniform > 20 && widest > 12.0, "the designs must reach far past ωL = 7 ({beyond_uniform} cases)");
 }
 
+/// Near the pendulum's top h can have a V-shaped extremum narrower than the scan's spacing there:
+/// on this design (ωL = 8.06, 13 equilibria) a sample falls 4e-6 rad from one root of a pair
+/// 3e-4 rad apart, 3e-3 rad from the top at 4π, where the parabola through the samples puts the
+/// extremum above the target; the secant bound finds the pair (one of them stable), as the dense
+/// scan does.
+#[test]
+fn closed_form_finds_a_root_pair_in_a_v_shaped_extremum() {
+    use cannula_core::math::random::unit;
+    let case = 276u64;
+    let (len, transmission) = (0.04 + 0.26 * unit(31, 3 * case), 0.02 + 0.2 * unit(31, 3 * case + 1));
+    let (robot, cfg) = pair(8.0 + 32.0 * unit(32, case), len, transmission);
+    let cfg = Configuration { alpha: vec![0.3, 0.3 + 4.0 * PI * (unit(31, 3 * case + 2) - 0.5)], ..cfg };
+    let cf = ClosedForm::new(&robot, &cfg).unwrap();
+    let dense = dense_tip_roots(&cf, cfg.alpha[1] - cfg.alpha[0]);
+    let pair_near_top: Vec<f64> = dense.iter().copied().filter(|x| (x - 4.0 * PI).abs() < 1e-2).collect();
+    assert_eq!((dense.len(), pair_near_top.len()), (13, 2), "the design: {dense:?}");
+    let scan = cf.tip_roots(ROOT_SAMPLES);
+    assert_eq!(scan.len(), dense.len(), "scan {scan:?}, dense {dense:?}");
+    for (a, b) in scan.iter().zip(&dense) {
+        assert!((a - b).abs() < 1e-9, "root {a} against {b}");
+    }
+    let slopes: Vec<f64> = pair_near_top.iter().map(|&x| cf.slope(x)).collect();
+    assert!(slopes[0] < 0.0 && slopes[1] > 0.0, "a fold pair: {slopes:?}");
+}
+
 /// A root that falls on a sample of the mirrored half period (the sample's value comes from the
 /// mirror, Brent's from a direct evaluation) is found once, on every such sample of a turn.
 #[test]

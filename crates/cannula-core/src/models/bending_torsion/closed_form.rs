@@ -322,9 +322,11 @@ impl<'a> ClosedForm<'a> {
     /// samples serve the whole window where roots can lie (x = Δα − P(x): P's range, widened
     /// by its largest change between samples and a fixed margin, bounds it). Each sign change
     /// is polished by Brent to 1e-14 rad. Root pairs closer than the sample spacing are caught
-    /// too: at a local extremum of the samples that the parabola through its three samples
-    /// lets come within a factor 4 of the target, the extremum of h is located (Brent on
-    /// dh/dθ_L) and, if h crosses the target there, both roots are polished.
+    /// too: at a local extremum of the samples that could reach the target — the parabola
+    /// through its three samples comes within a factor 4 of it, or the steeper of the two
+    /// secants, held over the wider spacing, reaches it (a V-shaped extremum) — the extremum of
+    /// h is located (Brent on dh/dθ_L) and, if h crosses the target there, both roots are
+    /// polished.
     pub fn tip_roots(&self, per_turn: usize) -> Vec<f64> {
         if self.link_length == 0.0 {
             return vec![self.delta_alpha];
@@ -380,14 +382,17 @@ impl<'a> ClosedForm<'a> {
                 return;
             }
             // The parabola through the three samples, g₁ + b (x − x₁) + c (x − x₁)², has its
-            // vertex b²/(4|c|) beyond the middle sample; an extremum that cannot come near the
-            // target needs no search.
+            // vertex b²/(4|c|) beyond the middle sample. Near the pendulum's top h's extrema can
+            // be V-shaped, far deeper than the parabola, so the steeper secant held over the
+            // wider spacing bounds the depth too. An extremum that cannot come near the target
+            // by either needs no search.
             let (d0, d1) = (x1 - x0, x2 - x1);
             let (f0, f1) = ((g1 - g0) / d0, (g2 - g1) / d1);
             let c = (f1 - f0) / (d0 + d1);
             let b = (f0 * d1 + f1 * d0) / (d0 + d1);
             let beyond = b * b / (4.0 * c.abs());
-            if 4.0 * beyond < g1.abs() {
+            let v_shaped = f0.abs().max(f1.abs()) * d0.max(d1);
+            if 4.0 * beyond < g1.abs() && v_shaped < g1.abs() {
                 return;
             }
             if let Some(ex) = brent(|x| self.slope(x), x0, x2, 1e-13, 200) {
