@@ -27,6 +27,30 @@ pub fn step_for_accuracy(robot: &Robot, cfg: &Configuration, tol: f64) -> f64 {
     }
 }
 
+/// The coarsest link step (0.1 m / 1.25^k) at which every equilibrium's tip of the closed form
+/// is within `tol` of the same at a 50 µm step (printed with the error reached).
+fn closed_form_step(robot: &Robot, cfg: &Configuration, tol: f64) -> f64 {
+    let cf = ClosedForm::new(robot, cfg).unwrap();
+    let want = cf.tips(5e-5);
+    let error = |h: f64| {
+        let got = cf.tips(h);
+        assert_eq!(got.len(), want.len(), "the equilibria at a {h} m step");
+        got.iter().zip(&want).map(|(a, b)| (a.tip.position - b.tip.position).norm()).fold(0.0, f64::max)
+    };
+    let mut h = 0.1;
+    while error(h) > tol {
+        h /= 1.25;
+    }
+    eprintln!(
+        "two_tube: closed-form link step for {tol:e} m ({} equilibria): {:.2} mm, {} steps, tip error {:.2e} m",
+        want.len(),
+        h * 1e3,
+        (cf.link_length / h).ceil(),
+        error(h)
+    );
+    h
+}
+
 fn bench_two_tube(c: &mut Criterion) {
     let (robot, cfg) = two_tube();
     let mut g = c.benchmark_group("two_tube");
@@ -34,20 +58,15 @@ fn bench_two_tube(c: &mut Criterion) {
         b.iter(|| black_box(ClosedForm::new(&robot, &cfg).unwrap().equilibria(1e-3)))
     });
     // The tip-only closed form at the coarsest link step within 1e-9 m of a 50 µm reference.
-    let cf = ClosedForm::new(&robot, &cfg).unwrap();
-    let want = cf.tips(5e-5)[0].tip.position;
-    let mut hc = 0.1;
-    while (cf.tips(hc)[0].tip.position - want).norm() > 1e-9 {
-        hc /= 1.25;
-    }
-    eprintln!("two_tube: closed-form link step for 1e-9 m: {:.2} mm", hc * 1e3);
+    let hc = closed_form_step(&robot, &cfg, 1e-9);
     g.bench_function("closed_form_tips_1e-9m", |b| {
         b.iter(|| black_box(ClosedForm::new(&robot, &cfg).unwrap().tips(hc)))
     });
     let (bi, bcfg) = cannula_core::catalogue::paper(10.0);
     let bcfg = Configuration { alpha: vec![0.0, std::f64::consts::PI], ..bcfg };
+    let hb = closed_form_step(&bi, &bcfg, 1e-9);
     g.bench_function("closed_form_tips_bistable_1e-9m", |b| {
-        b.iter(|| black_box(ClosedForm::new(&bi, &bcfg).unwrap().tips(hc)))
+        b.iter(|| black_box(ClosedForm::new(&bi, &bcfg).unwrap().tips(hb)))
     });
     let h = step_for_accuracy(&robot, &cfg, 1e-9);
     eprintln!("two_tube: RK4 step for 1e-9 m tip accuracy: {:.3} mm", h * 1e3);

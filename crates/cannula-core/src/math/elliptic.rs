@@ -211,15 +211,21 @@ impl JacobiSteps {
         self.cur = if self.j.is_multiple_of(REANCHOR) {
             jacobi(self.u0 + self.j as f64 * self.delta, m)
         } else {
-            let den = 1.0 - m * cur.sn * cur.sn * d.sn * d.sn;
-            Jacobi {
-                sn: (cur.sn * d.cn * d.dn + d.sn * cur.cn * cur.dn) / den,
-                cn: (cur.cn * d.cn - cur.sn * d.sn * cur.dn * d.dn) / den,
-                dn: (cur.dn * d.dn - m * cur.sn * d.sn * cur.cn * d.cn) / den,
-                am: 0.0,
-            }
+            add(&cur, &d, m)
         };
         out
+    }
+}
+
+/// sn, cn and dn at u + v from their values at u and at v (the addition theorems, DLMF
+/// 22.8.1–3, valid for every m; am is left 0).
+pub fn add(a: &Jacobi, b: &Jacobi, m: f64) -> Jacobi {
+    let den = 1.0 - m * a.sn * a.sn * b.sn * b.sn;
+    Jacobi {
+        sn: (a.sn * b.cn * b.dn + b.sn * a.cn * a.dn) / den,
+        cn: (a.cn * b.cn - a.sn * b.sn * a.dn * b.dn) / den,
+        dn: (a.dn * b.dn - m * a.sn * b.sn * a.cn * b.cn) / den,
+        am: 0.0,
     }
 }
 

@@ -1,8 +1,9 @@
 //! Numerical building blocks with no mechanics in them: Jacobi elliptic functions for any
-//! parameter m ≥ 0, scalar root finding, the Runge–Kutta integrators, small determinants and rotations.
+//! parameter m ≥ 0, scalar root finding, the Runge–Kutta and Magnus integrators, small determinants and rotations.
 
 pub(crate) mod det;
 pub mod elliptic;
+pub mod magnus;
 pub(crate) mod newton;
 pub mod random;
 pub(crate) mod roots;

@@ -2,7 +2,7 @@
 //! state, kept apart from the physics (the right-hand side is a trait object of the caller).
 //!
 //! Two tableaux: the classical fourth-order method ([`Rk4`], 4 stages) and Butcher's
-//! sixth-order method with 7 stages ([`Rk6`]; J. C. Butcher, *On Runge–Kutta processes of high
+//! sixth-order method with 7 stages ([`Butcher6`]; J. C. Butcher, *On Runge–Kutta processes of high
 //! order*, J. Austral. Math. Soc. 4, 1964). On the smooth sections of a concentric-tube robot the
 //! sixth-order method reaches a given tip accuracy with 2–4× fewer right-hand-side evaluations.
 
@@ -182,7 +182,8 @@ pub struct Explicit<const D: usize, const S: usize, T: Tableau<S>> {
 /// Classical RK4 on a state of `D` entries.
 pub type Rk4<const D: usize> = Explicit<D, 4, Classical4>;
 
-/// Butcher's RK6 on a state of `D` entries.
+/// Butcher's RK6 on a state of `D` entries (the tests' reference integrator).
+#[cfg(test)]
 pub type Rk6<const D: usize> = Explicit<D, 7, Butcher6>;
 
 impl<const D: usize, const S: usize, T: Tableau<S>> Default for Explicit<D, S, T> {

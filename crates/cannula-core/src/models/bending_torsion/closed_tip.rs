@@ -8,21 +8,26 @@
 //!   twist is linear, so in that tube's material frame the curvature (w u*, ψ') is constant and
 //!   the segment is an exact screw motion (Rodrigues). On the link the frame of tube 1 turns with
 //!   (w₁ u*₁ + w₂ R(ψ₂ − ψ₁) u*₂, ψ₁'), which needs only sn, cn and dn of the Jacobi solution (no
-//!   trigonometric function: cos θ̃ = sn² − cn², sin θ̃ = −2 sn cn), integrated tip → base with
-//!   RK6 on a grid where the Jacobi functions come from the addition theorems.
-//! - **Stability.** The same pass carries the Jacobi field J'' = (A/2) cos θ̃ J, J(L) = 1,
-//!   J'(L) = 0: dh/dθ_L = J(0) − L_eff J'(0) (the paper's fold test) and min J > 0 on the link
-//!   (no conjugate point).
+//!   trigonometric function: cos θ̃ = sn² − cn², sin θ̃ = −2 sn cn) at the three Gauss nodes of
+//!   each step, where they come from the addition theorems. The frame is carried base → tip by
+//!   the sixth-order Magnus method on se(3) (`math::magnus`: one exponential per step, the
+//!   rotation stays a rotation) and the energy by the same nodes' Gauss quadrature. On the
+//!   paper's robot its tip error at a given step is about 25× smaller than RK6's (1e-9 m in 4
+//!   steps instead of 6), each step three evaluations instead of seven stages.
+//! - **Stability.** The Jacobi field J'' = (A/2) cos θ̃ J, J(L) = 1, J'(L) = 0, is carried
+//!   tip → base by the same Magnus method on 2 × 2 matrices: dh/dθ_L = J(0) − L_eff J'(0) (the
+//!   paper's fold test) and min J > 0 at the step ends of the link (no conjugate point).
 
 use super::closed_form::ClosedForm;
 use super::shooting::TipPose;
 use crate::equilibrium::{Convergence, Stability};
-use crate::math::elliptic::JacobiSteps;
+use crate::math::elliptic::{add, jacobi, Jacobi, JacobiSteps};
+use crate::math::magnus::{magnus6, se3_bracket, se3_exp, sl2_bracket, sl2_exp, GAUSS_NODES, GAUSS_WEIGHTS};
 use crate::math::roots::brent;
-use crate::math::runge_kutta::{steps_for, Rk6, System};
+use crate::math::runge_kutta::steps_for;
 use crate::section::{sections, transmission_energy, Section};
 use crate::tolerance::{CLOSED_FORM_RESIDUAL, TIP_ROOT_XTOL};
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::{Matrix3, SVector, Vector2, Vector3};
 use std::f64::consts::PI;
 
 /// One equilibrium of the closed form without its shape.
@@ -50,13 +55,18 @@ struct Link {
     tip_rate: f64,
 }
 
-/// State on the link: Y (9, column-major), q (3), energy (1), J, J' (2).
-const DIM: usize = 15;
+/// The pendulum on the link for one tip value: (cos θ̃, sin θ̃, θ̃') at the Gauss nodes of every
+/// step (t ascending, [`GAUSS_NODES`] within a step), θ̃(0) and θ̃'(0) \[rad, rad/m\].
+struct LinkNodes {
+    nodes: Vec<[f64; 3]>,
+    theta0: f64,
+    rate0: f64,
+    rate_l: f64,
+}
 
-/// Values on the link's grid (spacing h/6, t ascending): cos and sin of ψ₂ − ψ₁, θ̃', cos θ̃.
-struct LinkRates<'a> {
-    grid: &'a [[f64; 4]],
-    spacing: f64,
+/// The link's section: what turns (cos θ̃, sin θ̃, θ̃') into the backbone curvature and the energy
+/// density (and cos θ̃ into the Jacobi field's coefficient (A/2) cos θ̃).
+struct LinkRates {
     /// u*₁, u*₂ in their material frames [1/m].
     u1: Vector2<f64>,
     u2: Vector2<f64>,
@@ -66,52 +76,24 @@ struct LinkRates<'a> {
     c: [f64; 2],
     gj: [f64; 2],
     half_a: f64,
-    min_j: f64,
+    /// cos δ, sin δ (ψ₂ − ψ₁ = θ̃ − δ).
+    delta: (f64, f64),
 }
 
-impl System<DIM> for LinkRates<'_> {
-    fn rhs(&mut self, t: f64, y: &[f64; DIM], dy: &mut [f64; DIM]) {
-        // The nearest grid node (t ≥ 0 up to rounding; the cast saturates at 0).
-        let g = self.grid[((t / self.spacing + 0.5) as usize).min(self.grid.len() - 1)];
-        let (c, s, dth, cos_th) = (g[0], g[1], g[2], g[3]);
+impl LinkRates {
+    /// At one node: the backbone curvature in tube 1's material frame [1/m] and the
+    /// stored-energy density [J/m].
+    fn at(&self, &[ct, st, dth]: &[f64; 3]) -> (Vector3<f64>, f64) {
+        let (cd, sd) = self.delta;
+        let (c, s) = (ct * cd + st * sd, st * cd - ct * sd);
         // Tube 2's precurvature and the backbone curvature in tube 1's material frame.
         let z2 = Vector2::new(c * self.u2.x - s * self.u2.y, s * self.u2.x + c * self.u2.y);
         let ubar = self.w[0] * self.u1 + self.w[1] * z2;
-        let u = Vector3::new(ubar.x, ubar.y, self.c[0] * dth);
-        let at = |row: usize, col: usize| y[col * 3 + row];
-        for row in 0..3 {
-            // Y' = Y û: columns of û are (0, u_z, −u_y), (−u_z, 0, u_x), (u_y, −u_x, 0).
-            dy[row] = u.z * at(row, 1) - u.y * at(row, 2);
-            dy[3 + row] = -u.z * at(row, 0) + u.x * at(row, 2);
-            dy[6 + row] = u.y * at(row, 0) - u.x * at(row, 1);
-            dy[9 + row] = at(row, 2);
-        }
-        dy[12] = 0.5 * self.ei[0] * (ubar - self.u1).norm_squared()
+        let energy = 0.5 * self.ei[0] * (ubar - self.u1).norm_squared()
             + 0.5 * self.ei[1] * (ubar - z2).norm_squared()
             + 0.5 * (self.gj[0] * self.c[0] * self.c[0] + self.gj[1] * self.c[1] * self.c[1]) * dth * dth;
-        dy[13] = y[14];
-        dy[14] = self.half_a * cos_th * y[13];
+        (Vector3::new(ubar.x, ubar.y, self.c[0] * dth), energy)
     }
-
-    fn node(&mut self, _: usize, _: f64, y: &[f64; DIM]) {
-        self.min_j = self.min_j.min(y[13]);
-    }
-}
-
-/// exp(Ω̂ d) and ∫₀^d exp(Ω̂ τ) e_z dτ for a constant body rate Ω (Rodrigues).
-fn screw(w: Vector3<f64>, d: f64) -> (Matrix3<f64>, Vector3<f64>) {
-    let th = w.norm() * d;
-    let k = w.cross_matrix();
-    let k2 = k * k;
-    let (a, b, c) = if th < 1e-6 {
-        (d - th * th * d / 6.0, d * d / 2.0 - th * th * d * d / 24.0, d * d * d / 6.0)
-    } else {
-        let n2 = w.norm_squared();
-        (th.sin() / w.norm(), (1.0 - th.cos()) / n2, (th - th.sin()) / (n2 * w.norm()))
-    };
-    let rot = Matrix3::identity() + k * a + k2 * b;
-    let int = (Matrix3::identity() * d + k * b + k2 * c) * Vector3::z();
-    (rot, int)
 }
 
 fn rz(a: f64) -> Matrix3<f64> {
@@ -122,7 +104,7 @@ fn rz(a: f64) -> Matrix3<f64> {
 impl ClosedForm<'_> {
     /// Every equilibrium's tip, energy and stability (no shape), sorted by energy (ties by θ_L, as
     /// [`ClosedForm::equilibria`]); the link is
-    /// integrated with RK6 steps of at most `max_step` \[m\].
+    /// integrated with sixth-order Magnus steps of at most `max_step` \[m\].
     pub fn tips(&self, max_step: f64) -> Vec<ClosedTip> {
         let roots = if self.is_snap_free() {
             self.unique_root().into_iter().collect()
@@ -184,13 +166,8 @@ impl ClosedForm<'_> {
         let (c1, c2) = (gj1 / (gj1 + gj2), gj2 / (gj1 + gj2));
         let (sa, l) = (self.link_start, self.link_length);
         let steps = if l > 0.0 { steps_for(0.0, l, max_step) } else { 1 };
-        let (grid, th_a, dth_a) = if l > 0.0 {
-            let (g, th0) = self.link_grid(theta_l, steps);
-            let d0 = g[0][2];
-            (g, th0, d0)
-        } else {
-            (Vec::new(), theta_l, 0.0)
-        };
+        let nodes = (l > 0.0).then(|| self.link_nodes(theta_l, steps));
+        let (th_a, dth_a) = nodes.as_ref().map_or((theta_l, 0.0), |n| (n.theta0, n.rate0));
         let dpsi_a = [-c2 * dth_a, c1 * dth_a];
         let psi_a = [cfg.alpha[0] + dpsi_a[0] * self.transmission[0], cfg.alpha[1] + dpsi_a[1] * self.transmission[1]];
         let psi_end = [psi_a[0] - c2 * (theta_l - th_a), psi_a[1] + c1 * (theta_l - th_a)];
@@ -211,8 +188,9 @@ impl ClosedForm<'_> {
             let is_link =
                 l > 0.0 && seg.s0 >= sa - 1e-12 && seg.s1 <= sa + l + 1e-12 && sec.ratio[0] > 0.0 && sec.ratio[1] > 0.0;
             if is_link {
+                let nodes = nodes.as_ref().unwrap_or_else(|| unreachable!("a link of positive length has nodes"));
                 let Link { rotation: r, translation: p, energy: e, field: j, tip_rate } =
-                    self.link_pass((&grid, steps), sec, (c1, c2));
+                    self.link_pass(nodes, l / steps as f64, sec, (c1, c2));
                 dth_tip = tip_rate;
                 let base = rot * rz(psi_a[0]);
                 pos += base * p;
@@ -228,7 +206,7 @@ impl ClosedForm<'_> {
             match curved {
                 Some(c) => {
                     let u = sec.weight[c] * sec.precurvature[c];
-                    let (r, p) = screw(Vector3::new(u.x, u.y, dpsi[c]), d);
+                    let (r, p) = se3_exp(Vector3::new(u.x, u.y, dpsi[c]) * d, Vector3::z() * d);
                     let base = rot * rz(psi[c]);
                     pos += base * p;
                     rot = base * r * rz(-(psi[c] + dpsi[c] * d));
@@ -252,40 +230,40 @@ impl ClosedForm<'_> {
         }
     }
 
-    /// The link's grid of t = 0, h/6, …, L for `steps` RK6 steps: cos and sin of ψ₂ − ψ₁, θ̃'
-    /// and cos θ̃ (see [`LinkRates`]), and θ̃(0) \[rad\].
-    fn link_grid(&self, theta_l: f64, steps: usize) -> (Vec<[f64; 4]>, f64) {
-        let spacing = self.link_length / (6 * steps) as f64;
-        let (sd, cd) = libm::sincos(self.delta);
+    /// The pendulum on the link at the Gauss nodes of `steps` equal steps: sn, cn and dn at the
+    /// step ends and midpoints by the addition theorems ([`JacobiSteps`] of half a step), at the
+    /// outer nodes (the midpoint ∓ (√15/10) h) by one more addition.
+    fn link_nodes(&self, theta_l: f64, steps: usize) -> LinkNodes {
+        let h = self.link_length / steps as f64;
         let Some(sw) = self.swing(theta_l) else {
             // At rest at the bottom (θ̃ = π) or the top (θ̃ = 0) of the pendulum.
-            let th = theta_l;
-            return (vec![[(th - self.delta).cos(), (th - self.delta).sin(), 0.0, th.cos()]; 6 * steps + 1], th);
+            let (st, ct) = libm::sincos(theta_l);
+            return LinkNodes { nodes: vec![[ct, st, 0.0]; 3 * steps], theta0: theta_l, rate0: 0.0, rate_l: 0.0 };
         };
-        let mut seq = JacobiSteps::new(sw.u_start, sw.rate * spacing, sw.m);
-        let mut theta0 = f64::NAN;
-        let grid = (0..=6 * steps)
-            .map(|_| {
-                let v = seq.next_value();
-                if theta0.is_nan() {
-                    theta0 = sw.theta(v).0;
-                }
-                let (ct, st) = (v.sn * v.sn - v.cn * v.cn, -2.0 * v.sn * v.cn);
-                // ψ₂ − ψ₁ = θ̃ − δ.
-                [ct * cd + st * sd, st * cd - ct * sd, sw.theta(v).1, ct]
-            })
-            .collect();
-        (grid, theta0)
+        let mut seq = JacobiSteps::new(sw.u_start, sw.rate * 0.5 * h, sw.m);
+        let ahead = jacobi(sw.rate * (GAUSS_NODES[2] - 0.5) * h, sw.m);
+        let behind = Jacobi { sn: -ahead.sn, ..ahead };
+        // cos θ̃ = sn² − cn², sin θ̃ = −2 sn cn (θ̃ = π + 2πj + 2 am).
+        let node = |v: Jacobi| [v.sn * v.sn - v.cn * v.cn, -2.0 * v.sn * v.cn, sw.theta(v).1];
+        // (The first value is a direct evaluation, am included.)
+        let mut end = seq.next_value();
+        let (theta0, rate0) = sw.theta(end);
+        let mut nodes = Vec::with_capacity(3 * steps);
+        for _ in 0..steps {
+            let mid = seq.next_value();
+            nodes.extend([node(add(&mid, &behind, sw.m)), node(mid), node(add(&mid, &ahead, sw.m))]);
+            end = seq.next_value();
+        }
+        LinkNodes { nodes, theta0, rate0, rate_l: sw.theta(end).1 }
     }
 
-    /// The link in tube 1's material frame, tip → base: its rotation and translation (from the
-    /// link start, in that frame), energy, (J(0), J'(0), min J) and θ̃'(L).
-    fn link_pass(&self, (grid, steps): (&[[f64; 4]], usize), sec: &Section, (c1, c2): (f64, f64)) -> Link {
-        let l = self.link_length;
-        let spacing = l / (6 * steps) as f64;
-        let mut sys = LinkRates {
-            grid,
-            spacing,
+    /// The link in tube 1's material frame: its rotation and translation from the link start
+    /// (sixth-order Magnus on se(3), base → tip), energy (Gauss quadrature), the Jacobi field
+    /// J'' = (A/2) cos θ̃ J from J(L) = 1, J'(L) = 0 (Magnus on 2 × 2, tip → base) with its
+    /// minimum at the step ends, and θ̃'(L); steps of `h` \[m\].
+    fn link_pass(&self, link: &LinkNodes, h: f64, sec: &Section, (c1, c2): (f64, f64)) -> Link {
+        let (sd, cd) = libm::sincos(self.delta);
+        let rates = LinkRates {
             u1: sec.precurvature[0],
             u2: sec.precurvature[1],
             w: [sec.weight[0], sec.weight[1]],
@@ -293,22 +271,27 @@ impl ClosedForm<'_> {
             c: [-c2, c1],
             gj: [sec.gj[0], sec.gj[1]],
             half_a: 0.5 * self.a,
-            min_j: 1.0,
+            delta: (cd, sd),
         };
-        let mut y = [0.0; DIM];
-        (y[0], y[4], y[8]) = (1.0, 1.0, 1.0);
-        y[13] = 1.0;
-        Rk6::<DIM>::default().integrate(&mut y, DIM, (l, 0.0), steps, &mut sys);
-        let min_j = sys.min_j;
-        let y0 = Matrix3::from_column_slice(&y[0..9]);
-        let r = y0.transpose();
-        let p = -(r * Vector3::new(y[9], y[10], y[11]));
-        Link {
-            rotation: r,
-            translation: p,
-            energy: -y[12],
-            field: (y[13], y[14], min_j),
-            tip_rate: grid[grid.len() - 1][2],
+        let (mut rot, mut pos, mut energy) = (Matrix3::identity(), Vector3::zeros(), 0.0);
+        for step in link.nodes.chunks_exact(3) {
+            let at: [(Vector3<f64>, f64); 3] = [0, 1, 2].map(|i| rates.at(&step[i]));
+            // The frame moves with body curvature u and unit speed along its z axis: g' = g ξ.
+            let twist = at.map(|(u, _)| SVector::<f64, 6>::new(u.x, u.y, u.z, 0.0, 0.0, 1.0));
+            let o = magnus6(twist, h, |x, y| -se3_bracket(x, y));
+            let (r, p) = se3_exp(o.fixed_rows::<3>(0).into(), o.fixed_rows::<3>(3).into());
+            pos += rot * p;
+            rot *= r;
+            energy += h * (0..3).map(|i| GAUSS_WEIGHTS[i] * at[i].1).sum::<f64>();
         }
+        // (J, J')' = [[0, 1], [(A/2) cos θ̃, 0]] (J, J'), from the tip: the nodes in reverse.
+        let (mut j, mut dj, mut min_j) = (1.0, 0.0, 1.0f64);
+        for step in link.nodes.chunks_exact(3).rev() {
+            let m = [2, 1, 0].map(|i| SVector::<f64, 3>::new(0.0, 1.0, rates.half_a * step[i][0]));
+            let e = sl2_exp(&magnus6(m, -h, sl2_bracket));
+            (j, dj) = (e[0][0] * j + e[0][1] * dj, e[1][0] * j + e[1][1] * dj);
+            min_j = min_j.min(j);
+        }
+        Link { rotation: rot, translation: pos, energy, field: (j, dj, min_j), tip_rate: link.rate_l }
     }
 }
