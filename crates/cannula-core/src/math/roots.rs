@@ -15,8 +15,18 @@ pub struct Root {
 ///
 /// Returns `None` if the bracket does not change sign or an evaluation is not finite.
 pub fn brent(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, xtol: f64, max_iter: usize) -> Option<Root> {
-    let (mut a, mut b) = (a, b);
-    let (mut fa, mut fb) = (f(a), f(b));
+    let (fa, fb) = (f(a), f(b));
+    brent_bracketed(f, (a, fa), (b, fb), xtol, max_iter)
+}
+
+/// [`brent`] from a bracket whose values are known: (a, f(a)) and (b, f(b)).
+pub fn brent_bracketed(
+    mut f: impl FnMut(f64) -> f64,
+    (mut a, mut fa): (f64, f64),
+    (mut b, mut fb): (f64, f64),
+    xtol: f64,
+    max_iter: usize,
+) -> Option<Root> {
     if !fa.is_finite() || !fb.is_finite() || fa * fb > 0.0 {
         return None;
     }

@@ -17,7 +17,7 @@ use crate::backbone::integrate_shape;
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::error::{Error, Result};
 use crate::math::elliptic::{complete_k, jacobi, jacobi_sequence, Agm};
-use crate::math::roots::{all_roots, brent};
+use crate::math::roots::{all_roots, brent, brent_bracketed};
 use crate::math::runge_kutta::steps_for;
 use crate::models::{Method, ModelKind};
 use crate::robot::{Configuration, Layout, Robot};
@@ -125,8 +125,10 @@ pub(super) fn by_energy<T>(items: &mut [(f64, T)], energy: impl Fn(&T) -> f64) {
 }
 
 /// Samples per 2π of θ_L in the root scan away from the pendulum's top (closer to it, see
-/// [`ClosedForm::scan_points`]).
-pub const ROOT_SAMPLES: usize = 64;
+/// [`ClosedForm::scan_points`]). Against a scan 1024 times denser on 2400 random designs
+/// (ωL 0.4–13.7, up to 45 equilibria), 8 per turn with twice the [`TOP_STEP`] lost no root: 16
+/// keeps a factor 2 on both.
+pub const ROOT_SAMPLES: usize = 16;
 
 /// Step of the root scan near the pendulum's top, as a fraction of one of h's features there
 /// (see [`ClosedForm::scan_points`]).
@@ -307,10 +309,15 @@ impl<'a> ClosedForm<'a> {
         let mut xs = Vec::with_capacity(n / 2 + 2 + (wl / TOP_STEP * (wl + TOP_MARGIN).ln().max(1.0)) as usize);
         xs.push(0.0);
         // (Not within rounding of π, which closes the list.)
+        // x max(ln(8/x), 1) increases on (0, π]: once the feature step reaches the uniform one,
+        // it stays above it (and needs no logarithm).
+        let feature = |x: f64| x * (8.0 / x).ln().max(1.0) * TOP_STEP / wl.max(1e-300);
+        let mut near_top = true;
         while x < PI - 1e-9 {
             xs.push(x);
-            let feature = x * (8.0 / x).ln().max(1.0) * TOP_STEP / wl.max(1e-300);
-            x += feature.min(uniform);
+            let step = if near_top { feature(x).min(uniform) } else { uniform };
+            near_top &= step < uniform;
+            x += step;
         }
         xs.push(PI);
         xs
@@ -354,8 +361,9 @@ impl<'a> ClosedForm<'a> {
             return Vec::new();
         }
         let mut roots: Vec<f64> = Vec::new();
-        let polish = |l: f64, r: f64, roots: &mut Vec<f64>| {
-            if let Some(z) = brent(g, l, r, TIP_ROOT_XTOL, 200) {
+        // (Brent from a bracket of samples (x, g) already evaluated.)
+        let polish = |l: (f64, f64), r: (f64, f64), roots: &mut Vec<f64>| {
+            if let Some(z) = brent_bracketed(g, l, r, TIP_ROOT_XTOL, 200) {
                 roots.push(z.x);
             }
         };
@@ -365,7 +373,7 @@ impl<'a> ClosedForm<'a> {
                 roots.push(xa);
             } else if ga * gb < 0.0 {
                 let found = roots.len();
-                polish(xa, xb, roots);
+                polish((xa, ga), (xb, gb), roots);
                 if roots.len() == found {
                     // The samples' signs come from the mirrored period, Brent's from direct
                     // evaluations: they disagree only for a root within rounding of a sample.
@@ -396,9 +404,10 @@ impl<'a> ClosedForm<'a> {
                 return;
             }
             if let Some(ex) = brent(|x| self.slope(x), x0, x2, 1e-13, 200) {
-                if g(ex.x) * g1 < 0.0 {
-                    polish(x0, ex.x, roots);
-                    polish(ex.x, x2, roots);
+                let gx = g(ex.x);
+                if gx * g1 < 0.0 {
+                    polish((x0, g0), (ex.x, gx), roots);
+                    polish((ex.x, gx), (x2, g2), roots);
                 }
             }
         };
