@@ -405,35 +405,36 @@ fn dense_tip_roots(cf: &ClosedForm, target: f64) -> Vec<f64> {
 }
 
 /// The closed form's root scan (one half period evaluated and mirrored, `ROOT_SAMPLES` per turn
-/// and geometric near the pendulum's top) finds every equilibrium a plain scan 256 times denser
-/// (and refined at the tops) finds, on designs from snap-free to dozens of equilibria and
-/// random input differences: the same number of roots, each within 1e-9 rad. The designs reach
-/// ωL ≈ 13; a uniform scan of 256 per turn (the scan before) lost roots on some designs past ωL ≈ 7.
+/// and geometric near the pendulum's top) finds every equilibrium a plain scan 1024 times denser
+/// (and refined at the tops) finds, on 600 designs (two seeds) from snap-free to dozens of
+/// equilibria and random input differences: the same number of roots, each within 1e-9 rad. The
+/// designs reach ωL ≈ 13; a uniform scan of 256 per turn (the scan before) lost roots on some
+/// designs past ωL ≈ 7.
 #[test]
 fn closed_form_root_scan_matches_a_dense_scan() {
     use cannula_core::math::random::unit;
     let (mut multistable, mut most, mut beyond_uniform, mut widest) = (0, 0, 0, 0.0f64);
-    for case in 0..300u64 {
-        let len = 0.04 + 0.26 * unit(11, 3 * case);
-        let transmission = 0.02 + 0.2 * unit(11, 3 * case + 1);
-        let (robot, cfg) = pair(8.0 + 32.0 * unit(12, case), len, transmission);
-        let cfg = Configuration { alpha: vec![0.3, 0.3 + 4.0 * PI * (unit(11, 3 * case + 2) - 0.5)], ..cfg };
+    for (seed, case) in [11u64, 41].into_iter().flat_map(|seed| (0..300u64).map(move |case| (seed, case))) {
+        let len = 0.04 + 0.26 * unit(seed, 3 * case);
+        let transmission = 0.02 + 0.2 * unit(seed, 3 * case + 1);
+        let (robot, cfg) = pair(8.0 + 32.0 * unit(seed + 1, case), len, transmission);
+        let cfg = Configuration { alpha: vec![0.3, 0.3 + 4.0 * PI * (unit(seed, 3 * case + 2) - 0.5)], ..cfg };
         let cf = ClosedForm::new(&robot, &cfg).unwrap();
         let wl = (0.5 * cf.a).sqrt() * cf.link_length;
         let dense = dense_tip_roots(&cf, cfg.alpha[1] - cfg.alpha[0]);
         let scan = cf.tip_roots(ROOT_SAMPLES);
-        assert_eq!(scan.len(), dense.len(), "case {case} (ωL {wl:.2}): scan {scan:?}, dense {dense:?}");
+        assert_eq!(scan.len(), dense.len(), "seed {seed} case {case} (ωL {wl:.2}): scan {scan:?}, dense {dense:?}");
         for (a, b) in scan.iter().zip(&dense) {
-            assert!((a - b).abs() < 1e-9, "case {case}: root {a} against {b}");
+            assert!((a - b).abs() < 1e-9, "seed {seed} case {case}: root {a} against {b}");
         }
         multistable += usize::from(scan.len() >= 5);
         most = most.max(scan.len());
         beyond_uniform += usize::from(wl > 7.0);
         widest = widest.max(wl);
     }
-    eprintln!("{multistable} of 300 cases with ≥ 5 equilibria, at most {most}; {beyond_uniform} with ωL > 7, up to {widest:.2}");
-    assert!(multistable > 5, "the designs must include multistable ones ({multistable} cases with ≥ 5 roots)");
-    assert!(beyond_uniform > 20 && widest > 12.0, "the designs must reach far past ωL = 7 ({beyond_uniform} cases)");
+    eprintln!("{multistable} of 600 cases with ≥ 5 equilibria, at most {most}; {beyond_uniform} with ωL > 7, up to {widest:.2}");
+    assert!(multistable > 10, "the designs must include multistable ones ({multistable} cases with ≥ 5 roots)");
+    assert!(beyond_uniform > 40 && widest > 12.0, "the designs must reach far past ωL = 7 ({beyond_uniform} cases)");
 }
 
 /// Near the pendulum's top h can have a V-shaped extremum narrower than the scan's spacing there:
