@@ -308,11 +308,11 @@ impl<'a> ClosedForm<'a> {
         let mut x = (8.0 * (-(wl + TOP_MARGIN)).exp()).max(1e-15);
         let mut xs = Vec::with_capacity(n / 2 + 2 + (wl / TOP_STEP * (wl + TOP_MARGIN).ln().max(1.0)) as usize);
         xs.push(0.0);
-        // (Not within rounding of π, which closes the list.)
         // x max(ln(8/x), 1) increases on (0, π]: once the feature step reaches the uniform one,
         // it stays above it (and needs no logarithm).
         let feature = |x: f64| x * (8.0 / x).ln().max(1.0) * TOP_STEP / wl.max(1e-300);
         let mut near_top = true;
+        // (Not within rounding of π, which closes the list.)
         while x < PI - 1e-9 {
             xs.push(x);
             let step = if near_top { feature(x).min(uniform) } else { uniform };

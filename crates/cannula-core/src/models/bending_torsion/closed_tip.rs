@@ -13,7 +13,7 @@
 //!   the sixth-order Magnus method on se(3) (`math::magnus`: one exponential per step, the
 //!   rotation stays a rotation) and the energy by the same nodes' Gauss quadrature. On the
 //!   paper's robot its tip error at a given step is about 25× smaller than RK6's (1e-9 m in 4
-//!   steps instead of 6), each step three evaluations instead of seven stages.
+//!   steps instead of 7), each step three evaluations instead of seven stages.
 //! - **Stability.** The Jacobi field J'' = (A/2) cos θ̃ J, J(L) = 1, J'(L) = 0, is carried
 //!   tip → base by the same Magnus method on 2 × 2 matrices: dh/dθ_L = J(0) − L_eff J'(0) (the
 //!   paper's fold test) and min J > 0 at the step ends of the link (no conjugate point).
