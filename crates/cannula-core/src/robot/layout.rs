@@ -80,10 +80,9 @@ impl Layout {
         let tips: Vec<f64> = (0..n).map(|i| cfg.beta[i] + tubes[i].length()).collect();
         let curve_starts: Vec<f64> = (0..n).map(|i| cfg.beta[i] + tubes[i].straight_length).collect();
         let end = tips.iter().cloned().fold(0.0, f64::max);
-        // Every tube's precurvature once (not per segment); the profiles of all but plain arcs
-        // also cut the backbone and may vary along a segment.
-        let all: Vec<_> = tubes.iter().map(|t| t.profile()).collect();
-        let profiles: Vec<_> = tubes.iter().zip(&all).map(|(t, p)| (!t.is_plain_arc()).then_some(p)).collect();
+        // The profiles of all but plain arcs: they cut the backbone, may vary along a segment,
+        // and give the precurvature there without being built again (with a table) per segment.
+        let profiles = robot.profiles();
         let mut cuts: Vec<f64> = vec![0.0, end];
         for i in 0..n {
             let steps = tubes[i].stiffness_steps.iter().map(|s| s.from);
@@ -107,7 +106,7 @@ impl Layout {
                 if !seg.present[i] {
                     continue;
                 }
-                let value = all[i].at(sigma).0;
+                let value = profiles[i].as_ref().map_or_else(|| tubes[i].precurvature_at(sigma), |p| p.at(sigma).0);
                 seg.varying[i] =
                     profiles[i].as_ref().is_some_and(|p| !p.uniform_on(w[0] - cfg.beta[i], w[1] - cfg.beta[i]));
                 seg.curved[i] = seg.varying[i] || value != Vector3::zeros();
