@@ -31,6 +31,21 @@ pub const NEAR_CANDIDATE: f64 = 1e-3;
 /// doubles as the shape and stability pass) \[rad\].
 pub const QUADRATIC_REGION: f64 = 1e-5;
 
+/// A tip solve's Newton step taken with a residual below this makes the pass at its iterate carry
+/// the linearisation (Jacobians, conjugate-point test) without the frame: the next step lands
+/// within [`QUADRATIC_REGION`] (on the peers' walk the residual went down as 0.5 r² or faster),
+/// and the tip comes from a pass without columns at the root \[rad\].
+pub const LINEARISE_REGION: f64 = 2e-3;
+
+/// The largest Newton step between the iterate where a tip solve linearised and its root; a
+/// longer one, or a stability measure within [`STABILITY_GUARD`] of zero, makes the final pass
+/// carry the linearisation again at the root \[rad\].
+pub const LINEARISED_OFFSET: f64 = 1e-6;
+
+/// A stability measure (det ∂α/∂ψ_tip or the smallest det V(s), both 1 for a torsionally rigid
+/// robot) below this is near a fold: evaluated at the root itself, not a Newton step before it.
+pub const STABILITY_GUARD: f64 = 1e-3;
+
 /// Closed-form tip roots closer than this are one root \[rad\].
 pub const SAME_TIP_ROOT: f64 = 1e-9;
 

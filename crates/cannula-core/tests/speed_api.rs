@@ -96,7 +96,8 @@ fn beta_predictor_matches_whole_solves() {
     assert!(with_beta < 0.2 * alpha_only, "prediction error with β {with_beta}, α only {alpha_only}");
 }
 
-/// The tip pass gives the shape pass's tip, energy and stability.
+/// The tip pass gives the shape pass's tip, energy and stability (the tip solve's stability
+/// one Newton step before the root: within that step's effect).
 #[test]
 fn tip_pass_equals_shape_pass() {
     for (robot, cfg) in [cross_check(), three_tube(), n_tubes(4)] {
@@ -107,9 +108,50 @@ fn tip_pass_equals_shape_pass() {
         assert!((full.shape.tip_position() - tip.tip.position).amax() < 1e-14);
         assert!((full.shape.tip_frame() - tip.tip.frame).amax() < 1e-13);
         assert!((full.energy - tip.energy).abs() < 1e-15 * full.energy.abs().max(1.0));
-        assert_eq!(full.stability, tip.stability);
         assert_eq!(full.tip_angles, tip.tip_angles);
+        assert_eq!(full.stability.stable, tip.stability.stable);
+        let near = |a: f64, b: f64| (a - b).abs() <= 10.0 * tip.linearised_offset + 1e-13;
+        assert!(near(full.stability.measure, tip.stability.measure), "{:?} vs {:?}", full.stability, tip.stability);
+        assert!(near(full.stability.min_measure, tip.stability.min_measure));
     }
+}
+
+/// Along a walk, a tip solve takes its Jacobians and stability one Newton step before the root
+/// (`linearised_offset`, at most `LINEARISED_OFFSET`) and its tip at the root: the tip is the
+/// one a full pass at the root gives, the Jacobians and measures differ from the root's by the
+/// step's first-order effect, and the stability flag is the root's.
+#[test]
+fn lagged_linearisation_is_one_newton_step_from_the_root() {
+    let (robot, walk) = random_walk(3, 40, 5);
+    let s = ShootingSolver { max_step: 12.5e-3, ..ShootingSolver::default() };
+    let mut prev = s.solve_tip_linearised(&Problem::new(&robot, &walk[0]).unwrap(), &walk[0].alpha);
+    let mut lagged = 0;
+    for w in walk.windows(2) {
+        let prob = Problem::new(&robot, &w[1]).unwrap();
+        let sol = s.solve_tip_linearised(&prob, &prev.predict(&w[0], &w[1]));
+        assert!(sol.convergence.converged && sol.convergence.residual < s.tolerance);
+        let offset = sol.linearised_offset;
+        assert!(offset <= cannula_core::tolerance::LINEARISED_OFFSET);
+        lagged += usize::from(offset > 0.0);
+        // The whole pass at the root itself.
+        let root = s.solve_from(&prob, &sol.tip_angles);
+        assert_eq!(root.convergence.iterations, 0);
+        assert!((root.shape.tip_position() - sol.tip.position).amax() < 1e-15);
+        assert!((root.energy - sol.energy).abs() < 1e-14 * root.energy.abs());
+        assert_eq!(root.stability.stable, sol.stability.stable);
+        let bound = 10.0 * offset + 1e-13;
+        assert!((root.stability.measure - sol.stability.measure).abs() <= bound);
+        assert!((root.stability.min_measure - sol.stability.min_measure).abs() <= bound);
+        for (a, b) in root.dalpha_dtip.iter().zip(&sol.dalpha_dtip) {
+            assert!((a - b).abs() <= bound, "∂α/∂ψ_tip {a} at the root, {b} a step before ({offset:.1e} rad)");
+        }
+        for (a, b) in root.dalpha_dbeta.iter().zip(&sol.dalpha_dbeta) {
+            assert!((a - b).abs() <= bound * a.abs().max(1.0), "∂α/∂β {a} at the root, {b} a step before");
+        }
+        prev = sol;
+    }
+    // Most rows took the lagged path (the rest converged on a pass with the linearisation).
+    assert!(lagged > 30, "{lagged} of 39 rows lagged");
 }
 
 /// The step chosen for a tip accuracy reaches it against a converged reference (RK6 at 50 µm),

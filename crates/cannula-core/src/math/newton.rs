@@ -32,14 +32,15 @@ pub(crate) fn max_abs(v: &DVector<f64>) -> f64 {
 
 impl Damped {
     /// Iterates from `x` (evaluated as `e`). `trial(x, δ, λ, max|F(x)|)` returns the iterate
-    /// x − λδ with its evaluation; `stop(x)` ends the iteration early after an accepted step.
+    /// x − λδ with its evaluation; `stop(x, e, max|F(x)|)` ends the iteration early after an
+    /// accepted step.
     /// Returns the last accepted iterate, its evaluation and the convergence report (converged
     /// when max |F| < tolerance).
     pub(crate) fn solve<X, E: Evaluated>(
         &self,
         (mut x, mut e): (X, E),
         mut trial: impl FnMut(&X, &DVector<f64>, f64, f64) -> (X, E),
-        stop: impl Fn(&X) -> bool,
+        stop: impl Fn(&X, &E, f64) -> bool,
     ) -> (X, E, Convergence) {
         let mut f = e.residual();
         let mut res = max_abs(&f);
@@ -60,7 +61,7 @@ impl Damped {
                 }
                 lambda *= 0.5;
             }
-            if !accepted || stop(&x) {
+            if !accepted || stop(&x, &e, res) {
                 break;
             }
         }

@@ -36,12 +36,13 @@ pub(crate) trait Computes {
     const NEWTON: bool = true;
 }
 
-/// The [`Computes`] of a residual alone: the state, no tangent columns, no shape.
-pub(crate) struct Residual<const LOADED: bool>;
+/// The [`Computes`] of a residual alone: the state, no tangent columns, no shape; the frame
+/// with loads or on request (`FRAME`: the tip pose of a pass that needs no columns).
+pub(crate) struct Residual<const LOADED: bool, const FRAME: bool>;
 
-impl<const L: bool> Computes for Residual<L> {
+impl<const L: bool, const F: bool> Computes for Residual<L, F> {
     const LOADED: bool = L;
-    const FRAME: bool = L;
+    const FRAME: bool = L || F;
     const STABILITY: bool = false;
     const RECORD: bool = false;
     const SENSITIVITY: bool = false;

@@ -1,15 +1,16 @@
 //! Newton on the tip angles: α(ψ_tip) = α with a backtracking line search, and the solution at
-//! its root — the full equilibrium (shape, energy, stability) or the tip alone.
+//! its root — the full equilibrium (shape, energy, stability) or the tip alone (linearised one
+//! short Newton step before the root, where the last pass needs the frame but no columns).
 
 use super::predictor::Linearisation;
 use super::shooting::{Pass, ShootingSolver, Shot, TipPose};
 use crate::equilibrium::{Convergence, Equilibrium, Stability};
 use crate::math::max_abs_diff;
-use crate::math::newton::{Damped, Evaluated};
+use crate::math::newton::{max_abs, Damped, Evaluated};
 use crate::models::{Method, ModelKind};
 use crate::problem::Problem;
 use crate::robot::Configuration;
-use crate::tolerance::{NEAR_CANDIDATE, QUADRATIC_REGION};
+use crate::tolerance::{LINEARISED_OFFSET, LINEARISE_REGION, NEAR_CANDIDATE, QUADRATIC_REGION, STABILITY_GUARD};
 use nalgebra::{DMatrix, DVector};
 
 /// A shot and the actuator angles it should reach: F = α(ψ_tip) − α.
@@ -46,6 +47,11 @@ pub struct TipSolution {
     pub dalpha_dtip: Vec<f64>,
     /// ∂α/∂β at fixed tip angles, row-major [rad/m].
     pub dalpha_dbeta: Vec<f64>,
+    /// Where the two Jacobians and the stability were evaluated: max |ψ_tip there − `tip_angles`|
+    /// \[rad\]. 0 at the root itself; a tip solve evaluates them one Newton step before the
+    /// root (at most [`LINEARISED_OFFSET`]; the tip, energy and residual are at the root), which
+    /// saves the columns of the final pass.
+    pub linearised_offset: f64,
 }
 
 impl TipSolution {
@@ -71,6 +77,7 @@ impl From<&Equilibrium> for TipSolution {
             convergence: eq.convergence,
             dalpha_dtip: eq.dalpha_dtip.clone(),
             dalpha_dbeta: eq.dalpha_dbeta.clone(),
+            linearised_offset: 0.0,
         }
     }
 }
@@ -95,8 +102,11 @@ impl ShootingSolver {
         self.equilibrium_from(prob, &x, convergence, shot)
     }
 
-    /// Newton from a guess, then the tip pass only (no shape nodes): the same tip, energy and
-    /// stability as [`Self::solve_from`] at a fraction of the cost, with ∂α/∂β for the predictor.
+    /// Newton from a guess, then the tip pass only (no shape nodes): the same tip and energy as
+    /// [`Self::solve_from`] at a fraction of the cost, with ∂α/∂β for the predictor. The
+    /// Jacobians and the stability come from the pass one Newton step before the root, where
+    /// that step is short ([`TipSolution::linearised_offset`]); the tip pass at the root then
+    /// needs no columns.
     pub fn solve_tip_linearised(&self, prob: &Problem, guess: &[f64]) -> TipSolution {
         self.solve_tip_pass(prob, guess, Pass::TipLinearised)
     }
@@ -107,8 +117,42 @@ impl ShootingSolver {
         self.solve_tip_pass(prob, guess, Pass::Tip)
     }
 
+    /// Newton from `guess`, the pass before the root carrying `pass`'s columns and test without
+    /// the frame, and the root's pass its tip alone ([`Self::lagged_tip`]); where that does not
+    /// apply, `pass` itself at the root.
     fn solve_tip_pass(&self, prob: &Problem, guess: &[f64], pass: Pass) -> TipSolution {
-        let (x, convergence, shot) = self.newton_shots(prob, guess, pass, &[]);
+        let split = pass.without_frame().unwrap_or_else(|| unreachable!("a tip pass"));
+        // A full step from residual r lands near 0.5 r² (or below): under √tolerance the next
+        // iterate converges, and its pass is the whole tip pass.
+        let converging = self.tolerance.sqrt();
+        let choose = |res: f64| match res {
+            r if r < converging => pass,
+            r if r < LINEARISE_REGION => split,
+            _ => Pass::Newton,
+        };
+        let (x, convergence, shot) = self.newton_until(prob, guess, choose, Some(split), &[]);
+        if shot.pass == split {
+            match self.lagged_tip(prob, &x, convergence, shot) {
+                Ok(sol) => return sol,
+                Err((x, iterations)) => {
+                    let (x, c, shot) = self.newton_shots(prob, &x, pass, &[]);
+                    let c = Convergence { iterations: c.iterations + iterations, ..c };
+                    return self.tip_solution(prob, x, c, shot, pass);
+                }
+            }
+        }
+        self.tip_solution(prob, x, convergence, shot, pass)
+    }
+
+    /// The solution at `x` from a shot there (`pass` again if it has no tip).
+    fn tip_solution(
+        &self,
+        prob: &Problem,
+        x: Vec<f64>,
+        convergence: Convergence,
+        shot: Shot,
+        pass: Pass,
+    ) -> TipSolution {
         let shot = if shot.tip.is_some() { shot } else { self.shoot(prob, &x, pass) };
         let stability = stability(&shot);
         TipSolution {
@@ -119,7 +163,69 @@ impl ShootingSolver {
             convergence,
             dalpha_dtip: row_major(&shot.jacobian),
             dalpha_dbeta: shot.dalpha_dbeta.as_ref().map(row_major).unwrap_or_default(),
+            linearised_offset: 0.0,
         }
+    }
+
+    /// From iterate `x` whose shot `lin` carries the Jacobians and the stability (its residual
+    /// below [`QUADRATIC_REGION`]): steps x − J⁻¹F with lin's Jacobian, each on a pass with the
+    /// tip alone ([`Pass::Pose`]), until the residual is below the tolerance. The solution keeps
+    /// lin's Jacobians and stability (`linearised_offset` says how far they were taken).
+    /// `Err((iterate, steps))` where the step would go beyond [`LINEARISED_OFFSET`], a stability
+    /// measure is within [`STABILITY_GUARD`] of zero, or the residual does not fall: the caller
+    /// finishes with the full pass there.
+    fn lagged_tip(
+        &self,
+        prob: &Problem,
+        x: &[f64],
+        convergence: Convergence,
+        lin: Shot,
+    ) -> std::result::Result<TipSolution, (Vec<f64>, usize)> {
+        let stab = stability(&lin);
+        let mut iterations = convergence.iterations;
+        let solution = |tip: Shot, x: &[f64], convergence, offset| TipSolution {
+            tip: tip.tip.unwrap_or_else(|| unreachable!("a pose pass carries the tip")),
+            tip_angles: x.to_vec(),
+            energy: tip.energy,
+            stability: stab,
+            convergence,
+            dalpha_dtip: row_major(&lin.jacobian),
+            dalpha_dbeta: lin.dalpha_dbeta.as_ref().map(row_major).unwrap_or_default(),
+            linearised_offset: offset,
+        };
+        if convergence.converged {
+            return Ok(solution(self.shoot(prob, x, Pass::Pose), x, convergence, 0.0));
+        }
+        let near_fold = stab.measure.abs().min(stab.min_measure.abs()) < STABILITY_GUARD;
+        let Some(lu) = (!near_fold).then(|| lin.jacobian.clone().lu()) else { return Err((x.to_vec(), iterations)) };
+        let target = DVector::from_column_slice(&prob.cfg.alpha);
+        let x0 = DVector::from_column_slice(x);
+        let (mut xk, mut f, mut res) =
+            (x0.clone(), DVector::from_column_slice(&lin.alpha) - &target, convergence.residual);
+        // Two chord steps at most: each contracts by about the Newton step's size.
+        for _ in 0..2 {
+            let Some(step) = lu.solve(&f) else { break };
+            let xn = &xk - step;
+            let offset = (&xn - &x0).amax();
+            let short = offset <= LINEARISED_OFFSET; // false for NaN
+            if !short {
+                break;
+            }
+            let pose = self.shoot(prob, xn.as_slice(), Pass::Pose);
+            let fnew = DVector::from_column_slice(&pose.alpha) - &target;
+            let rn = max_abs(&fnew);
+            let falls = rn < res; // false for NaN
+            if !falls {
+                break;
+            }
+            iterations += 1;
+            (xk, f, res) = (xn, fnew, rn);
+            if res < self.tolerance {
+                let c = Convergence { converged: true, residual: res, iterations };
+                return Ok(solution(pose, xk.as_slice(), c, offset));
+            }
+        }
+        Err((xk.as_slice().to_vec(), iterations))
     }
 
     /// Damped Newton on α(ψ_tip) = α; returns the last iterate and its convergence report.
@@ -139,6 +245,21 @@ impl ShootingSolver {
         last: Pass,
         known: &[Vec<f64>],
     ) -> (Vec<f64>, Convergence, Shot) {
+        let choose = |res: f64| if res < QUADRATIC_REGION { last } else { Pass::Newton };
+        self.newton_until(prob, guess, choose, None, known)
+    }
+
+    /// [`Self::newton_shots`] with the pass of a full step taken from residual r given by
+    /// `choose(r)` (Newton's after a shortened step), ending early also at an accepted shot of
+    /// `stop_at` whose residual is within [`QUADRATIC_REGION`].
+    fn newton_until(
+        &self,
+        prob: &Problem,
+        guess: &[f64],
+        choose: impl Fn(f64) -> Pass,
+        stop_at: Option<Pass>,
+        known: &[Vec<f64>],
+    ) -> (Vec<f64>, Convergence, Shot) {
         let target = DVector::from_column_slice(&prob.cfg.alpha);
         let at = |x: &DVector<f64>, pass: Pass| Aimed { shot: self.shoot(prob, x.as_slice(), pass), target: &target };
         let x0 = DVector::from_column_slice(guess);
@@ -149,11 +270,14 @@ impl ShootingSolver {
             |x, step, lambda, res| {
                 let xn = x - step * lambda;
                 // Near the root the full step's shot is the final pass too.
-                let pass = if res < QUADRATIC_REGION && lambda == 1.0 { last } else { Pass::Newton };
+                let pass = if lambda == 1.0 { choose(res) } else { Pass::Newton };
                 let en = at(&xn, pass);
                 (xn, en)
             },
-            |x| known.iter().any(|k| max_abs_diff(k, x.as_slice()) < NEAR_CANDIDATE),
+            |x, e, res| {
+                (stop_at == Some(e.shot.pass) && res < QUADRATIC_REGION)
+                    || known.iter().any(|k| max_abs_diff(k, x.as_slice()) < NEAR_CANDIDATE)
+            },
         );
         (x.as_slice().to_vec(), convergence, e.shot)
     }

@@ -10,11 +10,14 @@
 //! pass, which adds the frame R' = R û, p' = R e_z from R(ℓ) = I (re-based so that R(0) = I,
 //! p(0) = 0: the equations are left-invariant), the conjugate-point test (det ∂ψ/∂ψ_tip > 0 all
 //! the way to the actuators) and, unless it is [`Pass::Tip`], ∂α/∂β at fixed tip angles (the
-//! β columns of the rod pass); and the shape pass, which also records every node.
+//! β columns of the rod pass); and the shape pass, which also records every node. A tip solve
+//! splits its last two passes: the Newton step into the root's neighbourhood carries the
+//! columns and the test without the frame ([`Pass::Stability`], [`Pass::StabilityLinearised`]),
+//! and the step to the root carries the frame without the columns ([`Pass::Pose`]).
 
 use crate::math::runge_kutta::{Butcher6, Classical4, DormandPrince8, Tableau};
 use crate::problem::Problem;
-use crate::rod::{self, state_len, Computes, Options, TipConditions};
+use crate::rod::{self, state_len, Computes, Options, Residual, TipConditions};
 use crate::shape::Shape;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
@@ -113,6 +116,27 @@ pub enum Pass {
     TipLinearised,
     /// The tip pass with every node of the shape.
     Shape,
+    /// Newton's columns and the conjugate-point test, no frame: the linearisation of
+    /// [`Pass::Tip`] taken one Newton step before the root, whose tip comes from [`Pass::Pose`].
+    Stability,
+    /// [`Pass::Stability`] with ∂α/∂β: the linearisation of [`Pass::TipLinearised`] taken one
+    /// Newton step before the root.
+    StabilityLinearised,
+    /// α(ψ_tip), the energy and the tip pose alone, no columns (no Jacobian: a chord step's
+    /// pass).
+    Pose,
+}
+
+impl Pass {
+    /// The pass that carries this one's columns and test without the frame, and whether this
+    /// one has a tip to split off that way ([`Pass::Tip`] and [`Pass::TipLinearised`]).
+    pub(crate) fn without_frame(self) -> Option<Pass> {
+        match self {
+            Pass::Tip => Some(Pass::Stability),
+            Pass::TipLinearised => Some(Pass::StabilityLinearised),
+            _ => None,
+        }
+    }
 }
 
 /// The tip pose of a shot, in the plate (world) frame.
@@ -127,15 +151,18 @@ pub struct TipPose {
 /// Result of one integration from the tips.
 #[derive(Debug, Clone)]
 pub struct Shot {
+    /// The pass that made it.
+    pub(crate) pass: Pass,
     /// Actuator angles implied by the tip angles \[rad\].
     pub(crate) alpha: Vec<f64>,
-    /// ∂α/∂ψ_tip.
+    /// ∂α/∂ψ_tip (0 × 0 after [`Pass::Pose`]).
     pub(crate) jacobian: DMatrix<f64>,
     /// ψ_i'(0) [rad/m].
     pub(crate) dpsi0: Vec<f64>,
     /// Stored energy \[J\].
     pub(crate) energy: f64,
-    /// Smallest det V(s) on the way to the actuators (tip and shape passes; NaN otherwise).
+    /// Smallest det V(s) on the way to the actuators (passes with the conjugate-point test; NaN
+    /// otherwise).
     pub(crate) min_det: f64,
     /// Tip pose (tip and shape passes).
     pub(crate) tip: Option<TipPose>,
@@ -164,10 +191,13 @@ impl ShootingSolver {
 
     fn shoot_with<const S: usize, T: Tableau<S>>(&self, prob: &Problem, tips: &[f64], pass: Pass) -> Shot {
         crate::with_tube_count!(prob.robot.len(), N => match pass {
-            Pass::Newton => self.shot::<N, { state_len(N, false) }, S, T, Options<false, false, false, false, false, false>>(prob, tips),
-            Pass::Tip => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, false, false, false>>(prob, tips),
-            Pass::TipLinearised => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, false, true, false>>(prob, tips),
-            Pass::Shape => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, true, true, false>>(prob, tips),
+            Pass::Newton => self.shot::<N, { state_len(N, false) }, S, T, Options<false, false, false, false, false, false>>(prob, tips, pass),
+            Pass::Tip => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, false, false, false>>(prob, tips, pass),
+            Pass::TipLinearised => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, false, true, false>>(prob, tips, pass),
+            Pass::Shape => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, true, true, false>>(prob, tips, pass),
+            Pass::Stability => self.shot::<N, { state_len(N, false) }, S, T, Options<false, false, true, false, false, false>>(prob, tips, pass),
+            Pass::StabilityLinearised => self.shot::<N, { state_len(N, false) }, S, T, Options<false, false, true, false, true, false>>(prob, tips, pass),
+            Pass::Pose => self.shot::<N, { state_len(N, false) }, S, T, Residual<false, true>>(prob, tips, pass),
         })
     }
 
@@ -176,6 +206,7 @@ impl ShootingSolver {
         &self,
         prob: &Problem,
         tips: &[f64],
+        pass: Pass,
     ) -> Shot {
         let conditions = TipConditions { frame: Matrix3::identity(), angles: tips, loads: None };
         let end = rod::integrate::<N, D, S, T, C>(prob, self.max_step, &conditions);
@@ -184,8 +215,9 @@ impl ShootingSolver {
             TipPose { position: -(r0.transpose() * p0), frame: r0.transpose() }
         });
         Shot {
+            pass,
             alpha: end.alpha(prob),
-            jacobian: end.dalpha_dtip(prob),
+            jacobian: if C::NEWTON { end.dalpha_dtip(prob) } else { DMatrix::zeros(0, 0) },
             dpsi0: end.dpsi0(),
             energy: end.energy(prob),
             min_det: end.min_det,

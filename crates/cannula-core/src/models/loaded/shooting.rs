@@ -90,7 +90,7 @@ pub(super) fn residual(
 ) -> Vec<f64> {
     let conditions = TipConditions { frame: *tip_frame, angles: tips, loads: Some((loads, secs)) };
     fn with<const S: usize, T: Tableau<S>>(prob: &Problem, max_step: f64, c: &TipConditions) -> Vec<f64> {
-        crate::with_tube_count!(prob.robot.len(), N => residual_of(prob, &rod::integrate::<N, { state_len(N, true) }, S, T, rod::Residual<true>>(prob, max_step, c)))
+        crate::with_tube_count!(prob.robot.len(), N => residual_of(prob, &rod::integrate::<N, { state_len(N, true) }, S, T, rod::Residual<true, true>>(prob, max_step, c)))
     }
     match solver.integrator {
         Integrator::Rk4 => with::<4, Classical4>(prob, solver.max_step, &conditions),

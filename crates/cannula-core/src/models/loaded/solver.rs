@@ -184,7 +184,7 @@ impl LoadedSolver {
                 };
                 (xn, sn)
             },
-            |_| false,
+            |_, _, _| false,
         );
         // A rotation residual also vanishes at R(0) = a half turn: not a solution.
         let upright = shot.residual.len() >= 3 && trace_positive(&x, &shot);
