@@ -89,6 +89,21 @@ fn stability(shot: &Shot) -> Stability {
     Stability { stable: det > 0.0 && shot.min_det > 0.0, measure: det, min_measure: shot.min_det.min(det) }
 }
 
+/// The tip solution at `x`: tip and energy from shot `at` there, the Jacobians and the stability
+/// from shot `lin` (the same shot, or one taken `offset` rad away).
+fn assemble(x: &[f64], convergence: Convergence, at: &Shot, lin: &Shot, offset: f64) -> TipSolution {
+    TipSolution {
+        tip: at.tip.unwrap_or_else(|| unreachable!("a tip or pose pass carries the tip")),
+        tip_angles: x.to_vec(),
+        energy: at.energy,
+        stability: stability(lin),
+        convergence,
+        dalpha_dtip: row_major(&lin.jacobian),
+        dalpha_dbeta: lin.dalpha_dbeta.as_ref().map(row_major).unwrap_or_default(),
+        linearised_offset: offset,
+    }
+}
+
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
     m.transpose().as_slice().to_vec()
 }
@@ -154,17 +169,7 @@ impl ShootingSolver {
         pass: Pass,
     ) -> TipSolution {
         let shot = if shot.tip.is_some() { shot } else { self.shoot(prob, &x, pass) };
-        let stability = stability(&shot);
-        TipSolution {
-            tip: shot.tip.unwrap_or_else(|| unreachable!("a tip pass carries the tip")),
-            tip_angles: x,
-            energy: shot.energy,
-            stability,
-            convergence,
-            dalpha_dtip: row_major(&shot.jacobian),
-            dalpha_dbeta: shot.dalpha_dbeta.as_ref().map(row_major).unwrap_or_default(),
-            linearised_offset: 0.0,
-        }
+        assemble(&x, convergence, &shot, &shot, 0.0)
     }
 
     /// From iterate `x` whose shot `lin` carries the Jacobians and the stability (its residual
@@ -183,18 +188,8 @@ impl ShootingSolver {
     ) -> std::result::Result<TipSolution, (Vec<f64>, usize)> {
         let stab = stability(&lin);
         let mut iterations = convergence.iterations;
-        let solution = |tip: Shot, x: &[f64], convergence, offset| TipSolution {
-            tip: tip.tip.unwrap_or_else(|| unreachable!("a pose pass carries the tip")),
-            tip_angles: x.to_vec(),
-            energy: tip.energy,
-            stability: stab,
-            convergence,
-            dalpha_dtip: row_major(&lin.jacobian),
-            dalpha_dbeta: lin.dalpha_dbeta.as_ref().map(row_major).unwrap_or_default(),
-            linearised_offset: offset,
-        };
         if convergence.converged {
-            return Ok(solution(self.shoot(prob, x, Pass::Pose), x, convergence, 0.0));
+            return Ok(assemble(x, convergence, &self.shoot(prob, x, Pass::Pose), &lin, 0.0));
         }
         let near_fold = stab.measure.abs().min(stab.min_measure.abs()) < STABILITY_GUARD;
         let Some(lu) = (!near_fold).then(|| lin.jacobian.clone().lu()) else { return Err((x.to_vec(), iterations)) };
@@ -222,7 +217,7 @@ impl ShootingSolver {
             (xk, f, res) = (xn, fnew, rn);
             if res < self.tolerance {
                 let c = Convergence { converged: true, residual: res, iterations };
-                return Ok(solution(pose, xk.as_slice(), c, offset));
+                return Ok(assemble(xk.as_slice(), c, &pose, &lin, offset));
             }
         }
         Err((xk.as_slice().to_vec(), iterations))
