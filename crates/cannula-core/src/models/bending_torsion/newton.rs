@@ -13,6 +13,11 @@ use crate::robot::Configuration;
 use crate::tolerance::{LINEARISED_OFFSET, LINEARISE_REGION, NEAR_CANDIDATE, QUADRATIC_REGION, STABILITY_GUARD};
 use nalgebra::{DMatrix, DVector};
 
+/// A full Newton step from residual r lands near c r² on the catalogue's walks, with c ≈ 0.05 in
+/// the median (0.5 at most seen): a tip solve expects its next iterate to converge below
+/// √(tolerance / c).
+const TYPICAL_CONTRACTION: f64 = 0.05;
+
 /// A shot and the actuator angles it should reach: F = α(ψ_tip) − α.
 struct Aimed<'t> {
     shot: Shot,
@@ -137,16 +142,16 @@ impl ShootingSolver {
     /// apply, `pass` itself at the root.
     fn solve_tip_pass(&self, prob: &Problem, guess: &[f64], pass: Pass) -> TipSolution {
         let split = pass.without_frame().unwrap_or_else(|| unreachable!("a tip pass"));
-        // A full step from residual r lands near 0.5 r² (or below): under √tolerance the next
-        // iterate converges, and its pass is the whole tip pass.
-        let converging = self.tolerance.sqrt();
+        // Where the next iterate is likely to converge its pass is the whole tip pass; if it
+        // does not, that pass carries the linearisation too and the step after it is a pose.
+        let converging = (self.tolerance / TYPICAL_CONTRACTION).sqrt();
         let choose = |res: f64| match res {
             r if r < converging => pass,
             r if r < LINEARISE_REGION => split,
             _ => Pass::Newton,
         };
-        let (x, convergence, shot) = self.newton_until(prob, guess, choose, Some(split), &[]);
-        if shot.pass == split {
+        let (x, convergence, shot) = self.newton_until(prob, guess, choose, &[split, pass], &[]);
+        if shot.pass == split || (shot.pass == pass && !convergence.converged) {
             match self.lagged_tip(prob, &x, convergence, shot) {
                 Ok(sol) => return sol,
                 Err((x, iterations)) => {
@@ -173,7 +178,7 @@ impl ShootingSolver {
     }
 
     /// From iterate `x` whose shot `lin` carries the Jacobians and the stability (its residual
-    /// below [`QUADRATIC_REGION`]): steps x − J⁻¹F with lin's Jacobian, each on a pass with the
+    /// below [`QUADRATIC_REGION`]; a split pass, or a whole tip pass that did not converge): steps x − J⁻¹F with lin's Jacobian, each on a pass with the
     /// tip alone ([`Pass::Pose`]), until the residual is below the tolerance. The solution keeps
     /// lin's Jacobians and stability (`linearised_offset` says how far they were taken).
     /// `Err((iterate, steps))` where the step would go beyond [`LINEARISED_OFFSET`], a stability
@@ -241,18 +246,18 @@ impl ShootingSolver {
         known: &[Vec<f64>],
     ) -> (Vec<f64>, Convergence, Shot) {
         let choose = |res: f64| if res < QUADRATIC_REGION { last } else { Pass::Newton };
-        self.newton_until(prob, guess, choose, None, known)
+        self.newton_until(prob, guess, choose, &[], known)
     }
 
     /// [`Self::newton_shots`] with the pass of a full step taken from residual r given by
     /// `choose(r)` (Newton's after a shortened step), ending early also at an accepted shot of
-    /// `stop_at` whose residual is within [`QUADRATIC_REGION`].
+    /// one of the passes `stop_at` whose residual is within [`QUADRATIC_REGION`].
     fn newton_until(
         &self,
         prob: &Problem,
         guess: &[f64],
         choose: impl Fn(f64) -> Pass,
-        stop_at: Option<Pass>,
+        stop_at: &[Pass],
         known: &[Vec<f64>],
     ) -> (Vec<f64>, Convergence, Shot) {
         let target = DVector::from_column_slice(&prob.cfg.alpha);
@@ -270,7 +275,7 @@ impl ShootingSolver {
                 (xn, en)
             },
             |x, e, res| {
-                (stop_at == Some(e.shot.pass) && res < QUADRATIC_REGION)
+                (stop_at.contains(&e.shot.pass) && res < QUADRATIC_REGION)
                     || known.iter().any(|k| max_abs_diff(k, x.as_slice()) < NEAR_CANDIDATE)
             },
         );
@@ -298,6 +303,42 @@ impl ShootingSolver {
             convergence,
             dalpha_dtip: row_major(&full.jacobian),
             dalpha_dbeta: full.dalpha_dbeta.as_ref().map(row_major).unwrap_or_default(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalogue::three_tube;
+
+    /// A whole tip pass that did not converge serves as the linearisation: from 1e-7 rad off the
+    /// root, one step on a pose pass lands on the root's tip, and the Jacobians and stability
+    /// are the whole pass's there (`linearised_offset` is that step).
+    #[test]
+    fn an_unconverged_tip_pass_linearises_the_last_step() {
+        let (robot, cfg) = three_tube();
+        let prob = Problem::new(&robot, &cfg).unwrap();
+        let s = ShootingSolver::default();
+        let root = s.solve_from(&prob, &cfg.alpha);
+        assert!(root.convergence.converged);
+        let off: Vec<f64> = root.tip_angles.iter().enumerate().map(|(i, t)| t + 1e-7 * (i as f64 - 0.5)).collect();
+        for pass in [Pass::TipLinearised, Pass::Tip] {
+            let lin = s.shoot(&prob, &off, pass);
+            let residual = max_abs(&(DVector::from_column_slice(&lin.alpha) - DVector::from_column_slice(&cfg.alpha)));
+            assert!(residual > s.tolerance && residual < QUADRATIC_REGION, "{residual:e}");
+            let start = Convergence { converged: false, residual, iterations: 0 };
+            let sol = s.lagged_tip(&prob, &off, start, lin).unwrap_or_else(|_| panic!("{pass:?}: not lagged"));
+            assert!(sol.convergence.converged && sol.convergence.iterations >= 1);
+            assert!((sol.tip.position - root.shape.tip_position()).amax() < 1e-15);
+            assert!(sol.linearised_offset > 5e-8 && sol.linearised_offset < 2e-7, "{}", sol.linearised_offset);
+            assert_eq!(sol.stability.stable, root.stability.stable);
+            let bound = 10.0 * sol.linearised_offset;
+            assert!((sol.stability.measure - root.stability.measure).abs() < bound);
+            for (a, b) in root.dalpha_dtip.iter().zip(&sol.dalpha_dtip) {
+                assert!((a - b).abs() < bound);
+            }
+            assert_eq!(sol.dalpha_dbeta.is_empty(), pass == Pass::Tip);
         }
     }
 }
