@@ -178,9 +178,10 @@ impl ShootingSolver {
     }
 
     /// From iterate `x` whose shot `lin` carries the Jacobians and the stability (its residual
-    /// below [`QUADRATIC_REGION`]; a split pass, or a whole tip pass that did not converge): steps x − J⁻¹F with lin's Jacobian, each on a pass with the
-    /// tip alone ([`Pass::Pose`]), until the residual is below the tolerance. The solution keeps
-    /// lin's Jacobians and stability (`linearised_offset` says how far they were taken).
+    /// below [`QUADRATIC_REGION`]; a split pass, or a whole tip pass that did not converge):
+    /// steps x − J⁻¹F with lin's Jacobian, each on a pass with the tip alone ([`Pass::Pose`]),
+    /// until the residual is below the tolerance. The solution keeps lin's Jacobians and
+    /// stability (`linearised_offset` says how far they were taken).
     /// `Err((iterate, steps))` where the step would go beyond [`LINEARISED_OFFSET`], a stability
     /// measure is within [`STABILITY_GUARD`] of zero, or the residual does not fall: the caller
     /// finishes with the full pass there.
