@@ -275,7 +275,7 @@ fn path(
     let mut rows: Vec<(Vector3<f64>, &Configuration, f64, f64)> =
         vec![(targets[0].position, &first.configuration, first.error, first.margin)];
     rows.extend(p.steps.iter().map(|s| (s.target, &s.configuration, s.error, s.margin)));
-    let failure = p.failure.as_ref().map(|f| (f.step + 1, f.reason.name(), f.closest.error, f.closest.margin));
+    let failure = p.failure.as_ref().map(|f| (f.step + 1, f.reason, f.closest.error, f.closest.margin));
     // The fold the path meets (with `margin`): its actuators, tip and margin.
     let fold = p.failure.as_ref().and_then(|f| f.fold.as_ref());
     let text = if format == Format::Json {
@@ -295,7 +295,7 @@ fn path(
         });
         let fail = failure.map(|(k, why, e, m)| {
             serde_json::json!({
-                "target": k, "reason": why, "closest_error_mm": e * 1e3, "closest_margin": m, "fold": fold_json,
+                "target": k, "reason": why.name(), "closest_error_mm": e * 1e3, "closest_margin": m, "fold": fold_json,
             })
         });
         let doc = serde_json::json!({
@@ -310,7 +310,7 @@ fn path(
             s.push_str(&format!("{k:>5} {:>26} {:>11.3e} {m:>7.3}  {}\n", point_cell(t), e * 1e3, actuator_cell(c)));
         }
         if let Some((k, why, e, m)) = failure {
-            s.push_str(&format!("stopped at target {k}: {why} (closest {:.3e} mm, margin {m:.3})\n", e * 1e3));
+            s.push_str(&format!("stopped at target {k}: {} (closest {:.3e} mm, margin {m:.3})\n", why.name(), e * 1e3));
         }
         if let Some(f) = fold {
             let tip = f.equilibrium.equilibrium.shape.tip_position();
@@ -325,10 +325,7 @@ fn path(
     };
     super::stdout::emit(&text)?;
     if let Some((k, why, ..)) = failure {
-        eprintln!(
-            "the path stops at target {k} of {} ({why}): the rest would leave the stable branch or the margin",
-            targets.len()
-        );
+        eprintln!("the path stops at target {k} of {} ({}): {}", targets.len(), why.name(), why.meaning());
     }
     let answer = |target: Vector3<f64>, s: &PathStep| Answer {
         target,

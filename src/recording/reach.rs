@@ -167,13 +167,7 @@ pub fn build(rec: &RecordingStream, scene: &Scene, r: &ReachRun) -> RecResult<()
         match failed {
             None => rec.log(ERROR_PLOT, &rerun::Scalars::single(a.reached.error.max(1e-15).log10()))?,
             Some((k, why)) => {
-                let what = match why {
-                    Unreached::Margin => {
-                        "a fold ahead: the next steps would fall below the margin or leave the stable branch"
-                    }
-                    Unreached::Limit => "an actuator at its limit",
-                    Unreached::Workspace => "outside the workspace",
-                };
+                let what = why.meaning();
                 let mut msg = format!(
                     "path stops at target {k} ({}): {what}; closest {:.3} mm away, margin {:.3}",
                     why.name(),

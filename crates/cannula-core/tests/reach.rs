@@ -134,9 +134,56 @@ fn an_unreachable_target_gets_the_closest_stable_tip_and_is_really_outside() {
     }
     assert!(r.error <= closest + 1e-6, "reported closest {:.6} m, a sample reaches {:.6} m", r.error, closest);
     assert!(closest > 1e-3, "the target is reachable after all: {closest}");
-    // A reason is given (which one depends on where the refinement stops: a stroke, the margin,
-    // or a minimum of the distance).
-    assert!(matches!(r.unreached, Some(Unreached::Limit | Unreached::Margin | Unreached::Workspace)));
+    // Every tube pushed to the front of its stroke, and the limits are what stops it.
+    assert_eq!(r.unreached, Some(Unreached::Limit), "{r:?}");
+    for (b, (_, hi)) in r.configuration.beta.iter().zip(&lim.beta) {
+        assert!((b - hi).abs() < 1e-9, "β {b} short of its stroke's end {hi}");
+    }
+}
+
+#[test]
+fn a_target_off_a_single_tubes_surface_is_outside_the_workspace() {
+    // One tube: its tip lies on a cylinder of radius ρ = (1 − cos κl)/κ about the axis (α turns
+    // it, β slides it along z). A target 5 mm outside it, at a height inside the stroke: the
+    // closest tip is 5 mm away, at that height, turned toward it; no limit is touched.
+    let (robot, _) = cannula_core::catalogue::single_tube(0.0);
+    let lim = Limits { beta: vec![(-0.045, -0.005)], ..Limits::of(&robot) };
+    let (k, l) = (8.0_f64, 0.10_f64);
+    let rho = (1.0 - (k * l).cos()) / k;
+    let height = 0.05 - 0.025 + (k * l).sin() / k;
+    let reach = Reach::default();
+    for (side, off) in [("outside", 5e-3), ("inside", -5e-3)] {
+        let angle = 0.7_f64;
+        let target = Vector3::new((rho + off) * angle.cos(), (rho + off) * angle.sin(), height);
+        let r = reach.solve(&robot, &lim, &Loads::none(1), &Target::at(target)).unwrap();
+        assert_eq!(r.unreached, Some(Unreached::Workspace), "{side}: {r:?}");
+        assert!((r.error - off.abs()).abs() < 1e-9, "{side}: closest {:.12} m, exactly {} m", r.error, off.abs());
+        assert!((r.configuration.beta[0] + 0.025).abs() < 1e-8, "{side}: β {}", r.configuration.beta[0]);
+    }
+}
+
+#[test]
+fn a_target_only_reached_below_the_margin_is_refused_for_the_margin() {
+    // The seed paper's full-overlap robot with β held: turning the inner tube from 0° the margin
+    // falls toward the snap at 279.55° (1 to 270°, 0.61 at 275°, 0.23 at 279°). The tip where it
+    // first drops below 0.45, asked for with a margin of 0.7: the robot stops short, at the
+    // margin, and says the margin stopped it.
+    let (robot, base) = cannula_core::catalogue::paper(10.0);
+    let values: Vec<f64> = (0..=279).map(|d| (d as f64).to_radians()).collect();
+    let c = Continuation::default();
+    let first = c.start(&robot, &base).unwrap();
+    let sweep = c.sweep(&robot, &base, Input::Alpha(1), &values, first).unwrap();
+    let low = sweep.steps.iter().find(|s| s.equilibrium.stability.min_measure < 0.45).expect("the margin falls");
+    let lim = Limits { beta: base.beta.iter().map(|&b| (b, b)).collect(), ..Limits::of(&robot) };
+    let reach = Reach { margin: 0.7, ..Reach::default() };
+    let target = Target::at(low.equilibrium.shape.tip_position());
+    let r = reach.solve(&robot, &lim, &Loads::none(2), &target).unwrap();
+    assert_eq!(r.unreached, Some(Unreached::Margin), "{r:?}");
+    assert!(r.margin >= 0.7 && r.margin < 0.75, "stops at margin {}", r.margin);
+    assert!(r.error > 1e-4, "{}", r.error);
+    // With the margin lifted to that of the target's own state the target is reached.
+    let lifted = Reach { margin: 0.3, ..Reach::default() };
+    assert_eq!(lifted.solve(&robot, &lim, &Loads::none(2), &target).unwrap().unreached, None);
 }
 
 #[test]

@@ -256,7 +256,7 @@ impl PyRobot {
     /// ``strokes`` (a list of (lo, hi) [m], outermost first; default: the whole tube), under a tip
     /// ``force`` [N] / ``moment`` [N·m], each solve's step chosen for a tip ``accuracy`` [m] (as
     /// ``cannula reach --accuracy-m``). Returns a dict: ``alpha`` (n,) [rad], ``beta`` (n,) [m],
-    /// ``status`` ("reached", or why not: "limit", "margin", "workspace"), ``error`` [m],
+    /// ``status`` ("reached", or why not: "limit", "margin", "workspace", "stopped"), ``error`` [m],
     /// ``direction_error`` [rad], ``margin``, ``iterations``, ``solves`` and ``equilibrium`` (an
     /// ``Equilibrium`` with the tip Jacobian and compliance).
     #[pyo3(signature = (target, *, direction = None, weight = 0.0, margin = 0.05, strokes = None, force = None, moment = None, accuracy = 1e-10))]

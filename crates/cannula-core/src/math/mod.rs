@@ -1,10 +1,12 @@
 //! Numerical building blocks with no mechanics in them: Jacobi elliptic functions for any
-//! parameter m ≥ 0, scalar root finding, the Runge–Kutta and Magnus integrators, small determinants and rotations.
+//! parameter m ≥ 0, scalar root finding, the Runge–Kutta and Magnus integrators, small
+//! determinants, rotations and non-negative least squares on a few generators.
 
 pub(crate) mod det;
 pub mod elliptic;
 pub mod magnus;
 pub(crate) mod newton;
+pub(crate) mod nnls;
 pub mod random;
 pub(crate) mod roots;
 pub mod rotation;

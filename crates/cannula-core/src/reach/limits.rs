@@ -117,19 +117,39 @@ impl Limits {
         })
     }
 
-    /// Whether tube i's β sits at one of its limits (its stroke or a chained one) to 1e-9 m.
-    pub fn at_limit(&self, robot: &Robot, beta: &[f64], i: usize) -> bool {
+    /// The outward normals in β (one entry per tube) of the limits `beta` sits on, to 1e-9 m: a
+    /// step δβ with n · δβ > 0 for one of them leaves the limits. A stroke's end is ±e_i; the
+    /// order of two actuators (β_i ≤ β_{i−1} − gap) e_i − e_{i−1}; an exposed length (β_i ≥
+    /// β_{i−1} + L_{i−1} − L_i + exposed) e_{i−1} − e_i.
+    pub fn active_normals(&self, robot: &Robot, beta: &[f64]) -> Vec<Vec<f64>> {
+        let n = beta.len();
         let near = |a: f64, b: f64| (a - b).abs() < 1e-9;
-        let (lo, hi) = self.beta[i];
-        let mut hit = near(beta[i], lo) || near(beta[i], hi);
-        if i > 0 {
-            let (a, b) = self.after(robot, i, beta[i - 1]);
-            hit |= near(beta[i], a) || near(beta[i], b);
+        let unit = |pairs: &[(usize, f64)]| {
+            let mut v = vec![0.0; n];
+            for &(i, x) in pairs {
+                v[i] = x;
+            }
+            v
+        };
+        let mut out = Vec::new();
+        for i in 0..n {
+            let (lo, hi) = self.beta[i];
+            if near(beta[i], lo) {
+                out.push(unit(&[(i, -1.0)]));
+            }
+            if near(beta[i], hi) {
+                out.push(unit(&[(i, 1.0)]));
+            }
+            if i > 0 {
+                let (a, b) = self.after(robot, i, beta[i - 1]);
+                if near(beta[i], a) {
+                    out.push(unit(&[(i - 1, 1.0), (i, -1.0)]));
+                }
+                if near(beta[i], b) {
+                    out.push(unit(&[(i, 1.0), (i - 1, -1.0)]));
+                }
+            }
         }
-        if i + 1 < beta.len() {
-            let (a, b) = self.after(robot, i + 1, beta[i]);
-            hit |= near(beta[i + 1], a) || near(beta[i + 1], b);
-        }
-        hit
+        out
     }
 }

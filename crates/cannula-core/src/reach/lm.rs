@@ -3,7 +3,7 @@
 //! only on the same stable branch with the margin.
 
 use super::starts::Start;
-use super::{Limits, Reach, Reached, Target, Unreached};
+use super::{unreached, Limits, Reach, Reached, Target};
 use crate::error::Result;
 use crate::models::loaded::{LoadedEquilibrium, Loads};
 use crate::problem::Problem;
@@ -63,6 +63,9 @@ fn reached(reach: &Reach, e: &LoadedEquilibrium, target: &Target) -> (f64, f64, 
     (err, dir, err <= reach.tolerance && dir <= reach.direction_tolerance)
 }
 
+/// An accepted step: the actuators, the equilibrium, its residual and Jacobian.
+type Better = (Configuration, LoadedEquilibrium, DVector<f64>, DMatrix<f64>);
+
 /// Which actuators a step holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Hold {
@@ -76,8 +79,9 @@ enum Hold {
 
 /// The damped Gauss–Newton step from `cfg` for normal matrix `a`, gradient `g` and damping
 /// `lambda`, shortened to the largest step and projected into the limits. An actuator whose
-/// step the limits cut is held where the projection puts it and the step solved again without it
-/// (an active set), so that a robot at a limit still slides along it; `hold` holds more (the tip
+/// step the limits cut moves where the projection puts it (onto the limit) and the step is solved
+/// again for the others with that displacement (an active set), so that a robot reaches its
+/// limits and slides along them; `hold` holds more (the tip
 /// has kinks in β where section ends of two tubes cross). `None` if no step exists.
 #[allow(clippy::too_many_arguments)]
 fn step(
@@ -93,11 +97,13 @@ fn step(
 ) -> Option<Configuration> {
     let n = cfg.alpha.len();
     let kinks = at_kink(robot, &cfg.beta);
-    let mut held: Vec<bool> = (0..n)
+    // The displacement of each held β [m]: 0 where `hold` holds it, the projection's where the
+    // limits cut its step (it moves onto the limit); `None` where it is free.
+    let mut held: Vec<Option<f64>> = (0..n)
         .map(|i| match hold {
-            Hold::Kinks => kinks[i],
-            Hold::Nothing => false,
-            Hold::Beta => true,
+            Hold::Kinks => kinks[i].then_some(0.0),
+            Hold::Nothing => None,
+            Hold::Beta => Some(0.0),
         })
         .collect();
     for _ in 0..=n {
@@ -106,32 +112,35 @@ fn step(
         for k in 0..2 * n {
             m[(k, k)] += lambda * a[(k, k)] + 1e-14 * scale;
         }
-        for i in (0..n).filter(|&i| held[i]) {
+        for (i, delta) in held.iter().enumerate().filter_map(|(i, h)| h.map(|d| (i, d))) {
             let k = n + i;
+            rhs -= m.column(k) * delta;
             m.row_mut(k).fill(0.0);
             m.column_mut(k).fill(0.0);
             m[(k, k)] = 1.0;
-            rhs[k] = 0.0;
+            rhs[k] = delta;
         }
         let d = m.lu().solve(&rhs)?;
-        // Keep each step small enough to stay on the branch the warm start follows.
+        // Keep each step small enough to stay on the branch the warm start follows (the held
+        // displacements come from a step already that small).
         let sa = d.rows(0, n).amax() / reach.max_step.0;
-        let sb = d.rows(n, n).amax() / reach.max_step.1;
+        let sb = (0..n).filter(|&i| held[i].is_none()).map(|i| d[n + i].abs()).fold(0.0, f64::max) / reach.max_step.1;
         let shrink = 1.0 / sa.max(sb).max(1.0);
         let mut next = Configuration {
             alpha: (0..n).map(|i| cfg.alpha[i] + shrink * d[i]).collect(),
-            beta: (0..n).map(|i| cfg.beta[i] + shrink * d[n + i]).collect(),
+            beta: (0..n).map(|i| cfg.beta[i] + held[i].unwrap_or(shrink * d[n + i])).collect(),
         };
         let wanted = next.beta.clone();
         if !limits.project(robot, &mut next.beta) {
             return None;
         }
-        let cut: Vec<usize> = (0..n).filter(|&i| !held[i] && (next.beta[i] - wanted[i]).abs() > 1e-12).collect();
+        let cut: Vec<usize> =
+            (0..n).filter(|&i| held[i].is_none() && (next.beta[i] - wanted[i]).abs() > 1e-12).collect();
         if cut.is_empty() {
             return Some(next);
         }
         for i in cut {
-            held[i] = true;
+            held[i] = Some(next.beta[i] - cfg.beta[i]);
         }
     }
     None
@@ -187,65 +196,60 @@ pub fn refine(
         let a = jac.transpose() * &jac;
         let g = jac.transpose() * &r;
         let scale = a.diagonal().max().max(1e-300);
-        let mut accepted = false;
         refused_by_margin = false;
         // First every actuator but a β on a kink; where no step is accepted, also the β on
         // kinks (one-sided steps off them); then α alone (each from the same damping).
         let kinked = at_kink(robot, &cfg.beta).contains(&true);
         let phases: &[Hold] =
             if kinked { &[Hold::Kinks, Hold::Nothing, Hold::Beta] } else { &[Hold::Kinks, Hold::Beta] };
-        let lambda0 = lambda;
-        for t in 0..phases.len() * TRIES {
-            let hold = phases[t / TRIES];
-            if t % TRIES == 0 {
-                lambda = lambda0;
-            }
-            let Some(next) = step(reach, robot, limits, &cfg, &a, &g, lambda, scale, hold) else {
-                lambda *= 4.0;
-                continue;
-            };
-            let moved = (0..n).any(|i| next.alpha[i] != cfg.alpha[i] || next.beta[i] != cfg.beta[i]);
-            if !moved {
-                lambda = (lambda * 4.0).min(LAMBDA_MAX);
-                continue;
-            }
-            let Ok(prob) = Problem::new(robot, &next) else {
-                lambda *= 4.0;
-                continue;
-            };
+        // The step for a hold and damping, `None` where none exists or it does not move.
+        let propose = |hold: Hold, lambda: f64| {
+            step(reach, robot, limits, &cfg, &a, &g, lambda, scale, hold)
+                .filter(|next| (0..n).any(|i| next.alpha[i] != cfg.alpha[i] || next.beta[i] != cfg.beta[i]))
+        };
+        let mut evaluate = |next: Configuration| -> Result<Option<Better>> {
+            let Ok(prob) = Problem::new(robot, &next) else { return Ok(None) };
             let guess = eq.sensitivity.predict(&eq.start, (&cfg, loads), (&next, loads));
             let cand = reach.solver.solve(&prob, loads, &guess)?;
             solves += 1;
             let jump = crate::math::max_abs_diff(&cand.equilibrium.tip_angles, &guess.tip_angles);
             if !acceptable(reach, &cand) || jump > BRANCH_JUMP {
                 refused_by_margin |= cand.equilibrium.convergence.converged;
-                lambda = (lambda * 4.0).min(LAMBDA_MAX);
-                continue;
+                return Ok(None);
             }
             let (r2, j2) = residual(&cand, target);
-            if r2.norm_squared() < r.norm_squared() {
-                (cfg, eq, r, jac) = (next, cand, r2, j2);
-                lambda = (lambda / 3.0).max(LAMBDA_MIN);
-                accepted = true;
-                break;
+            Ok((r2.norm_squared() < r.norm_squared()).then_some((next, cand, r2, j2)))
+        };
+        let lambda0 = lambda;
+        let mut better = None;
+        'phases: for &hold in phases {
+            // Nielsen's schedule: each refusal multiplies the damping by a factor that doubles,
+            // so a step refused at a small damping still shrinks to a tiny one within the tries.
+            let mut grow = 4.0;
+            lambda = lambda0;
+            for _ in 0..TRIES {
+                if let Some(next) = propose(hold, lambda) {
+                    if let Some(b) = evaluate(next)? {
+                        better = Some(b);
+                        break 'phases;
+                    }
+                }
+                if lambda >= LAMBDA_MAX {
+                    break;
+                }
+                lambda = (lambda * grow).min(LAMBDA_MAX);
+                grow *= 2.0;
             }
-            lambda = (lambda * 4.0).min(LAMBDA_MAX);
         }
-        if !accepted {
+        let Some(b) = better else {
             stalled = true;
             break;
-        }
+        };
+        (cfg, eq, r, jac) = b;
+        lambda = (lambda / 3.0).max(LAMBDA_MIN);
     }
     let (error, direction_error, done) = reached(reach, &eq, target);
-    let unreached = (!done).then(|| {
-        if refused_by_margin {
-            Unreached::Margin
-        } else if (0..n).any(|i| limits.at_limit(robot, &cfg.beta, i)) {
-            Unreached::Limit
-        } else {
-            Unreached::Workspace
-        }
-    });
+    let unreached = (!done).then(|| unreached::classify(robot, limits, &cfg.beta, &r, &jac, refused_by_margin));
     let margin = eq.equilibrium.stability.min_measure;
     Ok(Some(Reached {
         configuration: cfg,

@@ -14,9 +14,11 @@ mod limits;
 mod lm;
 mod path;
 mod starts;
+mod unreached;
 
 pub use limits::Limits;
 pub use path::{Path, PathFailure, PathStep};
+pub use unreached::Unreached;
 
 use crate::error::{Error, Field, Result};
 use crate::models::bending_torsion::{ShootingSolver, StepChoice};
@@ -111,30 +113,6 @@ impl Default for Reach {
             refined: 6,
             max_step: (0.25, 0.005),
             path_steps: None,
-        }
-    }
-}
-
-/// Why a target was not reached.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Unreached {
-    /// The closest tip has an actuator at a limit pushing outward.
-    Limit,
-    /// Steps towards the target were refused because the margin fell below the set value (or
-    /// the equilibrium became unstable: a fold is in the way).
-    Margin,
-    /// No limit or margin stops it: the target is outside the robot's workspace (a local
-    /// minimum of the distance over every start).
-    Workspace,
-}
-
-impl Unreached {
-    /// The reason's name in outputs.
-    pub fn name(self) -> &'static str {
-        match self {
-            Unreached::Limit => "limit",
-            Unreached::Margin => "margin",
-            Unreached::Workspace => "workspace",
         }
     }
 }
