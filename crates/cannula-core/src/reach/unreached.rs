@@ -53,9 +53,9 @@ impl Unreached {
 
 /// A gradient direction counts as zero below this: the largest cosine between the residual and
 /// one actuator's tip velocity (each column of the Jacobian), and the distance of that scaled
-/// gradient from the cone of the limits' normals, relative to the residual. The solves'
-/// residuals and Jacobians are accurate to about 1e-9 of the residual at a typical 1e-10 m tip
-/// accuracy; Levenberg–Marquardt stops within about 1e-6 of a stationary point.
+/// gradient from the cone of the limits' normals, relative to the residual. Measured where the
+/// tests' refinements stop at a minimum: 1e-12 to 7e-9 (workspace), 5e-10 to 9e-9 (limits);
+/// elsewhere above 0.03.
 const STATIONARY: f64 = 1e-4;
 
 /// The reason for residual `r` with Jacobian `jac` = ∂r/∂(α, β) at actuators `beta`:
@@ -78,6 +78,9 @@ pub(super) fn classify(
     let floor = 1e-12 * speed.iter().cloned().fold(0.0, f64::max);
     let speed: Vec<f64> = speed.iter().map(|&s| s.max(floor).max(f64::MIN_POSITIVE)).collect();
     let descent = DVector::from_fn(2 * n, |k, _| -jac.column(k).dot(r) / (speed[k] * rn));
+    if !descent.iter().all(|d| d.is_finite()) {
+        return Unreached::Stopped;
+    }
     if descent.amax() <= STATIONARY {
         return Unreached::Workspace;
     }
