@@ -81,8 +81,8 @@ enum Hold {
 /// `lambda`, shortened to the largest step and projected into the limits. An actuator whose
 /// step the limits cut moves where the projection puts it (onto the limit) and the step is solved
 /// again for the others with that displacement (an active set), so that a robot reaches its
-/// limits and slides along them; `hold` holds more (the tip
-/// has kinks in β where section ends of two tubes cross). `None` if no step exists.
+/// limits and slides along them; `hold` holds more (the tip has kinks in β where section ends of
+/// two tubes cross). `None` if no step exists.
 #[allow(clippy::too_many_arguments)]
 fn step(
     reach: &Reach,
