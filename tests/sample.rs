@@ -191,8 +191,7 @@ fn a_study_under_loads_solves_the_loaded_model_row_by_row() {
         let o = solve_at(&alpha, i);
         assert!(o.status.success(), "row {i}: {}", String::from_utf8_lossy(&o.stderr));
         let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        let m =
-            report["steps"][0]["models"].as_array().unwrap().iter().find(|m| m["model"] == "bending_torsion").unwrap();
+        let m = bending_torsion(&report);
         let e = &m["equilibria"][m["selected"].as_u64().unwrap() as usize];
         let num = |v: &serde_json::Value, k: usize| v[k].as_f64().unwrap();
         let miss = (0..3).map(|k| (num(&e["tip_m"], k) - tip[k][i]).powi(2)).sum::<f64>().sqrt();
@@ -203,18 +202,31 @@ fn a_study_under_loads_solves_the_loaded_model_row_by_row() {
             assert!((num(&l["base_moment_nm"], k) - wrench[3 + k][i]).abs() < 1e-9, "row {i}: base moment");
         }
     }
-    // Over the full turn (120° steps) one configuration has no stable state under this load that
-    // the rows' search finds: `lost`, and `cannula solve` (the finer search) finds none either.
+    // Over the full turn (120° steps) every row has a stable state, and each is one of the
+    // equilibria `cannula solve` lists at its configuration. Two needed the grids of the loaded
+    // search: α = (120°, −120°, 0) lies past a fold of the load ramp (the row was `lost`), and
+    // α = (−120°, 120°, 0) continues onto a branch born under load (not listed before).
     let full = d.join("full.parquet");
     let o = sample(&["tip-load", "--grid", "3", "-o", full.to_str().unwrap()]);
-    assert!(String::from_utf8_lossy(&o.stderr).contains("1 without a stable equilibrium"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("0 unconverged, 0 unstable, 0 without a stable equilibrium"));
     let b = concat(&[read(&full)]);
     let alpha: Vec<Vec<f64>> =
         ["outer", "middle", "inner"].iter().map(|t| floats(&b, &format!("alpha_rad_{t}"))).collect();
-    let follow = b.column_by_name("follow").unwrap().as_any().downcast_ref::<StringArray>().unwrap();
-    let i = (0..27).find(|&i| follow.value(i) == "lost").expect("a lost row");
-    let o = solve_at(&alpha, i);
-    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("no stable equilibrium"));
+    let [x, y, z] = ["tip_x_m", "tip_y_m", "tip_z_m"].map(|c| floats(&b, c));
+    let tips: Vec<[f64; 3]> = (0..27).map(|i| [x[i], y[i], z[i]]).collect();
+    for (i, tip) in tips.iter().enumerate() {
+        let o = solve_at(&alpha, i);
+        assert!(o.status.success(), "row {i}: {}", String::from_utf8_lossy(&o.stderr));
+        let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let m = bending_torsion(&report);
+        let miss = m["equilibria"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| (0..3).map(|k| (e["tip_m"][k].as_f64().unwrap() - tip[k]).powi(2)).sum::<f64>().sqrt())
+            .fold(f64::INFINITY, f64::min);
+        assert!(miss < 1e-9, "row {i}: the study's tip is {miss:e} m from every equilibrium `solve` lists");
+    }
     // The unloaded model's counts and snap checks are refused under loads.
     let o = sample(&["tip-load", "--grid", "3", "--equilibria", "-o", d.join("x.parquet").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
@@ -223,6 +235,11 @@ fn a_study_under_loads_solves_the_loaded_model_row_by_row() {
     );
     assert!(!d.join("x.parquet").exists());
     let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The bending-and-torsion model's part of the first step of a `cannula solve` JSON report.
+fn bending_torsion(report: &serde_json::Value) -> &serde_json::Value {
+    report["steps"][0]["models"].as_array().unwrap().iter().find(|m| m["model"] == "bending_torsion").unwrap()
 }
 
 /// The base wrench's columns of a study under loads.

@@ -492,6 +492,74 @@ fn a_load_sweep_snaps_at_a_fold_and_keeps_the_other_branch() {
     assert!(moved > 1e-3, "unloaded again, the robot stays on the other branch ({moved} m from the start)");
 }
 
+/// The `tip-load` scene's loads on the catalogue three-tube robot: 0.3 N along +x at the tip and
+/// the tubes' weight (nitinol, gravity along −z), at α = `alpha_deg`, β of the scene.
+fn tip_load(alpha_deg: [f64; 3]) -> (Robot, Configuration, Loads) {
+    let (robot, mut cfg) = three_tube();
+    cfg.alpha = alpha_deg.iter().map(|a| a.to_radians()).collect();
+    let weight = Loads::weights(&robot, &[cannula_core::models::loaded::NITINOL_DENSITY; 3], -9.81 * Vector3::z());
+    let loads = Loads { distributed: weight, ..Loads::tip_force(3, Vector3::new(0.3, 0.0, 0.0)) };
+    (robot, cfg, loads)
+}
+
+/// The load scale swept from `from` (stable, at the scale `values[0]`) through `values`.
+fn load_sweep(
+    sweeper: &LoadedSweeper,
+    (robot, cfg, loads): (&Robot, &Configuration, &Loads),
+    values: &[f64],
+    from: LoadedEquilibrium,
+) -> cannula_core::sweep::Sweep<LoadedEquilibrium, LoadedInput> {
+    sweeper.sweep(robot, (cfg, loads), LoadedInput::LoadScale, values, from, &|_| {}).unwrap()
+}
+
+/// Ramped from no load, the robot's unloaded branch ends at a fold before the full load; the
+/// stable state it snaps to is then followed to the full load. The search of equilibria under
+/// the full load lists that state, and a start finds it (before, both found nothing: the ramp
+/// from each unloaded equilibrium stopped at the fold).
+#[test]
+fn a_state_past_a_fold_of_the_load_ramp_is_found() {
+    let (robot, cfg, loads) = tip_load([120.0, -120.0, 0.0]);
+    let sweeper = LoadedSweeper::default();
+    let none = Loads::none(3);
+    let free = sweeper.start(&robot, &cfg, &none).unwrap();
+    let up: Vec<f64> = (0..=100).map(|k| f64::from(k) / 100.0).collect();
+    let sweep = load_sweep(&sweeper, (&robot, &cfg, &loads), &up, free);
+    assert_eq!(sweep.snaps.len(), 1, "the unloaded branch folds once on the way to the full load");
+    let at = sweep.snaps[0].at;
+    assert!(at > 0.0 && at < 1.0 && sweep.snaps[0].energy_released > 0.0, "fold at t = {at}");
+    let end = &sweep.steps.last().unwrap().equilibrium;
+    assert!(end.equilibrium.stability.stable);
+    let listed = sweeper.equilibria(&robot, &cfg, &loads, None).unwrap();
+    let tip = end.equilibrium.shape.tip_position();
+    let miss = |e: &LoadedEquilibrium| (e.equilibrium.shape.tip_position() - tip).norm();
+    let found = listed.iter().map(miss).fold(f64::INFINITY, f64::min);
+    assert!(found < 1e-9, "the state past the fold is {found:e} m from every listed equilibrium");
+    let start = sweeper.start(&robot, &cfg, &loads).unwrap();
+    assert!(start.equilibrium.stability.stable && miss(&start) < 1e-9, "the start is that state");
+}
+
+/// A stable state whose branch, unloaded step by step, ends at a fold before zero load: no
+/// unloaded equilibrium continues into it, and the search lists it beside the ramped one
+/// (before, it listed the ramped one alone; a study's continuation in α landed on the other).
+#[test]
+fn a_branch_born_under_load_is_listed() {
+    let (robot, cfg, loads) = tip_load([-120.0, 120.0, 0.0]);
+    let sweeper = LoadedSweeper::default();
+    let listed = sweeper.equilibria(&robot, &cfg, &loads, None).unwrap();
+    let down: Vec<f64> = (0..=100).rev().map(|k| f64::from(k) / 100.0).collect();
+    let born: Vec<&LoadedEquilibrium> = listed
+        .iter()
+        .filter(|e| e.equilibrium.stability.stable)
+        .filter(|e| !load_sweep(&sweeper, (&robot, &cfg, &loads), &down, (*e).clone()).snaps.is_empty())
+        .collect();
+    assert_eq!(born.len(), 1, "one stable state whose branch folds on the way to zero load");
+    let ramped = sweeper.start(&robot, &cfg, &loads).unwrap();
+    let apart = (born[0].equilibrium.shape.tip_position() - ramped.equilibrium.shape.tip_position()).norm();
+    assert!(apart > 1e-3, "it is another state than the ramped one ({apart} m)");
+    let stable = listed.iter().filter(|e| e.equilibrium.stability.stable).count();
+    assert!(stable >= 2, "{stable} stable states listed");
+}
+
 /// The loaded model integrates with the solver's integrator: under mixed loads (tip force, tip
 /// moment, weights), RK6 at a 2 mm step lands within 1e-10 m of a 0.125 mm RK4 reference, more
 /// than ten times closer than RK4 at the same step (sixth against fourth order), and RK8 at a

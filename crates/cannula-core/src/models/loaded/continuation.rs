@@ -3,8 +3,8 @@
 //! snapping as the unloaded sweeps ([`crate::sweep::advance`]).
 //!
 //! Equilibria under load are found from the unloaded ones: every equilibrium of the unloaded
-//! search is continued in the load ([`LoadedSolver::solve_ramped`]); branches that do not
-//! connect to an unloaded equilibrium are not found.
+//! search is continued in the load ([`LoadedSolver::solve_ramped`]), and Newton runs from a grid
+//! of tip angles around each ([`LoadedSweeper::near`]) for the branches a ramp cannot reach.
 
 use super::loads::Loads;
 use super::solver::{LoadedEquilibrium, LoadedSolver, LoadedStart};
@@ -109,10 +109,11 @@ impl LoadedSweeper {
     }
 
     /// Every equilibrium found under `loads` at `cfg`, sorted by potential energy: each
-    /// equilibrium of the unloaded search continued in the load, and with `near` (a nearby
-    /// loaded state, e.g. at a fold) Newton from `near`'s tip frame with its tip angles moved on a
-    /// grid of `search.per_turn` points per turn for each tube (at most `search.max_starts`
-    /// starts). Converged ones only, duplicates removed.
+    /// equilibrium of the unloaded search continued in the load, and the grid of [`Self::near`]
+    /// around each of them and around `near` (a nearby loaded state, e.g. at a fold). The grids
+    /// find the branches a ramp cannot reach: one that folds in the load before the full load
+    /// (the ramp stops there) and one born under load (no unloaded state to ramp from).
+    /// Converged ones only, duplicates removed.
     pub fn equilibria(
         &self,
         robot: &Robot,
@@ -120,24 +121,40 @@ impl LoadedSweeper {
         loads: &Loads,
         near: Option<&LoadedStart>,
     ) -> Result<Vec<LoadedEquilibrium>> {
+        self.search(robot, cfg, loads, near, false)
+    }
+
+    /// [`Self::equilibria`]; with `until_stable`, the grids only where no ramp ends stable.
+    fn search(
+        &self,
+        robot: &Robot,
+        cfg: &Configuration,
+        loads: &Loads,
+        near: Option<&LoadedStart>,
+        until_stable: bool,
+    ) -> Result<Vec<LoadedEquilibrium>> {
         let prob = Problem::new(robot, cfg)?;
         let (unloaded, _) = self.solver.shooting.equilibria(&prob, &self.search);
         let none = Loads::none(robot.len());
         let mut out: Vec<LoadedEquilibrium> = Vec::new();
-        let keep = |le: LoadedEquilibrium, out: &mut Vec<LoadedEquilibrium>| {
-            let known = out.iter().any(|o| {
-                max_abs_diff(&o.equilibrium.tip_angles, &le.equilibrium.tip_angles) < crate::tolerance::SAME_EQUILIBRIUM
-            });
-            if le.equilibrium.convergence.converged && !known {
-                out.push(le);
+        let keep = |found: Vec<LoadedEquilibrium>, out: &mut Vec<LoadedEquilibrium>| {
+            for le in found {
+                let known = out.iter().any(|o| {
+                    max_abs_diff(&o.equilibrium.tip_angles, &le.equilibrium.tip_angles)
+                        < crate::tolerance::SAME_EQUILIBRIUM
+                });
+                if le.equilibrium.convergence.converged && !known {
+                    out.push(le);
+                }
             }
         };
-        for e in &unloaded {
-            keep(self.solver.solve_ramped(&prob, loads, (&none, &LoadedStart::from_equilibrium(e)))?, &mut out);
+        let starts: Vec<LoadedStart> = unloaded.iter().map(LoadedStart::from_equilibrium).collect();
+        for start in &starts {
+            keep(vec![self.solver.solve_ramped(&prob, loads, (&none, start))?], &mut out);
         }
-        if let Some(near) = near {
-            for le in self.near(robot, cfg, loads, near)? {
-                keep(le, &mut out);
+        if !(until_stable && out.iter().any(|e| e.equilibrium.stability.stable)) {
+            for start in starts.iter().chain(near) {
+                keep(self.near(robot, cfg, loads, start)?, &mut out);
             }
         }
         out.sort_by(|a, b| a.potential_energy().total_cmp(&b.potential_energy()));
@@ -206,8 +223,8 @@ impl LoadedSweeper {
     }
 
     /// The stable equilibrium to start from at `cfg` under `loads`: the torsionally rigid guess
-    /// corrected without load and continued in the load, else the lowest stable one of
-    /// [`Self::equilibria`].
+    /// corrected without load and continued in the load, else the lowest stable one of the
+    /// unloaded equilibria continued in the load, else of [`Self::equilibria`] (the grids).
     pub fn start(&self, robot: &Robot, cfg: &Configuration, loads: &Loads) -> Result<LoadedEquilibrium> {
         let prob = Problem::new(robot, cfg)?;
         let unloaded = self.solver.shooting.solve_from(&prob, &rigid_guess(robot, cfg));
@@ -218,7 +235,7 @@ impl LoadedSweeper {
                 return Ok(le);
             }
         }
-        self.equilibria(robot, cfg, loads, None)?.into_iter().find(|e| e.equilibrium.stability.stable).ok_or_else(
+        self.search(robot, cfg, loads, None, true)?.into_iter().find(|e| e.equilibrium.stability.stable).ok_or_else(
             || Error::NoStableStart {
                 reason: "under these loads, neither the unloaded equilibrium continued in the load nor any loaded \
                          equilibrium of the search is stable"
