@@ -28,6 +28,5 @@ mod pass;
 mod rates;
 mod slots;
 
-pub(crate) use pass::{distal_shares, integrate, Computes, End, Options, Residual, TipConditions};
+pub(crate) use pass::{distal_shares, integrate, pass_len, Computes, End, Options, Residual, TipConditions};
 pub(crate) use rates::SectionLoad;
-pub(crate) use slots::state_len;

@@ -105,6 +105,14 @@ const fn plan_of<C: Computes>(n: usize) -> (usize, usize, usize) {
     }
 }
 
+/// Entries of the rod state a pass of `C` carries for `n` tubes: 2n + 1, its columns of 2n
+/// (2n + 18 with loads), the frame (12, or 18 with n and m). The integrator's arrays have this
+/// size (`integrate`'s `D`), so a pass sets up and copies no more than its own state: for three
+/// loaded tubes 25 entries for a chord step, 385 with the compliance's columns.
+pub(crate) const fn pass_len<C: Computes>(n: usize) -> usize {
+    Slots::new(n, C::LOADED, plan_of::<C>(n).2).dim(true)
+}
+
 /// The nodes recorded tip → base, in one flat buffer: per node its arc length, the segment
 /// owning it (the stretch that ends at it in ascending s; segment 0 for s = 0) and the state
 /// without its columns (laid out as `Slots::new(n, loaded, 0)`, `stride` values).

@@ -6,18 +6,6 @@
 //! loads the internal force n (3) and moment m (3). The columns come before the frame so that a
 //! pass without the frame integrates a prefix of the state.
 
-/// Entries of the rod state for `n` tubes with every column a pass can carry (sensitivities
-/// included): 2n + 1 + (2n columns of 2n) + 12 without loads, 2n + 1 + (9 + 2n columns of
-/// 18 + 2n) + 18 with loads. The integrators' arrays have this size, so it is chosen per tube
-/// count (a constant where the count is one: `with_tube_count!`).
-pub(crate) const fn state_len(n: usize, loaded: bool) -> usize {
-    if loaded {
-        2 * n + 1 + (9 + 2 * n) * (18 + 2 * n) + 18
-    } else {
-        2 * n + 1 + 4 * n * n + 12
-    }
-}
-
 /// Offsets into the rod state.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Slots {

@@ -17,7 +17,7 @@
 
 use crate::math::runge_kutta::{Butcher6, Classical4, DormandPrince8, Tableau};
 use crate::problem::Problem;
-use crate::rod::{self, state_len, Computes, Options, Residual, TipConditions};
+use crate::rod::{self, pass_len, Computes, Options, Residual, TipConditions};
 use crate::shape::Shape;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
@@ -179,6 +179,15 @@ impl Shot {
     }
 }
 
+/// The rod options of each [`Pass`] (what it integrates beside the state).
+type NewtonPass = Options<false, false, false, false, false, false>;
+type TipPass = Options<false, true, true, false, false, false>;
+type TipLinearisedPass = Options<false, true, true, false, true, false>;
+type ShapePass = Options<false, true, true, true, true, false>;
+type StabilityPass = Options<false, false, true, false, false, false>;
+type StabilityLinearisedPass = Options<false, false, true, false, true, false>;
+type PosePass = Residual<false, true>;
+
 impl ShootingSolver {
     /// Integrates from the tips for given tip angles \[rad\]; see [`Pass`] for what is computed.
     pub fn shoot(&self, prob: &Problem, tips: &[f64], pass: Pass) -> Shot {
@@ -191,13 +200,13 @@ impl ShootingSolver {
 
     fn shoot_with<const S: usize, T: Tableau<S>>(&self, prob: &Problem, tips: &[f64], pass: Pass) -> Shot {
         crate::with_tube_count!(prob.robot.len(), N => match pass {
-            Pass::Newton => self.shot::<N, { state_len(N, false) }, S, T, Options<false, false, false, false, false, false>>(prob, tips, pass),
-            Pass::Tip => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, false, false, false>>(prob, tips, pass),
-            Pass::TipLinearised => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, false, true, false>>(prob, tips, pass),
-            Pass::Shape => self.shot::<N, { state_len(N, false) }, S, T, Options<false, true, true, true, true, false>>(prob, tips, pass),
-            Pass::Stability => self.shot::<N, { state_len(N, false) }, S, T, Options<false, false, true, false, false, false>>(prob, tips, pass),
-            Pass::StabilityLinearised => self.shot::<N, { state_len(N, false) }, S, T, Options<false, false, true, false, true, false>>(prob, tips, pass),
-            Pass::Pose => self.shot::<N, { state_len(N, false) }, S, T, Residual<false, true>>(prob, tips, pass),
+            Pass::Newton => self.shot::<N, { pass_len::<NewtonPass>(N) }, S, T, NewtonPass>(prob, tips, pass),
+            Pass::Tip => self.shot::<N, { pass_len::<TipPass>(N) }, S, T, TipPass>(prob, tips, pass),
+            Pass::TipLinearised => self.shot::<N, { pass_len::<TipLinearisedPass>(N) }, S, T, TipLinearisedPass>(prob, tips, pass),
+            Pass::Shape => self.shot::<N, { pass_len::<ShapePass>(N) }, S, T, ShapePass>(prob, tips, pass),
+            Pass::Stability => self.shot::<N, { pass_len::<StabilityPass>(N) }, S, T, StabilityPass>(prob, tips, pass),
+            Pass::StabilityLinearised => self.shot::<N, { pass_len::<StabilityLinearisedPass>(N) }, S, T, StabilityLinearisedPass>(prob, tips, pass),
+            Pass::Pose => self.shot::<N, { pass_len::<PosePass>(N) }, S, T, PosePass>(prob, tips, pass),
         })
     }
 

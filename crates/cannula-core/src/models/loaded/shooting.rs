@@ -18,7 +18,7 @@ use super::sensitivity::Sensitivities;
 use crate::math::runge_kutta::{Butcher6, Classical4, DormandPrince8, Tableau};
 use crate::models::bending_torsion::Problem;
 use crate::models::bending_torsion::{Integrator, ShootingSolver};
-use crate::rod::{self, distal_shares, state_len, Computes, End, Options, SectionLoad, TipConditions};
+use crate::rod::{self, distal_shares, pass_len, Computes, End, Options, SectionLoad, TipConditions};
 use crate::shape::Shape;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
@@ -79,6 +79,13 @@ pub(super) fn shoot(
     }
 }
 
+/// The rod options of each loaded pass: the residual alone (a chord step's), Newton's columns,
+/// and the equilibrium's with the tip Jacobian or with the compliance too.
+type ChordPass = rod::Residual<true, true>;
+type NewtonPass = Options<true, true, false, false, false, false>;
+type KinematicPass = Options<true, true, true, true, true, false>;
+type FullPass = Options<true, true, true, true, true, true>;
+
 /// The residual alone at tip frame `tip_frame` and tip angles `tips` (the state without tangent
 /// columns: a chord step's pass), as [`LoadedShot::residual`].
 pub(super) fn residual(
@@ -90,7 +97,7 @@ pub(super) fn residual(
 ) -> Vec<f64> {
     let conditions = TipConditions { frame: *tip_frame, angles: tips, loads: Some((loads, secs)) };
     fn with<const S: usize, T: Tableau<S>>(prob: &Problem, max_step: f64, c: &TipConditions) -> Vec<f64> {
-        crate::with_tube_count!(prob.robot.len(), N => residual_of(prob, &rod::integrate::<N, { state_len(N, true) }, S, T, rod::Residual<true, true>>(prob, max_step, c)))
+        crate::with_tube_count!(prob.robot.len(), N => residual_of(prob, &rod::integrate::<N, { pass_len::<ChordPass>(N) }, S, T, ChordPass>(prob, max_step, c)))
     }
     match solver.integrator {
         Integrator::Rk4 => with::<4, Classical4>(prob, solver.max_step, &conditions),
@@ -114,9 +121,9 @@ fn shoot_with<const S: usize, T: Tableau<S>>(
 ) -> LoadedShot {
     use Sensitivities::{Full, Kinematic};
     crate::with_tube_count!(prob.robot.len(), N => match pass {
-        Pass::Newton => shot::<N, { state_len(N, true) }, S, T, Options<true, true, false, false, false, false>>(prob, max_step, conditions),
-        Pass::Equilibrium(Kinematic) => shot::<N, { state_len(N, true) }, S, T, Options<true, true, true, true, true, false>>(prob, max_step, conditions),
-        Pass::Equilibrium(Full) => shot::<N, { state_len(N, true) }, S, T, Options<true, true, true, true, true, true>>(prob, max_step, conditions),
+        Pass::Newton => shot::<N, { pass_len::<NewtonPass>(N) }, S, T, NewtonPass>(prob, max_step, conditions),
+        Pass::Equilibrium(Kinematic) => shot::<N, { pass_len::<KinematicPass>(N) }, S, T, KinematicPass>(prob, max_step, conditions),
+        Pass::Equilibrium(Full) => shot::<N, { pass_len::<FullPass>(N) }, S, T, FullPass>(prob, max_step, conditions),
     })
 }
 
