@@ -178,19 +178,20 @@ fn a_study_under_loads_solves_the_loaded_model_row_by_row() {
     let wrench = WRENCH.map(|c| floats(&a, c));
     let text = common::scene_text("tip-load");
     let scene = d.join("row.toml");
-    let solve_at = |alpha: &[Vec<f64>], i: usize| {
+    // `cannula solve --format json` at row i's configuration (it must succeed): its report.
+    let solve_at = |alpha: &[Vec<f64>], i: usize| -> serde_json::Value {
         let deg: Vec<f64> = (0..3).map(|t| alpha[t][i].to_degrees()).collect();
         let actuation = format!("[actuation]\nalpha_deg = {deg:?}\nbeta_mm = [-100.0, -130.0, -150.0]\n");
         std::fs::write(&scene, format!("{}{actuation}", &text[..text.find("[actuation]").unwrap()])).unwrap();
-        Command::new(env!("CARGO_BIN_EXE_cannula"))
+        let o = Command::new(env!("CARGO_BIN_EXE_cannula"))
             .args(["solve", scene.to_str().unwrap(), "--format", "json"])
             .output()
-            .unwrap()
+            .unwrap();
+        assert!(o.status.success(), "row {i}: {}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
     };
     for i in 0..27 {
-        let o = solve_at(&alpha, i);
-        assert!(o.status.success(), "row {i}: {}", String::from_utf8_lossy(&o.stderr));
-        let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let report = solve_at(&alpha, i);
         let m = bending_torsion(&report);
         let e = &m["equilibria"][m["selected"].as_u64().unwrap() as usize];
         let num = |v: &serde_json::Value, k: usize| v[k].as_f64().unwrap();
@@ -215,9 +216,7 @@ fn a_study_under_loads_solves_the_loaded_model_row_by_row() {
     let [x, y, z] = ["tip_x_m", "tip_y_m", "tip_z_m"].map(|c| floats(&b, c));
     let tips: Vec<[f64; 3]> = (0..27).map(|i| [x[i], y[i], z[i]]).collect();
     for (i, tip) in tips.iter().enumerate() {
-        let o = solve_at(&alpha, i);
-        assert!(o.status.success(), "row {i}: {}", String::from_utf8_lossy(&o.stderr));
-        let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let report = solve_at(&alpha, i);
         let m = bending_torsion(&report);
         let miss = m["equilibria"]
             .as_array()
